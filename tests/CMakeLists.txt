@@ -5,7 +5,7 @@ include(GoogleTest)
 # Each test file declares its dependencies in the table below.
 set(WHEELLOAD_TEST_LIBS_road wheelload_road)
 set(WHEELLOAD_TEST_LIBS_model wheelload::observer)
-set(WHEELLOAD_TEST_LIBS_observer wheelload::observer)
+set(WHEELLOAD_TEST_LIBS_observer wheelload_plant)
 set(WHEELLOAD_TEST_LIBS_plant wheelload_plant)
 set(WHEELLOAD_TEST_LIBS_scenario wheelload_scenario)
 

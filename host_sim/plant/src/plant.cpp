@@ -13,7 +13,7 @@ class ModelPlant final : public Plant {
   using Vector = typename Model::Vector;
 
  public:
-  explicit ModelPlant(const VehicleParams& p) : model_(p) { reset(); }
+  explicit ModelPlant(const VehicleParams& p) : model_(p) { reset(0.0, 0.0); }
 
   PlantKind kind() const override { return NB == 1 ? PlantKind::kEightDof : PlantKind::kTenDof; }
   int dof() const override { return Model::kDof; }

@@ -37,6 +37,7 @@ class RoadProfile {
               std::vector<double> right_m);
 
   /// Linear interpolation of elevation; slope is that of the grid cell holding distance_m.
+  /// A NaN distance gives NaN in every field (rather than a plausible-looking elevation).
   TrackSample at(double distance_m) const;
 
   double start_m() const { return start_m_; }
@@ -81,8 +82,10 @@ RoadProfile make_iso8608_profile(const Iso8608Settings& settings);
 
 /// Reads a CSV with a header row naming the columns distance_m,left_m,right_m (any order,
 /// extra columns ignored), '#' comment lines allowed. Distances must increase strictly;
-/// a non-uniform grid is resampled at the smallest spacing found (at most 0.01 m).
-/// Throws ProfileError with file:line and column on any malformed content.
+/// a non-uniform grid is resampled at the smallest spacing found (at most 0.01 m), shrunk
+/// slightly so that the grid ends exactly on the last distance. Throws ProfileError with
+/// file:line and column on any malformed content ("PATH: ..." without a line if the file
+/// cannot be opened).
 RoadProfile read_profile_csv(const std::string& path);
 
 /// A single event added on top of a profile.
@@ -97,7 +100,9 @@ struct RoadEvent {
 };
 
 /// Adds the event in place (bump: +height half-cosine, pothole: -height, step: smooth
-/// raised-cosine ramp to +height that stays). Events outside the profile are an error.
+/// raised-cosine ramp to +height that stays). Events outside the profile are an error, as are
+/// length_m <= 0, a bump/pothole shorter than two grid spacings or with height_m < 0; the
+/// ProfileError names position_m. The profile is unchanged when it throws.
 void add_event(RoadProfile& profile, const RoadEvent& event);
 
 /// A flat profile covering [start_m, start_m + length_m].

@@ -1,0 +1,123 @@
+#pragma once
+/// The host harness: runs a scenario's plant, road, manoeuvre and sensors, feeds an estimator
+/// (the observer in-process, or later the firmware over a CAN bus) and scores its estimates
+/// against the truth. The outputs are `timeseries.csv` and `summary.json` (docs/outputs.md).
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "wheelload/observer/load_estimator.hpp"
+#include "wheelload/observer/vehicle_params.hpp"
+#include "wheelload/scenario/scenario.hpp"
+
+namespace wheelload::harness {
+
+using Vec8 = Eigen::Matrix<double, 8, 1>;
+using observer::WheelVector;
+
+/// What the vehicle's sensors deliver at one sample instant.
+struct SensorSample {
+  double t_s = 0.0;
+  Vec8 y = Vec8::Zero();                       ///< measured q = [q1..q6, z, theta] (m, m, rad)
+  WheelVector<double> road_m = WheelVector<double>::Zero();  ///< road elevation under each wheel
+  /// Road rate: a central difference over one observer period, which a previewed road allows
+  /// (the profile ahead of each axle is known before the axle reaches it).
+  WheelVector<double> road_rate_mps = WheelVector<double>::Zero();
+  double lateral_accel_mps2 = 0.0;             ///< measured
+  double speed_mps = 0.0;
+};
+
+/// What an estimator reports for one instant.
+struct Estimate {
+  Vec8 q = Vec8::Zero();
+  Vec8 qd = Vec8::Zero();
+  observer::LoadEstimate<double> loads;
+};
+
+/// The thing under test. Each tick the harness asks for the estimate valid at the sample's
+/// time (built from samples up to the previous tick: at most one period of latency), then
+/// hands it the new sample.
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  virtual std::string name() const = 0;
+  /// Called once with the first sample, before any estimate is asked for.
+  virtual void start(const SensorSample& first) = 0;
+  virtual Estimate estimate(const SensorSample& now) = 0;
+  virtual void update(const SensorSample& now, double dt_s) = 0;
+};
+
+/// The sliding-mode observer in this process, on the seed's 8-dof model, tuned by the rule
+/// of docs/model.md from the scenario's sensor specification and started with its initial error.
+std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p);
+
+/// One row of timeseries.csv.
+struct Row {
+  double t_s, speed_mps, lateral_accel_mps2;
+  WheelVector<double> road_m;
+  Vec8 q_true, q_est, qd_true, qd_est, y_meas;
+  WheelVector<double> wheel_disp_true_m, wheel_disp_est_m;
+  WheelVector<double> load_true_N, load_est_N, load_direct_N;
+  std::array<double, 3> axle_ltr_true, axle_ltr_est;
+  double ltr_true, ltr_est;
+  double semitrailer_heave_m, semitrailer_roll_rad;
+};
+
+/// Scores of one run (the keys of summary.json).
+struct Summary {
+  std::string scenario;
+  std::string plant;
+  std::string estimator;
+  double duration_s = 0.0;
+  double observer_rate_hz = 0.0;
+  double plant_rate_hz = 0.0;
+  double metrics_start_s = 0.0;
+  std::array<double, 6> static_load_N{};
+  std::array<double, 6> wheel_load_rms_error_N{};
+  std::array<double, 6> wheel_load_rms_error_pct{};
+  std::array<double, 6> wheel_load_max_abs_error_N{};
+  std::array<double, 6> direct_load_rms_error_pct{};  ///< baseline: eq. (5) on the raw measured q
+  std::array<double, 3> axle_ltr_rms_error{};
+  double ltr_rms_error = 0.0;
+  double ltr_max_abs_error = 0.0;
+  double ltr_true_max_abs = 0.0;
+  double convergence_time_s = 0.0;  ///< -1 if |x~1| never stays inside its band
+  Vec8 noise_band = Vec8::Zero();   ///< the band each |x~1_i| must stay under
+  std::array<double, 8> state_rms_error{};  ///< x~1 RMS per coordinate after metrics_start_s
+  std::array<double, 8> rate_rms_error{};   ///< x~2 RMS per coordinate after metrics_start_s
+  double wall_time_s = 0.0;
+  long long observer_steps = 0;
+};
+
+struct RunResult {
+  Summary summary;
+  std::vector<Row> rows;  ///< decimated to the scenario's output rate
+};
+
+/// Called about once per wall-clock second with the simulated time reached.
+using Progress = std::function<void(double t_s, double duration_s)>;
+
+/// Runs the scenario against the estimator. Throws scenario::ScenarioError or
+/// road::ProfileError for bad inputs (before any output is produced).
+RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Estimator& estimator,
+              const Progress& progress = {});
+
+/// The bands that define convergence: max(3 sigma_actual, quantum, floor) per coordinate,
+/// floor 0.1 mm / 0.1 mrad so that a noise-free run has a meaningful band.
+Vec8 convergence_band(const scenario::SensorSpec& sensors);
+/// The observer's boundary layer (the nominal sensor's 3 sigma, at least its quantum): the
+/// observer is designed for the datasheet, whatever the run's noise switch says.
+Vec8 observer_boundary_layer(const scenario::SensorSpec& sensors);
+
+/// Writes timeseries.csv / summary.json atomically: a temporary file in the same folder is
+/// renamed over the target only once it is complete. Throws std::runtime_error on failure.
+void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows);
+void write_summary_json(const std::string& path, const Summary& s);
+std::string summary_to_json(const Summary& s);
+void write_file_atomically(const std::string& path, const std::string& content);
+
+}  // namespace wheelload::harness

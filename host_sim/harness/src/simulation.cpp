@@ -1,0 +1,412 @@
+#include "wheelload/harness/simulation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "wheelload/harness/rng.hpp"
+#include "wheelload/observer/sliding_mode_observer.hpp"
+#include "wheelload/plant/plant.hpp"
+#include "wheelload/road/road_profile.hpp"
+
+namespace wheelload::harness {
+namespace {
+
+using observer::kWheelCount;
+using Model8 = observer::VehicleModel<double, 1>;
+
+// ---------------------------------------------------------------- the in-process observer
+class ObserverEstimator final : public Estimator {
+ public:
+  ObserverEstimator(const scenario::Scenario& s, const observer::VehicleParams& p)
+      : model_(p),
+        smo_(model_, observer::tune_gains<double, 8>(observer_boundary_layer(s.sensors),
+                                                     2.0 * 3.14159265358979323846 * s.observer.bandwidth_hz,
+                                                     s.observer.damping,
+                                                     s.observer.switching == "sign" ? observer::SwitchFunction::kSign
+                                                                                    : observer::SwitchFunction::kSaturation)),
+        spec_(s.observer) {}
+
+  std::string name() const override {
+    return std::string("smo-8dof-") + (spec_.switching == "sign" ? "sign" : "saturation");
+  }
+
+  void start(const SensorSample& first) override {
+    Vec8 x1 = first.y;
+    for (int i = 0; i < kWheelCount; ++i) x1[i] += spec_.initial_deflection_error_m;
+    x1[6] += spec_.initial_heave_error_m;
+    x1[7] += spec_.initial_roll_error_rad;
+    smo_.reset(x1, Vec8::Zero());
+  }
+
+  Estimate estimate(const SensorSample& now) override {
+    Estimate e;
+    e.q = smo_.x1();
+    e.qd = smo_.x2();
+    e.loads = observer::estimate_loads(model_, e.q, e.qd, inputs(now));
+    return e;
+  }
+
+  void update(const SensorSample& now, double dt_s) override { smo_.step(now.y, inputs(now), dt_s); }
+
+ private:
+  static Model8::Inputs inputs(const SensorSample& now) {
+    Model8::Inputs in;
+    in.road_m = now.road_m;
+    in.road_rate_mps = now.road_rate_mps;
+    in.lateral_accel_mps2 = now.lateral_accel_mps2;
+    return in;
+  }
+
+  Model8 model_;
+  observer::SlidingModeObserver<Model8> smo_;
+  scenario::ObserverSpec spec_;
+};
+
+// ---------------------------------------------------------------- sensors
+class Sensors {
+ public:
+  Sensors(const scenario::SensorSpec& spec, std::uint64_t seed) : spec_(spec), rng_(seed) {}
+
+  double measure(double truth, const scenario::ChannelNoise& c) {
+    double v = truth + c.bias;
+    if (spec_.noise_on) v += spec_.noise_scale * c.sigma * rng_.normal();
+    if (c.quantum > 0.0) v = c.quantum * std::round(v / c.quantum);
+    return v;
+  }
+
+  Vec8 measure_q(const Vec8& q) {
+    Vec8 y;
+    for (int i = 0; i < kWheelCount; ++i) y[i] = measure(q[i], spec_.deflection_m);
+    y[6] = measure(q[6], spec_.heave_m);
+    y[7] = measure(q[7], spec_.roll_rad);
+    return y;
+  }
+
+ private:
+  scenario::SensorSpec spec_;
+  Rng rng_;
+};
+
+road::RoadProfile build_road(const scenario::Scenario& s, const observer::VehicleParams& p) {
+  const double rear_m = -p.axle[observer::kAxleCount - 1].x_m;
+  const double travel_m = scenario::distance_m(s.speed, s.duration_s);
+  road::RoadProfile profile;
+  switch (s.road.kind) {
+    case scenario::RoadSpec::Kind::kIso8608: {
+      road::Iso8608Settings set;
+      set.road_class = s.road.road_class;
+      set.seed = s.road.seed;
+      set.start_m = -rear_m - 20.0;
+      set.length_m = travel_m + rear_m + 40.0;
+      set.track_width_m = p.axle[1].half_track_m + p.axle[0].half_track_m;
+      profile = road::make_iso8608_profile(set);
+      break;
+    }
+    case scenario::RoadSpec::Kind::kCsv:
+      profile = road::read_profile_csv(s.road.csv_path);
+      break;
+    case scenario::RoadSpec::Kind::kFlat:
+      profile = road::make_flat_profile(-rear_m - 20.0, travel_m + rear_m + 40.0);
+      break;
+  }
+  for (const auto& e : s.road.events) road::add_event(profile, e);
+  return profile;
+}
+
+struct RunningRms {
+  double sum_sq = 0.0;
+  long long n = 0;
+  double max_abs = 0.0;
+  void add(double e) {
+    sum_sq += e * e;
+    ++n;
+    max_abs = std::max(max_abs, std::abs(e));
+  }
+  double rms() const { return n > 0 ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
+};
+
+}  // namespace
+
+std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p) {
+  return std::make_unique<ObserverEstimator>(s, p);
+}
+
+Vec8 observer_boundary_layer(const scenario::SensorSpec& sensors) {
+  Vec8 b;
+  const auto band = [](const scenario::ChannelNoise& c) { return std::max(3.0 * c.sigma, c.quantum); };
+  for (int i = 0; i < kWheelCount; ++i) b[i] = band(sensors.deflection_m);
+  b[6] = band(sensors.heave_m);
+  b[7] = band(sensors.roll_rad);
+  return b;
+}
+
+Vec8 convergence_band(const scenario::SensorSpec& sensors) {
+  const double scale = sensors.noise_on ? sensors.noise_scale : 0.0;
+  const auto band = [scale](const scenario::ChannelNoise& c, double floor) {
+    return std::max({3.0 * scale * c.sigma, c.quantum, floor});
+  };
+  Vec8 b;
+  for (int i = 0; i < kWheelCount; ++i) b[i] = band(sensors.deflection_m, 1e-4);
+  b[6] = band(sensors.heave_m, 1e-4);
+  b[7] = band(sensors.roll_rad, 1e-4);
+  return b;
+}
+
+RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Estimator& estimator,
+              const Progress& progress) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const road::RoadProfile profile = build_road(s, p);
+  auto plant = plant::make_plant(plant::parse_plant_kind(s.plant), p);
+  const Model8 reference(p);  // for the direct baseline and wheel displacements of estimates
+
+  const auto inputs_at = [&](double t) {
+    plant::Plant::Inputs in;
+    const double x = scenario::distance_m(s.speed, t), v = scenario::speed_mps(s.speed, t);
+    for (int j = 0; j < observer::kAxleCount; ++j) {
+      const road::TrackSample r = profile.at(x + p.axle[j].x_m);  // axle j runs -x_m behind the front axle
+      in.road_m[2 * j] = r.left_m;
+      in.road_m[2 * j + 1] = r.right_m;
+      in.road_rate_mps[2 * j] = r.left_slope * v;
+      in.road_rate_mps[2 * j + 1] = r.right_slope * v;
+    }
+    in.lateral_accel_mps2 = scenario::lateral_accel_mps2(s.manoeuvre, t);
+    return in;
+  };
+
+  const double dt = 1.0 / s.observer.rate_hz;
+  const int substeps = static_cast<int>(std::lround(s.plant_rate_hz / s.observer.rate_hz));
+  const double dt_plant = dt / substeps;
+  const long long steps = static_cast<long long>(std::floor(s.duration_s / dt + 1e-9));
+  const int sensor_hold = std::max(1, static_cast<int>(std::lround(s.observer.rate_hz / s.sensors.rate_hz)));
+  const int output_every = std::max(1, static_cast<int>(std::lround(s.observer.rate_hz / s.output_rate_hz)));
+
+  Sensors sensors(s.sensors, s.seed);
+  RunResult result;
+  Summary& sum = result.summary;
+  sum.scenario = s.name;
+  sum.plant = s.plant;
+  sum.estimator = estimator.name();
+  sum.duration_s = static_cast<double>(steps) * dt;
+  sum.observer_rate_hz = s.observer.rate_hz;
+  sum.plant_rate_hz = s.plant_rate_hz;
+  sum.metrics_start_s = s.metrics_start_s;
+  sum.noise_band = convergence_band(s.sensors);
+  for (int i = 0; i < kWheelCount; ++i) sum.static_load_N[i] = reference.static_load_N(i);
+  result.rows.reserve(static_cast<std::size_t>(steps / output_every + 2));
+
+  RunningRms load_err[6], direct_err[6], axle_ltr_err[3], ltr_err, q_err[8], qd_err[8];
+  double last_outside_s = 0.0;
+  bool ever_outside = false;
+  SensorSample sample;
+  auto last_wall = wall_start;
+
+  for (long long k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const plant::Plant::Inputs in = inputs_at(t);
+    const plant::PlantOutputs truth = plant->outputs(in);
+    if (k % sensor_hold == 0) {
+      sample.y = sensors.measure_q(truth.measured_q);
+      sample.lateral_accel_mps2 = sensors.measure(in.lateral_accel_mps2, s.sensors.lateral_accel_mps2);
+    }
+    sample.t_s = t;
+    sample.road_m = in.road_m;
+    sample.road_rate_mps = (inputs_at(t + 0.5 * dt).road_m - inputs_at(t - 0.5 * dt).road_m) / dt;
+    sample.speed_mps = scenario::speed_mps(s.speed, t);
+    if (k == 0) estimator.start(sample);
+
+    const Estimate est = estimator.estimate(sample);
+    const Vec8 x1_err = truth.measured_q - est.q;
+    for (int i = 0; i < 8; ++i) {
+      if (std::abs(x1_err[i]) > sum.noise_band[i]) {
+        last_outside_s = t;
+        ever_outside = true;
+      }
+    }
+    Model8::Inputs direct_in;
+    direct_in.road_m = in.road_m;
+    const auto direct = observer::estimate_loads(reference, sample.y, Vec8::Zero().eval(), direct_in);
+    const auto truth_ltr_left = truth.load_N[0] + truth.load_N[2] + truth.load_N[4];
+    const auto truth_ltr_right = truth.load_N[1] + truth.load_N[3] + truth.load_N[5];
+    const double ltr_true = observer::load_transfer_ratio(truth_ltr_left, truth_ltr_right);
+    std::array<double, 3> axle_true{};
+    for (int j = 0; j < 3; ++j) axle_true[j] = observer::load_transfer_ratio(truth.load_N[2 * j], truth.load_N[2 * j + 1]);
+
+    if (t >= s.metrics_start_s - 1e-12) {
+      for (int i = 0; i < kWheelCount; ++i) {
+        load_err[i].add(est.loads.load_N[i] - truth.load_N[i]);
+        direct_err[i].add(direct.load_N[i] - truth.load_N[i]);
+      }
+      for (int j = 0; j < 3; ++j) axle_ltr_err[j].add(est.loads.axle_ltr[j] - axle_true[j]);
+      ltr_err.add(est.loads.vehicle_ltr - ltr_true);
+      sum.ltr_true_max_abs = std::max(sum.ltr_true_max_abs, std::abs(ltr_true));
+      for (int i = 0; i < 8; ++i) {
+        q_err[i].add(x1_err[i]);
+        qd_err[i].add(truth.measured_qd[i] - est.qd[i]);
+      }
+    }
+
+    if (k % output_every == 0) {
+      Row r;
+      r.t_s = t;
+      r.speed_mps = sample.speed_mps;
+      r.lateral_accel_mps2 = in.lateral_accel_mps2;
+      r.road_m = in.road_m;
+      r.q_true = truth.measured_q;
+      r.q_est = est.q;
+      r.qd_true = truth.measured_qd;
+      r.qd_est = est.qd;
+      r.y_meas = sample.y;
+      r.wheel_disp_true_m = truth.wheel_displacement_m;
+      for (int i = 0; i < kWheelCount; ++i) r.wheel_disp_est_m[i] = reference.wheel_displacement_m(est.q, i);
+      r.load_true_N = truth.load_N;
+      r.load_est_N = est.loads.load_N;
+      r.load_direct_N = direct.load_N;
+      r.axle_ltr_true = axle_true;
+      for (int j = 0; j < 3; ++j) r.axle_ltr_est[j] = est.loads.axle_ltr[j];
+      r.ltr_true = ltr_true;
+      r.ltr_est = est.loads.vehicle_ltr;
+      r.semitrailer_heave_m = truth.semitrailer_heave_m;
+      r.semitrailer_roll_rad = truth.semitrailer_roll_rad;
+      result.rows.push_back(r);
+    }
+    if (k == steps) break;
+
+    estimator.update(sample, dt);
+    for (int sub = 0; sub < substeps; ++sub) plant->advance(t + sub * dt_plant, dt_plant, inputs_at);
+    ++sum.observer_steps;
+
+    if (progress && (k & 1023) == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_wall > std::chrono::seconds(1)) {
+        last_wall = now;
+        progress(t, sum.duration_s);
+      }
+    }
+  }
+
+  for (int i = 0; i < kWheelCount; ++i) {
+    sum.wheel_load_rms_error_N[i] = load_err[i].rms();
+    sum.wheel_load_max_abs_error_N[i] = load_err[i].max_abs;
+    sum.wheel_load_rms_error_pct[i] = 100.0 * load_err[i].rms() / sum.static_load_N[i];
+    sum.direct_load_rms_error_pct[i] = 100.0 * direct_err[i].rms() / sum.static_load_N[i];
+  }
+  for (int j = 0; j < 3; ++j) sum.axle_ltr_rms_error[j] = axle_ltr_err[j].rms();
+  sum.ltr_rms_error = ltr_err.rms();
+  sum.ltr_max_abs_error = ltr_err.max_abs;
+  for (int i = 0; i < 8; ++i) {
+    sum.state_rms_error[i] = q_err[i].rms();
+    sum.rate_rms_error[i] = qd_err[i].rms();
+  }
+  // Converged from the first sample after the last excursion; never, if it left the band at the end.
+  sum.convergence_time_s = !ever_outside ? 0.0 : (last_outside_s >= sum.duration_s - dt * 0.5 ? -1.0 : last_outside_s + dt);
+  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+// ---------------------------------------------------------------- outputs
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot create the file");
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error(tmp.string() + ": write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(path + ": cannot move the finished file into place: " + ec.message());
+  }
+}
+
+void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows) {
+  static const char* kQ[8] = {"q1_m", "q2_m", "q3_m", "q4_m", "q5_m", "q6_m", "z_m", "theta_rad"};
+  static const char* kQd[8] = {"q1d_mps", "q2d_mps", "q3d_mps", "q4d_mps", "q5d_mps", "q6d_mps", "zd_mps", "thetad_radps"};
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "t_s,speed_mps,lateral_accel_mps2");
+  for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",road{}_m", i);
+  for (const char* n : kQ) fmt::format_to(std::back_inserter(b), ",true_{}", n);
+  for (const char* n : kQ) fmt::format_to(std::back_inserter(b), ",meas_{}", n);
+  for (const char* n : kQ) fmt::format_to(std::back_inserter(b), ",est_{}", n);
+  for (const char* n : kQd) fmt::format_to(std::back_inserter(b), ",true_{}", n);
+  for (const char* n : kQd) fmt::format_to(std::back_inserter(b), ",est_{}", n);
+  for (const char* kind : {"true", "est"})
+    for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",{}_wheel{}_disp_m", kind, i);
+  for (const char* kind : {"true", "est", "direct"})
+    for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",{}_load{}_N", kind, i);
+  for (const char* kind : {"true", "est"})
+    for (int j = 1; j <= 3; ++j) fmt::format_to(std::back_inserter(b), ",{}_ltr_axle{}", kind, j);
+  fmt::format_to(std::back_inserter(b), ",true_ltr,est_ltr,true_semitrailer_heave_m,true_semitrailer_roll_rad\n");
+  for (const Row& r : rows) {
+    fmt::format_to(std::back_inserter(b), "{:.4f},{:.4f},{:.5f}", r.t_s, r.speed_mps, r.lateral_accel_mps2);
+    const auto put = [&b](double v) { fmt::format_to(std::back_inserter(b), ",{:.6g}", v); };
+    for (int i = 0; i < 6; ++i) put(r.road_m[i]);
+    for (const Vec8* v : {&r.q_true, &r.y_meas, &r.q_est, &r.qd_true, &r.qd_est})
+      for (int i = 0; i < 8; ++i) put((*v)[i]);
+    for (int i = 0; i < 6; ++i) put(r.wheel_disp_true_m[i]);
+    for (int i = 0; i < 6; ++i) put(r.wheel_disp_est_m[i]);
+    for (int i = 0; i < 6; ++i) put(r.load_true_N[i]);
+    for (int i = 0; i < 6; ++i) put(r.load_est_N[i]);
+    for (int i = 0; i < 6; ++i) put(r.load_direct_N[i]);
+    for (int j = 0; j < 3; ++j) put(r.axle_ltr_true[j]);
+    for (int j = 0; j < 3; ++j) put(r.axle_ltr_est[j]);
+    put(r.ltr_true);
+    put(r.ltr_est);
+    put(r.semitrailer_heave_m);
+    put(r.semitrailer_roll_rad);
+    b.push_back('\n');
+  }
+  write_file_atomically(path, std::string(b.data(), b.size()));
+}
+
+std::string summary_to_json(const Summary& s) {
+  nlohmann::ordered_json j;
+  const auto arr = [](const auto& a) {
+    nlohmann::json v = nlohmann::json::array();
+    for (double x : a) v.push_back(x);
+    return v;
+  };
+  j["scenario"] = s.scenario;
+  j["plant"] = s.plant;
+  j["estimator"] = s.estimator;
+  j["duration_s"] = s.duration_s;
+  j["observer_rate_hz"] = s.observer_rate_hz;
+  j["plant_rate_hz"] = s.plant_rate_hz;
+  j["metrics_start_s"] = s.metrics_start_s;
+  j["static_load_N"] = arr(s.static_load_N);
+  j["wheel_load_rms_error_N"] = arr(s.wheel_load_rms_error_N);
+  j["wheel_load_rms_error_pct"] = arr(s.wheel_load_rms_error_pct);
+  j["wheel_load_max_abs_error_N"] = arr(s.wheel_load_max_abs_error_N);
+  j["direct_load_rms_error_pct"] = arr(s.direct_load_rms_error_pct);
+  j["axle_ltr_rms_error"] = arr(s.axle_ltr_rms_error);
+  j["ltr_rms_error"] = s.ltr_rms_error;
+  j["ltr_max_abs_error"] = s.ltr_max_abs_error;
+  j["ltr_true_max_abs"] = s.ltr_true_max_abs;
+  j["convergence_time_s"] = s.convergence_time_s;
+  j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],
+                                                    s.noise_band[4], s.noise_band[5], s.noise_band[6], s.noise_band[7]});
+  j["state_rms_error"] = arr(s.state_rms_error);
+  j["rate_rms_error"] = arr(s.rate_rms_error);
+  j["observer_steps"] = s.observer_steps;
+  j["wall_time_s"] = s.wall_time_s;
+  return j.dump(2) + "\n";
+}
+
+void write_summary_json(const std::string& path, const Summary& s) { write_file_atomically(path, summary_to_json(s)); }
+
+}  // namespace wheelload::harness

@@ -1,0 +1,5 @@
+find_package(nlohmann_json 3 REQUIRED)
+add_library(wheelload_scenario STATIC src/scenario.cpp)
+target_include_directories(wheelload_scenario PUBLIC include)
+target_link_libraries(wheelload_scenario PUBLIC wheelload_road PRIVATE nlohmann_json::nlohmann_json)
+wheelload_warnings(wheelload_scenario)

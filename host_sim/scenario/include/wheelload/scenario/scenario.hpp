@@ -1,0 +1,108 @@
+#pragma once
+/// Scenarios: what the simulated truck drives over, how, with which sensors and observer.
+/// A scenario is built in (`default`) or read from a JSON file (comments allowed) whose fields
+/// are documented in docs/scenarios.md. Every field has a default; unknown fields are errors
+/// (a typo must not silently fall back to a default).
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "wheelload/road/road_profile.hpp"
+
+namespace wheelload::scenario {
+
+/// A bad scenario file or option. what() is "SOURCE: field 'a.b.c': what is wrong".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Speed over time: piecewise linear between points, held after the last one.
+struct SpeedPoint {
+  double t_s;
+  double speed_mps;
+};
+
+struct Manoeuvre {
+  enum class Kind : std::uint8_t { kStraight, kSteadyTurn, kSingleLaneChange, kDoubleLaneChange };
+  Kind kind = Kind::kStraight;
+  double start_s = 0.0;
+  double period_s = 3.0;    ///< lane change: one full sine period of lateral acceleration
+  double gap_s = 2.0;       ///< double lane change: straight running between the two changes
+  double ramp_s = 2.0;      ///< steady turn: linear ramp to the steady value
+  double peak_mps2 = 2.0;   ///< peak (lane change) or steady (turn) lateral acceleration, + = left
+};
+
+/// One measured channel: y = quantise(truth + bias + N(0, sigma^2)).
+struct ChannelNoise {
+  double sigma = 0.0;
+  double quantum = 0.0;  ///< 0: no quantisation
+  double bias = 0.0;
+};
+
+struct SensorSpec {
+  double rate_hz = 1000.0;  ///< sample-and-hold rate of every sensor (<= observer rate)
+  bool noise_on = true;
+  double noise_scale = 1.0;  ///< multiplies every sigma (the accuracy matrix's "doubled")
+  ChannelNoise deflection_m{3e-4, 5e-5, 0.0};
+  ChannelNoise heave_m{5e-4, 5e-5, 0.0};
+  ChannelNoise roll_rad{3e-4, 5e-5, 0.0};
+  ChannelNoise lateral_accel_mps2{0.05, 1.0 / 2048.0, 0.0};
+};
+
+struct ObserverSpec {
+  double rate_hz = 1000.0;
+  double bandwidth_hz = 15.0;   ///< omega / 2 pi of the tuning rule (docs/model.md, "Gains")
+  double damping = 1.0;         ///< zeta of the tuning rule
+  std::string switching = "saturation";  ///< "saturation" (boundary layer) or "sign" (the seed's)
+  double initial_deflection_error_m = 0.010;
+  double initial_heave_error_m = 0.010;
+  double initial_roll_error_rad = 0.005;
+};
+
+struct RoadSpec {
+  enum class Kind : std::uint8_t { kIso8608, kCsv, kFlat };
+  Kind kind = Kind::kIso8608;
+  road::Iso8608Class road_class = road::Iso8608Class::C;
+  std::uint64_t seed = 1;
+  std::string csv_path;  ///< resolved against the scenario file's folder
+  std::vector<road::RoadEvent> events;
+};
+
+struct Scenario {
+  std::string name = "default";
+  double duration_s = 30.0;
+  std::string plant = "10dof";  ///< "10dof" (richer than the observer) or "8dof" (its own model)
+  double plant_rate_hz = 10000.0;
+  std::uint64_t seed = 1;  ///< sensor noise
+  std::vector<SpeedPoint> speed{{0.0, 80.0 / 3.6}};
+  Manoeuvre manoeuvre{Manoeuvre::Kind::kDoubleLaneChange, 8.0, 3.0, 2.0, 2.0, 2.0};
+  RoadSpec road;
+  SensorSpec sensors;
+  ObserverSpec observer;
+  double output_rate_hz = 200.0;   ///< rows of timeseries.csv per second
+  double metrics_start_s = 0.5;    ///< error statistics start here (after the initial transient)
+};
+
+/// The built-in scenarios by name: "default" (ISO 8608 class C, 80 km/h, 30 s, double lane
+/// change peaking at 2 m/s^2, sensor noise on, observer started 10 mm off).
+std::vector<std::string> builtin_scenario_names();
+/// Throws ScenarioError for an unknown name.
+Scenario builtin_scenario(const std::string& name);
+
+/// Reads a scenario file; fields not given keep the values of `default`.
+Scenario load_scenario_file(const std::string& path);
+/// Parses scenario text; `source` names it in error messages, `base_dir` resolves CSV paths.
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::string& base_dir);
+/// The resolved scenario as JSON text (written next to the results, for reproducibility).
+std::string scenario_to_json(const Scenario& s);
+
+/// Distance travelled by the front axle (m) at time t under the speed profile, exact for the
+/// piecewise-linear profile.
+double distance_m(const std::vector<SpeedPoint>& speed, double t_s);
+double speed_mps(const std::vector<SpeedPoint>& speed, double t_s);
+/// Lateral acceleration (m/s^2) of the manoeuvre at time t.
+double lateral_accel_mps2(const Manoeuvre& m, double t_s);
+
+}  // namespace wheelload::scenario

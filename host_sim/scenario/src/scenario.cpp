@@ -1,0 +1,392 @@
+#include "wheelload/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace wheelload::scenario {
+namespace {
+
+using nlohmann::json;
+constexpr double kKmhToMps = 1.0 / 3.6;
+constexpr double kPi = 3.14159265358979323846;
+
+// Walks one JSON object, remembering its path for messages and which keys were used, so that
+// unknown keys (typos) are reported instead of silently ignored.
+class Fields {
+ public:
+  Fields(const json& j, std::string path, const std::string& source)
+      : j_(j), path_(std::move(path)), source_(source) {
+    if (!j_.is_object()) fail("", "expected an object, got " + type_name(j_));
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    const std::string field = key.empty() ? path_ : (path_.empty() ? key : path_ + "." + key);
+    throw ScenarioError(source_ + ": field '" + (field.empty() ? "(top level)" : field) + "': " + what);
+  }
+
+  bool has(const std::string& key) const { return j_.contains(key); }
+
+  double number(const std::string& key, double fallback, double lo, double hi) {
+    if (!take(key)) return fallback;
+    const json& v = j_.at(key);
+    if (!v.is_number()) fail(key, "expected a number, got " + type_name(v));
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi) {
+      std::ostringstream os;
+      os << "value " << x << " is outside [" << lo << ", " << hi << "]";
+      fail(key, os.str());
+    }
+    return x;
+  }
+
+  std::uint64_t integer(const std::string& key, std::uint64_t fallback) {
+    if (!take(key)) return fallback;
+    const json& v = j_.at(key);
+    if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<std::int64_t>() >= 0)) {
+      fail(key, "expected a non-negative integer, got " + v.dump());
+    }
+    return v.get<std::uint64_t>();
+  }
+
+  bool boolean(const std::string& key, bool fallback) {
+    if (!take(key)) return fallback;
+    const json& v = j_.at(key);
+    if (!v.is_boolean()) fail(key, "expected true or false, got " + v.dump());
+    return v.get<bool>();
+  }
+
+  std::string text(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed = {}) {
+    if (!take(key)) return fallback;
+    const json& v = j_.at(key);
+    if (!v.is_string()) fail(key, "expected a string, got " + type_name(v));
+    std::string s = v.get<std::string>();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + ("'" + a + "'");
+      fail(key, "'" + s + "' is not one of " + list);
+    }
+    return s;
+  }
+
+  /// A nested object, or nullptr-equivalent (has() == false) when absent.
+  Fields object(const std::string& key) {
+    take(key);
+    return Fields(j_.at(key), path_.empty() ? key : path_ + "." + key, source_);
+  }
+
+  const json& raw(const std::string& key) {
+    take(key);
+    return j_.at(key);
+  }
+  std::string child_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  /// Call once every known key was read: any other key is an error.
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      if (used_.count(it.key()) == 0) fail(it.key(), "unknown field (see docs/scenarios.md)");
+    }
+  }
+
+ private:
+  bool take(const std::string& key) {
+    used_.insert(key);
+    return j_.contains(key) && !j_.at(key).is_null();
+  }
+  static std::string type_name(const json& v) { return v.type_name(); }
+
+  const json& j_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> used_;
+};
+
+ChannelNoise read_channel(Fields f, const std::string& unit, ChannelNoise c) {
+  c.sigma = f.number("sigma_" + unit, c.sigma, 0.0, 1.0);
+  c.quantum = f.number("quantum_" + unit, c.quantum, 0.0, 1.0);
+  c.bias = f.number("bias_" + unit, c.bias, -1.0, 1.0);
+  f.finish();
+  return c;
+}
+
+road::RoadEvent read_event(Fields f) {
+  road::RoadEvent e;
+  const std::string kind = f.text("kind", "bump", {"bump", "pothole", "step"});
+  e.kind = kind == "bump" ? road::RoadEvent::Kind::Bump
+                          : (kind == "pothole" ? road::RoadEvent::Kind::Pothole : road::RoadEvent::Kind::Step);
+  const std::string track = f.text("track", "both", {"left", "right", "both"});
+  e.track = track == "left" ? road::RoadEvent::Track::Left
+                            : (track == "right" ? road::RoadEvent::Track::Right : road::RoadEvent::Track::Both);
+  e.position_m = f.number("position_m", e.position_m, -1e6, 1e6);
+  e.length_m = f.number("length_m", e.length_m, 1e-3, 1000.0);
+  e.height_m = f.number("height_m", e.height_m, -0.5, 0.5);
+  f.finish();
+  return e;
+}
+
+void read_into(Scenario& s, const json& root, const std::string& source, const std::string& base_dir) {
+  Fields top(root, "", source);
+  s.name = top.text("name", s.name);
+  s.duration_s = top.number("duration_s", s.duration_s, 0.01, 3600.0);
+  s.plant = top.text("plant", s.plant, {"10dof", "8dof"});
+  s.plant_rate_hz = top.number("plant_rate_hz", s.plant_rate_hz, 100.0, 1e6);
+  s.seed = top.integer("seed", s.seed);
+
+  if (top.has("speed")) {
+    Fields sp = top.object("speed");
+    if (sp.has("kmh") && sp.has("profile")) sp.fail("", "give either 'kmh' or 'profile', not both");
+    if (sp.has("kmh")) {
+      s.speed = {{0.0, sp.number("kmh", 80.0, 0.0, 200.0) * kKmhToMps}};
+    } else if (sp.has("profile")) {
+      const json& prof = sp.raw("profile");
+      const std::string path = sp.child_path("profile");
+      if (!prof.is_array() || prof.empty()) throw ScenarioError(source + ": field '" + path + "': expected a non-empty array");
+      s.speed.clear();
+      for (std::size_t k = 0; k < prof.size(); ++k) {
+        Fields pt(prof[k], path + "[" + std::to_string(k) + "]", source);
+        const double t = pt.number("t_s", 0.0, 0.0, 3600.0);
+        const double v = pt.number("kmh", 0.0, 0.0, 200.0) * kKmhToMps;
+        pt.finish();
+        if (!s.speed.empty() && !(t > s.speed.back().t_s)) pt.fail("t_s", "times must increase strictly");
+        s.speed.push_back({t, v});
+      }
+    }
+    sp.finish();
+  }
+
+  if (top.has("manoeuvre")) {
+    Fields m = top.object("manoeuvre");
+    const std::string type =
+        m.text("type", "double_lane_change", {"straight", "steady_turn", "single_lane_change", "double_lane_change"});
+    Manoeuvre& mv = s.manoeuvre;
+    mv.kind = type == "straight"             ? Manoeuvre::Kind::kStraight
+              : type == "steady_turn"        ? Manoeuvre::Kind::kSteadyTurn
+              : type == "single_lane_change" ? Manoeuvre::Kind::kSingleLaneChange
+                                             : Manoeuvre::Kind::kDoubleLaneChange;
+    mv.start_s = m.number("start_s", mv.start_s, 0.0, 3600.0);
+    mv.period_s = m.number("period_s", mv.period_s, 0.1, 60.0);
+    mv.gap_s = m.number("gap_s", mv.gap_s, 0.0, 60.0);
+    mv.ramp_s = m.number("ramp_s", mv.ramp_s, 0.0, 60.0);
+    mv.peak_mps2 = m.number("peak_mps2", mv.peak_mps2, -6.0, 6.0);
+    m.finish();
+  }
+
+  if (top.has("road")) {
+    Fields r = top.object("road");
+    const std::string type = r.text("type", "iso8608", {"iso8608", "csv", "flat"});
+    s.road.kind = type == "iso8608" ? RoadSpec::Kind::kIso8608 : (type == "csv" ? RoadSpec::Kind::kCsv : RoadSpec::Kind::kFlat);
+    if (r.has("class")) {
+      const std::string cls = r.text("class", "C");
+      try {
+        s.road.road_class = road::parse_iso8608_class(cls);
+      } catch (const std::exception&) {
+        r.fail("class", "'" + cls + "' is not an ISO 8608 class (A to H)");
+      }
+    }
+    s.road.seed = r.integer("seed", s.road.seed);
+    if (r.has("path")) {
+      const std::filesystem::path p(r.text("path", ""));
+      s.road.csv_path = (p.is_absolute() || base_dir.empty()) ? p.string() : (std::filesystem::path(base_dir) / p).string();
+    }
+    if (s.road.kind == RoadSpec::Kind::kCsv && s.road.csv_path.empty()) r.fail("path", "a csv road needs a 'path'");
+    if (r.has("events")) {
+      const json& ev = r.raw("events");
+      const std::string path = r.child_path("events");
+      if (!ev.is_array()) throw ScenarioError(source + ": field '" + path + "': expected an array");
+      for (std::size_t k = 0; k < ev.size(); ++k) s.road.events.push_back(read_event(Fields(ev[k], path + "[" + std::to_string(k) + "]", source)));
+    }
+    r.finish();
+  }
+
+  if (top.has("sensors")) {
+    Fields se = top.object("sensors");
+    s.sensors.rate_hz = se.number("rate_hz", s.sensors.rate_hz, 1.0, 1e5);
+    s.sensors.noise_on = se.boolean("noise", s.sensors.noise_on);
+    s.sensors.noise_scale = se.number("noise_scale", s.sensors.noise_scale, 0.0, 100.0);
+    if (se.has("deflection")) s.sensors.deflection_m = read_channel(se.object("deflection"), "m", s.sensors.deflection_m);
+    if (se.has("heave")) s.sensors.heave_m = read_channel(se.object("heave"), "m", s.sensors.heave_m);
+    if (se.has("roll")) s.sensors.roll_rad = read_channel(se.object("roll"), "rad", s.sensors.roll_rad);
+    if (se.has("lateral_accel"))
+      s.sensors.lateral_accel_mps2 = read_channel(se.object("lateral_accel"), "mps2", s.sensors.lateral_accel_mps2);
+    se.finish();
+  }
+
+  if (top.has("observer")) {
+    Fields o = top.object("observer");
+    ObserverSpec& ob = s.observer;
+    ob.rate_hz = o.number("rate_hz", ob.rate_hz, 10.0, 1e5);
+    ob.bandwidth_hz = o.number("bandwidth_hz", ob.bandwidth_hz, 0.1, 1000.0);
+    ob.damping = o.number("damping", ob.damping, 0.05, 10.0);
+    ob.switching = o.text("switching", ob.switching, {"saturation", "sign"});
+    ob.initial_deflection_error_m = o.number("initial_deflection_error_m", ob.initial_deflection_error_m, -0.2, 0.2);
+    ob.initial_heave_error_m = o.number("initial_heave_error_m", ob.initial_heave_error_m, -0.2, 0.2);
+    ob.initial_roll_error_rad = o.number("initial_roll_error_rad", ob.initial_roll_error_rad, -0.2, 0.2);
+    o.finish();
+  }
+
+  if (top.has("output")) {
+    Fields out = top.object("output");
+    s.output_rate_hz = out.number("rate_hz", s.output_rate_hz, 0.1, 1e5);
+    s.metrics_start_s = out.number("metrics_start_s", s.metrics_start_s, 0.0, 3600.0);
+    out.finish();
+  }
+  top.finish();
+
+  // Cross-field checks, named after the field a user would change.
+  if (s.sensors.rate_hz > s.observer.rate_hz) top.fail("sensors.rate_hz", "sensors cannot sample faster than the observer runs");
+  if (s.plant_rate_hz < s.observer.rate_hz) top.fail("plant_rate_hz", "the plant must run at least as fast as the observer");
+  const double ratio = s.plant_rate_hz / s.observer.rate_hz;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9) top.fail("plant_rate_hz", "must be a whole multiple of observer.rate_hz");
+  if (s.metrics_start_s >= s.duration_s) top.fail("output.metrics_start_s", "must be before duration_s");
+}
+
+// Byte offset -> "line L, column C" for nlohmann's parse errors.
+std::string position_of(const std::string& text, std::size_t byte) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return "line " + std::to_string(line) + ", column " + std::to_string(col);
+}
+
+}  // namespace
+
+std::vector<std::string> builtin_scenario_names() { return {"default"}; }
+
+Scenario builtin_scenario(const std::string& name) {
+  if (name == "default") return Scenario{};
+  std::string list;
+  for (const auto& n : builtin_scenario_names()) list += (list.empty() ? "" : ", ") + n;
+  throw ScenarioError("unknown scenario '" + name + "' (built in: " + list + "; or give a path to a .json file)");
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& source, const std::string& base_dir) {
+  json root;
+  try {
+    root = json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(source + ": " + position_of(text, e.byte == 0 ? 0 : e.byte - 1) + ": not valid JSON (" +
+                        std::string(e.what()).substr(std::string(e.what()).find(':') + 2) + ")");
+  }
+  Scenario s{};
+  read_into(s, root, source, base_dir);
+  return s;
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return parse_scenario(buf.str(), path, dir);
+}
+
+std::string scenario_to_json(const Scenario& s) {
+  json j;
+  j["name"] = s.name;
+  j["duration_s"] = s.duration_s;
+  j["plant"] = s.plant;
+  j["plant_rate_hz"] = s.plant_rate_hz;
+  j["seed"] = s.seed;
+  json prof = json::array();
+  for (const auto& p : s.speed) prof.push_back({{"t_s", p.t_s}, {"kmh", p.speed_mps / kKmhToMps}});
+  j["speed"] = {{"profile", prof}};
+  static const char* kinds[] = {"straight", "steady_turn", "single_lane_change", "double_lane_change"};
+  j["manoeuvre"] = {{"type", kinds[static_cast<int>(s.manoeuvre.kind)]}, {"start_s", s.manoeuvre.start_s},
+                    {"period_s", s.manoeuvre.period_s}, {"gap_s", s.manoeuvre.gap_s},
+                    {"ramp_s", s.manoeuvre.ramp_s}, {"peak_mps2", s.manoeuvre.peak_mps2}};
+  static const char* road_kinds[] = {"iso8608", "csv", "flat"};
+  json road = {{"type", road_kinds[static_cast<int>(s.road.kind)]},
+               {"class", std::string(1, static_cast<char>('A' + static_cast<int>(s.road.road_class)))},
+               {"seed", s.road.seed}};
+  if (!s.road.csv_path.empty()) road["path"] = s.road.csv_path;
+  json events = json::array();
+  for (const auto& e : s.road.events) {
+    static const char* ek[] = {"bump", "pothole", "step"};
+    static const char* et[] = {"left", "right", "both"};
+    events.push_back({{"kind", ek[static_cast<int>(e.kind)]}, {"track", et[static_cast<int>(e.track)]},
+                      {"position_m", e.position_m}, {"length_m", e.length_m}, {"height_m", e.height_m}});
+  }
+  road["events"] = events;
+  j["road"] = road;
+  const auto ch = [](const ChannelNoise& c, const std::string& u) {
+    return json{{"sigma_" + u, c.sigma}, {"quantum_" + u, c.quantum}, {"bias_" + u, c.bias}};
+  };
+  j["sensors"] = {{"rate_hz", s.sensors.rate_hz},
+                  {"noise", s.sensors.noise_on},
+                  {"noise_scale", s.sensors.noise_scale},
+                  {"deflection", ch(s.sensors.deflection_m, "m")},
+                  {"heave", ch(s.sensors.heave_m, "m")},
+                  {"roll", ch(s.sensors.roll_rad, "rad")},
+                  {"lateral_accel", ch(s.sensors.lateral_accel_mps2, "mps2")}};
+  j["observer"] = {{"rate_hz", s.observer.rate_hz},
+                   {"bandwidth_hz", s.observer.bandwidth_hz},
+                   {"damping", s.observer.damping},
+                   {"switching", s.observer.switching},
+                   {"initial_deflection_error_m", s.observer.initial_deflection_error_m},
+                   {"initial_heave_error_m", s.observer.initial_heave_error_m},
+                   {"initial_roll_error_rad", s.observer.initial_roll_error_rad}};
+  j["output"] = {{"rate_hz", s.output_rate_hz}, {"metrics_start_s", s.metrics_start_s}};
+  return j.dump(2) + "\n";
+}
+
+double speed_mps(const std::vector<SpeedPoint>& speed, double t_s) {
+  if (speed.empty()) return 0.0;
+  if (t_s <= speed.front().t_s) return speed.front().speed_mps;
+  for (std::size_t k = 1; k < speed.size(); ++k) {
+    if (t_s < speed[k].t_s) {
+      const double f = (t_s - speed[k - 1].t_s) / (speed[k].t_s - speed[k - 1].t_s);
+      return speed[k - 1].speed_mps + f * (speed[k].speed_mps - speed[k - 1].speed_mps);
+    }
+  }
+  return speed.back().speed_mps;
+}
+
+double distance_m(const std::vector<SpeedPoint>& speed, double t_s) {
+  if (speed.empty() || t_s <= 0.0) return 0.0;
+  // Before the first point the first speed holds; each segment is a trapezoid; after the last
+  // point the last speed holds.
+  double x = 0.0, t = 0.0;
+  for (std::size_t k = 0; k <= speed.size(); ++k) {
+    const double seg_end = k < speed.size() ? speed[k].t_s : t_s;
+    const double t1 = std::min(seg_end, t_s);
+    if (t1 > t) x += 0.5 * (speed_mps(speed, t) + speed_mps(speed, t1)) * (t1 - t);
+    t = std::max(t, t1);
+    if (t >= t_s) break;
+  }
+  return x;
+}
+
+double lateral_accel_mps2(const Manoeuvre& m, double t_s) {
+  const double t = t_s - m.start_s;
+  switch (m.kind) {
+    case Manoeuvre::Kind::kStraight:
+      return 0.0;
+    case Manoeuvre::Kind::kSteadyTurn:
+      if (t <= 0.0) return 0.0;
+      return m.ramp_s > 0.0 && t < m.ramp_s ? m.peak_mps2 * t / m.ramp_s : m.peak_mps2;
+    case Manoeuvre::Kind::kSingleLaneChange:
+      return (t > 0.0 && t < m.period_s) ? m.peak_mps2 * std::sin(2.0 * kPi * t / m.period_s) : 0.0;
+    case Manoeuvre::Kind::kDoubleLaneChange: {
+      if (t > 0.0 && t < m.period_s) return m.peak_mps2 * std::sin(2.0 * kPi * t / m.period_s);
+      const double t2 = t - m.period_s - m.gap_s;  // back to the original lane: the mirror image
+      if (t2 > 0.0 && t2 < m.period_s) return -m.peak_mps2 * std::sin(2.0 * kPi * t2 / m.period_s);
+      return 0.0;
+    }
+  }
+  return 0.0;
+}
+
+}  // namespace wheelload::scenario

@@ -1,0 +1,122 @@
+// wheelload-sim: runs a scenario (the plant, its road and sensors) against the observer and
+// writes timeseries.csv, summary.json and the resolved scenario.json into --out.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "wheelload/harness/simulation.hpp"
+#include "wheelload/road/road_profile.hpp"
+#include "wheelload/scenario/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using wheelload::harness::Summary;
+
+wheelload::scenario::Scenario resolve_scenario(const std::string& arg) {
+  for (const auto& name : wheelload::scenario::builtin_scenario_names()) {
+    if (arg == name) return wheelload::scenario::builtin_scenario(name);
+  }
+  if (fs::exists(arg)) return wheelload::scenario::load_scenario_file(arg);
+  return wheelload::scenario::builtin_scenario(arg);  // throws, listing the built-in names
+}
+
+void print_summary(const Summary& s) {
+  static const char* kWheel[6] = {"front left ", "front right", "rear left  ", "rear right ", "trailer L  ", "trailer R  "};
+  fmt::print("wheelload-sim: scenario '{}', plant {}, estimator {}, {:.1f} s at {:.0f} Hz ({:.2f} s wall)\n",
+             s.scenario, s.plant, s.estimator, s.duration_s, s.observer_rate_hz, s.wall_time_s);
+  fmt::print("  wheel load RMS error (after {:.2f} s):\n", s.metrics_start_s);
+  for (int i = 0; i < 6; ++i) {
+    fmt::print("    {}  {:8.0f} N  {:6.2f} % of {:7.0f} N static   (direct eq. 5 on raw q: {:6.2f} %)\n", kWheel[i],
+               s.wheel_load_rms_error_N[i], s.wheel_load_rms_error_pct[i], s.static_load_N[i], s.direct_load_rms_error_pct[i]);
+  }
+  fmt::print("  vehicle LTR error: RMS {:.4f}, max {:.4f} (true |LTR| up to {:.3f})\n", s.ltr_rms_error,
+             s.ltr_max_abs_error, s.ltr_true_max_abs);
+  if (s.convergence_time_s >= 0.0) {
+    fmt::print("  convergence: every |x~1| inside its noise band from {:.3f} s on\n", s.convergence_time_s);
+  } else {
+    fmt::print("  convergence: NOT reached (|x~1| still outside its noise band at the end)\n");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"wheelload-sim: simulate a tractor-semitrailer on a road and score the wheel-load observer"};
+  std::string scenario_arg = "default";
+  std::string out_dir;
+  std::string plant_override;
+  double duration_override = 0.0;
+  long long seed_override = -1;
+  bool quiet = false;
+  bool list = false;
+  app.add_option("--scenario", scenario_arg, "built-in scenario name or path to a scenario .json file")
+      ->capture_default_str();
+  app.add_option("--out", out_dir, "output folder (created if missing)");
+  app.add_option("--plant", plant_override, "override the scenario's plant")->check(CLI::IsMember({"8dof", "10dof"}));
+  app.add_option("--duration", duration_override, "override the scenario's duration (s)")->check(CLI::Range(0.01, 3600.0));
+  app.add_option("--seed", seed_override, "override the sensor-noise seed")->check(CLI::NonNegativeNumber);
+  app.add_flag("--quiet", quiet, "print nothing but errors");
+  app.add_flag("--list", list, "list the built-in scenarios and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  if (list) {
+    for (const auto& n : wheelload::scenario::builtin_scenario_names()) std::cout << n << "\n";
+    return 0;
+  }
+  if (out_dir.empty()) {
+    std::cerr << "wheelload-sim: --out DIR is required (where timeseries.csv and summary.json go)\n";
+    return 2;
+  }
+  try {
+    wheelload::scenario::Scenario s = resolve_scenario(scenario_arg);
+    if (!plant_override.empty()) s.plant = plant_override;
+    if (duration_override > 0.0) {
+      s.duration_s = duration_override;
+      if (s.metrics_start_s >= s.duration_s) s.metrics_start_s = 0.0;
+    }
+    if (seed_override >= 0) s.seed = static_cast<std::uint64_t>(seed_override);
+
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir)) {
+      std::cerr << "wheelload-sim: --out " << out_dir << ": cannot create the folder"
+                << (ec ? ": " + ec.message() : std::string()) << "\n";
+      return 1;
+    }
+    const auto params = wheelload::observer::reference_vehicle();
+    auto estimator = wheelload::harness::make_observer_estimator(s, params);
+    const bool show_progress = !quiet && isatty(STDERR_FILENO);
+    const auto progress = [&](double t, double total) {
+      if (show_progress) fmt::print(stderr, "\r  simulating: {:5.1f} / {:.1f} s", t, total);
+      else if (!quiet) fmt::print(stderr, "  simulating: {:5.1f} / {:.1f} s\n", t, total);
+    };
+    const auto result = wheelload::harness::run(s, params, *estimator, progress);
+    if (show_progress) fmt::print(stderr, "\r{:40}\r", "");
+    // The results appear only once complete: each file is written to a temporary name first.
+    wheelload::harness::write_file_atomically((fs::path(out_dir) / "scenario.json").string(),
+                                              wheelload::scenario::scenario_to_json(s));
+    wheelload::harness::write_timeseries_csv((fs::path(out_dir) / "timeseries.csv").string(), result.rows);
+    wheelload::harness::write_summary_json((fs::path(out_dir) / "summary.json").string(), result.summary);
+    if (!quiet) {
+      print_summary(result.summary);
+      fmt::print("  wrote {}/timeseries.csv, summary.json, scenario.json\n", out_dir);
+    }
+    return 0;
+  } catch (const wheelload::scenario::ScenarioError& e) {
+    std::cerr << "wheelload-sim: bad scenario: " << e.what() << "\n";
+    return 2;
+  } catch (const wheelload::road::ProfileError& e) {
+    std::cerr << "wheelload-sim: bad road profile: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "wheelload-sim: " << e.what() << "\n";
+    return 1;
+  }
+}
