@@ -24,9 +24,11 @@ endif()
 # Firmware: the observer core (Eigen + freestanding std only) and, later, the application.
 add_subdirectory(firmware)
 
+# hal/ on both sides: host backends for host builds; on MCU builds (WHEELLOAD_HOST=OFF with
+# toolchain/cortex-m*.cmake) hal/mcu, whose QEMU tests carry the ctest label `target`.
+enable_testing()
+add_subdirectory(hal)
 if(WHEELLOAD_HOST)
-  enable_testing()
-  add_subdirectory(hal)
   add_subdirectory(host_sim)
   add_subdirectory(tests)
 endif()

@@ -1,4 +1,8 @@
-# Hardware abstraction layer: interfaces in hal/include, one folder per backend.
+# Hardware abstraction layer: interfaces in hal/include (no OS headers), one folder per backend.
+add_library(wheelload_hal INTERFACE)
+add_library(wheelload::hal ALIAS wheelload_hal)
+target_include_directories(wheelload_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
 foreach(backend memory socketcan candump_log mcu)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${backend}/CMakeLists.txt)
     add_subdirectory(${backend})

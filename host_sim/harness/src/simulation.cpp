@@ -23,50 +23,72 @@ using observer::kWheelCount;
 using Model8 = observer::VehicleModel<double, 1>;
 
 // ---------------------------------------------------------------- the in-process observer
+// NB = 1: the seed's 8-dof observer; NB = 2: the remedy with measured semitrailer heave and roll.
+template <int NB>
 class ObserverEstimator final : public Estimator {
+  using Model = observer::VehicleModel<double, NB>;
+  using Vec = typename Model::Vector;
+
  public:
   ObserverEstimator(const scenario::Scenario& s, const observer::VehicleParams& p)
-      : model_(p),
-        smo_(model_, observer::tune_gains<double, 8>(observer_boundary_layer(s.sensors),
-                                                     2.0 * 3.14159265358979323846 * s.observer.bandwidth_hz,
-                                                     s.observer.damping,
-                                                     s.observer.switching == "sign" ? observer::SwitchFunction::kSign
-                                                                                    : observer::SwitchFunction::kSaturation)),
-        spec_(s.observer) {}
+      : model_(p), smo_(model_, gains(s)), spec_(s.observer) {}
 
   std::string name() const override {
-    return std::string("smo-8dof-") + (spec_.switching == "sign" ? "sign" : "saturation");
+    return std::string("smo-") + (NB == 1 ? "8dof-" : "10dof-") + (spec_.switching == "sign" ? "sign" : "saturation");
   }
 
   void start(const SensorSample& first) override {
-    Vec8 x1 = first.y;
+    Vec x1 = measured(first);
     for (int i = 0; i < kWheelCount; ++i) x1[i] += spec_.initial_deflection_error_m;
-    x1[6] += spec_.initial_heave_error_m;
-    x1[7] += spec_.initial_roll_error_rad;
-    smo_.reset(x1, Vec8::Zero());
+    for (int b = 0; b < NB; ++b) {
+      x1[Model::heave_index(b)] += spec_.initial_heave_error_m;
+      x1[Model::roll_index(b)] += spec_.initial_roll_error_rad;
+    }
+    smo_.reset(x1, Vec::Zero());
   }
 
   Estimate estimate(const SensorSample& now) override {
     Estimate e;
-    e.q = smo_.x1();
-    e.qd = smo_.x2();
-    e.loads = observer::estimate_loads(model_, e.q, e.qd, inputs(now));
+    e.q = smo_.x1().template head<8>();
+    e.qd = smo_.x2().template head<8>();
+    e.loads = observer::estimate_loads(model_, smo_.x1(), smo_.x2(), inputs(now));
     return e;
   }
 
-  void update(const SensorSample& now, double dt_s) override { smo_.step(now.y, inputs(now), dt_s); }
+  void update(const SensorSample& now, double dt_s) override { smo_.step(measured(now), inputs(now), dt_s); }
 
  private:
-  static Model8::Inputs inputs(const SensorSample& now) {
-    Model8::Inputs in;
+  static observer::ObserverGains<double, Model::kDof> gains(const scenario::Scenario& s) {
+    const Vec8 b8 = observer_boundary_layer(s.sensors);
+    Vec band;
+    band.template head<8>() = b8;
+    if constexpr (NB == 2) {
+      band[8] = b8[6];
+      band[9] = b8[7];
+    }
+    return observer::tune_gains<double, Model::kDof>(
+        band, 2.0 * 3.14159265358979323846 * s.observer.bandwidth_hz, s.observer.damping,
+        s.observer.switching == "sign" ? observer::SwitchFunction::kSign : observer::SwitchFunction::kSaturation);
+  }
+  static Vec measured(const SensorSample& now) {
+    Vec y;
+    y.template head<8>() = now.y;
+    if constexpr (NB == 2) {
+      y[8] = now.semitrailer_heave_m;
+      y[9] = now.semitrailer_roll_rad;
+    }
+    return y;
+  }
+  static typename Model::Inputs inputs(const SensorSample& now) {
+    typename Model::Inputs in;
     in.road_m = now.road_m;
     in.road_rate_mps = now.road_rate_mps;
     in.lateral_accel_mps2 = now.lateral_accel_mps2;
     return in;
   }
 
-  Model8 model_;
-  observer::SlidingModeObserver<Model8> smo_;
+  Model model_;
+  observer::SlidingModeObserver<Model> smo_;
   scenario::ObserverSpec spec_;
 };
 
@@ -136,7 +158,8 @@ struct RunningRms {
 }  // namespace
 
 std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p) {
-  return std::make_unique<ObserverEstimator>(s, p);
+  if (s.observer.model == "10dof") return std::make_unique<ObserverEstimator<2>>(s, p);
+  return std::make_unique<ObserverEstimator<1>>(s, p);
 }
 
 Vec8 observer_boundary_layer(const scenario::SensorSpec& sensors) {
@@ -214,6 +237,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     const plant::PlantOutputs truth = plant->outputs(in);
     if (k % sensor_hold == 0) {
       sample.y = sensors.measure_q(truth.measured_q);
+      sample.semitrailer_heave_m = sensors.measure(truth.semitrailer_heave_m, s.sensors.heave_m);
+      sample.semitrailer_roll_rad = sensors.measure(truth.semitrailer_roll_rad, s.sensors.roll_rad);
       sample.lateral_accel_mps2 = sensors.measure(in.lateral_accel_mps2, s.sensors.lateral_accel_mps2);
     }
     sample.t_s = t;

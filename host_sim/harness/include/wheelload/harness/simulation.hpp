@@ -23,6 +23,10 @@ using observer::WheelVector;
 struct SensorSample {
   double t_s = 0.0;
   Vec8 y = Vec8::Zero();                       ///< measured q = [q1..q6, z, theta] (m, m, rad)
+  /// Semitrailer heave (m) and roll (rad), measured with the heave/roll sensor specification;
+  /// only the remedy observer (observer.model = "10dof") uses them.
+  double semitrailer_heave_m = 0.0;
+  double semitrailer_roll_rad = 0.0;
   WheelVector<double> road_m = WheelVector<double>::Zero();  ///< road elevation under each wheel
   /// Road rate: a central difference over one observer period, which a previewed road allows
   /// (the profile ahead of each axle is known before the axle reaches it).
@@ -51,8 +55,10 @@ class Estimator {
   virtual void update(const SensorSample& now, double dt_s) = 0;
 };
 
-/// The sliding-mode observer in this process, on the seed's 8-dof model, tuned by the rule
-/// of docs/model.md from the scenario's sensor specification and started with its initial error.
+/// The sliding-mode observer in this process, tuned by the rule of docs/model.md from the
+/// scenario's sensor specification and started with its initial error: on the seed's 8-dof
+/// model (observer.model = "8dof"), or on the 10-dof model with measured semitrailer heave
+/// and roll (observer.model = "10dof", the remedy for the semitrailer's own roll).
 std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p);
 
 /// One row of timeseries.csv.

@@ -56,6 +56,9 @@ struct ObserverSpec {
   double bandwidth_hz = 15.0;   ///< omega / 2 pi of the tuning rule (docs/model.md, "Gains")
   double damping = 1.0;         ///< zeta of the tuning rule
   std::string switching = "saturation";  ///< "saturation" (boundary layer) or "sign" (the seed's)
+  /// "8dof": the seed's model and measurements; "10dof": adds the semitrailer's heave and roll,
+  /// measured (the remedy for the semitrailer's own roll, docs/results.md).
+  std::string model = "8dof";
   double initial_deflection_error_m = 0.010;
   double initial_heave_error_m = 0.010;
   double initial_roll_error_rad = 0.005;

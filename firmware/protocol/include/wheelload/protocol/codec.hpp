@@ -1,0 +1,91 @@
+#pragma once
+/// Encoding and decoding of the protocol table's signals (little-endian bit fields with
+/// J1939 not-available and error codes). Header-only, no allocation, no I/O.
+#include <cmath>
+#include <cstdint>
+
+#include "wheelload/protocol/protocol_table.hpp"
+
+namespace wheelload::protocol {
+
+/// The raw bits of a little-endian field of `bits` (<= 32) starting at `start_bit`.
+inline std::uint32_t extract_raw(const std::uint8_t* data, std::uint8_t start_bit, std::uint8_t bits) {
+  std::uint64_t word = 0;
+  for (int b = 7; b >= 0; --b) word = (word << 8) | data[b];
+  const std::uint64_t mask = bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull);
+  return static_cast<std::uint32_t>((word >> start_bit) & mask);
+}
+
+/// Writes `raw` into the field, leaving the other bits as they are.
+inline void insert_raw(std::uint8_t* data, std::uint8_t start_bit, std::uint8_t bits, std::uint32_t raw) {
+  std::uint64_t word = 0;
+  for (int b = 7; b >= 0; --b) word = (word << 8) | data[b];
+  const std::uint64_t mask = (bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull)) << start_bit;
+  word = (word & ~mask) | ((static_cast<std::uint64_t>(raw) << start_bit) & mask);
+  for (int b = 0; b < 8; ++b) data[b] = static_cast<std::uint8_t>(word >> (8 * b));
+}
+
+enum class SignalStatus : std::uint8_t {
+  kValid,
+  kNotAvailable,  ///< the sender says it has no value
+  kError,         ///< the sender flags an error
+  kOutOfRange,    ///< a valid-looking raw value outside the table's physical range, or reserved
+};
+
+template <typename S>
+struct Decoded {
+  S value;  ///< physical value; 0 unless status == kValid
+  SignalStatus status;
+};
+
+/// Decodes one signal of a frame's data.
+template <typename S>
+Decoded<S> decode_signal(const SignalDef& sig, const std::uint8_t* data) {
+  const std::uint32_t raw = extract_raw(data, sig.start_bit, sig.bits);
+  switch (classify_raw(raw, sig.bits)) {
+    case RawState::kNotAvailable:
+      return {S(0), SignalStatus::kNotAvailable};
+    case RawState::kError:
+      return {S(0), SignalStatus::kError};
+    case RawState::kReserved:
+      return {S(0), SignalStatus::kOutOfRange};
+    case RawState::kValid:
+      break;
+  }
+  const S value = static_cast<S>(raw) * static_cast<S>(sig.scale) + static_cast<S>(sig.offset);
+  // Half a resolution step of slack: the range ends need not sit exactly on the raw grid.
+  const S slack = static_cast<S>(0.5 * sig.scale);
+  if (value < static_cast<S>(sig.min) - slack || value > static_cast<S>(sig.max) + slack) {
+    return {S(0), SignalStatus::kOutOfRange};
+  }
+  return {value, SignalStatus::kValid};
+}
+
+/// The raw value for a physical value: not available when `available` is false, the error
+/// code for a non-finite value or one outside the table's range (never clipped silently).
+template <typename S>
+std::uint32_t encode_signal(const SignalDef& sig, S value, bool available = true) {
+  if (!available) return not_available_raw(sig.bits);
+  if (!std::isfinite(value)) return error_raw(sig.bits);
+  const double slack = 0.5 * sig.scale;
+  const double v = static_cast<double>(value);
+  if (v < sig.min - slack || v > sig.max + slack) return error_raw(sig.bits);
+  double raw = std::floor((v - sig.offset) / sig.scale + 0.5);
+  if (raw < 0.0) raw = 0.0;
+  const double top = static_cast<double>(max_valid_raw(sig.bits));
+  if (raw > top) raw = top;
+  return static_cast<std::uint32_t>(raw);
+}
+
+/// Fills a frame's 8 data bytes: every byte starts as 0xFF (J1939: unused bits are 1), then
+/// each signal is written from `values` (physical, table order) and `available` flags.
+template <typename S>
+void encode_message(const MessageDef& msg, const S* values, const bool* available, std::uint8_t* data) {
+  for (int b = 0; b < 8; ++b) data[b] = 0xFF;
+  for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
+    const SignalDef& sig = msg.signals[k];
+    insert_raw(data, sig.start_bit, sig.bits, encode_signal(sig, values[k], available ? available[k] : true));
+  }
+}
+
+}  // namespace wheelload::protocol

@@ -1,0 +1,56 @@
+#pragma once
+/// SAE J1939 identifier arithmetic and the raw-value conventions (valid / error / not available).
+/// Decoding is by PGN; the source address is data (tools that match exact identifiers break
+/// when a node's address changes).
+#include <cstdint>
+
+namespace wheelload::protocol {
+
+/// 29-bit J1939 identifier from its parts. For PDU1 PGNs (PF < 240) the PS byte of `pgn` must
+/// be 0 and `destination` is placed there; for PDU2 it is ignored.
+constexpr std::uint32_t make_j1939_id(std::uint8_t priority, std::uint32_t pgn, std::uint8_t source,
+                                      std::uint8_t destination = 0xFF) {
+  const std::uint32_t pf = (pgn >> 8) & 0xFFu;
+  const std::uint32_t pgn_field = pf < 240 ? ((pgn & 0x3FF00u) | destination) : (pgn & 0x3FFFFu);
+  return (static_cast<std::uint32_t>(priority & 0x7u) << 26) | (pgn_field << 8) | source;
+}
+
+/// The PGN of a 29-bit identifier (PDU1: the destination byte is cleared).
+constexpr std::uint32_t pgn_of(std::uint32_t id) {
+  const std::uint32_t pgn = (id >> 8) & 0x3FFFFu;
+  return ((pgn >> 8) & 0xFFu) < 240 ? (pgn & 0x3FF00u) : pgn;
+}
+constexpr std::uint8_t source_of(std::uint32_t id) { return static_cast<std::uint8_t>(id & 0xFFu); }
+constexpr std::uint8_t priority_of(std::uint32_t id) { return static_cast<std::uint8_t>((id >> 26) & 0x7u); }
+
+/// What a raw field holds, by the J1939 ranges for its width (SAE J1939-71):
+/// 16 bit: 0x0000-0xFAFF valid, 0xFE00-0xFEFF error, 0xFF00-0xFFFF not available;
+/// 8 bit: 0x00-0xFA valid, 0xFE error, 0xFF not available; 2 bit: 0-1 valid, 2 error, 3 n/a.
+enum class RawState : std::uint8_t { kValid, kError, kNotAvailable, kReserved };
+
+constexpr RawState classify_raw(std::uint32_t raw, std::uint8_t bits) {
+  if (bits == 2) return raw == 3 ? RawState::kNotAvailable : (raw == 2 ? RawState::kError : RawState::kValid);
+  if (bits == 8) {
+    if (raw == 0xFF) return RawState::kNotAvailable;
+    if (raw == 0xFE) return RawState::kError;
+    return raw <= 0xFA ? RawState::kValid : RawState::kReserved;
+  }
+  if (bits == 16) {
+    if (raw >= 0xFF00) return RawState::kNotAvailable;
+    if (raw >= 0xFE00) return RawState::kError;
+    return raw <= 0xFAFF ? RawState::kValid : RawState::kReserved;
+  }
+  // Other widths (counters, bit fields) have no reserved ranges in this protocol.
+  return RawState::kValid;
+}
+
+/// The largest valid raw value of a field of `bits` width.
+constexpr std::uint32_t max_valid_raw(std::uint8_t bits) {
+  return bits == 16 ? 0xFAFFu : (bits == 8 ? 0xFAu : (bits == 2 ? 1u : ((1u << bits) - 1u)));
+}
+constexpr std::uint32_t not_available_raw(std::uint8_t bits) { return bits >= 32 ? 0xFFFFFFFFu : ((1u << bits) - 1u); }
+constexpr std::uint32_t error_raw(std::uint8_t bits) {
+  return bits == 16 ? 0xFE00u : (bits == 8 ? 0xFEu : (bits == 2 ? 2u : ((1u << bits) - 2u)));
+}
+
+}  // namespace wheelload::protocol

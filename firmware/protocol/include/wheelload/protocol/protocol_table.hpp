@@ -1,0 +1,204 @@
+#pragma once
+/// The protocol table: every frame and signal wheelload reads or writes, the single source of
+/// truth from which the codec works and wheelload.dbc is generated (tools/wheelload-dbc; a test
+/// checks the committed DBC is current). docs/protocol.md explains each choice.
+///
+/// All multi-byte signals are little-endian (Intel), start_bit counts from bit 0 of byte 0.
+#include <cstdint>
+
+#include "wheelload/protocol/j1939.hpp"
+
+namespace wheelload::protocol {
+
+enum class Direction : std::uint8_t { kToEcu, kFromEcu };
+
+struct SignalDef {
+  const char* name;
+  std::uint8_t start_bit;
+  std::uint8_t bits;
+  double scale;
+  double offset;
+  double min;  ///< physical range of valid values
+  double max;
+  const char* unit;
+  const char* comment;
+};
+
+struct MessageDef {
+  const char* name;
+  std::uint32_t pgn;
+  std::uint8_t priority;
+  std::uint8_t default_source;
+  std::uint8_t dlc;
+  std::uint16_t period_ms;  ///< nominal transmit period
+  Direction direction;
+  const SignalDef* signals;
+  std::uint8_t signal_count;
+  const char* comment;
+};
+
+/// Default source addresses (configurable in the firmware; docs/protocol.md).
+inline constexpr std::uint8_t kSaEngine = 0x00;           ///< sends CCVS
+inline constexpr std::uint8_t kSaBrakes = 0x0B;           ///< brake system controller: VDC2
+inline constexpr std::uint8_t kSaSuspensionSensors = 0x2F;
+inline constexpr std::uint8_t kSaRoadSensor = 0x30;       ///< road profile sensor or bench road source
+inline constexpr std::uint8_t kSaWheelload = 0x3A;        ///< the wheelload ECU
+
+// Suspension deflection and body motion: 10 um / 10 urad per bit around a -0.32 offset gives
+// +-0.32 m (rad) with room to spare and 0.01 mm resolution, finer than the sensors' 0.05 mm.
+#define WL_DEFLECTION(name, start, comment) \
+  SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, "m", comment }
+
+inline constexpr SignalDef kSuspensionASignals[] = {
+    WL_DEFLECTION("Q1_FrontLeftDeflection", 0, "suspension extension from static, + = rebound"),
+    WL_DEFLECTION("Q2_FrontRightDeflection", 16, "suspension extension from static, + = rebound"),
+    WL_DEFLECTION("Q3_RearLeftDeflection", 32, "suspension extension from static, + = rebound"),
+    WL_DEFLECTION("Q4_RearRightDeflection", 48, "suspension extension from static, + = rebound"),
+};
+inline constexpr SignalDef kSuspensionBSignals[] = {
+    WL_DEFLECTION("Q5_TrailerLeftDeflection", 0, "suspension extension from static, + = rebound"),
+    WL_DEFLECTION("Q6_TrailerRightDeflection", 16, "suspension extension from static, + = rebound"),
+    WL_DEFLECTION("Z_TractorHeave", 32, "tractor roll-axis heave from static, + = up"),
+    SignalDef{"Theta_TractorRoll", 48, 16, 1e-5, -0.32, -0.32, 0.32255, "rad", "tractor roll, + = left side up"},
+};
+// J1939-71 CCVS (PGN 65265): only SPN 84 is used; the other bytes are sent as not available.
+inline constexpr SignalDef kCcvsSignals[] = {
+    SignalDef{"WheelBasedVehicleSpeed", 8, 16, 1.0 / 256.0, 0.0, 0.0, 250.996, "km/h", "SPN 84"},
+};
+// J1939-71 VDC2 (PGN 61449): the lateral acceleration (SPN 1809) drives the observer.
+inline constexpr SignalDef kVdc2Signals[] = {
+    SignalDef{"SteeringWheelAngle", 0, 16, 1.0 / 1024.0, -31.374, -31.374, 31.374, "rad", "SPN 1807 (not used)"},
+    SignalDef{"YawRate", 24, 16, 1.0 / 8192.0, -3.92, -3.92, 3.92, "rad/s", "SPN 1808 (not used)"},
+    SignalDef{"LateralAcceleration", 40, 16, 1.0 / 2048.0, -15.687, -15.687, 15.687, "m/s^2", "SPN 1809, + = left"},
+    SignalDef{"LongitudinalAcceleration", 56, 8, 0.1, -12.5, -12.5, 12.5, "m/s^2", "SPN 1810 (not used)"},
+};
+#define WL_ROAD(name, start, comment) \
+  SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, "m", comment }
+inline constexpr SignalDef kRoadPreviewSignals[] = {
+    WL_ROAD("RoadLeftAhead", 0, "road elevation of the left wheel path at the preview point"),
+    WL_ROAD("RoadRightAhead", 16, "road elevation of the right wheel path at the preview point"),
+};
+inline constexpr SignalDef kRoadWheelASignals[] = {
+    WL_ROAD("U1_RoadFrontLeft", 0, "road under the wheel (bench)"),
+    WL_ROAD("U2_RoadFrontRight", 16, "road under the wheel (bench)"),
+    WL_ROAD("U3_RoadRearLeft", 32, "road under the wheel (bench)"),
+    WL_ROAD("U4_RoadRearRight", 48, "road under the wheel (bench)"),
+};
+inline constexpr SignalDef kRoadWheelBSignals[] = {
+    WL_ROAD("U5_RoadTrailerLeft", 0, "road under the wheel (bench)"),
+    WL_ROAD("U6_RoadTrailerRight", 16, "road under the wheel (bench)"),
+};
+// Loads: 5 N per bit covers 0-321 kN per wheel station at 0.014 % of a front static load.
+#define WL_LOAD(name, start) \
+  SignalDef { name, start, 16, 5.0, 0.0, 0.0, 321275.0, "N", "estimated tyre vertical load" }
+#define WL_LTR(name, start, comment) \
+  SignalDef { name, start, 16, 1e-4, -3.2, -1.0, 1.0, "", comment }
+inline constexpr SignalDef kLoadsASignals[] = {
+    WL_LOAD("F1_FrontLeftLoad", 0), WL_LOAD("F2_FrontRightLoad", 16),
+    WL_LOAD("F3_RearLeftLoad", 32), WL_LOAD("F4_RearRightLoad", 48),
+};
+inline constexpr SignalDef kLoadsBSignals[] = {
+    WL_LOAD("F5_TrailerLeftLoad", 0),
+    WL_LOAD("F6_TrailerRightLoad", 16),
+    WL_LTR("LtrVehicle", 32, "whole-vehicle load transfer ratio (F_right - F_left) / sum"),
+};
+inline constexpr SignalDef kLtrSignals[] = {
+    WL_LTR("LtrAxle1", 0, "tractor front axle LTR"),
+    WL_LTR("LtrAxle2", 16, "tractor rear axle LTR"),
+    WL_LTR("LtrAxle3", 32, "semitrailer axle LTR"),
+    WL_LTR("LtrVehicleCopy", 48, "whole-vehicle LTR (same as in WL_LOADS_B)"),
+};
+#define WL_RATE(name, start, unit) \
+  SignalDef { name, start, 16, 1e-4, -3.2, -3.2, 3.2255, unit, "estimated rate (diagnostic)" }
+inline constexpr SignalDef kRatesASignals[] = {
+    WL_RATE("Q1d_FrontLeftRate", 0, "m/s"), WL_RATE("Q2d_FrontRightRate", 16, "m/s"),
+    WL_RATE("Q3d_RearLeftRate", 32, "m/s"), WL_RATE("Q4d_RearRightRate", 48, "m/s"),
+};
+inline constexpr SignalDef kRatesBSignals[] = {
+    WL_RATE("Q5d_TrailerLeftRate", 0, "m/s"), WL_RATE("Q6d_TrailerRightRate", 16, "m/s"),
+    WL_RATE("Zd_TractorHeaveRate", 32, "m/s"), WL_RATE("Thetad_TractorRollRate", 48, "rad/s"),
+};
+// J1939-71 Vehicle Weight (PGN 65258), one frame per axle.
+inline constexpr SignalDef kVehicleWeightSignals[] = {
+    SignalDef{"AxleLocation", 0, 8, 1.0, 0.0, 0.0, 250.0, "",
+              "SPN 928: high nibble axle number front to back (1-based), low nibble 0xF = whole axle"},
+    SignalDef{"AxleWeight", 8, 16, 0.5, 0.0, 0.0, 32127.5, "kg", "SPN 582"},
+    SignalDef{"TrailerWeight", 24, 16, 2.0, 0.0, 0.0, 128510.0, "kg", "SPN 180 (not available)"},
+    SignalDef{"CargoWeight", 40, 16, 2.0, 0.0, 0.0, 128510.0, "kg", "SPN 181 (not available)"},
+};
+inline constexpr SignalDef kStatusSignals[] = {
+    SignalDef{"ObserverConverged", 0, 2, 1, 0, 0, 1, "", "1 = every innovation inside its band for 50 ms"},
+    SignalDef{"DeflectionFresh", 2, 2, 1, 0, 0, 1, "", "1 = both suspension frames within their timeout"},
+    SignalDef{"SpeedFresh", 4, 2, 1, 0, 0, 1, "", "1 = CCVS within its timeout"},
+    SignalDef{"LateralAccelFresh", 6, 2, 1, 0, 0, 1, "", "1 = VDC2 within its timeout"},
+    SignalDef{"RoadFresh", 8, 2, 1, 0, 0, 1, "", "1 = road input within its timeout"},
+    SignalDef{"LoadsValid", 10, 2, 1, 0, 0, 1, "", "1 = load frames carry valid values"},
+    SignalDef{"RoadMode", 12, 2, 1, 0, 0, 1, "", "0 = preview sensor, 1 = per-wheel (bench)"},
+    SignalDef{"RejectedFrames", 16, 16, 1, 0, 0, 65535, "", "count of frames rejected (wrapping)"},
+    SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, 65535, "", "count of ticks that came late (wrapping)"},
+    SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, 255, "", "increments with every status frame"},
+    SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, 255, "", "observer restarts (input gaps, non-finite state)"},
+};
+
+#undef WL_DEFLECTION
+#undef WL_ROAD
+#undef WL_LOAD
+#undef WL_LTR
+#undef WL_RATE
+
+#define WL_MSG(name, pgn, prio, sa, period, dir, sigs, comment) \
+  MessageDef { name, pgn, prio, sa, 8, period, dir, sigs, static_cast<std::uint8_t>(sizeof(sigs) / sizeof(sigs[0])), comment }
+
+/// Message indices into kMessages.
+enum MessageId : std::uint8_t {
+  kMsgSuspensionA = 0,
+  kMsgSuspensionB,
+  kMsgCcvs,
+  kMsgVdc2,
+  kMsgRoadPreview,
+  kMsgRoadWheelA,
+  kMsgRoadWheelB,
+  kMsgLoadsA,
+  kMsgLoadsB,
+  kMsgLtr,
+  kMsgRatesA,
+  kMsgRatesB,
+  kMsgVehicleWeight,
+  kMsgStatus,
+  kMessageCount
+};
+
+inline constexpr MessageDef kMessages[kMessageCount] = {
+    WL_MSG("WL_SUSPENSION_A", 0xFF10, 3, kSaSuspensionSensors, 1, Direction::kToEcu, kSuspensionASignals,
+           "measured y: tractor suspension deflections"),
+    WL_MSG("WL_SUSPENSION_B", 0xFF11, 3, kSaSuspensionSensors, 1, Direction::kToEcu, kSuspensionBSignals,
+           "measured y: semitrailer deflections, tractor heave and roll"),
+    WL_MSG("CCVS", 0xFEF1, 6, kSaEngine, 100, Direction::kToEcu, kCcvsSignals, "J1939 Cruise Control/Vehicle Speed"),
+    WL_MSG("VDC2", 0xF009, 2, kSaBrakes, 10, Direction::kToEcu, kVdc2Signals, "J1939 Vehicle Dynamic Stability Control 2"),
+    WL_MSG("WL_ROAD_PREVIEW", 0xFF12, 3, kSaRoadSensor, 1, Direction::kToEcu, kRoadPreviewSignals,
+           "road profile sensor: elevation ahead of the front axle"),
+    WL_MSG("WL_ROAD_WHEEL_A", 0xFF13, 3, kSaRoadSensor, 1, Direction::kToEcu, kRoadWheelASignals,
+           "bench: road input under each tractor wheel"),
+    WL_MSG("WL_ROAD_WHEEL_B", 0xFF14, 3, kSaRoadSensor, 1, Direction::kToEcu, kRoadWheelBSignals,
+           "bench: road input under each semitrailer wheel"),
+    WL_MSG("WL_LOADS_A", 0xFF20, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadsASignals, "estimated tractor wheel loads"),
+    WL_MSG("WL_LOADS_B", 0xFF21, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadsBSignals,
+           "estimated semitrailer wheel loads and vehicle LTR"),
+    WL_MSG("WL_LTR", 0xFF22, 3, kSaWheelload, 10, Direction::kFromEcu, kLtrSignals, "load transfer ratios"),
+    WL_MSG("WL_RATES_A", 0xFF23, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesASignals, "estimated q' (diagnostic)"),
+    WL_MSG("WL_RATES_B", 0xFF24, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesBSignals, "estimated q' (diagnostic)"),
+    WL_MSG("VW", 0xFEEA, 6, kSaWheelload, 100, Direction::kFromEcu, kVehicleWeightSignals,
+           "J1939 Vehicle Weight, one frame per axle each period"),
+    WL_MSG("WL_STATUS", 0xFF2F, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusSignals, "health of the estimate"),
+};
+#undef WL_MSG
+
+/// Finds the message of a PGN; kMessageCount if none.
+constexpr MessageId find_message(std::uint32_t pgn) {
+  for (std::uint8_t i = 0; i < kMessageCount; ++i) {
+    if (kMessages[i].pgn == pgn) return static_cast<MessageId>(i);
+  }
+  return kMessageCount;
+}
+
+}  // namespace wheelload::protocol
