@@ -4,6 +4,10 @@ add_library(wheelload::hal ALIAS wheelload_hal)
 target_include_directories(wheelload_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 foreach(backend memory socketcan candump_log mcu)
+  # Cross builds for a microcontroller get only the MCU port; the others need an OS.
+  if(NOT WHEELLOAD_HOST AND NOT backend STREQUAL "mcu")
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${backend}/CMakeLists.txt)
     add_subdirectory(${backend})
   endif()

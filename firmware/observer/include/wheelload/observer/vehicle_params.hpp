@@ -66,7 +66,7 @@ struct VehicleParams {
 constexpr VehicleParams reference_vehicle() {
   VehicleParams p{};
   p.tractor = BodyParams{10000.0, 3441.0, 1.10, -1.80};
-  p.semitrailer = BodyParams{20000.0, 23904.0, 1.90, -6.00};
+  p.semitrailer = BodyParams{20000.0, 23904.0, 2.10, -6.00};
   // Front steer axle: one 12.00R20-class tyre per side.
   p.axle[0] = AxleParams{0.0, 1.015, 285.0, 592.0e3, 0.080, 12.5e3, 37.5e3, 0.785e6, 2.0e3, 0};
   // Tandem drive group lumped: 2 axles x (twin tyres) per side.
