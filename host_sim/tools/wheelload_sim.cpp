@@ -56,12 +56,18 @@ int main(int argc, char** argv) {
   long long seed_override = -1;
   bool quiet = false;
   bool list = false;
+  std::string estimator_kind = "ecu";
   app.add_option("--scenario", scenario_arg, "built-in scenario name or path to a scenario .json file")
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created if missing)");
   app.add_option("--plant", plant_override, "override the scenario's plant")->check(CLI::IsMember({"8dof", "10dof"}));
   app.add_option("--duration", duration_override, "override the scenario's duration (s)")->check(CLI::Range(0.01, 3600.0));
   app.add_option("--seed", seed_override, "override the sensor-noise seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--estimator", estimator_kind,
+                 "ecu: the firmware application (float) behind the in-memory CAN bus; "
+                 "observer: the observer alone in double, on the scenario's observer.model")
+      ->check(CLI::IsMember({"ecu", "observer"}))
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "print nothing but errors");
   app.add_flag("--list", list, "list the built-in scenarios and exit");
   CLI11_PARSE(app, argc, argv);
@@ -91,7 +97,13 @@ int main(int argc, char** argv) {
       return 1;
     }
     const auto params = wheelload::observer::reference_vehicle();
-    auto estimator = wheelload::harness::make_observer_estimator(s, params);
+    if (estimator_kind == "ecu" && s.observer.model != "8dof") {
+      std::cerr << "wheelload-sim: the firmware runs the seed's 8-dof observer; observer.model '" << s.observer.model
+                << "' needs --estimator observer\n";
+      return 2;
+    }
+    auto estimator = estimator_kind == "ecu" ? wheelload::harness::make_inprocess_ecu_estimator(s, params)
+                                             : wheelload::harness::make_observer_estimator(s, params);
     const bool show_progress = !quiet && isatty(STDERR_FILENO);
     const auto progress = [&](double t, double total) {
       if (show_progress) fmt::print(stderr, "\r  simulating: {:5.1f} / {:.1f} s", t, total);

@@ -25,7 +25,7 @@ case "$case_name" in
   outputs)
     # GIVEN the default scenario shortened to 2 s WHEN it runs THEN the three files exist, the
     # CSV has a header and one row per output period, the summary holds the documented keys.
-    "$sim" --scenario default --duration 2 --out "$work/out" > "$work/stdout" || fail "run failed"
+    "$sim" --scenario default --duration 2 --estimator observer --out "$work/out" > "$work/stdout" || fail "run failed"
     for f in timeseries.csv summary.json scenario.json; do [ -s "$work/out/$f" ] || fail "missing $f"; done
     ls -a "$work/out" | grep -q '\.tmp$' && fail "a temporary file was left behind"
     grep -q "wheel load RMS error" "$work/stdout" || fail "no human summary printed"
@@ -54,8 +54,31 @@ assert 0.7 * 330008 < w < 1.3 * 330008, w
 json.load(open(d + "/scenario.json"))
 PY
     # The written scenario.json is itself a valid scenario that reproduces the run bit for bit.
-    "$sim" --scenario "$work/out/scenario.json" --out "$work/again" --quiet || fail "scenario.json does not re-run"
+    "$sim" --scenario "$work/out/scenario.json" --estimator observer --out "$work/again" --quiet || fail "scenario.json does not re-run"
     cmp -s "$work/out/timeseries.csv" "$work/again/timeseries.csv" || fail "re-run of scenario.json differs"
+    ;;
+  ecu-outputs)
+    # GIVEN the default estimator (the firmware behind the in-memory bus) WHEN 2 s run THEN the
+    # rows come at the ECU's 100 Hz output rate, the estimate columns are empty until the road
+    # under every axle is known, then filled; and the run is deterministic.
+    "$sim" --scenario default --duration 2 --out "$work/out" --quiet || fail "run failed"
+    "$sim" --scenario default --duration 2 --out "$work/again" --quiet || fail "second run failed"
+    cmp -s "$work/out/timeseries.csv" "$work/again/timeseries.csv" || fail "two runs differ"
+    $py - "$work/out" <<'PY' || exit 1
+import csv, json, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/timeseries.csv")))
+assert len(rows) == 201, len(rows)
+first = [r for r in rows if r["est_load1_N"] != ""]
+assert first, "no estimate at all"
+t0 = float(first[0]["t_s"])
+assert 0.3 < t0 < 0.6, t0                       # (7.63 m + 2 m preview) / 22.2 m/s = 0.43 s
+assert all(r["est_load1_N"] == "" for r in rows if float(r["t_s"]) < t0)
+assert all(r["est_load6_N"] != "" for r in rows if float(r["t_s"]) >= t0)
+s = json.load(open(d + "/summary.json"))
+assert s["estimator"] == "ecu-float-memory-bus", s["estimator"]
+assert abs(s["first_estimate_s"] - t0) < 1e-9
+PY
     ;;
   unknown-field)
     expect_error '{"observer": {"bandwith_hz": 10}}' "field 'observer.bandwith_hz'" "unknown field" ;;

@@ -227,7 +227,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
 
   RunningRms load_err[6], direct_err[6], axle_ltr_err[3], ltr_err, q_err[8], qd_err[8];
   double last_outside_s = 0.0;
-  bool ever_outside = false;
+  bool ever_outside = false, have_estimate = false;
+  long long fresh_after_start = 0, valid_after_start = 0;
   SensorSample sample;
   auto last_wall = wall_start;
 
@@ -242,18 +243,33 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       sample.lateral_accel_mps2 = sensors.measure(in.lateral_accel_mps2, s.sensors.lateral_accel_mps2);
     }
     sample.t_s = t;
+    sample.step = k;
+    {
+      const road::TrackSample ahead = profile.at(scenario::distance_m(s.speed, t) + kPreviewDistance_m);
+      sample.preview_left_m = ahead.left_m;
+      sample.preview_right_m = ahead.right_m;
+    }
     sample.road_m = in.road_m;
     sample.road_rate_mps = (inputs_at(t + 0.5 * dt).road_m - inputs_at(t - 0.5 * dt).road_m) / dt;
     sample.speed_mps = scenario::speed_mps(s.speed, t);
     if (k == 0) estimator.start(sample);
 
     const Estimate est = estimator.estimate(sample);
+    const bool scored = est.fresh && est.valid;
+    if (scored && !have_estimate) {
+      have_estimate = true;
+      sum.first_estimate_s = t;
+    }
     const Vec8 x1_err = truth.measured_q - est.q;
-    for (int i = 0; i < 8; ++i) {
+    for (int i = 0; i < 8 && scored; ++i) {
       if (std::abs(x1_err[i]) > sum.noise_band[i]) {
         last_outside_s = t;
         ever_outside = true;
       }
+    }
+    if (est.fresh && t >= s.metrics_start_s - 1e-12) {
+      ++fresh_after_start;
+      if (est.valid) ++valid_after_start;
     }
     Model8::Inputs direct_in;
     direct_in.road_m = in.road_m;
@@ -264,7 +280,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     std::array<double, 3> axle_true{};
     for (int j = 0; j < 3; ++j) axle_true[j] = observer::load_transfer_ratio(truth.load_N[2 * j], truth.load_N[2 * j + 1]);
 
-    if (t >= s.metrics_start_s - 1e-12) {
+    if (scored && t >= s.metrics_start_s - 1e-12) {
       for (int i = 0; i < kWheelCount; ++i) {
         load_err[i].add(est.loads.load_N[i] - truth.load_N[i]);
         direct_err[i].add(direct.load_N[i] - truth.load_N[i]);
@@ -278,8 +294,9 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       }
     }
 
-    if (k % output_every == 0) {
+    if (k % output_every == 0 && est.fresh) {
       Row r;
+      r.est_valid = est.valid;
       r.t_s = t;
       r.speed_mps = sample.speed_mps;
       r.lateral_accel_mps2 = in.lateral_accel_mps2;
@@ -330,8 +347,17 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     sum.state_rms_error[i] = q_err[i].rms();
     sum.rate_rms_error[i] = qd_err[i].rms();
   }
-  // Converged from the first sample after the last excursion; never, if it left the band at the end.
-  sum.convergence_time_s = !ever_outside ? 0.0 : (last_outside_s >= sum.duration_s - dt * 0.5 ? -1.0 : last_outside_s + dt);
+  // Converged from the first sample after the last excursion, counted from the first estimate;
+  // never, if it was outside the band at the end (or never gave an estimate).
+  const double out_step = dt * static_cast<double>(estimator.report_every_steps());
+  if (!have_estimate) {
+    sum.convergence_time_s = -1.0;
+  } else if (!ever_outside) {
+    sum.convergence_time_s = 0.0;
+  } else {
+    sum.convergence_time_s = last_outside_s >= sum.duration_s - out_step * 0.5 ? -1.0 : last_outside_s + out_step - sum.first_estimate_s;
+  }
+  sum.estimate_availability = fresh_after_start > 0 ? static_cast<double>(valid_after_start) / static_cast<double>(fresh_after_start) : 0.0;
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
@@ -380,18 +406,25 @@ void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows)
   for (const Row& r : rows) {
     fmt::format_to(std::back_inserter(b), "{:.4f},{:.4f},{:.5f}", r.t_s, r.speed_mps, r.lateral_accel_mps2);
     const auto put = [&b](double v) { fmt::format_to(std::back_inserter(b), ",{:.6g}", v); };
+    // A flagged estimate is "not available": an empty cell, never a made-up number.
+    const auto est = [&](double v) {
+      if (r.est_valid) put(v);
+      else b.push_back(',');
+    };
     for (int i = 0; i < 6; ++i) put(r.road_m[i]);
-    for (const Vec8* v : {&r.q_true, &r.y_meas, &r.q_est, &r.qd_true, &r.qd_est})
-      for (int i = 0; i < 8; ++i) put((*v)[i]);
+    for (const Vec8* v : {&r.q_true, &r.y_meas}) for (int i = 0; i < 8; ++i) put((*v)[i]);
+    for (int i = 0; i < 8; ++i) est(r.q_est[i]);
+    for (int i = 0; i < 8; ++i) put(r.qd_true[i]);
+    for (int i = 0; i < 8; ++i) est(r.qd_est[i]);
     for (int i = 0; i < 6; ++i) put(r.wheel_disp_true_m[i]);
-    for (int i = 0; i < 6; ++i) put(r.wheel_disp_est_m[i]);
+    for (int i = 0; i < 6; ++i) est(r.wheel_disp_est_m[i]);
     for (int i = 0; i < 6; ++i) put(r.load_true_N[i]);
-    for (int i = 0; i < 6; ++i) put(r.load_est_N[i]);
+    for (int i = 0; i < 6; ++i) est(r.load_est_N[i]);
     for (int i = 0; i < 6; ++i) put(r.load_direct_N[i]);
     for (int j = 0; j < 3; ++j) put(r.axle_ltr_true[j]);
-    for (int j = 0; j < 3; ++j) put(r.axle_ltr_est[j]);
+    for (int j = 0; j < 3; ++j) est(r.axle_ltr_est[j]);
     put(r.ltr_true);
-    put(r.ltr_est);
+    est(r.ltr_est);
     put(r.semitrailer_heave_m);
     put(r.semitrailer_roll_rad);
     b.push_back('\n');
@@ -423,6 +456,8 @@ std::string summary_to_json(const Summary& s) {
   j["ltr_max_abs_error"] = s.ltr_max_abs_error;
   j["ltr_true_max_abs"] = s.ltr_true_max_abs;
   j["convergence_time_s"] = s.convergence_time_s;
+  j["first_estimate_s"] = s.first_estimate_s;
+  j["estimate_availability"] = s.estimate_availability;
   j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],
                                                     s.noise_band[4], s.noise_band[5], s.noise_band[6], s.noise_band[7]});
   j["state_rms_error"] = arr(s.state_rms_error);

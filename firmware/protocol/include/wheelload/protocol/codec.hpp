@@ -71,9 +71,14 @@ std::uint32_t encode_signal(const SignalDef& sig, S value, bool available = true
   const double v = static_cast<double>(value);
   if (v < sig.min - slack || v > sig.max + slack) return error_raw(sig.bits);
   double raw = std::floor((v - sig.offset) / sig.scale + 0.5);
-  if (raw < 0.0) raw = 0.0;
+  // Keep the raw value on grid points that decode inside [min, max] with the decoder's half-step
+  // slack (and inside the valid raw range), so that whatever is encoded decodes as valid.
+  const double lo = std::ceil((sig.min - sig.offset) / sig.scale - 0.5 - 1e-6);
+  double hi = std::floor((sig.max - sig.offset) / sig.scale + 0.5 + 1e-6);
   const double top = static_cast<double>(max_valid_raw(sig.bits));
-  if (raw > top) raw = top;
+  if (hi > top) hi = top;
+  if (raw < lo) raw = lo < 0.0 ? 0.0 : lo;
+  if (raw > hi) raw = hi;
   return static_cast<std::uint32_t>(raw);
 }
 

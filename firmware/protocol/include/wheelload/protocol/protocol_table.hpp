@@ -68,7 +68,7 @@ inline constexpr SignalDef kCcvsSignals[] = {
 // J1939-71 VDC2 (PGN 61449): the lateral acceleration (SPN 1809) drives the observer.
 inline constexpr SignalDef kVdc2Signals[] = {
     SignalDef{"SteeringWheelAngle", 0, 16, 1.0 / 1024.0, -31.374, -31.374, 31.374, "rad", "SPN 1807 (not used)"},
-    SignalDef{"YawRate", 24, 16, 1.0 / 8192.0, -3.92, -3.92, 3.92, "rad/s", "SPN 1808 (not used)"},
+    SignalDef{"YawRate", 24, 16, 1.0 / 8192.0, -3.92, -3.92, 3.9236, "rad/s", "SPN 1808 (not used)"},
     SignalDef{"LateralAcceleration", 40, 16, 1.0 / 2048.0, -15.687, -15.687, 15.687, "m/s^2", "SPN 1809, + = left"},
     SignalDef{"LongitudinalAcceleration", 56, 8, 0.1, -12.5, -12.5, 12.5, "m/s^2", "SPN 1810 (not used)"},
 };
@@ -118,6 +118,21 @@ inline constexpr SignalDef kRatesBSignals[] = {
     WL_RATE("Q5d_TrailerLeftRate", 0, "m/s"), WL_RATE("Q6d_TrailerRightRate", 16, "m/s"),
     WL_RATE("Zd_TractorHeaveRate", 32, "m/s"), WL_RATE("Thetad_TractorRollRate", 48, "rad/s"),
 };
+#define WL_STATE(name, start, unit, comment) \
+  SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, unit, comment }
+inline constexpr SignalDef kStateASignals[] = {
+    WL_STATE("Q1e_FrontLeftDeflection", 0, "m", "estimated x1 (diagnostic)"),
+    WL_STATE("Q2e_FrontRightDeflection", 16, "m", "estimated x1 (diagnostic)"),
+    WL_STATE("Q3e_RearLeftDeflection", 32, "m", "estimated x1 (diagnostic)"),
+    WL_STATE("Q4e_RearRightDeflection", 48, "m", "estimated x1 (diagnostic)"),
+};
+inline constexpr SignalDef kStateBSignals[] = {
+    WL_STATE("Q5e_TrailerLeftDeflection", 0, "m", "estimated x1 (diagnostic)"),
+    WL_STATE("Q6e_TrailerRightDeflection", 16, "m", "estimated x1 (diagnostic)"),
+    WL_STATE("Ze_TractorHeave", 32, "m", "estimated x1 (diagnostic)"),
+    WL_STATE("Thetae_TractorRoll", 48, "rad", "estimated x1 (diagnostic)"),
+};
+#undef WL_STATE
 // J1939-71 Vehicle Weight (PGN 65258), one frame per axle.
 inline constexpr SignalDef kVehicleWeightSignals[] = {
     SignalDef{"AxleLocation", 0, 8, 1.0, 0.0, 0.0, 250.0, "",
@@ -134,10 +149,10 @@ inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"RoadFresh", 8, 2, 1, 0, 0, 1, "", "1 = road input within its timeout"},
     SignalDef{"LoadsValid", 10, 2, 1, 0, 0, 1, "", "1 = load frames carry valid values"},
     SignalDef{"RoadMode", 12, 2, 1, 0, 0, 1, "", "0 = preview sensor, 1 = per-wheel (bench)"},
-    SignalDef{"RejectedFrames", 16, 16, 1, 0, 0, 65535, "", "count of frames rejected (wrapping)"},
-    SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, 65535, "", "count of ticks that came late (wrapping)"},
-    SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, 255, "", "increments with every status frame"},
-    SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, 255, "", "observer restarts (input gaps, non-finite state)"},
+    SignalDef{"RejectedFrames", 16, 16, 1, 0, 0, 64255, "", "count of frames rejected, modulo 64256 (J1939 reserves 0xFB00-0xFFFF)"},
+    SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, 64255, "", "count of missed tick periods, modulo 64256"},
+    SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, 250, "", "increments with every status frame, modulo 251"},
+    SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, 250, "", "observer (re)starts (input gaps, non-finite state), modulo 251"},
 };
 
 #undef WL_DEFLECTION
@@ -163,6 +178,8 @@ enum MessageId : std::uint8_t {
   kMsgLtr,
   kMsgRatesA,
   kMsgRatesB,
+  kMsgStateA,
+  kMsgStateB,
   kMsgVehicleWeight,
   kMsgStatus,
   kMessageCount
@@ -187,6 +204,8 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
     WL_MSG("WL_LTR", 0xFF22, 3, kSaWheelload, 10, Direction::kFromEcu, kLtrSignals, "load transfer ratios"),
     WL_MSG("WL_RATES_A", 0xFF23, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesASignals, "estimated q' (diagnostic)"),
     WL_MSG("WL_RATES_B", 0xFF24, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesBSignals, "estimated q' (diagnostic)"),
+    WL_MSG("WL_STATE_A", 0xFF25, 6, kSaWheelload, 10, Direction::kFromEcu, kStateASignals, "estimated q (diagnostic)"),
+    WL_MSG("WL_STATE_B", 0xFF26, 6, kSaWheelload, 10, Direction::kFromEcu, kStateBSignals, "estimated q (diagnostic)"),
     WL_MSG("VW", 0xFEEA, 6, kSaWheelload, 100, Direction::kFromEcu, kVehicleWeightSignals,
            "J1939 Vehicle Weight, one frame per axle each period"),
     WL_MSG("WL_STATUS", 0xFF2F, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusSignals, "health of the estimate"),

@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "wheelload/app/ecu_app.hpp"
+#include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 #include "wheelload/scenario/scenario.hpp"
@@ -33,10 +35,20 @@ struct SensorSample {
   WheelVector<double> road_rate_mps = WheelVector<double>::Zero();
   double lateral_accel_mps2 = 0.0;             ///< measured
   double speed_mps = 0.0;
+  /// Road elevation at the preview sensor, kPreviewDistance_m ahead of the front axle.
+  double preview_left_m = 0.0;
+  double preview_right_m = 0.0;
+  long long step = 0;                          ///< observer period index (t = step / rate)
 };
+
+/// Where the simulated road-profile sensor looks: ahead of the front axle (the firmware's
+/// EcuConfig::preview_distance_m default).
+inline constexpr double kPreviewDistance_m = 2.0;
 
 /// What an estimator reports for one instant.
 struct Estimate {
+  bool fresh = true;   ///< a new estimate for this instant (a bus ECU reports only every output period)
+  bool valid = true;   ///< loads are available (the firmware flags them when an input is missing)
   Vec8 q = Vec8::Zero();
   Vec8 qd = Vec8::Zero();
   observer::LoadEstimate<double> loads;
@@ -53,6 +65,8 @@ class Estimator {
   virtual void start(const SensorSample& first) = 0;
   virtual Estimate estimate(const SensorSample& now) = 0;
   virtual void update(const SensorSample& now, double dt_s) = 0;
+  /// How many observer periods lie between two fresh estimates (a bus ECU reports every 10 ms).
+  virtual int report_every_steps() const { return 1; }
 };
 
 /// The sliding-mode observer in this process, tuned by the rule of docs/model.md from the
@@ -61,8 +75,22 @@ class Estimator {
 /// and roll (observer.model = "10dof", the remedy for the semitrailer's own roll).
 std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p);
 
+/// The firmware application (float, as on the Cortex-M4F) in this process behind the in-memory
+/// CAN bus: the sensor frames go in, the load frames come out and are scored. What the demo runs.
+std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p);
+
+/// The firmware on the far end of `bus` (a wheelload-ecu on vcan0 or can0). The harness sends
+/// each sample's frames and, on output periods, waits (up to timeout_s of wall time) for the
+/// ECU's load frames, so the run is in lockstep with a sensor-synchronous ECU at any speed.
+std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s);
+
+/// The ECU configuration the harness expects the firmware to run for scenario `s` (tick,
+/// observer tuning from the sensor specification, start offsets from the initial errors).
+app::EcuConfig ecu_config_for(const scenario::Scenario& s);
+
 /// One row of timeseries.csv.
 struct Row {
+  bool est_valid;  ///< false: the estimator flagged its estimate (written as empty cells)
   double t_s, speed_mps, lateral_accel_mps2;
   WheelVector<double> road_m;
   Vec8 q_true, q_est, qd_true, qd_est, y_meas;
@@ -91,7 +119,9 @@ struct Summary {
   double ltr_rms_error = 0.0;
   double ltr_max_abs_error = 0.0;
   double ltr_true_max_abs = 0.0;
-  double convergence_time_s = 0.0;  ///< -1 if |x~1| never stays inside its band
+  double convergence_time_s = 0.0;  ///< from the first estimate; -1 if |x~1| never stays inside its band
+  double first_estimate_s = 0.0;    ///< when the estimator first gave valid loads
+  double estimate_availability = 1.0;  ///< share of scored instants with valid loads
   Vec8 noise_band = Vec8::Zero();   ///< the band each |x~1_i| must stay under
   std::array<double, 8> state_rms_error{};  ///< x~1 RMS per coordinate after metrics_start_s
   std::array<double, 8> rate_rms_error{};   ///< x~2 RMS per coordinate after metrics_start_s

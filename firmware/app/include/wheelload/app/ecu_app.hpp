@@ -1,0 +1,448 @@
+#pragma once
+/// The firmware application: a fixed-rate loop that drains the CAN bus, keeps the newest value
+/// of every input with its age, runs the observer and sends the load, LTR, diagnostic, Vehicle
+/// Weight and status frames at their periods. docs/firmware.md describes its behaviour on every
+/// fault. Static allocation only, no exceptions, no clock: the port's main loop passes the time.
+///
+///   tick(now)    = receive(now) + step(now)        (timer-driven: the normal case on an ECU)
+///   receive(now) drains at most max_frames_per_receive frames (bounded work under a flood);
+///                with sync_to_sensor it stops after the frame that completes a sensor sample,
+///                so a port may run one step per sample (sensor-synchronous loop, as PX4 does).
+///   step(now)    one observer period: loads for this instant from the state predicted at the
+///                last step (latency: at most one period), then the observer step with this
+///                sample, then the frames that are due.
+#include <cmath>
+#include <cstdint>
+
+#include "wheelload/app/road_delay_line.hpp"
+#include "wheelload/hal/can_bus.hpp"
+#include "wheelload/observer/load_estimator.hpp"
+#include "wheelload/observer/sliding_mode_observer.hpp"
+#include "wheelload/protocol/codec.hpp"
+
+namespace wheelload::app {
+
+enum class RoadMode : std::uint8_t {
+  kPreview,   ///< WL_ROAD_PREVIEW: elevation ahead of the front axle, delayed to each axle by distance
+  kPerWheel,  ///< WL_ROAD_WHEEL_A/B: the road under each wheel (a bench with a known road)
+};
+
+struct EcuConfig {
+  std::uint32_t tick_us = 1000;              ///< observer period
+  std::uint16_t max_frames_per_receive = 48;
+  bool sync_to_sensor = false;
+  RoadMode road_mode = RoadMode::kPreview;
+  float preview_distance_m = 2.0f;           ///< profile sensor ahead of the front axle
+  std::uint32_t deflection_timeout_us = 20000;
+  std::uint32_t road_timeout_us = 20000;
+  std::uint32_t lateral_timeout_us = 50000;
+  std::uint32_t speed_timeout_us = 300000;
+  std::uint8_t own_source = protocol::kSaWheelload;
+  /// Source addresses accepted for each input message (up to 4; default: the table's).
+  std::uint8_t allowed_sources[protocol::kMessageCount][4] = {};
+  std::uint8_t allowed_count[protocol::kMessageCount] = {};
+  // Observer tuning (docs/model.md, "Gains"): bandwidth, damping, the sensors' noise bands.
+  float bandwidth_hz = 15.0f;
+  float damping = 1.0f;
+  observer::SwitchFunction switching = observer::SwitchFunction::kSaturation;
+  float deflection_band_m = 9e-4f;
+  float heave_band_m = 1.5e-3f;
+  float roll_band_rad = 9e-4f;
+  std::uint16_t converged_dwell_steps = 50;  ///< innovations inside their bands this long = converged
+  /// Offsets added to the first measurement when the observer (re)starts: a test hook to start it
+  /// from a wrong state, as the accuracy scenarios do. 0 on a vehicle.
+  float start_offset_deflection_m = 0.0f;
+  float start_offset_heave_m = 0.0f;
+  float start_offset_roll_rad = 0.0f;
+};
+
+/// The configuration with every input accepting its table default source address.
+inline EcuConfig default_ecu_config() {
+  EcuConfig c;
+  for (int m = 0; m < protocol::kMessageCount; ++m) {
+    c.allowed_sources[m][0] = protocol::kMessages[m].default_source;
+    c.allowed_count[m] = 1;
+  }
+  return c;
+}
+
+/// Counters, all wrapping 32-bit. "Rejected" frames were meant for wheelload but unusable;
+/// "ignored" frames are other traffic.
+struct EcuCounters {
+  std::uint32_t frames_received = 0;
+  std::uint32_t frames_ignored = 0;
+  std::uint32_t rejected_format = 0;   ///< remote or error frames with our PGNs, bus error frames
+  std::uint32_t rejected_dlc = 0;
+  std::uint32_t rejected_source = 0;   ///< not on the allow-list, or another node sending our outputs
+  std::uint32_t rejected_value = 0;    ///< not available, error code or out of range
+  std::uint32_t receive_budget_hits = 0;  ///< receive() stopped at its frame budget (flood)
+  std::uint32_t missed_periods = 0;
+  std::uint32_t observer_steps = 0;
+  std::uint32_t observer_restarts = 0;
+  std::uint32_t observer_rejected_steps = 0;
+  std::uint32_t frames_sent = 0;
+  std::uint32_t send_failures = 0;
+  std::uint32_t rejected_total() const { return rejected_format + rejected_dlc + rejected_source + rejected_value; }
+};
+
+template <typename S>
+class EcuApp {
+ public:
+  using Model = observer::VehicleModel<S, 1>;
+  using Vector = typename Model::Vector;
+  using Observer = observer::SlidingModeObserver<Model>;
+
+  EcuApp(const EcuConfig& config, const observer::VehicleParams& params, hal::CanBus& bus)
+      : config_(config), model_(params), observer_(model_, gains(config)), bus_(bus), g_(S(params.gravity_mps2)) {
+    for (int j = 0; j < observer::kAxleCount; ++j) axle_behind_m_[j] = static_cast<S>(-params.axle[j].x_m);
+    for (int m = 0; m < protocol::kMessageCount; ++m) {
+      const std::uint32_t ticks = (protocol::kMessages[m].period_ms * 1000u) / config.tick_us;
+      period_steps_[m] = ticks == 0 ? 1 : ticks;
+    }
+  }
+
+  void tick(std::uint64_t now_us) {
+    receive(now_us);
+    step(now_us);
+  }
+
+  void receive(std::uint64_t now_us) {
+    for (std::uint16_t n = 0; n < config_.max_frames_per_receive; ++n) {
+      hal::CanFrame f;
+      if (bus_.receive(f) != hal::CanStatus::kOk) return;
+      handle(f, now_us);
+      if (config_.sync_to_sensor && sample_ready()) return;
+    }
+    ++counters_.receive_budget_hits;
+  }
+
+  /// Both suspension frames arrived since the last step.
+  bool sample_ready() const { return got_a_since_step_ && got_b_since_step_; }
+
+  void step(std::uint64_t now_us) {
+    if (have_stepped_) {
+      const std::uint64_t elapsed = now_us - last_step_us_;
+      const std::uint64_t periods = (elapsed + config_.tick_us / 2) / config_.tick_us;
+      if (periods > 1) counters_.missed_periods += static_cast<std::uint32_t>(periods - 1);
+    }
+    have_stepped_ = true;
+    last_step_us_ = now_us;
+    got_a_since_step_ = got_b_since_step_ = false;
+    const S dt = static_cast<S>(config_.tick_us) * S(1e-6);
+
+    deflection_fresh_ = fresh(susp_a_rx_, config_.deflection_timeout_us, now_us) &&
+                        fresh(susp_b_rx_, config_.deflection_timeout_us, now_us);
+    speed_fresh_ = fresh(speed_rx_, config_.speed_timeout_us, now_us);
+    lateral_fresh_ = fresh(lateral_rx_, config_.lateral_timeout_us, now_us);
+
+    typename Model::Inputs in;
+    road_fresh_ = road_inputs(now_us, dt, in);
+    // Without a fresh lateral acceleration the model runs without it (it only drives the
+    // prediction; the loads come from the measured positions) and the status frame says so.
+    in.lateral_accel_mps2 = lateral_fresh_ ? lateral_accel_mps2_ : S(0);
+
+    if (!deflection_fresh_ || !road_fresh_) {
+      // The estimate cannot follow the vehicle: stop, flag, and restart from the measurement when
+      // the inputs return (an observer coasting on its model alone drifts).
+      running_ = false;
+      loads_valid_ = false;
+    } else {
+      if (!running_) start_observer();
+      loads_ = observer::estimate_loads(model_, observer_.x1(), observer_.x2(), in);
+      loads_valid_ = loads_.load_N.allFinite();
+      const observer::StepStatus st = observer_.step(y_, in, dt);
+      ++counters_.observer_steps;
+      if (st == observer::StepStatus::kReset) ++counters_.observer_restarts;
+      if (st == observer::StepStatus::kRejectedInput) ++counters_.observer_rejected_steps;
+    }
+    send_due_frames();
+    ++step_count_;
+  }
+
+  bool converged() const { return running_ && observer_.settled_steps() >= config_.converged_dwell_steps; }
+  bool loads_valid() const { return loads_valid_; }
+  const observer::LoadEstimate<S>& loads() const { return loads_; }
+  const Observer& observer_state() const { return observer_; }
+  const EcuCounters& counters() const { return counters_; }
+  const EcuConfig& config() const { return config_; }
+  bool deflection_fresh() const { return deflection_fresh_; }
+  bool road_fresh() const { return road_fresh_; }
+  bool lateral_fresh() const { return lateral_fresh_; }
+  bool speed_fresh() const { return speed_fresh_; }
+
+ private:
+  static typename Observer::Gains gains(const EcuConfig& c) {
+    Vector band;
+    for (int i = 0; i < observer::kWheelCount; ++i) band[i] = S(c.deflection_band_m);
+    band[6] = S(c.heave_band_m);
+    band[7] = S(c.roll_band_rad);
+    return observer::tune_gains<S, 8>(band, S(6.283185307179586) * S(c.bandwidth_hz), S(c.damping), c.switching);
+  }
+
+  static bool fresh(const std::uint64_t& rx_us, std::uint32_t timeout_us, std::uint64_t now_us) {
+    return rx_us != kNever && now_us - rx_us <= timeout_us;
+  }
+
+  bool source_allowed(int msg, std::uint8_t sa) const {
+    for (int k = 0; k < config_.allowed_count[msg] && k < 4; ++k) {
+      if (config_.allowed_sources[msg][k] == sa) return true;
+    }
+    return false;
+  }
+
+  void handle(const hal::CanFrame& f, std::uint64_t now_us) {
+    ++counters_.frames_received;
+    if (f.error) {
+      ++counters_.rejected_format;
+      return;
+    }
+    if (!f.extended) {  // J1939 is 29-bit only: 11-bit frames belong to other protocols
+      ++counters_.frames_ignored;
+      return;
+    }
+    const protocol::MessageId id = protocol::find_message(protocol::pgn_of(f.id));
+    if (id == protocol::kMessageCount) {
+      ++counters_.frames_ignored;
+      return;
+    }
+    const protocol::MessageDef& msg = protocol::kMessages[id];
+    const std::uint8_t sa = protocol::source_of(f.id);
+    if (msg.direction == protocol::Direction::kFromEcu) {
+      if (sa != config_.own_source) ++counters_.rejected_source;  // someone else claims our outputs
+      else ++counters_.frames_ignored;                            // our own frames, looped back
+      return;
+    }
+    if (f.remote) {
+      ++counters_.rejected_format;
+      return;
+    }
+    if (!source_allowed(id, sa)) {
+      ++counters_.rejected_source;
+      return;
+    }
+    if (f.dlc != msg.dlc) {
+      ++counters_.rejected_dlc;
+      return;
+    }
+    switch (id) {
+      case protocol::kMsgSuspensionA:
+        if (decode_all(msg, f.data, &y_[0])) {
+          susp_a_rx_ = now_us;
+          got_a_since_step_ = true;
+        }
+        break;
+      case protocol::kMsgSuspensionB:
+        if (decode_all(msg, f.data, &y_[4])) {
+          susp_b_rx_ = now_us;
+          got_b_since_step_ = true;
+        }
+        break;
+      case protocol::kMsgCcvs: {
+        S kmh;
+        if (decode_one(msg.signals[0], f.data, kmh)) {
+          speed_mps_ = kmh / S(3.6);
+          speed_rx_ = now_us;
+        }
+        break;
+      }
+      case protocol::kMsgVdc2: {
+        S ay;
+        if (decode_one(msg.signals[2], f.data, ay)) {
+          lateral_accel_mps2_ = ay;
+          lateral_rx_ = now_us;
+        }
+        break;
+      }
+      case protocol::kMsgRoadPreview: {
+        S v[2];
+        if (config_.road_mode == RoadMode::kPreview && decode_all(msg, f.data, v)) {
+          preview_[0] = v[0];
+          preview_[1] = v[1];
+          preview_rx_ = now_us;
+          preview_pending_ = true;
+        }
+        break;
+      }
+      case protocol::kMsgRoadWheelA:
+        if (config_.road_mode == RoadMode::kPerWheel && decode_all(msg, f.data, &wheel_road_[0])) road_a_rx_ = now_us;
+        break;
+      case protocol::kMsgRoadWheelB:
+        if (config_.road_mode == RoadMode::kPerWheel && decode_all(msg, f.data, &wheel_road_[4])) road_b_rx_ = now_us;
+        break;
+      default:
+        ++counters_.frames_ignored;
+        break;
+    }
+  }
+
+  // Decodes every signal into out[]; rejects the whole frame if any is unusable, so a partly
+  // valid frame never mixes new and stale values.
+  template <class Out>
+  bool decode_all(const protocol::MessageDef& msg, const std::uint8_t* data, Out* out) {
+    S tmp[8];
+    for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
+      const auto d = protocol::decode_signal<S>(msg.signals[k], data);
+      if (d.status != protocol::SignalStatus::kValid) {
+        ++counters_.rejected_value;
+        return false;
+      }
+      tmp[k] = d.value;
+    }
+    for (std::uint8_t k = 0; k < msg.signal_count; ++k) out[k] = tmp[k];
+    return true;
+  }
+  bool decode_one(const protocol::SignalDef& sig, const std::uint8_t* data, S& out) {
+    const auto d = protocol::decode_signal<S>(sig, data);
+    if (d.status != protocol::SignalStatus::kValid) {
+      ++counters_.rejected_value;
+      return false;
+    }
+    out = d.value;
+    return true;
+  }
+
+  // Fills the road inputs of this instant; false when the road under some axle is unknown.
+  bool road_inputs(std::uint64_t now_us, S dt, typename Model::Inputs& in) {
+    if (config_.road_mode == RoadMode::kPerWheel) {
+      const bool ok = fresh(road_a_rx_, config_.road_timeout_us, now_us) && fresh(road_b_rx_, config_.road_timeout_us, now_us);
+      for (int i = 0; i < observer::kWheelCount; ++i) {
+        in.road_m[i] = wheel_road_[i];
+        // A bench gives no preview: the rate is a backward difference (docs/firmware.md).
+        in.road_rate_mps[i] = have_previous_road_ ? (wheel_road_[i] - previous_road_[i]) / dt : S(0);
+        previous_road_[i] = wheel_road_[i];
+      }
+      have_previous_road_ = ok;
+      return ok;
+    }
+    if (!speed_fresh_ || !fresh(preview_rx_, config_.road_timeout_us, now_us)) {
+      road_.clear();
+      return false;
+    }
+    distance_m_ += speed_mps_ * dt;
+    if (distance_m_ > RoadDelayLine<S>::rebase_threshold_m()) {
+      distance_m_ -= RoadDelayLine<S>::rebase_step_m();
+      road_.rebase();
+    }
+    if (preview_pending_) {
+      road_.write(distance_m_ + S(config_.preview_distance_m), preview_[0], preview_[1]);
+      preview_pending_ = false;
+    }
+    // Central difference over one bin each side: the road ahead of each axle is already known.
+    const S h = RoadDelayLine<S>::kSpacing_m;
+    for (int j = 0; j < observer::kAxleCount; ++j) {
+      const S s = distance_m_ - axle_behind_m_[j];
+      for (int side = 0; side < 2; ++side) {
+        S u, ua, ub;
+        if (!road_.read(s, side, u) || !road_.read(s + h, side, ua) || !road_.read(s - h, side, ub)) return false;
+        in.road_m[2 * j + side] = u;
+        in.road_rate_mps[2 * j + side] = speed_mps_ * (ua - ub) / (S(2) * h);
+      }
+    }
+    return true;
+  }
+
+  void start_observer() {
+    Vector x1 = y_;
+    for (int i = 0; i < observer::kWheelCount; ++i) x1[i] += S(config_.start_offset_deflection_m);
+    x1[6] += S(config_.start_offset_heave_m);
+    x1[7] += S(config_.start_offset_roll_rad);
+    observer_.reset(x1, Vector::Zero());
+    running_ = true;
+    ++counters_.observer_restarts;
+  }
+
+  void send(protocol::MessageId id, const S* values, const bool* available) {
+    hal::CanFrame f;
+    const protocol::MessageDef& msg = protocol::kMessages[id];
+    f.id = protocol::make_j1939_id(msg.priority, msg.pgn, config_.own_source);
+    f.extended = true;
+    f.dlc = msg.dlc;
+    protocol::encode_message(msg, values, available, f.data);
+    if (bus_.send(f) == hal::CanStatus::kOk) ++counters_.frames_sent;
+    else ++counters_.send_failures;
+  }
+
+  bool due(protocol::MessageId id) const { return step_count_ % period_steps_[id] == 0; }
+
+  void send_due_frames() {
+    const bool lv = loads_valid_;
+    const bool av[4] = {lv, lv, lv, lv};
+    if (due(protocol::kMsgLoadsA)) {
+      const S v[4] = {loads_.load_N[0], loads_.load_N[1], loads_.load_N[2], loads_.load_N[3]};
+      send(protocol::kMsgLoadsA, v, av);
+    }
+    if (due(protocol::kMsgLoadsB)) {
+      const S v[3] = {loads_.load_N[4], loads_.load_N[5], loads_.vehicle_ltr};
+      send(protocol::kMsgLoadsB, v, av);
+    }
+    if (due(protocol::kMsgLtr)) {
+      const S v[4] = {loads_.axle_ltr[0], loads_.axle_ltr[1], loads_.axle_ltr[2], loads_.vehicle_ltr};
+      send(protocol::kMsgLtr, v, av);
+    }
+    const bool r = running_;
+    const bool rv[4] = {r, r, r, r};
+    const Vector& x1 = observer_.x1();
+    const Vector& x2 = observer_.x2();
+    if (due(protocol::kMsgRatesA)) send(protocol::kMsgRatesA, &x2[0], rv);
+    if (due(protocol::kMsgRatesB)) send(protocol::kMsgRatesB, &x2[4], rv);
+    if (due(protocol::kMsgStateA)) send(protocol::kMsgStateA, &x1[0], rv);
+    if (due(protocol::kMsgStateB)) send(protocol::kMsgStateB, &x1[4], rv);
+    if (due(protocol::kMsgVehicleWeight)) {
+      for (int j = 0; j < observer::kAxleCount; ++j) {
+        const S v[4] = {S((j + 1) * 16 + 0xF), (loads_.load_N[2 * j] + loads_.load_N[2 * j + 1]) / g_, S(0), S(0)};
+        const bool a[4] = {true, lv, false, false};
+        send(protocol::kMsgVehicleWeight, v, a);
+      }
+    }
+    if (due(protocol::kMsgStatus)) {
+      const S v[11] = {S(converged() ? 1 : 0),
+                       S(deflection_fresh_ ? 1 : 0),
+                       S(speed_fresh_ ? 1 : 0),
+                       S(lateral_fresh_ ? 1 : 0),
+                       S(road_fresh_ ? 1 : 0),
+                       S(loads_valid_ ? 1 : 0),
+                       S(config_.road_mode == RoadMode::kPerWheel ? 1 : 0),
+                       // J1939 reserves the top of each raw range: counters wrap below it.
+                       S(counters_.rejected_total() % 64256u),
+                       S(counters_.missed_periods % 64256u),
+                       S(status_sequence_ % 251u),
+                       S(counters_.observer_restarts % 251u)};
+      send(protocol::kMsgStatus, v, nullptr);
+      ++status_sequence_;
+    }
+  }
+
+  static constexpr std::uint64_t kNever = ~std::uint64_t(0);
+
+  EcuConfig config_;
+  Model model_;
+  Observer observer_;
+  hal::CanBus& bus_;
+  S g_;
+  S axle_behind_m_[observer::kAxleCount] = {};
+  std::uint32_t period_steps_[protocol::kMessageCount] = {};
+  EcuCounters counters_;
+
+  Vector y_ = Vector::Zero();
+  std::uint64_t susp_a_rx_ = kNever, susp_b_rx_ = kNever, speed_rx_ = kNever, lateral_rx_ = kNever;
+  std::uint64_t preview_rx_ = kNever, road_a_rx_ = kNever, road_b_rx_ = kNever;
+  bool got_a_since_step_ = false, got_b_since_step_ = false;
+  S speed_mps_ = S(0), lateral_accel_mps2_ = S(0);
+  S preview_[2] = {S(0), S(0)};
+  bool preview_pending_ = false;
+  S wheel_road_[observer::kWheelCount] = {};
+  S previous_road_[observer::kWheelCount] = {};
+  bool have_previous_road_ = false;
+  RoadDelayLine<S> road_;
+  S distance_m_ = S(0);
+
+  bool have_stepped_ = false;
+  std::uint64_t last_step_us_ = 0;
+  std::uint32_t step_count_ = 0;
+  std::uint32_t status_sequence_ = 0;
+  bool running_ = false, loads_valid_ = false;
+  bool deflection_fresh_ = false, speed_fresh_ = false, lateral_fresh_ = false, road_fresh_ = false;
+  observer::LoadEstimate<S> loads_;
+};
+
+}  // namespace wheelload::app

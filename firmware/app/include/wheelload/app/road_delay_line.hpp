@@ -1,0 +1,115 @@
+#pragma once
+/// The road seen ahead of the front axle, kept by travelled distance so that each axle can read
+/// the road under it when it gets there (the delay is distance, not time: it holds at any
+/// speed). A fixed-size ring of 16-bit samples at the CAN signal's own 10 um resolution.
+#include <cstdint>
+
+namespace wheelload::app {
+
+template <typename S, int kCapacity = 1024>
+class RoadDelayLine {
+ public:
+  static constexpr S kSpacing_m = S(0.02);  ///< distance between stored samples
+  static constexpr S kResolution_m = S(1e-5);
+
+  void clear() {
+    have_ = false;
+    first_bin_ = 0;
+    last_bin_ = -1;
+  }
+
+  /// Stores the elevations of both tracks at distance s_m (along the path, increasing), filling
+  /// every bin since the previous sample by linear interpolation (at speed, one tick moves the
+  /// preview point over more than one bin).
+  void write(S s_m, S left_m, S right_m) {
+    const long long bin = bin_of(s_m);
+    if (!have_) {
+      have_ = true;
+      first_bin_ = bin;
+      last_bin_ = bin - 1;
+      last_s_ = s_m;
+      last_left_ = left_m;
+      last_right_ = right_m;
+    }
+    if (bin < last_bin_ + 1) {  // standing still or a sample inside an already written bin
+      store(last_bin_ < first_bin_ ? first_bin_ : last_bin_, left_m, right_m);
+      if (last_bin_ < first_bin_) last_bin_ = first_bin_;
+      last_s_ = s_m;
+      last_left_ = left_m;
+      last_right_ = right_m;
+      return;
+    }
+    const S span = s_m - last_s_;
+    for (long long b = last_bin_ + 1; b <= bin; ++b) {
+      const S sb = static_cast<S>(b) * kSpacing_m;
+      S f = span > S(0) ? (sb - last_s_) / span : S(1);
+      f = f < S(0) ? S(0) : (f > S(1) ? S(1) : f);
+      store(b, last_left_ + f * (left_m - last_left_), last_right_ + f * (right_m - last_right_));
+    }
+    last_bin_ = bin;
+    if (last_bin_ - first_bin_ >= kCapacity) first_bin_ = last_bin_ - kCapacity + 1;
+    last_s_ = s_m;
+    last_left_ = left_m;
+    last_right_ = right_m;
+  }
+
+  /// Elevation of a track (0 left, 1 right) at s_m, linearly interpolated; false when s_m is not
+  /// covered (not driven yet, or already forgotten).
+  bool read(S s_m, int track, S& out_m) const {
+    if (!have_) return false;
+    const S pos = s_m / kSpacing_m;
+    const long long b0 = floor_ll(pos);
+    if (b0 < first_bin_ || b0 + 1 > last_bin_) return false;
+    const S f = pos - static_cast<S>(b0);
+    const S a = load(b0, track), c = load(b0 + 1, track);
+    out_m = a + f * (c - a);
+    return true;
+  }
+
+  /// Distance a caller should subtract from its own distance (and pass here) once it exceeds
+  /// rebase_threshold_m(), so float distances never lose resolution on a long drive. A whole
+  /// number of rings, so every stored sample keeps its slot.
+  static constexpr S rebase_step_m() { return static_cast<S>(48 * kCapacity) * kSpacing_m; }
+  static constexpr S rebase_threshold_m() { return S(2) * rebase_step_m(); }
+  void rebase() {
+    const long long bins = 48LL * kCapacity;
+    first_bin_ -= bins;
+    last_bin_ -= bins;
+    last_s_ -= rebase_step_m();
+  }
+
+  /// The farthest distance stored (only meaningful once written).
+  S ahead_m() const { return static_cast<S>(last_bin_) * kSpacing_m; }
+
+ private:
+  static long long floor_ll(S x) {
+    const long long i = static_cast<long long>(x);
+    return (static_cast<S>(i) > x) ? i - 1 : i;
+  }
+  static long long bin_of(S s) { return floor_ll(s / kSpacing_m); }
+  static int slot(long long bin) {
+    const long long m = bin % kCapacity;
+    return static_cast<int>(m < 0 ? m + kCapacity : m);
+  }
+  static std::int16_t quantise(S v) {
+    S r = v / kResolution_m;
+    r = r > S(32767) ? S(32767) : (r < S(-32767) ? S(-32767) : r);
+    return static_cast<std::int16_t>(r >= S(0) ? r + S(0.5) : r - S(0.5));
+  }
+  void store(long long bin, S left, S right) {
+    left_[slot(bin)] = quantise(left);
+    right_[slot(bin)] = quantise(right);
+  }
+  S load(long long bin, int track) const {
+    return static_cast<S>((track == 0 ? left_ : right_)[slot(bin)]) * kResolution_m;
+  }
+
+  std::int16_t left_[kCapacity] = {};
+  std::int16_t right_[kCapacity] = {};
+  bool have_ = false;
+  long long first_bin_ = 0;
+  long long last_bin_ = -1;
+  S last_s_ = S(0), last_left_ = S(0), last_right_ = S(0);
+};
+
+}  // namespace wheelload::app

@@ -1,0 +1,10 @@
+# In-memory CAN bus (host tests, demo). Host builds only: it uses std::function and std::vector.
+if(NOT WHEELLOAD_HOST)
+  return()
+endif()
+add_library(wheelload_hal_memory STATIC memory_can_bus.cpp)
+add_library(wheelload::hal_memory ALIAS wheelload_hal_memory)
+target_include_directories(wheelload_hal_memory PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(wheelload_hal_memory PUBLIC wheelload::hal)
+target_compile_features(wheelload_hal_memory PUBLIC cxx_std_17)
+wheelload_warnings(wheelload_hal_memory)

@@ -1,0 +1,229 @@
+// The only file (with monotonic_clock.cpp and tools/) that sees Linux headers.
+#include "wheelload/hal/socketcan/socketcan_bus.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <net/if_arp.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <stdexcept>
+
+#include "wheelload/hal/socketcan/monotonic_clock.hpp"
+
+namespace wheelload::hal::socketcan {
+namespace {
+
+std::string errno_text(int err) { return std::strerror(err); }
+
+bool is_vcan_name(const std::string& ifname) { return ifname.rfind("vcan", 0) == 0; }
+
+// What to type to make `ifname` exist or come up: the vcan recipe for vcan*, the CAN-adapter
+// one otherwise (J1939 buses run at 250 kbit/s, newer trucks at 500 kbit/s).
+std::string missing_hint(const std::string& ifname) {
+  if (is_vcan_name(ifname)) {
+    return "load vcan and create it: sudo modprobe vcan; sudo ip link add dev " + ifname +
+           " type vcan; sudo ip link set up " + ifname;
+  }
+  return "check the adapter and its driver (ip -details link show lists the interfaces; CAN "
+         "ones have 'link/can')";
+}
+
+std::string down_hint(const std::string& ifname) {
+  if (is_vcan_name(ifname)) return "bring it up: sudo ip link set up " + ifname;
+  return "bring it up with the bus's bit rate, e.g.: sudo ip link set " + ifname +
+         " up type can bitrate 250000";
+}
+
+[[noreturn]] void throw_open_error(int fd, const std::string& message) {
+  if (fd >= 0) ::close(fd);
+  throw std::runtime_error(message);
+}
+
+std::uint64_t clock_us(clockid_t clock) noexcept {
+  timespec ts{};
+  ::clock_gettime(clock, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u +
+         static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
+}
+
+}  // namespace
+
+SocketCanBus::SocketCanBus(const std::string& ifname, const SocketCanOptions& options)
+    : ifname_(ifname), options_(options) {
+  if (ifname.empty() || ifname.size() >= IFNAMSIZ) {
+    throw std::runtime_error("'" + ifname + "' is not a valid network interface name (1 to " +
+                             std::to_string(IFNAMSIZ - 1) + " characters)");
+  }
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == EAFNOSUPPORT) {
+      throw_open_error(-1,
+                       "this kernel has no SocketCAN support (socket(AF_CAN) failed: " +
+                           errno_text(err) +
+                           "): load the CAN modules (sudo modprobe can_raw) or use a kernel "
+                           "built with CONFIG_CAN; without one, run inside the project's VM: "
+                           "tests/vcan/run-in-vm.sh -- CMD");
+    }
+    if (err == EPROTONOSUPPORT) {
+      throw_open_error(-1, "this kernel has CAN but not its raw protocol (socket(AF_CAN, "
+                           "CAN_RAW) failed: " + errno_text(err) + "): sudo modprobe can_raw");
+    }
+    throw_open_error(-1, "cannot open a CAN socket: " + errno_text(err));
+  }
+
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, ifname.c_str(), ifname.size() + 1);
+  if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) {
+    const int err = errno;
+    if (err == ENODEV) throw_open_error(fd, "no CAN interface '" + ifname + "': " + missing_hint(ifname));
+    throw_open_error(fd, "cannot look up interface '" + ifname + "': " + errno_text(err));
+  }
+  const int ifindex = ifr.ifr_ifindex;
+  // The kernel's bind() answers a non-CAN interface with the same ENODEV as a missing one: ask
+  // for the link type first so that the message can tell the two apart.
+  if (::ioctl(fd, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
+    throw_open_error(fd, "'" + ifname + "' is not a CAN interface (link type " +
+                             std::to_string(ifr.ifr_hwaddr.sa_family) +
+                             "); CAN interfaces show 'link/can' in: ip link show");
+  }
+  std::memcpy(ifr.ifr_name, ifname.c_str(), ifname.size() + 1);
+  if (::ioctl(fd, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) == 0) {
+    throw_open_error(fd, "CAN interface '" + ifname + "' is down: " + down_hint(ifname));
+  }
+
+  const can_err_mask_t err_mask = options.error_frames ? CAN_ERR_MASK : 0;
+  const int recv_own = options.receive_own_frames ? 1 : 0;
+  const int on = 1;
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0 ||
+      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &recv_own, sizeof recv_own) < 0 ||
+      ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
+    throw_open_error(fd, "cannot set the CAN socket options on '" + ifname + "': " + errno_text(errno));
+  }
+
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifindex;
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) < 0) {
+    const int err = errno;
+    if (err == ENODEV) throw_open_error(fd, "no CAN interface '" + ifname + "': " + missing_hint(ifname));
+    throw_open_error(fd, "cannot bind a CAN socket to '" + ifname + "': " + errno_text(err));
+  }
+  fd_ = fd;
+}
+
+SocketCanBus::~SocketCanBus() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+CanStatus SocketCanBus::fail(int err) {
+  counters_.last_errno = err;
+  ++counters_.errors;
+  // ENODEV comes once when the interface is unregistered (the kernel unbinds the socket), ENXIO
+  // on sending from such an unbound socket: either way the interface is gone for good.
+  if (err == ENODEV || err == ENXIO) closed_ = true;
+  return closed_ ? CanStatus::kClosed : CanStatus::kError;
+}
+
+CanStatus SocketCanBus::send(const CanFrame& frame) {
+  if (closed_) return CanStatus::kClosed;
+  const std::uint32_t id_limit = frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK;
+  if (frame.dlc > CAN_MAX_DLEN || frame.id > id_limit || frame.error) {
+    ++counters_.invalid_frames;
+    return CanStatus::kError;
+  }
+  can_frame cf{};
+  cf.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
+  cf.len = frame.dlc;
+  if (!frame.remote) std::memcpy(cf.data, frame.data, frame.dlc);
+
+  ssize_t n;
+  do {
+    n = ::send(fd_, &cf, sizeof cf, MSG_DONTWAIT);
+  } while (n < 0 && errno == EINTR);
+  if (n < 0) {
+    const int err = errno;
+    if (err == EAGAIN || err == EWOULDBLOCK || err == ENOBUFS) {
+      counters_.last_errno = err;
+      ++counters_.tx_full;
+      return CanStatus::kFull;
+    }
+    return fail(err);
+  }
+  if (n != static_cast<ssize_t>(sizeof cf)) return fail(EIO);
+  ++counters_.frames_sent;
+  return CanStatus::kOk;
+}
+
+CanStatus SocketCanBus::receive(CanFrame& out) {
+  if (closed_) return CanStatus::kClosed;
+  can_frame cf{};
+  iovec iov{&cf, sizeof cf};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
+  msghdr msg{};
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
+
+  ssize_t n;
+  do {
+    n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+  } while (n < 0 && errno == EINTR);
+  if (n < 0) {
+    const int err = errno;
+    if (err == EAGAIN || err == EWOULDBLOCK) return CanStatus::kEmpty;
+    return fail(err);
+  }
+  // CAN_RAW_FD_FRAMES is off, so the kernel only hands over classic frames (CAN_MTU bytes).
+  if (n != static_cast<ssize_t>(sizeof cf) || (msg.msg_flags & MSG_TRUNC) != 0) return fail(EIO);
+
+  std::uint64_t stamp_rt_us = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMP) {
+      timeval tv{};
+      std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+      stamp_rt_us = static_cast<std::uint64_t>(tv.tv_sec) * 1000000u +
+                    static_cast<std::uint64_t>(tv.tv_usec);
+    }
+  }
+  std::uint64_t stamp_us;
+  if (options_.timestamps == SocketCanTimestamps::kRealtime) {
+    stamp_us = stamp_rt_us != 0 ? stamp_rt_us : clock_us(CLOCK_REALTIME);
+  } else {
+    const std::uint64_t mono_now = clock_us(CLOCK_MONOTONIC);
+    const std::uint64_t rt_now = clock_us(CLOCK_REALTIME);
+    // The frame's age on the wall clock is its age on the monotonic clock (no stamp, or a wall
+    // clock stepped back since: age 0).
+    const std::uint64_t age_us = (stamp_rt_us != 0 && stamp_rt_us <= rt_now) ? rt_now - stamp_rt_us : 0;
+    stamp_us = age_us <= mono_now ? mono_now - age_us : 0;
+  }
+
+  CanFrame f;
+  f.timestamp_us = stamp_us;
+  f.dlc = cf.len > CAN_MAX_DLEN ? static_cast<std::uint8_t>(CAN_MAX_DLEN) : cf.len;
+  if ((cf.can_id & CAN_ERR_FLAG) != 0) {
+    f.error = true;
+    f.extended = false;
+    f.id = cf.can_id & CAN_ERR_MASK;
+    ++counters_.error_frames;
+  } else {
+    f.extended = (cf.can_id & CAN_EFF_FLAG) != 0;
+    f.remote = (cf.can_id & CAN_RTR_FLAG) != 0;
+    f.id = cf.can_id & (f.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+  }
+  if (!f.remote) std::memcpy(f.data, cf.data, f.dlc);
+  out = f;
+  ++counters_.frames_received;
+  return CanStatus::kOk;
+}
+
+}  // namespace wheelload::hal::socketcan

@@ -1,0 +1,40 @@
+#pragma once
+/// The host side of the protocol: the sensor nodes' frames a simulated truck puts on the bus,
+/// and the decoding of what the wheelload ECU sends back. Uses the same protocol table and
+/// codec as the firmware (firmware/protocol).
+#include <array>
+#include <cstdint>
+
+#include "wheelload/hal/can_bus.hpp"
+#include "wheelload/protocol/protocol_table.hpp"
+
+namespace wheelload::harness {
+
+/// A frame of message `id` carrying `values` (physical, table order; NaN = not available),
+/// from the message's default source address unless `source` is given.
+hal::CanFrame make_frame(protocol::MessageId id, const double* values, int source = -1);
+
+/// What the ECU last reported, decoded from its frames.
+struct EcuReport {
+  std::array<double, 6> load_N{};
+  std::array<double, 3> axle_ltr{};
+  double vehicle_ltr = 0.0;
+  std::array<double, 8> q{};
+  std::array<double, 8> qd{};
+  bool loads_valid = false;      ///< the last load frames carried values (not "not available")
+  bool state_valid = false;
+  std::array<double, 3> axle_weight_kg{};
+  // Status frame
+  bool have_status = false;
+  int converged = 0, deflection_fresh = 0, speed_fresh = 0, lateral_fresh = 0, road_fresh = 0, status_loads_valid = 0;
+  int road_mode = 0;
+  long rejected_frames = 0, missed_periods = 0, sequence = -1, restarts = 0;
+  // Bookkeeping
+  long frames = 0;               ///< frames from the ECU absorbed
+  long load_frames = 0;          ///< WL_LOADS_B frames absorbed (one per load update)
+};
+
+/// Updates `r` from one frame; returns the message it was (kMessageCount for other traffic).
+protocol::MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r);
+
+}  // namespace wheelload::harness

@@ -1,0 +1,180 @@
+// Estimators that reach the firmware through a CAN bus: in this process over the in-memory bus
+// (the demo), or in another process over SocketCAN (wheelload-sim --can).
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <thread>
+
+#include "wheelload/hal/memory/memory_can_bus.hpp"
+#include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/simulation.hpp"
+
+namespace wheelload::harness {
+namespace {
+
+using protocol::MessageId;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Sends one sample as the vehicle's sensor nodes would, in an order that puts the frame that
+// completes a sample (WL_SUSPENSION_B) last, for a sensor-synchronous ECU.
+void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10ms) {
+  const auto put = [&](MessageId id, const double* v) {
+    const hal::CanFrame f = make_frame(id, v);
+    // A full transmit queue (vcan's default is 10 frames) empties in microseconds: retry briefly.
+    for (int attempt = 0; attempt < 2000; ++attempt) {
+      if (bus.send(f) != hal::CanStatus::kFull) return;
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+  };
+  if (s.step % (10 * steps_per_10ms) == 0) {
+    const double v[1] = {s.speed_mps * 3.6};
+    put(protocol::kMsgCcvs, v);
+  }
+  if (s.step % steps_per_10ms == 0) {
+    const double v[4] = {kNaN, kNaN, s.lateral_accel_mps2, kNaN};
+    put(protocol::kMsgVdc2, v);
+  }
+  const double road[2] = {s.preview_left_m, s.preview_right_m};
+  put(protocol::kMsgRoadPreview, road);
+  const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
+  const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
+  put(protocol::kMsgSuspensionA, a);
+  put(protocol::kMsgSuspensionB, b);
+}
+
+Estimate estimate_from(const EcuReport& r, bool fresh) {
+  Estimate e;
+  e.fresh = fresh;
+  e.valid = r.loads_valid && r.state_valid;
+  for (int i = 0; i < 8; ++i) {
+    e.q[i] = std::isfinite(r.q[i]) ? r.q[i] : 0.0;
+    e.qd[i] = std::isfinite(r.qd[i]) ? r.qd[i] : 0.0;
+  }
+  for (int i = 0; i < 6; ++i) e.loads.load_N[i] = std::isfinite(r.load_N[i]) ? r.load_N[i] : 0.0;
+  for (int j = 0; j < 3; ++j) e.loads.axle_ltr[j] = std::isfinite(r.axle_ltr[j]) ? r.axle_ltr[j] : 0.0;
+  e.loads.vehicle_ltr = std::isfinite(r.vehicle_ltr) ? r.vehicle_ltr : 0.0;
+  return e;
+}
+
+long long steps_per_10ms(const scenario::Scenario& s) {
+  return std::max(1LL, static_cast<long long>(std::llround(0.01 * s.observer.rate_hz)));
+}
+
+class InProcessEcuEstimator final : public Estimator {
+ public:
+  InProcessEcuEstimator(const scenario::Scenario& s, const observer::VehicleParams& p)
+      : hub_(2, 256), app_(ecu_config_for(s), p, hub_.node(kEcu)), steps_10ms_(steps_per_10ms(s)) {}
+  std::string name() const override { return "ecu-float-memory-bus"; }
+  void start(const SensorSample&) override {}
+  Estimate estimate(const SensorSample& now) override {
+    const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
+    hub_.set_time_us(t_us);
+    send_sample(hub_.node(kHarness), now, steps_10ms_);
+    app_.tick(t_us);
+    const long before = report_.load_frames;
+    hal::CanFrame f;
+    while (hub_.node(kHarness).receive(f) == hal::CanStatus::kOk) absorb_ecu_frame(f, report_);
+    return estimate_from(report_, report_.load_frames != before);
+  }
+  void update(const SensorSample&, double) override {}
+  int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
+  const EcuReport& report() const { return report_; }
+
+ private:
+  static constexpr std::size_t kHarness = 0, kEcu = 1;
+  hal::memory::MemoryCanBus hub_;
+  app::EcuApp<float> app_;
+  long long steps_10ms_;
+  EcuReport report_;
+};
+
+class RemoteEcuEstimator final : public Estimator {
+ public:
+  RemoteEcuEstimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s)
+      : bus_(bus), timeout_s_(timeout_s), steps_10ms_(steps_per_10ms(s)) {}
+  std::string name() const override { return "ecu-over-can"; }
+  void start(const SensorSample&) override {}
+  Estimate estimate(const SensorSample& now) override {
+    send_sample(bus_, now, steps_10ms_);
+    const long before = report_.load_frames;
+    const bool output_due = now.step % steps_10ms_ == 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s_);
+    // On an output period, wait for the ECU's answer to this very sample; otherwise take what is
+    // there (the ECU answers each sample within its tick).
+    for (;;) {
+      hal::CanFrame f;
+      const hal::CanStatus st = bus_.receive(f);
+      if (st == hal::CanStatus::kOk) {
+        absorb_ecu_frame(f, report_);
+        if (output_due && report_.load_frames != before && got_rest_of_burst()) break;
+        continue;
+      }
+      if (!output_due) break;
+      if (std::chrono::steady_clock::now() > deadline) {
+        ++timeouts_;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    return estimate_from(report_, report_.load_frames != before);
+  }
+  void update(const SensorSample&, double) override {}
+  int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
+  long timeouts() const { return timeouts_; }
+
+ private:
+  // WL_LOADS_B comes after WL_LOADS_A; the LTR, rate and state frames follow it in the same
+  // burst: drain briefly so the estimate is complete.
+  bool got_rest_of_burst() {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+    int seen = 0;
+    while (seen < 5 && std::chrono::steady_clock::now() < until) {
+      hal::CanFrame f;
+      if (bus_.receive(f) == hal::CanStatus::kOk) {
+        const MessageId id = absorb_ecu_frame(f, report_);
+        if (id == protocol::kMsgLtr || id == protocol::kMsgRatesA || id == protocol::kMsgRatesB ||
+            id == protocol::kMsgStateA || id == protocol::kMsgStateB)
+          ++seen;
+      } else {
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+      }
+    }
+    return true;
+  }
+
+  hal::CanBus& bus_;
+  double timeout_s_;
+  long long steps_10ms_;
+  EcuReport report_;
+  long timeouts_ = 0;
+};
+
+}  // namespace
+
+app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
+  app::EcuConfig c = app::default_ecu_config();
+  c.tick_us = static_cast<std::uint32_t>(std::llround(1e6 / s.observer.rate_hz));
+  const Vec8 band = observer_boundary_layer(s.sensors);
+  c.deflection_band_m = static_cast<float>(band[0]);
+  c.heave_band_m = static_cast<float>(band[6]);
+  c.roll_band_rad = static_cast<float>(band[7]);
+  c.bandwidth_hz = static_cast<float>(s.observer.bandwidth_hz);
+  c.damping = static_cast<float>(s.observer.damping);
+  c.switching = s.observer.switching == "sign" ? observer::SwitchFunction::kSign : observer::SwitchFunction::kSaturation;
+  c.start_offset_deflection_m = static_cast<float>(s.observer.initial_deflection_error_m);
+  c.start_offset_heave_m = static_cast<float>(s.observer.initial_heave_error_m);
+  c.start_offset_roll_rad = static_cast<float>(s.observer.initial_roll_error_rad);
+  c.preview_distance_m = static_cast<float>(kPreviewDistance_m);
+  return c;
+}
+
+std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p) {
+  return std::make_unique<InProcessEcuEstimator>(s, p);
+}
+
+std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s) {
+  return std::make_unique<RemoteEcuEstimator>(s, bus, timeout_s);
+}
+
+}  // namespace wheelload::harness

@@ -1,0 +1,98 @@
+#include "wheelload/harness/bus_frames.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "wheelload/protocol/codec.hpp"
+
+namespace wheelload::harness {
+
+using namespace wheelload::protocol;
+
+hal::CanFrame make_frame(MessageId id, const double* values, int source) {
+  const MessageDef& m = kMessages[id];
+  hal::CanFrame f;
+  f.id = make_j1939_id(m.priority, m.pgn, static_cast<std::uint8_t>(source < 0 ? m.default_source : source));
+  f.extended = true;
+  f.dlc = m.dlc;
+  bool avail[16];
+  for (int k = 0; k < m.signal_count; ++k) avail[k] = std::isfinite(values[k]);
+  encode_message(m, values, avail, f.data);
+  return f;
+}
+
+namespace {
+double value_or_nan(const SignalDef& s, const std::uint8_t* data, bool& all_valid) {
+  const auto d = decode_signal<double>(s, data);
+  if (d.status != SignalStatus::kValid) {
+    all_valid = false;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return d.value;
+}
+}  // namespace
+
+MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
+  if (!f.extended || f.remote || f.error || f.dlc != 8) return kMessageCount;
+  const MessageId id = find_message(pgn_of(f.id));
+  if (id == kMessageCount || kMessages[id].direction != Direction::kFromEcu) return kMessageCount;
+  const MessageDef& m = kMessages[id];
+  ++r.frames;
+  bool ok = true;
+  double v[16];
+  for (int k = 0; k < m.signal_count; ++k) v[k] = value_or_nan(m.signals[k], f.data, ok);
+  switch (id) {
+    case kMsgLoadsA:
+      for (int i = 0; i < 4; ++i) r.load_N[i] = v[i];
+      r.loads_valid = ok;
+      break;
+    case kMsgLoadsB:
+      r.load_N[4] = v[0];
+      r.load_N[5] = v[1];
+      r.vehicle_ltr = v[2];
+      r.loads_valid = r.loads_valid && ok;
+      ++r.load_frames;
+      break;
+    case kMsgLtr:
+      for (int j = 0; j < 3; ++j) r.axle_ltr[j] = v[j];
+      break;
+    case kMsgRatesA:
+      for (int i = 0; i < 4; ++i) r.qd[i] = v[i];
+      break;
+    case kMsgRatesB:
+      for (int i = 0; i < 4; ++i) r.qd[4 + i] = v[i];
+      break;
+    case kMsgStateA:
+      for (int i = 0; i < 4; ++i) r.q[i] = v[i];
+      r.state_valid = ok;
+      break;
+    case kMsgStateB:
+      for (int i = 0; i < 4; ++i) r.q[4 + i] = v[i];
+      r.state_valid = r.state_valid && ok;
+      break;
+    case kMsgVehicleWeight: {
+      const int axle = (static_cast<int>(v[0]) >> 4) - 1;
+      if (axle >= 0 && axle < 3) r.axle_weight_kg[axle] = v[1];
+      break;
+    }
+    case kMsgStatus:
+      r.have_status = true;
+      r.converged = static_cast<int>(v[0]);
+      r.deflection_fresh = static_cast<int>(v[1]);
+      r.speed_fresh = static_cast<int>(v[2]);
+      r.lateral_fresh = static_cast<int>(v[3]);
+      r.road_fresh = static_cast<int>(v[4]);
+      r.status_loads_valid = static_cast<int>(v[5]);
+      r.road_mode = static_cast<int>(v[6]);
+      r.rejected_frames = static_cast<long>(v[7]);
+      r.missed_periods = static_cast<long>(v[8]);
+      r.sequence = static_cast<long>(v[9]);
+      r.restarts = static_cast<long>(v[10]);
+      break;
+    default:
+      break;
+  }
+  return id;
+}
+
+}  // namespace wheelload::harness

@@ -1,0 +1,449 @@
+// wheelload-dbc: prints the CAN database (DBC) or the Markdown frame table generated from the
+// protocol table (firmware/protocol/include/wheelload/protocol/protocol_table.hpp), the single
+// source of truth. The committed firmware/protocol/wheelload.dbc and docs/protocol-frames.md are
+// this tool's output; ctest (protocol_dbc_current, protocol_docs_current) checks they are current.
+//
+//   wheelload-dbc [--dbc | --markdown] [--out FILE | --check FILE]
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "wheelload/protocol/j1939.hpp"
+#include "wheelload/protocol/protocol_table.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace wp = wheelload::protocol;
+
+// ---------------------------------------------------------------------------------------------
+// Formatting helpers
+
+/// The shortest fixed-point decimal that reads back as exactly `v` (1e-5 -> "0.00001",
+/// 1/2048 -> "0.00048828125"). Fixed notation because not every DBC reader takes exponents.
+std::string num(double v) {
+  if (!std::isfinite(v)) throw std::runtime_error("non-finite number in the protocol table");
+  if (v == 0.0) return "0";
+  for (int precision = 0; precision <= 40; ++precision) {
+    std::string s = fmt::format("{:.{}f}", v, precision);
+    double back = 0.0;
+    const auto res = std::from_chars(s.data(), s.data() + s.size(), back);
+    if (res.ec == std::errc() && back == v) return s;
+  }
+  return fmt::format("{}", v);  // shortest round-trip form (may use an exponent)
+}
+
+/// A DBC string literal's contents: DBC strings cannot hold a double quote or a backslash
+/// escape portably, and CANdb++ expects plain ASCII.
+std::string dbc_text(const char* s) {
+  std::string out;
+  for (const char* p = s; *p != '\0'; ++p) {
+    const auto c = static_cast<unsigned char>(*p);
+    if (c == '"') {
+      out += '\'';
+    } else if (c == '\\') {
+      out += '/';
+    } else if (c < 0x20 || c >= 0x7F) {
+      throw std::runtime_error(fmt::format("non-ASCII or control character in table text \"{}\"", s));
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+/// Markdown table cell text (pipes escaped).
+std::string md_text(const char* s) {
+  std::string out;
+  for (const char* p = s; *p != '\0'; ++p) {
+    if (*p == '|') out += '\\';
+    out += *p;
+  }
+  return out;
+}
+
+/// A DBC (C) identifier, at most 32 characters (CANdb++ needs an extra attribute beyond that).
+void check_identifier(const char* what, const char* s) {
+  const std::size_t n = std::strlen(s);
+  bool ok = n > 0 && n <= 32 && !(s[0] >= '0' && s[0] <= '9');
+  for (std::size_t i = 0; ok && i < n; ++i) {
+    const char c = s[i];
+    ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  }
+  if (!ok) throw std::runtime_error(fmt::format("{} name \"{}\" is not a DBC identifier of at most 32 characters", what, s));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Nodes
+
+struct Node {
+  const char* name;
+  std::uint8_t address;
+  const char* comment;
+};
+
+constexpr Node kNodes[] = {
+    {"WHEELLOAD", wp::kSaWheelload, "wheel-load observer ECU (this project)"},
+    {"SUSPENSION_SENSORS", wp::kSaSuspensionSensors, "suspension deflection and body motion sensors"},
+    {"ENGINE", wp::kSaEngine, "engine controller: sends CCVS"},
+    {"BRAKES", wp::kSaBrakes, "brake system controller: sends VDC2"},
+    {"ROAD_SENSOR", wp::kSaRoadSensor, "road profile sensor or bench road source"},
+};
+
+const char* node_of(std::uint8_t address) {
+  for (const Node& n : kNodes) {
+    if (n.address == address) return n.name;
+  }
+  throw std::runtime_error(fmt::format("no node for source address 0x{:02X}: add it to kNodes in wheelload_dbc.cpp", address));
+}
+
+constexpr const char* kNoReceiver = "Vector__XXX";
+
+// ---------------------------------------------------------------------------------------------
+// Table facts used by both outputs
+
+/// DBC message id: the 29-bit J1939 identifier with the default source, bit 31 set (extended).
+std::uint32_t dbc_id(const wp::MessageDef& m) {
+  return wp::make_j1939_id(m.priority, m.pgn, m.default_source) | 0x80000000u;
+}
+
+/// The SPN a comment names ("SPN 1809, + = left" -> 1809), or -1.
+long spn_of(const char* comment) {
+  const char* p = std::strstr(comment, "SPN ");
+  if (p == nullptr) return -1;
+  p += 4;
+  long spn = 0;
+  const auto res = std::from_chars(p, p + std::strlen(p), spn);
+  return res.ec == std::errc() && res.ptr != p ? spn : -1;
+}
+
+/// J1939 reserved codes of a field of this width, as the codec classifies them.
+bool has_j1939_codes(std::uint8_t bits) { return bits == 2 || bits == 8 || bits == 16; }
+
+void check_table() {
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    check_identifier("message", m.name);
+    node_of(m.default_source);
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      check_identifier("signal", m.signals[k].name);
+      if (m.signals[k].start_bit + m.signals[k].bits > 8 * m.dlc) {
+        throw std::runtime_error(fmt::format("{}.{} does not fit the frame", m.name, m.signals[k].name));
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// DBC
+
+std::string make_dbc() {
+  std::string o;
+  auto line = [&o](const std::string& s) {
+    o += s;
+    o += '\n';
+  };
+  line("VERSION \"\"");
+  line("");
+  line("");
+  line("NS_ :");
+  for (const char* ns : {"NS_DESC_", "CM_", "BA_DEF_", "BA_", "VAL_", "CAT_DEF_", "CAT_", "FILTER", "BA_DEF_DEF_",
+                         "EV_DATA_", "ENVVAR_DATA_", "SGTYPE_", "SGTYPE_VAL_", "BA_DEF_SGTYPE_", "BA_SGTYPE_",
+                         "SIG_TYPE_REF_", "VAL_TABLE_", "SIG_GROUP_", "SIG_VALTYPE_", "SIGTYPE_VALTYPE_", "BO_TX_BU_",
+                         "BA_DEF_REL_", "BA_REL_", "BA_DEF_DEF_REL_", "BU_SG_REL_", "BU_EV_REL_", "BU_BO_REL_",
+                         "SG_MUL_VAL_"}) {
+    line(fmt::format("\t{}", ns));
+  }
+  line("");
+  line("BS_:");
+  line("");
+  std::string nodes = "BU_:";
+  for (const Node& n : kNodes) nodes += fmt::format(" {}", n.name);
+  line(nodes);
+  line("");
+  line("");
+
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    line(fmt::format("BO_ {} {}: {} {}", dbc_id(m), m.name, m.dlc, node_of(m.default_source)));
+    const char* rx = m.direction == wp::Direction::kToEcu ? "WHEELLOAD" : kNoReceiver;
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      line(fmt::format(" SG_ {} : {}|{}@1+ ({},{}) [{}|{}] \"{}\" {}", s.name, s.start_bit, s.bits, num(s.scale),
+                       num(s.offset), num(s.min), num(s.max), dbc_text(s.unit), rx));
+    }
+    line("");
+  }
+  line("");
+
+  line("CM_ \"wheelload CAN database (SAE J1939). Generated by wheelload-dbc from "
+       "firmware/protocol/include/wheelload/protocol/protocol_table.hpp; do not edit. Decode by PGN: "
+       "the source address in the identifier is the default one.\";");
+  for (const Node& n : kNodes) {
+    line(fmt::format("CM_ BU_ {} \"{} (default source address 0x{:02X})\";", n.name, dbc_text(n.comment), n.address));
+  }
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    line(fmt::format("CM_ BO_ {} \"{} (PGN 0x{:04X} = {})\";", dbc_id(m), dbc_text(m.comment), m.pgn, m.pgn));
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      line(fmt::format("CM_ SG_ {} {} \"{}\";", dbc_id(m), m.signals[k].name, dbc_text(m.signals[k].comment)));
+    }
+  }
+
+  line("BA_DEF_  \"BusType\" STRING ;");
+  line("BA_DEF_  \"ProtocolType\" STRING ;");
+  line("BA_DEF_  \"DBName\" STRING ;");
+  line("BA_DEF_ BU_  \"NmStationAddress\" INT 0 255;");
+  line("BA_DEF_ BO_  \"VFrameFormat\" ENUM  \"StandardCAN\",\"ExtendedCAN\",\"reserved\",\"J1939PG\";");
+  line("BA_DEF_ BO_  \"GenMsgCycleTime\" INT 0 65535;");
+  line("BA_DEF_ SG_  \"SPN\" INT 0 524287;");
+  line("BA_DEF_DEF_  \"BusType\" \"CAN\";");
+  line("BA_DEF_DEF_  \"ProtocolType\" \"J1939\";");
+  line("BA_DEF_DEF_  \"DBName\" \"\";");
+  line("BA_DEF_DEF_  \"NmStationAddress\" 254;");
+  line("BA_DEF_DEF_  \"VFrameFormat\" \"J1939PG\";");
+  line("BA_DEF_DEF_  \"GenMsgCycleTime\" 0;");
+  line("BA_DEF_DEF_  \"SPN\" 0;");
+  line("BA_ \"BusType\" \"CAN\";");
+  line("BA_ \"ProtocolType\" \"J1939\";");
+  line("BA_ \"DBName\" \"wheelload\";");
+  for (const Node& n : kNodes) line(fmt::format("BA_ \"NmStationAddress\" BU_ {} {};", n.name, n.address));
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    line(fmt::format("BA_ \"VFrameFormat\" BO_ {} 3;", dbc_id(m)));
+    line(fmt::format("BA_ \"GenMsgCycleTime\" BO_ {} {};", dbc_id(m), m.period_ms));
+  }
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const long spn = spn_of(m.signals[k].comment);
+      if (spn >= 0) line(fmt::format("BA_ \"SPN\" SG_ {} {} {};", dbc_id(m), m.signals[k].name, spn));
+    }
+  }
+  // Two-bit J1939 states: name the reserved codes (the 0/1 meanings are in the comments).
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      if (m.signals[k].bits == 2) {
+        line(fmt::format("VAL_ {} {} 3 \"NotAvailable\" 2 \"Error\" ;", dbc_id(m), m.signals[k].name));
+      }
+    }
+  }
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Markdown
+
+std::string scale_text(double scale) {
+  std::string s = num(scale);
+  if (scale > 0.0 && scale < 1.0) {
+    const double inv = 1.0 / scale;
+    if (inv == std::round(inv) && inv <= 1e9) {
+      const auto n = static_cast<long long>(inv);
+      if (n >= 16 && (n & (n - 1)) == 0) s += fmt::format(" (1/{})", n);
+    }
+  }
+  return s;
+}
+
+std::string placement(const wp::SignalDef& s) {
+  const int first = s.start_bit;
+  const int last = s.start_bit + s.bits - 1;
+  const int b0 = first / 8;
+  const int b1 = last / 8;
+  std::string bytes = b0 == b1 ? fmt::format("{}", b0) : fmt::format("{}-{}", b0, b1);
+  std::string bits = first == last ? fmt::format("{}", first) : fmt::format("{}-{}", first, last);
+  return fmt::format("{} | {}", bytes, bits);
+}
+
+std::string codes_text(std::uint8_t bits) {
+  if (!has_j1939_codes(bits)) return "none";
+  if (bits == 16) return "n/a 0xFF00-0xFFFF, error 0xFE00-0xFEFF";
+  if (bits == 8) return "n/a 0xFF, error 0xFE";
+  return "n/a 3, error 2";
+}
+
+/// The raw values the physical range maps to (what the codec's encoder produces).
+std::string raw_range_text(const wp::SignalDef& s) {
+  const double lo = std::floor((s.min - s.offset) / s.scale + 0.5);
+  const double hi = std::floor((s.max - s.offset) / s.scale + 0.5);
+  const int digits = (s.bits + 3) / 4;
+  return fmt::format("0x{:0{}X}-0x{:0{}X}", static_cast<long long>(lo), digits, static_cast<long long>(hi), digits);
+}
+
+std::string make_markdown() {
+  std::string o;
+  auto line = [&o](const std::string& s) {
+    o += s;
+    o += '\n';
+  };
+  line("# wheelload CAN frames");
+  line("");
+  line("<!-- Generated by wheelload-dbc --markdown from");
+  line("     firmware/protocol/include/wheelload/protocol/protocol_table.hpp; do not edit.");
+  line("     Regenerate: cmake --build <build> --target protocol-artefacts");
+  line("     (or <build>/bin/wheelload-dbc --markdown --out docs/protocol-frames.md) -->");
+  line("");
+  line("SAE J1939 over CAN, 29-bit identifiers, 8 data bytes, every multi-byte signal little-endian");
+  line("(Intel) and unsigned. Bytes and bits count from 0 (bit 0 is the least significant bit of");
+  line("byte 0). Unused bits are sent as 1. Receivers match frames on the PGN, not on the whole");
+  line("identifier: the source address is the default one and may be configured differently.");
+  line("The same table is in firmware/protocol/wheelload.dbc.");
+  line("");
+  line("Raw values outside a signal's range decode as out of range. J1939 codes: 16-bit fields");
+  line("0x0000-0xFAFF valid, 0xFB00-0xFDFF reserved, 0xFE00-0xFEFF error, 0xFF00-0xFFFF not");
+  line("available; 8-bit 0xFB-0xFD reserved, 0xFE error, 0xFF not available; 2-bit 2 error,");
+  line("3 not available.");
+  line("");
+  line("## Messages");
+  line("");
+  line("| Message | PGN | Priority | Default SA | Id (default SA) | Period | Direction |");
+  line("|---|---|---|---|---|---|---|");
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    line(fmt::format("| [{}](#{}) | 0x{:04X} ({}) | {} | 0x{:02X} {} | 0x{:08X} | {} ms | {} |", m.name,
+                     [&] {
+                       std::string a = m.name;
+                       for (char& c : a) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+                       return a;
+                     }(),
+                     m.pgn, m.pgn, m.priority, m.default_source, node_of(m.default_source),
+                     wp::make_j1939_id(m.priority, m.pgn, m.default_source), m.period_ms,
+                     m.direction == wp::Direction::kToEcu ? "in (to WHEELLOAD)" : "out (from WHEELLOAD)"));
+  }
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    line("");
+    line(fmt::format("## {}", m.name));
+    line("");
+    line(fmt::format("{}. PGN 0x{:04X} ({}), priority {}, sent by {} (default SA 0x{:02X}) every {} ms, {}, DLC {}.",
+                     md_text(m.comment), m.pgn, m.pgn, m.priority, node_of(m.default_source), m.default_source,
+                     m.period_ms, m.direction == wp::Direction::kToEcu ? "input to WHEELLOAD" : "output of WHEELLOAD",
+                     m.dlc));
+    line("");
+    line("| Signal | Bytes | Bits | Scale | Offset | Range | Unit | Raw range | Reserved codes | Comment |");
+    line("|---|---|---|---|---|---|---|---|---|---|");
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      line(fmt::format("| {} | {} | {} | {} | {} .. {} | {} | {} | {} | {} |", s.name, placement(s), scale_text(s.scale),
+                       num(s.offset), num(s.min), num(s.max), md_text(s.unit), raw_range_text(s), codes_text(s.bits),
+                       md_text(s.comment)));
+    }
+  }
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output
+
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const fs::path tmp = dir / fmt::format(".{}.tmp.{}", path.filename().string(), static_cast<long>(::getpid()));
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(fmt::format("cannot create {}: {}", tmp.string(), std::strerror(errno)));
+    f << text;
+    f.flush();
+    if (!f) {
+      std::error_code ignored;
+      fs::remove(tmp, ignored);
+      throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), ec.message()));
+  }
+}
+
+/// 0 when `path` holds exactly `text`; otherwise prints where they differ and how to regenerate.
+int check_current(const fs::path& path, const std::string& text, const std::string& regenerate) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    std::cerr << fmt::format("wheelload-dbc: {} is missing.\nRegenerate it with:\n  {}\n", path.string(), regenerate);
+    return 1;
+  }
+  std::ostringstream buf;
+  buf << f.rdbuf();
+  const std::string have = buf.str();
+  if (have == text) return 0;
+  std::istringstream a(have);
+  std::istringstream b(text);
+  std::string la;
+  std::string lb;
+  int n = 0;
+  for (;;) {
+    ++n;
+    const bool ga = static_cast<bool>(std::getline(a, la));
+    const bool gb = static_cast<bool>(std::getline(b, lb));
+    if (!ga && !gb) break;
+    if (!ga) la = "<end of file>";
+    if (!gb) lb = "<end of file>";
+    if (!ga || !gb || la != lb) break;
+  }
+  std::cerr << fmt::format(
+      "wheelload-dbc: {} is out of date with protocol_table.hpp (first difference at line {}):\n"
+      "  committed: {}\n  generated: {}\n"
+      "Regenerate it with:\n  {}\n"
+      "(or, in a build tree, cmake --build <build> --target protocol-artefacts for both artefacts)\n"
+      "and commit the result together with the table change.\n",
+      path.string(), n, la, lb, regenerate);
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"wheelload-dbc: the CAN database (DBC) or the Markdown frame table, generated from the protocol table"};
+  bool want_dbc = false;
+  bool want_markdown = false;
+  std::string out_path;
+  std::string check_path;
+  auto* dbc_flag = app.add_flag("--dbc", want_dbc, "print the DBC file (the default)");
+  app.add_flag("--markdown", want_markdown, "print the Markdown frame table for the docs")->excludes(dbc_flag);
+  auto* out_opt = app.add_option("--out", out_path, "write to FILE (atomically: a temporary file, then rename)");
+  app.add_option("--check", check_path, "do not write: exit 1 unless FILE holds exactly what would be generated")
+      ->excludes(out_opt);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    check_table();
+    const std::string text = want_markdown ? make_markdown() : make_dbc();
+    if (!check_path.empty()) {
+      const std::string self = fs::absolute(argv[0]).lexically_normal().string();
+      const std::string regenerate =
+          fmt::format("{} {} --out {}", self, want_markdown ? "--markdown" : "--dbc", fs::absolute(check_path).string());
+      return check_current(check_path, text, regenerate);
+    }
+    if (out_path.empty()) {
+      std::cout << text;
+      std::cout.flush();
+      return std::cout ? 0 : 1;
+    }
+    write_atomically(out_path, text);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "wheelload-dbc: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,50 @@
+# Protocol artefacts and the DBC <-> codec agreement (label `protocol`):
+#   protocol_dbc_current, protocol_docs_current  the committed wheelload.dbc and
+#       docs/protocol-frames.md are what wheelload-dbc generates from protocol_table.hpp now
+#   protocol_dbc_agrees_with_codec  frames encoded by the C++ codec (encode_samples) decode,
+#       with the committed DBC and our own Python decoder (dbc_decode.py), to the encoded values
+#   protocol_dbc_decode_*  the decoder's handling of frames the DBC does not describe
+# Regenerate the artefacts with: cmake --build <build> --target protocol-artefacts
+if(NOT TARGET wheelload-dbc OR NOT TARGET wheelload::protocol)
+  message(STATUS "tests/protocol: skipped (wheelload-dbc or wheelload::protocol is not built)")
+  return()
+endif()
+
+set(WHEELLOAD_DBC ${PROJECT_SOURCE_DIR}/firmware/protocol/wheelload.dbc)
+set(WHEELLOAD_FRAMES_MD ${PROJECT_SOURCE_DIR}/docs/protocol-frames.md)
+
+add_test(NAME protocol_dbc_current COMMAND wheelload-dbc --dbc --check ${WHEELLOAD_DBC})
+add_test(NAME protocol_docs_current COMMAND wheelload-dbc --markdown --check ${WHEELLOAD_FRAMES_MD})
+
+add_executable(protocol_encode_samples encode_samples.cpp)
+target_link_libraries(protocol_encode_samples PRIVATE wheelload::protocol)
+wheelload_warnings(protocol_encode_samples)
+
+# python-can is packaged for Debian's interpreter only (facts.md section 4): not the python3 on PATH.
+set(WHEELLOAD_DEBIAN_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3, which has python3-can")
+set(samples ${CMAKE_CURRENT_BINARY_DIR}/samples)
+add_test(NAME protocol_encode_samples
+  COMMAND protocol_encode_samples ${samples}.log ${samples}.csv ${samples}-unknown.log)
+set_tests_properties(protocol_encode_samples PROPERTIES FIXTURES_SETUP protocol_samples)
+
+add_test(NAME protocol_dbc_agrees_with_codec
+  COMMAND ${WHEELLOAD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode.py
+          --dbc ${WHEELLOAD_DBC} --log ${samples}.log --strict --expect ${samples}.csv)
+# The decoder matches by PGN: a CCVS frame from another source decodes, the others do not.
+add_test(NAME protocol_dbc_decode_reports_unknown
+  COMMAND ${WHEELLOAD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode.py
+          --dbc ${WHEELLOAD_DBC} --log ${samples}-unknown.log --summary)
+set_tests_properties(protocol_dbc_decode_reports_unknown PROPERTIES
+  PASS_REGULAR_EXPRESSION "4 frames, 1 decoded, 3 not decoded\nCCVS: 1 frames, source addresses 0x17")
+# --strict: exit status 1 and the reason, at the first frame it cannot decode.
+add_test(NAME protocol_dbc_decode_strict_fails_on_unknown
+  COMMAND sh -c "\"$0\" \"$1\" --dbc \"$2\" --log \"$3\" --strict; echo \"exit status $?\""
+          ${WHEELLOAD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode.py ${WHEELLOAD_DBC} ${samples}-unknown.log)
+set_tests_properties(protocol_dbc_decode_strict_fails_on_unknown PROPERTIES
+  PASS_REGULAR_EXPRESSION "frame 1 [^\n]*cannot decode: no message with PGN 0x0FF99 in the DBC\nexit status 1")
+
+set_tests_properties(protocol_dbc_current protocol_docs_current protocol_encode_samples
+  protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown protocol_dbc_decode_strict_fails_on_unknown
+  PROPERTIES LABELS protocol TIMEOUT 60)
+set_tests_properties(protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown
+  protocol_dbc_decode_strict_fails_on_unknown PROPERTIES FIXTURES_REQUIRED protocol_samples)

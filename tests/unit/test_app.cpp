@@ -1,0 +1,268 @@
+// The firmware application on an in-memory bus: what it sends and when, and what it does with
+// every kind of bad input (docs/firmware.md lists the behaviours these tests pin down).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "wheelload/app/ecu_app.hpp"
+#include "wheelload/hal/memory/memory_can_bus.hpp"
+#include "wheelload/harness/bus_frames.hpp"
+
+namespace wa = wheelload::app;
+namespace wh = wheelload::harness;
+namespace wp = wheelload::protocol;
+namespace wo = wheelload::observer;
+using wheelload::hal::CanFrame;
+using wheelload::hal::CanStatus;
+using wheelload::hal::memory::MemoryCanBus;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kSpeed_mps = 80.0 / 3.6;
+
+// GIVEN-part shared by the tests: a static truck at 80 km/h on a flat road, every sensor node
+// sending on time; the test may tamper with any frame through `tamper`.
+class EcuOnBus : public ::testing::Test {
+ protected:
+  EcuOnBus() : hub_(2, 1024), app_(wa::default_ecu_config(), wo::reference_vehicle(), hub_.node(1)) {}
+
+  // One millisecond: the sensor frames of this instant, then the ECU's tick.
+  void tick_once(bool send_deflection = true) {
+    const std::uint64_t t_us = k_ * 1000ull;
+    hub_.set_time_us(t_us);
+    auto& tx = hub_.node(0);
+    if (k_ % 100 == 0) {
+      const double v[1] = {kSpeed_mps * 3.6};
+      tx.send(wh::make_frame(wp::kMsgCcvs, v));
+    }
+    if (k_ % 10 == 0) {
+      const double v[4] = {kNaN, kNaN, lateral_mps2_, kNaN};
+      tx.send(wh::make_frame(wp::kMsgVdc2, v));
+    }
+    const double road[2] = {0.0, 0.0};
+    tx.send(wh::make_frame(wp::kMsgRoadPreview, road));
+    if (send_deflection) {
+      const double a[4] = {0, 0, 0, 0}, b[4] = {0, 0, 0, 0};
+      tx.send(wh::make_frame(wp::kMsgSuspensionA, a));
+      tx.send(wh::make_frame(wp::kMsgSuspensionB, b));
+    }
+    app_.tick(t_us);
+    CanFrame f;
+    while (hub_.node(0).receive(f) == CanStatus::kOk) {
+      const wp::MessageId id = wh::absorb_ecu_frame(f, report_);
+      ++sent_[id];
+      if (id == wp::kMsgLoadsA) last_loads_raw_ = wp::extract_raw(f.data, 0, 16);
+    }
+    ++k_;
+  }
+  void run_ms(int ms, bool send_deflection = true) {
+    for (int i = 0; i < ms; ++i) tick_once(send_deflection);
+  }
+  double t_s() const { return static_cast<double>(k_) * 1e-3; }
+
+  MemoryCanBus hub_;
+  wa::EcuApp<float> app_;
+  wh::EcuReport report_;
+  std::map<int, int> sent_;
+  std::uint32_t last_loads_raw_ = 0;
+  long long k_ = 0;
+  double lateral_mps2_ = 0.0;
+};
+
+}  // namespace
+
+TEST_F(EcuOnBus, StaticTruckOnAFlatRoadReportsItsStaticLoads) {
+  // WHEN it runs for 1 s
+  run_ms(1000);
+  // THEN the loads are valid and sum to the weight, the LTRs are zero, the Vehicle Weight
+  // frames give each axle's static load, and the status says converged with every input fresh
+  const auto st = wo::static_loads(wo::reference_vehicle());
+  ASSERT_TRUE(report_.loads_valid);
+  double sum = 0.0;
+  for (double f : report_.load_N) sum += f;
+  EXPECT_NEAR(sum, st.total_weight_N, 0.002 * st.total_weight_N);
+  EXPECT_NEAR(report_.vehicle_ltr, 0.0, 1e-3);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(report_.axle_ltr[j], 0.0, 1e-3);
+    EXPECT_NEAR(report_.axle_weight_kg[j], (st.wheel_N[2 * j] + st.wheel_N[2 * j + 1]) / 9.81, 5.0);
+  }
+  ASSERT_TRUE(report_.have_status);
+  EXPECT_EQ(report_.converged, 1);
+  EXPECT_EQ(report_.deflection_fresh, 1);
+  EXPECT_EQ(report_.speed_fresh, 1);
+  EXPECT_EQ(report_.lateral_fresh, 1);
+  EXPECT_EQ(report_.road_fresh, 1);
+  EXPECT_EQ(report_.rejected_frames, 0);
+}
+
+TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
+  // WHEN it runs for exactly 2 s
+  run_ms(2000);
+  // THEN each frame was sent at its table period, and the status sequence counts up
+  EXPECT_EQ(sent_[wp::kMsgLoadsA], 200);
+  EXPECT_EQ(sent_[wp::kMsgLoadsB], 200);
+  EXPECT_EQ(sent_[wp::kMsgLtr], 200);
+  EXPECT_EQ(sent_[wp::kMsgStateB], 200);
+  EXPECT_EQ(sent_[wp::kMsgStatus], 20);
+  EXPECT_EQ(sent_[wp::kMsgVehicleWeight], 60);  // one per axle
+  EXPECT_EQ(report_.sequence, 19);  // 0..19: 20 frames
+  EXPECT_EQ(app_.counters().send_failures, 0u);
+}
+
+TEST_F(EcuOnBus, NoLoadsUntilTheRoadUnderEveryAxleIsKnown) {
+  // GIVEN the preview sensor 2 m ahead of the front axle and the semitrailer axle 7.63 m behind it
+  const double fill_s = (7.63 + 2.0) / kSpeed_mps;
+  // WHEN the truck has not yet driven that far THEN the load frames say "not available"
+  run_ms(static_cast<int>(fill_s * 1000.0) - 30);
+  EXPECT_FALSE(report_.loads_valid);
+  EXPECT_EQ(last_loads_raw_, 0xFFFFu);
+  // AND once it has, they carry values
+  run_ms(60);
+  EXPECT_TRUE(report_.loads_valid);
+}
+
+TEST_F(EcuOnBus, WrongDlcIsRejectedCountedAndHarmless) {
+  run_ms(600);
+  // WHEN a suspension frame arrives with 6 data bytes
+  CanFrame bad = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.1, 0.1, 0.1, 0.1}.data());
+  bad.dlc = 6;
+  hub_.node(0).send(bad);
+  run_ms(100);
+  // THEN it is counted and its values are not used
+  EXPECT_EQ(app_.counters().rejected_dlc, 1u);
+  EXPECT_TRUE(report_.loads_valid);
+  EXPECT_NEAR(report_.q[0], 0.0, 1e-4);
+}
+
+TEST_F(EcuOnBus, NotAvailableAndErrorValuesAreRejected) {
+  run_ms(600);
+  // WHEN frames carry the J1939 not-available and error codes
+  const double na[4] = {0.0, 0.0, kNaN, 0.0};
+  hub_.node(0).send(wh::make_frame(wp::kMsgSuspensionB, na));
+  CanFrame err = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0}.data());
+  wp::insert_raw(err.data, 16, 16, 0xFE05);
+  hub_.node(0).send(err);
+  run_ms(50);
+  // THEN both are counted as rejected values and the status frame reports them
+  EXPECT_EQ(app_.counters().rejected_value, 2u);
+  run_ms(100);
+  EXPECT_EQ(report_.rejected_frames, 2);
+  EXPECT_TRUE(report_.loads_valid);
+}
+
+TEST_F(EcuOnBus, ASensorFrameFromAnUnexpectedSourceIsIgnored) {
+  run_ms(600);
+  const auto before = report_.load_N;
+  // WHEN another node (source 0x77) sends suspension frames claiming 50 mm deflections
+  for (int i = 0; i < 50; ++i) {
+    hub_.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.05, 0.05, 0.05, 0.05}.data(), 0x77));
+    run_ms(1);
+  }
+  run_ms(20);
+  // THEN they are counted and do not move the estimate
+  EXPECT_EQ(app_.counters().rejected_source, 50u);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(report_.load_N[i], before[i], 20.0);
+}
+
+TEST_F(EcuOnBus, ASilentSensorIsFlaggedWithinItsTimeoutAndTheEstimateRecovers) {
+  run_ms(600);
+  const auto restarts = app_.counters().observer_restarts;
+  // WHEN the suspension sensors go silent
+  run_ms(20, false);
+  run_ms(20, false);
+  // THEN within the 20 ms timeout plus one output period the loads are "not available"
+  EXPECT_FALSE(report_.loads_valid);
+  EXPECT_EQ(last_loads_raw_, 0xFFFFu);
+  run_ms(100, false);
+  EXPECT_EQ(report_.deflection_fresh, 0);
+  // AND when they come back, the observer restarts from the measurement and the loads return
+  run_ms(100);
+  EXPECT_TRUE(report_.loads_valid);
+  EXPECT_EQ(report_.deflection_fresh, 1);
+  EXPECT_EQ(app_.counters().observer_restarts, restarts + 1);
+}
+
+TEST_F(EcuOnBus, AFloodOfOtherTrafficCostsBoundedWorkPerTick) {
+  run_ms(600);
+  // WHEN 600 frames of unrelated traffic arrive at once
+  for (int i = 0; i < 600; ++i) {
+    CanFrame other;
+    other.id = wp::make_j1939_id(6, 0xFECA, 0x21);
+    other.dlc = 8;
+    hub_.node(0).send(other);
+  }
+  const auto before = app_.counters().frames_received;
+  tick_once();
+  // THEN one tick handles at most its budget and says it hit it
+  EXPECT_LE(app_.counters().frames_received - before, 48u);
+  EXPECT_GE(app_.counters().receive_budget_hits, 1u);
+  // AND the backlog drains over the next ticks and the estimate carries on
+  run_ms(200);
+  EXPECT_EQ(app_.counters().frames_ignored, 600u);
+  EXPECT_TRUE(report_.loads_valid);
+}
+
+TEST_F(EcuOnBus, LateTicksAreCountedAsMissedPeriods) {
+  run_ms(600);
+  // WHEN the loop comes 3 ms late once
+  k_ += 3;
+  run_ms(1);
+  // THEN three periods are counted missed
+  EXPECT_EQ(app_.counters().missed_periods, 3u);
+}
+
+TEST_F(EcuOnBus, GarbageInOurPgnsNeverProducesANonFiniteEstimate) {
+  run_ms(600);
+  // WHEN 2000 frames with our input PGNs and arbitrary bytes arrive among the real ones
+  std::uint64_t x = 88172645463325252ull;
+  const wp::MessageId inputs[] = {wp::kMsgSuspensionA, wp::kMsgSuspensionB, wp::kMsgVdc2, wp::kMsgCcvs, wp::kMsgRoadPreview};
+  for (int i = 0; i < 2000; ++i) {
+    CanFrame g;
+    const wp::MessageId id = inputs[i % 5];
+    g.id = wp::make_j1939_id(3, wp::kMessages[id].pgn, wp::kMessages[id].default_source);
+    g.dlc = static_cast<std::uint8_t>(i % 9);
+    for (auto& b : g.data) {
+      x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+      b = static_cast<std::uint8_t>(x);
+    }
+    hub_.node(0).send(g);
+    if (i % 10 == 0) run_ms(1);
+  }
+  run_ms(300);
+  // THEN the state and loads stay finite, and the firmware keeps reporting
+  EXPECT_TRUE(app_.observer_state().x1().allFinite());
+  EXPECT_TRUE(app_.observer_state().x2().allFinite());
+  EXPECT_TRUE(app_.loads().load_N.allFinite());
+  EXPECT_GT(app_.counters().rejected_total(), 0u);
+  EXPECT_TRUE(report_.have_status);
+}
+
+TEST(RoadDelayLine, ReadsBackWhatWasWrittenAtTheSameDistance) {
+  // GIVEN a ramp road (elevation = 1 mm per m) written at the preview point as the truck moves
+  // 22 mm per tick
+  wa::RoadDelayLine<float> line;
+  for (int k = 0; k < 600; ++k) {
+    const float s = 2.0f + 0.0222f * static_cast<float>(k);
+    line.write(s, 0.001f * s, -0.001f * s);
+  }
+  // THEN any covered distance reads back the ramp, and uncovered ones are refused
+  float u = 0.0f;
+  ASSERT_TRUE(line.read(5.0f, 0, u));
+  EXPECT_NEAR(u, 0.005f, 2e-5f);
+  ASSERT_TRUE(line.read(9.31f, 1, u));
+  EXPECT_NEAR(u, -0.00931f, 2e-5f);
+  EXPECT_FALSE(line.read(1.0f, 0, u));   // behind the first sample
+  EXPECT_FALSE(line.read(20.0f, 0, u));  // not driven yet
+}
+
+TEST(RoadDelayLine, ForgetsBeyondItsCapacityAndSurvivesARebase) {
+  wa::RoadDelayLine<float> line;
+  for (int k = 0; k < 2000; ++k) line.write(0.02f * static_cast<float>(k), 0.01f, 0.02f);
+  float u = 0.0f;
+  EXPECT_FALSE(line.read(1.0f, 0, u));  // more than 1024 bins back
+  EXPECT_TRUE(line.read(39.0f, 1, u));
+  EXPECT_NEAR(u, 0.02f, 1e-5f);
+}

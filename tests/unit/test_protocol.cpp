@@ -1,0 +1,462 @@
+// The protocol table and its codec (firmware/protocol): table sanity (layout, ranges against the
+// J1939 reserved codes of each width, PGNs, the J1939-71 facts of the standard messages), the
+// J1939 identifier helpers, raw classification, and encode/decode round trips with not-available,
+// error and out-of-range values.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "wheelload/protocol/codec.hpp"
+#include "wheelload/protocol/j1939.hpp"
+#include "wheelload/protocol/protocol_table.hpp"
+
+namespace wp = wheelload::protocol;
+
+namespace {
+
+std::string where(const wp::MessageDef& m, const wp::SignalDef& s) { return std::string(m.name) + "." + s.name; }
+
+const wp::MessageDef& message(const char* name) {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    if (std::strcmp(m.name, name) == 0) return m;
+  }
+  ADD_FAILURE() << "no message " << name;
+  return wp::kMessages[0];
+}
+
+const wp::SignalDef* signal(const wp::MessageDef& m, const char* name) {
+  for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+    if (std::strcmp(m.signals[k].name, name) == 0) return &m.signals[k];
+  }
+  return nullptr;
+}
+
+std::uint64_t field_mask(const wp::SignalDef& s) {
+  const std::uint64_t ones = s.bits >= 64 ? ~0ull : ((1ull << s.bits) - 1ull);
+  return ones << s.start_bit;
+}
+
+/// The raw value the codec's rounding gives a physical value (no range checks).
+double raw_of(const wp::SignalDef& s, double v) { return std::floor((v - s.offset) / s.scale + 0.5); }
+
+bool is_dbc_identifier(const char* s) {
+  const std::size_t n = std::strlen(s);
+  if (n == 0 || n > 32 || (s[0] >= '0' && s[0] <= '9')) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = s[i];
+    if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_')) return false;
+  }
+  return true;
+}
+
+double half_step(const wp::SignalDef& s) { return 0.5 * s.scale * (1.0 + 1e-9); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// The table
+
+TEST(ProtocolTable, MessagesAreWellFormed) {
+  std::set<std::string> names;
+  for (const wp::MessageDef& m : wp::kMessages) {
+    SCOPED_TRACE(m.name);
+    EXPECT_TRUE(is_dbc_identifier(m.name)) << "message names must be DBC identifiers of at most 32 characters";
+    EXPECT_TRUE(names.insert(m.name).second) << "duplicate message name";
+    EXPECT_EQ(m.dlc, 8);
+    EXPECT_LE(m.priority, 7);
+    EXPECT_GT(m.period_ms, 0);
+    EXPECT_LT(m.default_source, 0xFE) << "0xFE (null) and 0xFF (global) are not source addresses";
+    ASSERT_NE(m.signals, nullptr);
+    EXPECT_GE(m.signal_count, 1);
+    EXPECT_NE(m.comment, nullptr);
+    std::set<std::string> signal_names;
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      EXPECT_TRUE(is_dbc_identifier(s.name)) << where(m, s) << ": not a DBC identifier of at most 32 characters";
+      EXPECT_TRUE(signal_names.insert(s.name).second) << where(m, s) << ": duplicate signal name";
+      EXPECT_NE(s.unit, nullptr);
+      EXPECT_NE(s.comment, nullptr);
+    }
+  }
+}
+
+TEST(ProtocolTable, EverySignalFitsTheFrameAndTheCodec) {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      EXPECT_GE(s.bits, 1) << where(m, s);
+      EXPECT_LE(s.bits, 32) << where(m, s) << ": the codec handles fields of at most 32 bits";
+      EXPECT_LE(s.start_bit + s.bits, 64) << where(m, s) << ": does not fit 64 bits";
+      EXPECT_LE(s.start_bit + s.bits, 8 * m.dlc) << where(m, s) << ": does not fit the DLC";
+    }
+  }
+}
+
+TEST(ProtocolTable, NoTwoSignalsOfAMessageOverlap) {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    std::uint64_t used = 0;
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      if (s.start_bit + s.bits > 64) continue;  // reported above
+      EXPECT_EQ(used & field_mask(s), 0u) << where(m, s) << " overlaps an earlier signal of " << m.name;
+      used |= field_mask(s);
+    }
+  }
+}
+
+TEST(ProtocolTable, EveryRangeFitsItsRawWidthWithTheJ1939ReservedCodes) {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      SCOPED_TRACE(where(m, s));
+      ASSERT_TRUE(std::isfinite(s.scale) && std::isfinite(s.offset) && std::isfinite(s.min) && std::isfinite(s.max));
+      ASSERT_GT(s.scale, 0.0);
+      EXPECT_LT(s.min, s.max);
+      const double lo = raw_of(s, s.min);
+      const double hi = raw_of(s, s.max);
+      EXPECT_GE(lo, 0.0) << "min " << s.min << " is below the offset " << s.offset;
+      EXPECT_LE(hi, static_cast<double>(wp::max_valid_raw(s.bits)))
+          << "max " << s.max << " needs raw " << hi << " but the largest valid raw value of a " << int(s.bits)
+          << "-bit field is " << wp::max_valid_raw(s.bits) << " (above it: J1939 reserved, error "
+          << wp::error_raw(s.bits) << " and not available " << wp::not_available_raw(s.bits)
+          << "); the codec clips such values and decodes those raw values as not valid";
+      if (hi <= static_cast<double>(wp::max_valid_raw(s.bits)) && lo >= 0.0) {
+        EXPECT_EQ(wp::classify_raw(static_cast<std::uint32_t>(lo), s.bits), wp::RawState::kValid);
+        EXPECT_EQ(wp::classify_raw(static_cast<std::uint32_t>(hi), s.bits), wp::RawState::kValid);
+      }
+    }
+  }
+}
+
+TEST(ProtocolTable, PgnsAreUniqueAndFound) {
+  std::set<std::uint32_t> pgns;
+  for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
+    const wp::MessageDef& m = wp::kMessages[i];
+    SCOPED_TRACE(m.name);
+    EXPECT_TRUE(pgns.insert(m.pgn).second) << "PGN " << m.pgn << " used twice";
+    EXPECT_LE(m.pgn, 0x3FFFFu);
+    if (((m.pgn >> 8) & 0xFFu) < 240) {
+      EXPECT_EQ(m.pgn & 0xFFu, 0u) << "a PDU1 PGN has PS = 0";
+    }
+    EXPECT_EQ(wp::find_message(m.pgn), static_cast<wp::MessageId>(i));
+  }
+  EXPECT_EQ(wp::find_message(0xFF99), wp::kMessageCount);
+}
+
+TEST(ProtocolTable, ProprietaryPgnsAreInProprietaryB) {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    const bool proprietary = std::strncmp(m.name, "WL_", 3) == 0;
+    if (proprietary) {
+      EXPECT_GE(m.pgn, 0xFF00u) << m.name;
+      EXPECT_LE(m.pgn, 0xFFFFu) << m.name;
+    } else {
+      EXPECT_FALSE(m.pgn >= 0xFF00u && m.pgn <= 0xFFFFu) << m.name << " is a J1939 message, not proprietary";
+    }
+  }
+}
+
+TEST(ProtocolTable, StandardMessagesFollowJ1939_71) {
+  struct Expect {
+    const char* message;
+    const char* signal;
+    int start_bit, bits;
+    double scale, offset;
+  };
+  const Expect expected[] = {
+      {"CCVS", "WheelBasedVehicleSpeed", 8, 16, 1.0 / 256.0, 0.0},       // SPN 84
+      {"VDC2", "SteeringWheelAngle", 0, 16, 1.0 / 1024.0, -31.374},      // SPN 1807
+      {"VDC2", "YawRate", 24, 16, 1.0 / 8192.0, -3.92},                  // SPN 1808
+      {"VDC2", "LateralAcceleration", 40, 16, 1.0 / 2048.0, -15.687},    // SPN 1809
+      {"VDC2", "LongitudinalAcceleration", 56, 8, 0.1, -12.5},           // SPN 1810
+      {"VW", "AxleLocation", 0, 8, 1.0, 0.0},                            // SPN 928
+      {"VW", "AxleWeight", 8, 16, 0.5, 0.0},                             // SPN 582
+      {"VW", "TrailerWeight", 24, 16, 2.0, 0.0},                         // SPN 180
+      {"VW", "CargoWeight", 40, 16, 2.0, 0.0},                           // SPN 181
+  };
+  EXPECT_EQ(message("CCVS").pgn, 65265u);
+  EXPECT_EQ(message("VDC2").pgn, 61449u);
+  EXPECT_EQ(message("VW").pgn, 65258u);
+  EXPECT_EQ(message("CCVS").period_ms, 100);
+  EXPECT_EQ(message("VDC2").period_ms, 10);
+  for (const Expect& e : expected) {
+    SCOPED_TRACE(std::string(e.message) + "." + e.signal);
+    const wp::SignalDef* s = signal(message(e.message), e.signal);
+    ASSERT_NE(s, nullptr);
+    EXPECT_EQ(s->start_bit, e.start_bit);
+    EXPECT_EQ(s->bits, e.bits);
+    EXPECT_EQ(s->scale, e.scale);
+    EXPECT_EQ(s->offset, e.offset);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// J1939 identifiers and raw codes
+
+TEST(J1939, IdentifierHelpers) {
+  static_assert(wp::make_j1939_id(6, 0xFEEA, 0x00) == 0x18FEEA00u, "constexpr");
+  EXPECT_EQ(wp::priority_of(0x18FEEA00u), 6);
+  EXPECT_EQ(wp::pgn_of(0x18FEEA00u), 0xFEEAu);
+  EXPECT_EQ(wp::source_of(0x18FEEA00u), 0x00);
+  EXPECT_EQ(wp::pgn_of(0x98FEEA00u & 0x1FFFFFFFu), 0xFEEAu);  // a DBC id with bit 31 set
+  EXPECT_EQ(wp::make_j1939_id(6, 0xFEEA, 0x3A, 0x12), 0x18FEEA3Au) << "PDU2: the destination is ignored";
+  // PDU1: the PS byte is the destination and is not part of the PGN.
+  EXPECT_EQ(wp::make_j1939_id(6, 0xEA00, 0x3A, 0x00), 0x18EA003Au);
+  EXPECT_EQ(wp::make_j1939_id(6, 0xEA00, 0x3A), 0x18EAFF3Au);
+  EXPECT_EQ(wp::pgn_of(0x18EA173Au), 0xEA00u);
+  EXPECT_EQ(wp::source_of(0x18EA173Au), 0x3A);
+  // Data page and priority bits.
+  EXPECT_EQ(wp::make_j1939_id(3, 0x1FF10, 0x2F), 0x0DFF102Fu);
+  EXPECT_EQ(wp::pgn_of(0x0DFF102Fu), 0x1FF10u);
+  EXPECT_EQ(wp::make_j1939_id(7, 0xF009, 0x0B), 0x1CF0090Bu);
+  EXPECT_EQ(wp::priority_of(0x1CF0090Bu), 7);
+  // Every table message survives the round trip through its identifier, from any source.
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (std::uint8_t sa : {m.default_source, std::uint8_t{0x17}, std::uint8_t{0xFD}}) {
+      const std::uint32_t id = wp::make_j1939_id(m.priority, m.pgn, sa);
+      EXPECT_LE(id, 0x1FFFFFFFu);
+      EXPECT_EQ(wp::pgn_of(id), m.pgn) << m.name;
+      EXPECT_EQ(wp::source_of(id), sa) << m.name;
+      EXPECT_EQ(wp::priority_of(id), m.priority) << m.name;
+      EXPECT_EQ(wp::find_message(wp::pgn_of(id)), wp::find_message(m.pgn));
+    }
+  }
+}
+
+TEST(J1939, RawClassificationByWidth) {
+  using wp::RawState;
+  EXPECT_EQ(wp::classify_raw(0x0000, 16), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0xFAFF, 16), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0xFB00, 16), RawState::kReserved);
+  EXPECT_EQ(wp::classify_raw(0xFDFF, 16), RawState::kReserved);
+  EXPECT_EQ(wp::classify_raw(0xFE00, 16), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(0xFEFF, 16), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(0xFF00, 16), RawState::kNotAvailable);
+  EXPECT_EQ(wp::classify_raw(0xFFFF, 16), RawState::kNotAvailable);
+  EXPECT_EQ(wp::classify_raw(0xFA, 8), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0xFB, 8), RawState::kReserved);
+  EXPECT_EQ(wp::classify_raw(0xFE, 8), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(0xFF, 8), RawState::kNotAvailable);
+  EXPECT_EQ(wp::classify_raw(0, 2), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(1, 2), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(2, 2), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(3, 2), RawState::kNotAvailable);
+  for (std::uint8_t bits : {std::uint8_t{2}, std::uint8_t{8}, std::uint8_t{16}}) {
+    EXPECT_EQ(wp::classify_raw(wp::not_available_raw(bits), bits), RawState::kNotAvailable) << int(bits);
+    EXPECT_EQ(wp::classify_raw(wp::error_raw(bits), bits), RawState::kError) << int(bits);
+    EXPECT_EQ(wp::classify_raw(wp::max_valid_raw(bits), bits), RawState::kValid) << int(bits);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The codec
+
+TEST(Codec, BitFieldsAreLittleEndian) {
+  std::uint8_t d[8];
+  std::memset(d, 0xFF, sizeof d);
+  wp::insert_raw(d, 8, 16, 0x1234);
+  EXPECT_EQ(d[0], 0xFF);
+  EXPECT_EQ(d[1], 0x34);
+  EXPECT_EQ(d[2], 0x12);
+  EXPECT_EQ(d[3], 0xFF);
+  EXPECT_EQ(wp::extract_raw(d, 8, 16), 0x1234u);
+  wp::insert_raw(d, 4, 16, 0xABCD);  // unaligned, across three bytes
+  EXPECT_EQ(wp::extract_raw(d, 4, 16), 0xABCDu);
+  EXPECT_EQ(d[0] & 0x0F, 0x0F) << "bits below the field are untouched";
+  wp::insert_raw(d, 62, 2, 0x1);
+  EXPECT_EQ(d[7], 0x7F);
+  EXPECT_EQ(wp::extract_raw(d, 62, 2), 1u);
+  wp::insert_raw(d, 0, 32, 0xDEADBEEFu);
+  EXPECT_EQ(wp::extract_raw(d, 0, 32), 0xDEADBEEFu);
+  EXPECT_EQ(d[0], 0xEF);
+  EXPECT_EQ(d[3], 0xDE);
+}
+
+TEST(Codec, KnownJ1939Frames) {
+  std::uint8_t d[8];
+  {
+    const wp::MessageDef& m = message("CCVS");
+    const double v[] = {80.0};
+    wp::encode_message(m, v, nullptr, d);
+    const std::uint8_t want[8] = {0xFF, 0x00, 0x50, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};  // 80 * 256 = 0x5000
+    EXPECT_EQ(std::memcmp(d, want, 8), 0);
+  }
+  {
+    const wp::MessageDef& m = message("VDC2");
+    const double v[] = {0.0, 0.0, 0.0, 0.0};
+    wp::encode_message(m, v, nullptr, d);
+    // 15.687 * 2048 = 32126.98 -> 32127 = 0x7D7F at bytes 5-6; byte 2 (SPN 1811/1812) unused.
+    EXPECT_EQ(d[2], 0xFF);
+    EXPECT_EQ(d[5], 0x7F);
+    EXPECT_EQ(d[6], 0x7D);
+    EXPECT_EQ(d[7], 125);  // 12.5 / 0.1
+  }
+  {
+    const wp::MessageDef& m = message("VW");
+    const double v[] = {0x1F, 10000.0, 0.0, 0.0};
+    const bool available[] = {true, true, false, false};
+    wp::encode_message(m, v, available, d);
+    const std::uint8_t want[8] = {0x1F, 0x20, 0x4E, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};  // 20000 = 0x4E20
+    EXPECT_EQ(std::memcmp(d, want, 8), 0);
+  }
+}
+
+template <typename S>
+void check_every_valid_raw_round_trips() {
+  std::uint8_t d[8];
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      const double lo = std::max(0.0, raw_of(s, s.min));
+      const double hi = std::min(static_cast<double>(wp::max_valid_raw(s.bits)), raw_of(s, s.max));
+      int failures = 0;
+      for (auto raw = static_cast<std::uint32_t>(lo); raw <= static_cast<std::uint32_t>(hi) && failures < 3; ++raw) {
+        std::memset(d, 0xFF, sizeof d);
+        wp::insert_raw(d, s.start_bit, s.bits, raw);
+        const wp::Decoded<S> got = wp::decode_signal<S>(s, d);
+        if (got.status != wp::SignalStatus::kValid) {
+          ADD_FAILURE() << where(m, s) << ": raw " << raw << " inside the range does not decode as valid";
+          ++failures;
+          continue;
+        }
+        const std::uint32_t back = wp::encode_signal<S>(s, got.value);
+        if (back != raw) {
+          ADD_FAILURE() << where(m, s) << ": raw " << raw << " decodes to " << got.value << ", which encodes to "
+                        << back;
+          ++failures;
+        }
+      }
+    }
+  }
+}
+
+TEST(Codec, EveryValidRawValueRoundTripsInDouble) { check_every_valid_raw_round_trips<double>(); }
+TEST(Codec, EveryValidRawValueRoundTripsInFloat) { check_every_valid_raw_round_trips<float>(); }
+
+TEST(Codec, PhysicalValuesRoundTripWithinHalfAStep) {
+  std::uint8_t d[8];
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      std::vector<double> values = {s.min, s.max, s.min - 0.49 * s.scale, s.max + 0.49 * s.scale};
+      for (int i = 0; i <= 1000; ++i) values.push_back(s.min + (s.max - s.min) * i / 1000.0);
+      for (double v : values) {
+        std::memset(d, 0xFF, sizeof d);
+        wp::insert_raw(d, s.start_bit, s.bits, wp::encode_signal(s, v));
+        const wp::Decoded<double> got = wp::decode_signal<double>(s, d);
+        const bool ok = got.status == wp::SignalStatus::kValid && std::fabs(got.value - v) <= half_step(s);
+        if (!ok) {
+          ADD_FAILURE() << where(m, s) << ": " << v << " encodes to raw " << wp::encode_signal(s, v)
+                        << ", which decodes to " << got.value << " (status " << int(got.status)
+                        << "), not within half a step (" << 0.5 * s.scale << ")";
+          break;  // one report per signal
+        }
+        const wp::Decoded<float> got_f = wp::decode_signal<float>(s, d);
+        EXPECT_EQ(got_f.status, wp::SignalStatus::kValid) << where(m, s);
+        // float: raw * scale + offset rounds to float precision of the larger of the terms.
+        const double float_slack = 1e-6 * (std::fabs(s.offset) + std::fabs(v) + s.scale);
+        EXPECT_NEAR(static_cast<double>(got_f.value), v, half_step(s) + float_slack) << where(m, s);
+      }
+    }
+  }
+}
+
+TEST(Codec, NonFiniteAndOutOfRangeValuesEncodeAsTheErrorCode) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::uint8_t d[8];
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      SCOPED_TRACE(where(m, s));
+      const std::uint32_t err = wp::error_raw(s.bits);
+      EXPECT_EQ(wp::encode_signal(s, nan), err);
+      EXPECT_EQ(wp::encode_signal(s, inf), err);
+      EXPECT_EQ(wp::encode_signal(s, -inf), err);
+      EXPECT_EQ(wp::encode_signal(s, std::numeric_limits<float>::quiet_NaN()), err);
+      EXPECT_EQ(wp::encode_signal(s, s.max + 0.51 * s.scale), err);
+      EXPECT_EQ(wp::encode_signal(s, s.min - 0.51 * s.scale), err);
+      EXPECT_EQ(wp::encode_signal(s, s.max + 1e6 * s.scale), err);
+      EXPECT_NE(wp::encode_signal(s, s.max + 0.49 * s.scale), err) << "half a step of slack";
+      std::memset(d, 0xFF, sizeof d);
+      wp::insert_raw(d, s.start_bit, s.bits, err);
+      const wp::Decoded<double> got = wp::decode_signal<double>(s, d);
+      EXPECT_EQ(got.status, wp::SignalStatus::kError);
+      EXPECT_EQ(got.value, 0.0);
+    }
+  }
+}
+
+TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
+  std::uint8_t d[8];
+  for (const wp::MessageDef& m : wp::kMessages) {
+    std::vector<double> values(m.signal_count);
+    bool available[64];
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      values[k] = m.signals[k].min;
+      available[k] = k % 2 == 1;  // every other signal not available
+    }
+    wp::encode_message(m, values.data(), available, d);
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      SCOPED_TRACE(where(m, s));
+      const wp::Decoded<double> got = wp::decode_signal<double>(s, d);
+      if (available[k]) {
+        EXPECT_EQ(got.status, wp::SignalStatus::kValid);
+      } else {
+        EXPECT_EQ(wp::extract_raw(d, s.start_bit, s.bits), wp::not_available_raw(s.bits));
+        EXPECT_EQ(got.status, wp::SignalStatus::kNotAvailable);
+        EXPECT_EQ(got.value, 0.0);
+      }
+    }
+    // A frame of all ones (what J1939 senders put in unused bytes) is all not available.
+    std::memset(d, 0xFF, sizeof d);
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      EXPECT_EQ(wp::decode_signal<float>(m.signals[k], d).status, wp::SignalStatus::kNotAvailable)
+          << where(m, m.signals[k]);
+    }
+  }
+}
+
+TEST(Codec, ReservedAndOutOfRangeRawValuesDecodeAsOutOfRange) {
+  std::uint8_t d[8];
+  std::memset(d, 0xFF, sizeof d);
+  const wp::SignalDef& speed = message("CCVS").signals[0];
+  wp::insert_raw(d, speed.start_bit, speed.bits, 0xFB00);
+  EXPECT_EQ(wp::decode_signal<double>(speed, d).status, wp::SignalStatus::kOutOfRange);
+  const wp::SignalDef* ltr = signal(message("WL_LTR"), "LtrAxle1");
+  ASSERT_NE(ltr, nullptr);
+  wp::insert_raw(d, ltr->start_bit, ltr->bits, 0);  // -3.2, outside -1 .. 1
+  EXPECT_EQ(wp::decode_signal<double>(*ltr, d).status, wp::SignalStatus::kOutOfRange);
+  wp::insert_raw(d, ltr->start_bit, ltr->bits, 32000);  // 0.0
+  const wp::Decoded<double> zero = wp::decode_signal<double>(*ltr, d);
+  EXPECT_EQ(zero.status, wp::SignalStatus::kValid);
+  EXPECT_NEAR(zero.value, 0.0, 1e-12);
+}
+
+TEST(Codec, EncodeMessageSetsUnusedBitsAndKeepsSignalsApart) {
+  std::uint8_t d[8];
+  for (const wp::MessageDef& m : wp::kMessages) {
+    std::vector<double> values(m.signal_count);
+    std::uint64_t used = 0;
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      values[k] = s.min + (s.max - s.min) * (0.1 + 0.8 * k / m.signal_count);
+      used |= field_mask(s);
+    }
+    wp::encode_message(m, values.data(), nullptr, d);
+    std::uint64_t word = 0;
+    for (int b = 7; b >= 0; --b) word = (word << 8) | d[b];
+    EXPECT_EQ(word & ~used, ~used) << m.name << ": unused bits must be 1";
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      EXPECT_EQ(wp::extract_raw(d, s.start_bit, s.bits), wp::encode_signal(s, values[k])) << where(m, s);
+    }
+  }
+}
