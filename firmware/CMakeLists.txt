@@ -12,6 +12,6 @@ add_library(wheelload::protocol ALIAS wheelload_protocol)
 target_include_directories(wheelload_protocol INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/protocol/include)
 target_compile_features(wheelload_protocol INTERFACE cxx_std_17)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
-  add_subdirectory(app)
-endif()
+add_subdirectory(app)
+# The Linux port (wheelload-ecu) needs hal/socketcan, which is configured after firmware/: it is
+# added from the top level once hal/ is known.

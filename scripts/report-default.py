@@ -15,33 +15,38 @@ build = sys.argv[1] if len(sys.argv) > 1 else "build"
 doc = sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(__file__), "..", "docs", "results.md")
 sim = os.path.join(build, "bin", "wheelload-sim")
 
+# (label, scenario overrides, --estimator): "ecu" is the firmware (float) behind the in-memory
+# CAN bus, what wheelload-sim runs by default; "observer" the observer alone in double.
 VARIANTS = [
-    ("seed's 8-dof observer, richer 10-dof plant (**default**)", {}),
-    ("seed's 8-dof observer, plant = its own 8-dof model", {"plant": "8dof"}),
-    ("remedy: 10-dof observer (semitrailer heave + roll measured), 10-dof plant", {"observer": {"model": "10dof"}}),
-    ("seed's pure sign instead of the boundary layer, 10-dof plant", {"observer": {"switching": "sign"}}),
-    ("8-dof observer on the 8-dof plant, sensor noise off", {"plant": "8dof", "sensors": {"noise": False}}),
+    ("firmware (seed's 8-dof observer), richer 10-dof plant (**default**)", {}, "ecu"),
+    ("seed's 8-dof observer alone, richer 10-dof plant", {}, "observer"),
+    ("firmware, plant = the observer's own 8-dof model", {"plant": "8dof"}, "ecu"),
+    ("remedy: 10-dof observer (semitrailer heave + roll measured), 10-dof plant", {"observer": {"model": "10dof"}}, "observer"),
+    ("seed's pure sign instead of the boundary layer, 10-dof plant", {"observer": {"switching": "sign"}}, "observer"),
+    ("8-dof observer on the 8-dof plant, sensor noise off", {"plant": "8dof", "sensors": {"noise": False}}, "observer"),
 ]
 
-def run(overrides):
+def run(overrides, estimator):
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "s.json")
         with open(path, "w") as f:
             json.dump(overrides, f)
-        subprocess.run([sim, "--scenario", path, "--out", d, "--quiet"], check=True)
+        subprocess.run([sim, "--scenario", path, "--out", d, "--quiet", "--estimator", estimator], check=True)
         with open(os.path.join(d, "summary.json")) as f:
             return json.load(f)
 
 rows = []
-for label, ov in VARIANTS:
-    s = run(ov)
+for label, ov, estimator in VARIANTS:
+    s = run(ov, estimator)
     pct = s["wheel_load_rms_error_pct"]
     direct = s["direct_load_rms_error_pct"]
     conv = s["convergence_time_s"]
     rows.append("| {} | {} | {:.2f} / {:.2f} / {:.2f} | {:.2f} / {:.2f} / {:.2f} | {:.4f} | {:.3f} | {} |".format(
         label, s["estimator"], max(pct[0:2]), max(pct[2:4]), max(pct[4:6]),
         max(direct[0:2]), max(direct[2:4]), max(direct[4:6]),
-        s["ltr_rms_error"], s["ltr_max_abs_error"], "not reached" if conv < 0 else "{:.3f} s".format(conv)))
+        s["ltr_rms_error"], s["ltr_max_abs_error"],
+        ("not reached" if conv < 0 else "{:.3f} s".format(conv)) +
+        (" (first estimate at {:.2f} s)".format(s["first_estimate_s"]) if s["first_estimate_s"] > 0 else "")))
 
 cpu = ""
 try:
@@ -56,6 +61,9 @@ section = [
     "ISO 8608 class C, 80 km/h, 30 s, double lane change peaking at 2 m/s^2 (true |LTR| up to about 0.75),",
     "sensor noise on, observer started 10 mm / 5 mrad off; statistics after 0.5 s. Load errors are",
     "RMS in % of each wheel's static load, the worse of left and right, front / rear / semitrailer axle.",
+    "",
+    "Convergence is counted from the first estimate: the firmware gives none until the road under",
+    "every axle is known (0.44 s at 80 km/h, docs/firmware.md); it then starts 10 mm off.",
     "",
     "| variant | estimator | load RMS error % (F / R / T) | direct eq. 5 on raw q % (F / R / T) | LTR RMS | LTR max | convergence |",
     "|---|---|---|---|---|---|---|",

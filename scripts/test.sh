@@ -13,3 +13,9 @@ wheelload_ensure_packages "${wheelload_core_packages[@]}"
 
 wheelload_build_host build
 ctest --test-dir "$WHEELLOAD_ROOT/build" --output-on-failure -j2 --timeout 1200
+
+# On-board ECU targets (docs/targets.md): the Cortex-M4F / M7 images and their QEMU self-tests,
+# their footprint, then the aarch64 Linux cross build with the tests under qemu-aarch64.
+WHEELLOAD_JOBS="${WHEELLOAD_JOBS:-2}" "$WHEELLOAD_ROOT/scripts/build-targets.sh"
+"$WHEELLOAD_ROOT/scripts/footprint.sh" "$WHEELLOAD_ROOT/build-m4f" "$WHEELLOAD_ROOT/build-m7"
+WHEELLOAD_JOBS="${WHEELLOAD_JOBS:-2}" "$WHEELLOAD_ROOT/scripts/build-aarch64.sh"

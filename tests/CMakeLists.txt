@@ -1,4 +1,12 @@
-find_package(GTest REQUIRED)
+# Cross builds (toolchain/aarch64-linux-gnu.cmake) cannot link Debian's x86-64 GoogleTest
+# libraries: they compile its sources (libgtest-dev ships them in /usr/src/googletest).
+if(CMAKE_CROSSCOMPILING)
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 # One unit-test executable per file tests/unit/test_<name>.cpp, linked against what it needs.
@@ -12,6 +20,7 @@ set(WHEELLOAD_TEST_LIBS_hal_memory wheelload_hal_memory)
 set(WHEELLOAD_TEST_LIBS_hal_candump wheelload_hal_candump_log)
 set(WHEELLOAD_TEST_LIBS_protocol wheelload::protocol)
 set(WHEELLOAD_TEST_LIBS_app wheelload::app wheelload_hal_memory wheelload_harness)
+set(WHEELLOAD_TEST_LIBS_faults wheelload::app wheelload_hal_memory wheelload_harness)
 
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${WHEELLOAD_UNIT_TESTS})
@@ -35,7 +44,7 @@ foreach(src ${WHEELLOAD_UNIT_TESTS})
   gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endforeach()
 
-foreach(extra layering cli vcan target protocol)
+foreach(extra layering cli vcan target protocol accuracy replay fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
     add_subdirectory(${extra})
   endif()

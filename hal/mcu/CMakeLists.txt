@@ -139,3 +139,7 @@ foreach(probe heap_probe_malloc heap_probe_new)
   # It runs a build in this build tree; keep other tests (and their builds) out of its way.
   set_tests_properties(target.${probe} PROPERTIES LABELS target RUN_SERIAL TRUE TIMEOUT 300)
 endforeach()
+
+# The firmware application on the target: self-test images (recorded scenario slice against the
+# host's double-precision results), the firmware image and their footprint reports.
+add_subdirectory(selftest)

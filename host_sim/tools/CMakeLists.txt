@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 add_executable(wheelload-sim wheelload_sim.cpp)
-target_link_libraries(wheelload-sim PRIVATE wheelload_harness wheelload::app wheelload_scenario wheelload_road CLI11::CLI11 fmt::fmt)
+target_link_libraries(wheelload-sim PRIVATE wheelload_harness wheelload_baselines wheelload::app wheelload_hal_socketcan wheelload_scenario wheelload_road CLI11::CLI11 fmt::fmt)
 wheelload_warnings(wheelload-sim)
 set_target_properties(wheelload-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -23,3 +23,37 @@ add_custom_target(protocol-artefacts
   DEPENDS wheelload-dbc
   COMMENT "Regenerating firmware/protocol/wheelload.dbc and docs/protocol-frames.md"
   VERBATIM)
+
+# wheelload-selftest-vectors: the recorded sensor frames and the host's double-precision load
+# frames that the MCU self-test replays (hal/mcu/selftest/ecu_selftest.cpp). The header is
+# committed, because the cross builds cannot run host tools; a test here keeps it current.
+add_executable(wheelload-selftest-vectors make_selftest_vectors.cpp)
+target_link_libraries(wheelload-selftest-vectors PRIVATE wheelload_harness wheelload::app wheelload_hal_memory
+  wheelload_scenario CLI11::CLI11 fmt::fmt)
+wheelload_warnings(wheelload-selftest-vectors)
+set_target_properties(wheelload-selftest-vectors PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(WHEELLOAD_SELFTEST_VECTORS ${PROJECT_SOURCE_DIR}/hal/mcu/selftest/selftest_vectors.hpp)
+add_custom_target(selftest-vectors
+  COMMAND wheelload-selftest-vectors --out ${WHEELLOAD_SELFTEST_VECTORS}
+  DEPENDS wheelload-selftest-vectors
+  COMMENT "Regenerating hal/mcu/selftest/selftest_vectors.hpp"
+  VERBATIM)
+# Exact text comparison: a change in the plant, sensors, harness or firmware that moves one
+# frame bit or one load shows up here, and the regenerated header is a reviewed diff. Not run
+# in cross builds: another libm or FMA contraction may round a last bit differently.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME selftest_vectors_current
+    COMMAND wheelload-selftest-vectors --check ${WHEELLOAD_SELFTEST_VECTORS})
+  set_tests_properties(selftest_vectors_current PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
+# wheelload-replay: a candump -l log (bench, test drive, wheelload-sim --record) into the firmware
+# application through the log backend, its answers out as a candump -l log (docs/replay.md).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(wheelload-replay wheelload_replay.cpp)
+target_link_libraries(wheelload-replay PRIVATE wheelload_harness wheelload::app wheelload_hal_candump_log
+  wheelload_scenario CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+wheelload_warnings(wheelload-replay)
+set_target_properties(wheelload-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# wheelload-sim --record writes its log with the same backend.
+target_link_libraries(wheelload-sim PRIVATE wheelload_hal_candump_log)

@@ -10,6 +10,10 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "wheelload/baselines/baselines.hpp"
+#include "wheelload/hal/candump_log/candump_log_writer.hpp"
+#include "wheelload/hal/socketcan/socketcan_bus.hpp"
+#include "wheelload/harness/record_bus.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/road/road_profile.hpp"
 #include "wheelload/scenario/scenario.hpp"
@@ -38,8 +42,11 @@ void print_summary(const Summary& s) {
   }
   fmt::print("  vehicle LTR error: RMS {:.4f}, max {:.4f} (true |LTR| up to {:.3f})\n", s.ltr_rms_error,
              s.ltr_max_abs_error, s.ltr_true_max_abs);
+  if (s.first_estimate_s > 0.0) {
+    fmt::print("  first estimate at {:.3f} s (the road under every axle had to be known first)\n", s.first_estimate_s);
+  }
   if (s.convergence_time_s >= 0.0) {
-    fmt::print("  convergence: every |x~1| inside its noise band from {:.3f} s on\n", s.convergence_time_s);
+    fmt::print("  convergence: every |x~1| inside its noise band {:.3f} s after the first estimate\n", s.convergence_time_s);
   } else {
     fmt::print("  convergence: NOT reached (|x~1| still outside its noise band at the end)\n");
   }
@@ -57,6 +64,8 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool list = false;
   std::string estimator_kind = "ecu";
+  std::string can_iface;
+  double can_timeout_s = 2.0;
   app.add_option("--scenario", scenario_arg, "built-in scenario name or path to a scenario .json file")
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder (created if missing)");
@@ -65,9 +74,20 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed_override, "override the sensor-noise seed")->check(CLI::NonNegativeNumber);
   app.add_option("--estimator", estimator_kind,
                  "ecu: the firmware application (float) behind the in-memory CAN bus; "
-                 "observer: the observer alone in double, on the scenario's observer.model")
-      ->check(CLI::IsMember({"ecu", "observer"}))
+                 "observer: the observer alone in double, on the scenario's observer.model; "
+                 "ekf, direct: the baselines (an EKF on the 8-dof model; eq. 5 on the raw measured q)")
+      ->check(CLI::IsMember({"ecu", "observer", "ekf", "direct"}))
       ->capture_default_str();
+  app.add_option("--can", can_iface,
+                 "drive a wheelload-ecu (started with --tick sensor) over this SocketCAN interface instead of "
+                 "the in-process firmware, and score what comes back over the bus");
+  app.add_option("--can-timeout", can_timeout_s, "seconds to wait for the ECU's answer to an output period")
+      ->check(CLI::Range(0.01, 60.0))
+      ->capture_default_str();
+  std::string record_dir;  // --record: docs/replay.md
+  app.add_option("--record", record_dir,
+                 "also write DIR/bus.log (every sensor frame sent, candump -l format, simulated time from "
+                 "1700000000 s), DIR/truth.csv and DIR/scenario.json, for wheelload-replay (firmware estimators only)");
   app.add_flag("--quiet", quiet, "print nothing but errors");
   app.add_flag("--list", list, "list the built-in scenarios and exit");
   CLI11_PARSE(app, argc, argv);
@@ -102,8 +122,45 @@ int main(int argc, char** argv) {
                 << "' needs --estimator observer\n";
       return 2;
     }
-    auto estimator = estimator_kind == "ecu" ? wheelload::harness::make_inprocess_ecu_estimator(s, params)
-                                             : wheelload::harness::make_observer_estimator(s, params);
+    std::unique_ptr<wheelload::harness::AtomicOutputFile> record_file;        // --record: bus.log
+    std::unique_ptr<wheelload::hal::candump_log::CandumpLogWriter> recorder;  // (a failed run leaves no bus.log)
+    if (!record_dir.empty()) {
+      if (can_iface.empty() && estimator_kind != "ecu") {
+        std::cerr << "wheelload-sim: --record records the frames sent to the firmware: it needs --estimator ecu or --can\n";
+        return 2;
+      }
+      fs::create_directories(record_dir, ec);
+      if (ec || !fs::is_directory(record_dir)) {
+        std::cerr << "wheelload-sim: --record " << record_dir << ": cannot create the folder\n";
+        return 1;
+      }
+      record_file = std::make_unique<wheelload::harness::AtomicOutputFile>((fs::path(record_dir) / "bus.log").string());
+      recorder = std::make_unique<wheelload::hal::candump_log::CandumpLogWriter>(record_file->stream(),
+                                                                                 wheelload::harness::kRecordInterface);
+    }
+    std::unique_ptr<wheelload::hal::socketcan::SocketCanBus> bus;
+    std::unique_ptr<wheelload::harness::Estimator> estimator;
+    if (!can_iface.empty()) {
+      if (s.observer.model != "8dof") {
+        std::cerr << "wheelload-sim: --can drives the firmware, which runs the 8-dof observer\n";
+        return 2;
+      }
+      try {
+        bus = std::make_unique<wheelload::hal::socketcan::SocketCanBus>(can_iface);
+      } catch (const std::exception& e) {
+        std::cerr << "wheelload-sim: --can " << can_iface << ": " << e.what() << "\n";
+        return 1;
+      }
+      estimator = wheelload::harness::make_remote_ecu_estimator(s, *bus, can_timeout_s, recorder.get());
+    } else if (estimator_kind == "ecu") {
+      estimator = wheelload::harness::make_inprocess_ecu_estimator(s, params, recorder.get());
+    } else if (estimator_kind == "ekf") {
+      estimator = wheelload::baselines::make_ekf_estimator(s, params);
+    } else if (estimator_kind == "direct") {
+      estimator = wheelload::baselines::make_direct_estimator(s, params);
+    } else {
+      estimator = wheelload::harness::make_observer_estimator(s, params);
+    }
     const bool show_progress = !quiet && isatty(STDERR_FILENO);
     const auto progress = [&](double t, double total) {
       if (show_progress) fmt::print(stderr, "\r  simulating: {:5.1f} / {:.1f} s", t, total);
@@ -116,6 +173,15 @@ int main(int argc, char** argv) {
                                               wheelload::scenario::scenario_to_json(s));
     wheelload::harness::write_timeseries_csv((fs::path(out_dir) / "timeseries.csv").string(), result.rows);
     wheelload::harness::write_summary_json((fs::path(out_dir) / "summary.json").string(), result.summary);
+    if (recorder) {
+      if (!recorder->close()) throw std::runtime_error("--record: " + recorder->last_error());
+      record_file->commit();
+      wheelload::harness::write_truth_csv((fs::path(record_dir) / "truth.csv").string(), result.rows);
+      wheelload::harness::write_file_atomically((fs::path(record_dir) / "scenario.json").string(),
+                                                wheelload::scenario::scenario_to_json(s));
+      if (!quiet) fmt::print("  recorded {} sensor frames: {}/bus.log, truth.csv, scenario.json\n",
+                             recorder->counters().lines_written, record_dir);
+    }
     if (!quiet) {
       print_summary(result.summary);
       fmt::print("  wrote {}/timeseries.csv, summary.json, scenario.json\n", out_dir);

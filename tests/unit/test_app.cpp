@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <vector>
 
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
@@ -42,7 +43,7 @@ class EcuOnBus : public ::testing::Test {
       const double v[4] = {kNaN, kNaN, lateral_mps2_, kNaN};
       tx.send(wh::make_frame(wp::kMsgVdc2, v));
     }
-    const double road[2] = {0.0, 0.0};
+    const double road[3] = {0.0, 0.0, kNaN};  // no sample counter: outputs phased by tick count
     tx.send(wh::make_frame(wp::kMsgRoadPreview, road));
     if (send_deflection) {
       const double a[4] = {0, 0, 0, 0}, b[4] = {0, 0, 0, 0};
@@ -265,4 +266,38 @@ TEST(RoadDelayLine, ForgetsBeyondItsCapacityAndSurvivesARebase) {
   EXPECT_FALSE(line.read(1.0f, 0, u));  // more than 1024 bins back
   EXPECT_TRUE(line.read(39.0f, 1, u));
   EXPECT_NEAR(u, 0.02f, 1e-5f);
+}
+
+TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSample) {
+  // GIVEN an ECU that has been ticking for a while (its own tick count is at some arbitrary
+  // phase) and sensor frames that start carrying a rolling sample counter from 3
+  MemoryCanBus hub(2, 256);
+  wa::EcuApp<float> app(wa::default_ecu_config(), wo::reference_vehicle(), hub.node(1));
+  for (int k = 0; k < 7; ++k) app.tick(static_cast<std::uint64_t>(k) * 1000);
+  std::vector<int> answered_at, answered;
+  for (int n = 0; n < 1500; ++n) {
+    const int counter = (3 + n) % 250;
+    const std::uint64_t t_us = static_cast<std::uint64_t>(7 + n) * 1000;
+    hub.set_time_us(t_us);
+    if (n % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}.data()));
+    if (n % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}.data()));
+    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, double(counter)}.data()));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0}.data()));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{0, 0, 0, 0}.data()));
+    app.tick(t_us);
+    CanFrame f;
+    wh::EcuReport r;
+    while (hub.node(0).receive(f) == CanStatus::kOk) {
+      if (wh::absorb_ecu_frame(f, r) == wp::kMsgLoadsB && r.answered_sample >= 0) {
+        answered_at.push_back(counter);
+        answered.push_back(r.answered_sample);
+      }
+    }
+  }
+  // THEN every WL_LOADS_B goes out on a sample whose counter is a multiple of 10 and names it
+  ASSERT_GT(answered.size(), 100u);
+  for (std::size_t i = 0; i < answered.size(); ++i) {
+    EXPECT_EQ(answered_at[i] % 10, 0);
+    EXPECT_EQ(answered[i], answered_at[i]);
+  }
 }

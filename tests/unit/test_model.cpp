@@ -27,21 +27,27 @@ typename Model::Vector grid_point(int a, int b, int c) {
   return q;
 }
 
-// Integrates to rest (RK4, fixed step) under constant inputs: the model's own dampers bring it
-// to its static equilibrium for those inputs.
+// One classical RK4 step of q'' = accelerations(q, q') under constant inputs.
+template <class Model>
+void rk4_step(const Model& m, const typename Model::Inputs& in, double dt, typename Model::Vector& q,
+              typename Model::Vector& v) {
+  using V = typename Model::Vector;
+  const V a1 = m.accelerations(q, v, in);
+  const V a2 = m.accelerations(q + 0.5 * dt * v, v + 0.5 * dt * a1, in);
+  const V a3 = m.accelerations(q + 0.5 * dt * (v + 0.5 * dt * a1), v + 0.5 * dt * a2, in);
+  const V a4 = m.accelerations(q + dt * (v + 0.5 * dt * a2), v + dt * a3, in);
+  q += dt * v + dt * dt / 6.0 * (a1 + a2 + a3);
+  v += dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
+}
+
+// Integrates to rest under constant inputs: the model's own dampers bring it to its static
+// equilibrium for those inputs.
 template <class Model>
 typename Model::Vector settle(const Model& m, const typename Model::Inputs& in, double seconds) {
   using V = typename Model::Vector;
   V q = V::Zero(), v = V::Zero();
   const double dt = 2e-4;
-  for (int k = 0; k < static_cast<int>(seconds / dt); ++k) {
-    const V a1 = m.accelerations(q, v, in);
-    const V a2 = m.accelerations(q + 0.5 * dt * v, v + 0.5 * dt * a1, in);
-    const V a3 = m.accelerations(q + 0.5 * dt * (v + 0.5 * dt * a1), v + 0.5 * dt * a2, in);
-    const V a4 = m.accelerations(q + dt * (v + 0.5 * dt * a2), v + dt * a3, in);
-    q += dt * v + dt * dt / 6.0 * (a1 + a2 + a3);
-    v += dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
-  }
+  for (int k = 0; k < static_cast<int>(seconds / dt); ++k) rk4_step(m, in, dt, q, v);
   return q;
 }
 
@@ -146,12 +152,7 @@ TYPED_TEST(ModelTest, EnergyIsConservedWithoutDamping) {
   const double dt = 1e-4;
   double max_dev = 0.0;
   for (int k = 0; k < 20000; ++k) {
-    const V a1 = m.accelerations(q, v, flat);
-    const V a2 = m.accelerations(q + 0.5 * dt * v, v + 0.5 * dt * a1, flat);
-    const V a3 = m.accelerations(q + 0.5 * dt * (v + 0.5 * dt * a1), v + 0.5 * dt * a2, flat);
-    const V a4 = m.accelerations(q + dt * (v + 0.5 * dt * a2), v + dt * a3, flat);
-    q += dt * v + dt * dt / 6.0 * (a1 + a2 + a3);
-    v += dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4);
+    rk4_step(m, flat, dt, q, v);
     const double e = m.kinetic_energy_J(q, v) + m.potential_energy_J(q);
     max_dev = std::max(max_dev, std::abs(e - e0));
     // Lift-off is dissipative by design; the motion is chosen small enough to stay in contact.
@@ -168,7 +169,7 @@ TYPED_TEST(ModelTest, SteadyTurnSatisfiesTheRollMomentBalance) {
   const TypeParam m(kParams);
   typename TypeParam::Inputs in;
   in.lateral_accel_mps2 = 2.0;
-  const auto q = settle(m, in, 6.0);
+  const auto q = settle(m, in, 15.0);
   const auto zero = TypeParam::Vector::Zero().eval();
   const auto est = wo::estimate_loads(m, q, zero, in);
   double tyre_moment = 0.0;  // sum F_i y_i about the centreline, N m

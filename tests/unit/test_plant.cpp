@@ -79,7 +79,7 @@ TEST(Plant, EnergyDecaysMonotonicallyToEquilibriumWithDamping) {
     double e = p->energy_J();
     const double e0 = e;
     ASSERT_GT(e, 10.0);
-    for (int k = 0; k < 50000; ++k) {
+    for (int k = 0; k < 100000; ++k) {
       p->advance(k * 1e-4, 1e-4, flat);
       const double e_next = p->energy_J();
       ASSERT_LE(e_next, e + 1e-9 * std::max(1.0, e)) << wp::plant_kind_name(kind) << " at step " << k;

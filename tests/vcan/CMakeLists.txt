@@ -101,3 +101,15 @@ set_tests_properties(vcan_smoke_host PROPERTIES
   LABELS vcan
   TIMEOUT 60
   FIXTURES_REQUIRED vcan_smoke_log)
+
+# The firmware over a real SocketCAN vcan0 (issue 3): accuracy over the bus against the
+# in-process run, the capture decoded against wheelload.dbc, and malformed frames from cansend.
+if(TARGET wheelload-ecu AND TARGET wheelload-sim)
+  foreach(case accuracy malformed)
+    file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/vcan-out/ecu-${case})
+    wheelload_add_vcan_test(NAME vcan_ecu_${case}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_over_vcan.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin
+              ${CMAKE_BINARY_DIR}/vcan-out/ecu-${case} ${case}
+      OUT ${CMAKE_BINARY_DIR}/vcan-out/ecu-${case})
+  endforeach()
+endif()

@@ -8,6 +8,7 @@
 
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/record_bus.hpp"
 #include "wheelload/harness/simulation.hpp"
 
 namespace wheelload::harness {
@@ -21,11 +22,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10ms) {
   const auto put = [&](MessageId id, const double* v) {
     const hal::CanFrame f = make_frame(id, v);
-    // A full transmit queue (vcan's default is 10 frames) empties in microseconds: retry briefly.
-    for (int attempt = 0; attempt < 2000; ++attempt) {
-      if (bus.send(f) != hal::CanStatus::kFull) return;
-      std::this_thread::sleep_for(std::chrono::microseconds(50));
-    }
+    // A full transmit queue (vcan's default is 10 frames) empties as soon as the receivers run:
+    // yield to them (a sleep would cost a whole timer tick on a slow or single-CPU machine).
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (bus.send(f) == hal::CanStatus::kFull && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
   };
   if (s.step % (10 * steps_per_10ms) == 0) {
     const double v[1] = {s.speed_mps * 3.6};
@@ -35,7 +35,7 @@ void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10
     const double v[4] = {kNaN, kNaN, s.lateral_accel_mps2, kNaN};
     put(protocol::kMsgVdc2, v);
   }
-  const double road[2] = {s.preview_left_m, s.preview_right_m};
+  const double road[3] = {s.preview_left_m, s.preview_right_m, static_cast<double>(s.step % 250)};
   put(protocol::kMsgRoadPreview, road);
   const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
   const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
@@ -63,14 +63,17 @@ long long steps_per_10ms(const scenario::Scenario& s) {
 
 class InProcessEcuEstimator final : public Estimator {
  public:
-  InProcessEcuEstimator(const scenario::Scenario& s, const observer::VehicleParams& p)
-      : hub_(2, 256), app_(ecu_config_for(s), p, hub_.node(kEcu)), steps_10ms_(steps_per_10ms(s)) {}
+  InProcessEcuEstimator(const scenario::Scenario& s, const observer::VehicleParams& p, hal::CanBus* sensor_frame_sink)
+      : hub_(2, 256), app_(ecu_config_for(s), p, hub_.node(kEcu)), steps_10ms_(steps_per_10ms(s)) {
+    if (sensor_frame_sink != nullptr) recorder_ = std::make_unique<RecordingCanBus>(hub_.node(kHarness), *sensor_frame_sink);
+  }
   std::string name() const override { return "ecu-float-memory-bus"; }
   void start(const SensorSample&) override {}
   Estimate estimate(const SensorSample& now) override {
     const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
     hub_.set_time_us(t_us);
-    send_sample(hub_.node(kHarness), now, steps_10ms_);
+    if (recorder_) recorder_->set_time_us(t_us);
+    send_sample(recorder_ ? static_cast<hal::CanBus&>(*recorder_) : hub_.node(kHarness), now, steps_10ms_);
     app_.tick(t_us);
     const long before = report_.load_frames;
     hal::CanFrame f;
@@ -87,16 +90,24 @@ class InProcessEcuEstimator final : public Estimator {
   app::EcuApp<float> app_;
   long long steps_10ms_;
   EcuReport report_;
+  std::unique_ptr<RecordingCanBus> recorder_;  // --record: the sensor frames also go to a log
 };
 
 class RemoteEcuEstimator final : public Estimator {
  public:
-  RemoteEcuEstimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s)
-      : bus_(bus), timeout_s_(timeout_s), steps_10ms_(steps_per_10ms(s)) {}
+  RemoteEcuEstimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s, hal::CanBus* sensor_frame_sink)
+      : bus_(bus), timeout_s_(timeout_s), steps_10ms_(steps_per_10ms(s)) {
+    if (sensor_frame_sink != nullptr) recorder_ = std::make_unique<RecordingCanBus>(bus_, *sensor_frame_sink);
+  }
   std::string name() const override { return "ecu-over-can"; }
   void start(const SensorSample&) override {}
   Estimate estimate(const SensorSample& now) override {
-    send_sample(bus_, now, steps_10ms_);
+    if (recorder_) {
+      recorder_->set_time_us(static_cast<std::uint64_t>(std::llround(now.t_s * 1e6)));
+      send_sample(*recorder_, now, steps_10ms_);
+    } else {
+      send_sample(bus_, now, steps_10ms_);
+    }
     const long before = report_.load_frames;
     const bool output_due = now.step % steps_10ms_ == 0;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s_);
@@ -106,8 +117,11 @@ class RemoteEcuEstimator final : public Estimator {
       hal::CanFrame f;
       const hal::CanStatus st = bus_.receive(f);
       if (st == hal::CanStatus::kOk) {
-        absorb_ecu_frame(f, report_);
-        if (output_due && report_.load_frames != before && got_rest_of_burst()) break;
+        const MessageId id = absorb_ecu_frame(f, report_);
+        // Only the answer to this very sample ends the wait (an older one may still be queued).
+        if (output_due && id == protocol::kMsgLoadsB && report_.answered_sample == static_cast<int>(now.step % 250) &&
+            got_rest_of_burst())
+          break;
         continue;
       }
       if (!output_due) break;
@@ -115,9 +129,10 @@ class RemoteEcuEstimator final : public Estimator {
         ++timeouts_;
         break;
       }
-      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      std::this_thread::yield();
     }
-    return estimate_from(report_, report_.load_frames != before);
+    const bool answered = report_.load_frames != before && report_.answered_sample == static_cast<int>(now.step % 250);
+    return estimate_from(report_, answered);
   }
   void update(const SensorSample&, double) override {}
   int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
@@ -137,7 +152,7 @@ class RemoteEcuEstimator final : public Estimator {
             id == protocol::kMsgStateA || id == protocol::kMsgStateB)
           ++seen;
       } else {
-        std::this_thread::sleep_for(std::chrono::microseconds(50));
+        std::this_thread::yield();
       }
     }
     return true;
@@ -148,6 +163,7 @@ class RemoteEcuEstimator final : public Estimator {
   long long steps_10ms_;
   EcuReport report_;
   long timeouts_ = 0;
+  std::unique_ptr<RecordingCanBus> recorder_;  // --record: the sensor frames also go to a log
 };
 
 }  // namespace
@@ -169,12 +185,14 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   return c;
 }
 
-std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p) {
-  return std::make_unique<InProcessEcuEstimator>(s, p);
+std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p,
+                                                        hal::CanBus* sensor_frame_sink) {
+  return std::make_unique<InProcessEcuEstimator>(s, p, sensor_frame_sink);
 }
 
-std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s) {
-  return std::make_unique<RemoteEcuEstimator>(s, bus, timeout_s);
+std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s,
+                                                     hal::CanBus* sensor_frame_sink) {
+  return std::make_unique<RemoteEcuEstimator>(s, bus, timeout_s, sensor_frame_sink);
 }
 
 }  // namespace wheelload::harness

@@ -30,6 +30,9 @@ double value_or_nan(const SignalDef& s, const std::uint8_t* data, bool& all_vali
   }
   return d.value;
 }
+// A status field or axle number as an integer; `na` when the field was not available (a NaN
+// must not reach an integer conversion: that is undefined behaviour).
+long integer_or(double v, long na) { return std::isfinite(v) ? static_cast<long>(v) : na; }
 }  // namespace
 
 MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
@@ -50,7 +53,8 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
       r.load_N[4] = v[0];
       r.load_N[5] = v[1];
       r.vehicle_ltr = v[2];
-      r.loads_valid = r.loads_valid && ok;
+      r.loads_valid = r.loads_valid && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+      r.answered_sample = std::isfinite(v[3]) ? static_cast<int>(v[3]) : -1;
       ++r.load_frames;
       break;
     case kMsgLtr:
@@ -71,23 +75,23 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
       r.state_valid = r.state_valid && ok;
       break;
     case kMsgVehicleWeight: {
-      const int axle = (static_cast<int>(v[0]) >> 4) - 1;
+      const long axle = (integer_or(v[0], 0) >> 4) - 1;
       if (axle >= 0 && axle < 3) r.axle_weight_kg[axle] = v[1];
       break;
     }
     case kMsgStatus:
       r.have_status = true;
-      r.converged = static_cast<int>(v[0]);
-      r.deflection_fresh = static_cast<int>(v[1]);
-      r.speed_fresh = static_cast<int>(v[2]);
-      r.lateral_fresh = static_cast<int>(v[3]);
-      r.road_fresh = static_cast<int>(v[4]);
-      r.status_loads_valid = static_cast<int>(v[5]);
-      r.road_mode = static_cast<int>(v[6]);
-      r.rejected_frames = static_cast<long>(v[7]);
-      r.missed_periods = static_cast<long>(v[8]);
-      r.sequence = static_cast<long>(v[9]);
-      r.restarts = static_cast<long>(v[10]);
+      r.converged = static_cast<int>(integer_or(v[0], -1));
+      r.deflection_fresh = static_cast<int>(integer_or(v[1], -1));
+      r.speed_fresh = static_cast<int>(integer_or(v[2], -1));
+      r.lateral_fresh = static_cast<int>(integer_or(v[3], -1));
+      r.road_fresh = static_cast<int>(integer_or(v[4], -1));
+      r.status_loads_valid = static_cast<int>(integer_or(v[5], -1));
+      r.road_mode = static_cast<int>(integer_or(v[6], -1));
+      r.rejected_frames = integer_or(v[7], -1);
+      r.missed_periods = integer_or(v[8], -1);
+      r.sequence = integer_or(v[9], -1);
+      r.restarts = integer_or(v[10], -1);
       break;
     default:
       break;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -155,6 +156,39 @@ struct RunningRms {
   double rms() const { return n > 0 ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
 };
 
+// ---------------------------------------------------------------- chattering
+// RMS of the high-pass part of a sampled 8-vector: each sample minus the centred moving average
+// of the 2 half + 1 samples around it (Summary::chattering_rms). A gap restarts the window.
+class HighPassRms {
+ public:
+  explicit HighPassRms(int half) : half_(static_cast<std::size_t>(half)) {}
+  void add(const Vec8& x) {
+    std::array<double, 8> v{};
+    for (int i = 0; i < 8; ++i) v[static_cast<std::size_t>(i)] = x[i];
+    window_.push_back(v);
+    if (window_.size() < 2 * half_ + 1) return;
+    const std::array<double, 8>& centre = window_[half_];
+    for (std::size_t i = 0; i < 8; ++i) {
+      double mean = 0.0;
+      for (const auto& w : window_) mean += w[i];
+      mean /= static_cast<double>(window_.size());
+      hp_[i].add(centre[i] - mean);
+    }
+    window_.pop_front();
+  }
+  void gap() { window_.clear(); }
+  std::array<double, 8> rms() const {
+    std::array<double, 8> r{};
+    for (std::size_t i = 0; i < 8; ++i) r[i] = hp_[i].rms();
+    return r;
+  }
+
+ private:
+  std::size_t half_;
+  std::deque<std::array<double, 8>> window_;
+  RunningRms hp_[8];
+};
+
 }  // namespace
 
 std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p) {
@@ -226,6 +260,9 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   result.rows.reserve(static_cast<std::size_t>(steps / output_every + 2));
 
   RunningRms load_err[6], direct_err[6], axle_ltr_err[3], ltr_err, q_err[8], qd_err[8];
+  // Chattering over 20 ms of fresh estimates (at the estimator's report period).
+  const int chatter_half = std::max(1, static_cast<int>(std::lround(0.010 / (dt * estimator.report_every_steps()))));
+  HighPassRms chatter_est(chatter_half), chatter_true(chatter_half);
   double last_outside_s = 0.0;
   bool ever_outside = false, have_estimate = false;
   long long fresh_after_start = 0, valid_after_start = 0;
@@ -281,6 +318,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     for (int j = 0; j < 3; ++j) axle_true[j] = observer::load_transfer_ratio(truth.load_N[2 * j], truth.load_N[2 * j + 1]);
 
     if (scored && t >= s.metrics_start_s - 1e-12) {
+      ++sum.scored_samples;
       for (int i = 0; i < kWheelCount; ++i) {
         load_err[i].add(est.loads.load_N[i] - truth.load_N[i]);
         direct_err[i].add(direct.load_N[i] - truth.load_N[i]);
@@ -291,6 +329,15 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       for (int i = 0; i < 8; ++i) {
         q_err[i].add(x1_err[i]);
         qd_err[i].add(truth.measured_qd[i] - est.qd[i]);
+      }
+    }
+    if (est.fresh && t >= s.metrics_start_s - 1e-12) {
+      if (est.valid) {
+        chatter_est.add(est.qd);
+        chatter_true.add(truth.measured_qd);
+      } else {
+        chatter_est.gap();
+        chatter_true.gap();
       }
     }
 
@@ -347,6 +394,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     sum.state_rms_error[i] = q_err[i].rms();
     sum.rate_rms_error[i] = qd_err[i].rms();
   }
+  sum.chattering_rms = chatter_est.rms();
+  sum.chattering_rms_true = chatter_true.rms();
   // Converged from the first sample after the last excursion, counted from the first estimate;
   // never, if it was outside the band at the end (or never gave an estimate).
   const double out_step = dt * static_cast<double>(estimator.report_every_steps());
@@ -458,10 +507,13 @@ std::string summary_to_json(const Summary& s) {
   j["convergence_time_s"] = s.convergence_time_s;
   j["first_estimate_s"] = s.first_estimate_s;
   j["estimate_availability"] = s.estimate_availability;
+  j["scored_samples"] = s.scored_samples;
   j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],
                                                     s.noise_band[4], s.noise_band[5], s.noise_band[6], s.noise_band[7]});
   j["state_rms_error"] = arr(s.state_rms_error);
   j["rate_rms_error"] = arr(s.rate_rms_error);
+  j["chattering_rms"] = arr(s.chattering_rms);
+  j["chattering_rms_true"] = arr(s.chattering_rms_true);
   j["observer_steps"] = s.observer_steps;
   j["wall_time_s"] = s.wall_time_s;
   return j.dump(2) + "\n";

@@ -279,6 +279,12 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   } catch (const json::parse_error& e) {
     throw ScenarioError(source + ": " + position_of(text, e.byte == 0 ? 0 : e.byte - 1) + ": not valid JSON (" +
                         std::string(e.what()).substr(std::string(e.what()).find(':') + 2) + ")");
+  } catch (const json::exception& e) {
+    // Not a syntax error but still the text's fault, e.g. a number too large for a double
+    // (out_of_range 406): the message without nlohmann's "[json.exception...] " prefix.
+    const std::string what = e.what();
+    const std::size_t prefix = what.find("] ");
+    throw ScenarioError(source + ": not valid JSON (" + (prefix == std::string::npos ? what : what.substr(prefix + 2)) + ")");
   }
   Scenario s{};
   read_into(s, root, source, base_dir);

@@ -128,6 +128,8 @@ class EcuApp {
     have_stepped_ = true;
     last_step_us_ = now_us;
     got_a_since_step_ = got_b_since_step_ = false;
+    sample_counter_ = pending_counter_;  // the sample this step answers (-1: no counter)
+    pending_counter_ = -1;
     const S dt = static_cast<S>(config_.tick_us) * S(1e-6);
 
     deflection_fresh_ = fresh(susp_a_rx_, config_.deflection_timeout_us, now_us) &&
@@ -255,11 +257,12 @@ class EcuApp {
       }
       case protocol::kMsgRoadPreview: {
         S v[2];
-        if (config_.road_mode == RoadMode::kPreview && decode_all(msg, f.data, v)) {
+        if (config_.road_mode == RoadMode::kPreview && decode_first(msg, 2, f.data, v)) {
           preview_[0] = v[0];
           preview_[1] = v[1];
           preview_rx_ = now_us;
           preview_pending_ = true;
+          take_counter(msg.signals[2], f.data);
         }
         break;
       }
@@ -267,7 +270,10 @@ class EcuApp {
         if (config_.road_mode == RoadMode::kPerWheel && decode_all(msg, f.data, &wheel_road_[0])) road_a_rx_ = now_us;
         break;
       case protocol::kMsgRoadWheelB:
-        if (config_.road_mode == RoadMode::kPerWheel && decode_all(msg, f.data, &wheel_road_[4])) road_b_rx_ = now_us;
+        if (config_.road_mode == RoadMode::kPerWheel && decode_first(msg, 2, f.data, &wheel_road_[4])) {
+          road_b_rx_ = now_us;
+          take_counter(msg.signals[2], f.data);
+        }
         break;
       default:
         ++counters_.frames_ignored;
@@ -279,8 +285,13 @@ class EcuApp {
   // valid frame never mixes new and stale values.
   template <class Out>
   bool decode_all(const protocol::MessageDef& msg, const std::uint8_t* data, Out* out) {
+    return decode_first(msg, msg.signal_count, data, out);
+  }
+  // The first `count` signals (the rest are optional, e.g. a sample counter).
+  template <class Out>
+  bool decode_first(const protocol::MessageDef& msg, std::uint8_t count, const std::uint8_t* data, Out* out) {
     S tmp[8];
-    for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
+    for (std::uint8_t k = 0; k < count; ++k) {
       const auto d = protocol::decode_signal<S>(msg.signals[k], data);
       if (d.status != protocol::SignalStatus::kValid) {
         ++counters_.rejected_value;
@@ -288,8 +299,15 @@ class EcuApp {
       }
       tmp[k] = d.value;
     }
-    for (std::uint8_t k = 0; k < msg.signal_count; ++k) out[k] = tmp[k];
+    for (std::uint8_t k = 0; k < count; ++k) out[k] = tmp[k];
     return true;
+  }
+  // The optional rolling sample counter: absent (not available) is fine, garbage is not used.
+  void take_counter(const protocol::SignalDef& sig, const std::uint8_t* data) {
+    const auto d = protocol::decode_signal<S>(sig, data);
+    if (d.status == protocol::SignalStatus::kValid) {
+      pending_counter_ = static_cast<std::int16_t>(d.value);
+    }
   }
   bool decode_one(const protocol::SignalDef& sig, const std::uint8_t* data, S& out) {
     const auto d = protocol::decode_signal<S>(sig, data);
@@ -318,7 +336,13 @@ class EcuApp {
       road_.clear();
       return false;
     }
-    distance_m_ += speed_mps_ * dt;
+    // Compensated (Kahan) sum: a plain float sum drifts by 0.1 mm in 18 m at 80 km/h (the
+    // increment is rounded to the running total's ulp every tick), which moves the road under
+    // the axles against a double build (docs/targets.md, "Float against double").
+    const S increment_m = speed_mps_ * dt - distance_carry_m_;
+    const S distance_m = distance_m_ + increment_m;
+    distance_carry_m_ = (distance_m - distance_m_) - increment_m;
+    distance_m_ = distance_m;
     if (distance_m_ > RoadDelayLine<S>::rebase_threshold_m()) {
       distance_m_ -= RoadDelayLine<S>::rebase_step_m();
       road_.rebase();
@@ -362,7 +386,13 @@ class EcuApp {
     else ++counters_.send_failures;
   }
 
-  bool due(protocol::MessageId id) const { return step_count_ % period_steps_[id] == 0; }
+  // With a sample counter, the fast frames go out in phase with it (250 is a multiple of their
+  // period in ticks), so a lockstep peer knows which sample each answer belongs to.
+  bool due(protocol::MessageId id) const {
+    const std::uint32_t period = period_steps_[id];
+    if (sample_counter_ >= 0 && 250u % period == 0) return static_cast<std::uint32_t>(sample_counter_) % period == 0;
+    return step_count_ % period == 0;
+  }
 
   void send_due_frames() {
     const bool lv = loads_valid_;
@@ -372,8 +402,9 @@ class EcuApp {
       send(protocol::kMsgLoadsA, v, av);
     }
     if (due(protocol::kMsgLoadsB)) {
-      const S v[3] = {loads_.load_N[4], loads_.load_N[5], loads_.vehicle_ltr};
-      send(protocol::kMsgLoadsB, v, av);
+      const S v[4] = {loads_.load_N[4], loads_.load_N[5], loads_.vehicle_ltr, S(sample_counter_ < 0 ? 0 : sample_counter_)};
+      const bool avb[4] = {lv, lv, lv, sample_counter_ >= 0};
+      send(protocol::kMsgLoadsB, v, avb);
     }
     if (due(protocol::kMsgLtr)) {
       const S v[4] = {loads_.axle_ltr[0], loads_.axle_ltr[1], loads_.axle_ltr[2], loads_.vehicle_ltr};
@@ -430,11 +461,13 @@ class EcuApp {
   S speed_mps_ = S(0), lateral_accel_mps2_ = S(0);
   S preview_[2] = {S(0), S(0)};
   bool preview_pending_ = false;
+  std::int16_t pending_counter_ = -1, sample_counter_ = -1;
   S wheel_road_[observer::kWheelCount] = {};
   S previous_road_[observer::kWheelCount] = {};
   bool have_previous_road_ = false;
   RoadDelayLine<S> road_;
   S distance_m_ = S(0);
+  S distance_carry_m_ = S(0);  ///< what the float sum distance_m_ has not absorbed yet
 
   bool have_stepped_ = false;
   std::uint64_t last_step_us_ = 0;

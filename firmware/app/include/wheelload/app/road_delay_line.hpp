@@ -1,7 +1,13 @@
 #pragma once
 /// The road seen ahead of the front axle, kept by travelled distance so that each axle can read
 /// the road under it when it gets there (the delay is distance, not time: it holds at any
-/// speed). A fixed-size ring of 16-bit samples at the CAN signal's own 10 um resolution.
+/// speed). A fixed-size ring of float samples (8 KiB at the default capacity).
+///
+/// Not 16-bit at the CAN signal's 10 um resolution: the bins hold interpolations between CAN
+/// samples, and rounding those to 10 um again flips the last bit between float and double builds
+/// (and between compilers), which the trailer's tyre rate (47 N per bit) and the central
+/// difference for the road rate (67 N per bit at 80 km/h) turn into 0.12 % of its static load
+/// (docs/targets.md, "Float against double").
 #include <cstdint>
 
 namespace wheelload::app {
@@ -10,7 +16,6 @@ template <typename S, int kCapacity = 1024>
 class RoadDelayLine {
  public:
   static constexpr S kSpacing_m = S(0.02);  ///< distance between stored samples
-  static constexpr S kResolution_m = S(1e-5);
 
   void clear() {
     have_ = false;
@@ -22,7 +27,7 @@ class RoadDelayLine {
   /// every bin since the previous sample by linear interpolation (at speed, one tick moves the
   /// preview point over more than one bin).
   void write(S s_m, S left_m, S right_m) {
-    const long long bin = bin_of(s_m);
+    const std::int32_t bin = bin_of(s_m);
     if (!have_) {
       have_ = true;
       first_bin_ = bin;
@@ -40,7 +45,7 @@ class RoadDelayLine {
       return;
     }
     const S span = s_m - last_s_;
-    for (long long b = last_bin_ + 1; b <= bin; ++b) {
+    for (std::int32_t b = last_bin_ + 1; b <= bin; ++b) {
       const S sb = static_cast<S>(b) * kSpacing_m;
       S f = span > S(0) ? (sb - last_s_) / span : S(1);
       f = f < S(0) ? S(0) : (f > S(1) ? S(1) : f);
@@ -58,7 +63,7 @@ class RoadDelayLine {
   bool read(S s_m, int track, S& out_m) const {
     if (!have_) return false;
     const S pos = s_m / kSpacing_m;
-    const long long b0 = floor_ll(pos);
+    const std::int32_t b0 = floor_bin(pos);
     if (b0 < first_bin_ || b0 + 1 > last_bin_) return false;
     const S f = pos - static_cast<S>(b0);
     const S a = load(b0, track), c = load(b0 + 1, track);
@@ -69,10 +74,13 @@ class RoadDelayLine {
   /// Distance a caller should subtract from its own distance (and pass here) once it exceeds
   /// rebase_threshold_m(), so float distances never lose resolution on a long drive. A whole
   /// number of rings, so every stored sample keeps its slot.
-  static constexpr S rebase_step_m() { return static_cast<S>(48 * kCapacity) * kSpacing_m; }
+  /// One ring (20.48 m at the defaults): the caller's distance stays below two rings, where a
+  /// float still resolves 4 um (at the two thousand metres of 48 rings it resolved only 0.12 mm,
+  /// half a percent of the 22 mm a tick moves at 80 km/h).
+  static constexpr S rebase_step_m() { return static_cast<S>(kCapacity) * kSpacing_m; }
   static constexpr S rebase_threshold_m() { return S(2) * rebase_step_m(); }
   void rebase() {
-    const long long bins = 48LL * kCapacity;
+    const std::int32_t bins = kCapacity;
     first_bin_ -= bins;
     last_bin_ -= bins;
     last_s_ -= rebase_step_m();
@@ -82,33 +90,29 @@ class RoadDelayLine {
   S ahead_m() const { return static_cast<S>(last_bin_) * kSpacing_m; }
 
  private:
-  static long long floor_ll(S x) {
-    const long long i = static_cast<long long>(x);
+  // Bins are 32-bit: distances stay within two rings of 0 (rebase), and on a Cortex-M the
+  // 64-bit modulo and float conversions of `long long` bins are library calls (they cost more
+  // than the observer step).
+  static std::int32_t floor_bin(S x) {
+    const std::int32_t i = static_cast<std::int32_t>(x);
     return (static_cast<S>(i) > x) ? i - 1 : i;
   }
-  static long long bin_of(S s) { return floor_ll(s / kSpacing_m); }
-  static int slot(long long bin) {
-    const long long m = bin % kCapacity;
+  static std::int32_t bin_of(S s) { return floor_bin(s / kSpacing_m); }
+  static int slot(std::int32_t bin) {
+    const std::int32_t m = bin % kCapacity;
     return static_cast<int>(m < 0 ? m + kCapacity : m);
   }
-  static std::int16_t quantise(S v) {
-    S r = v / kResolution_m;
-    r = r > S(32767) ? S(32767) : (r < S(-32767) ? S(-32767) : r);
-    return static_cast<std::int16_t>(r >= S(0) ? r + S(0.5) : r - S(0.5));
+  void store(std::int32_t bin, S left, S right) {
+    left_[slot(bin)] = static_cast<float>(left);
+    right_[slot(bin)] = static_cast<float>(right);
   }
-  void store(long long bin, S left, S right) {
-    left_[slot(bin)] = quantise(left);
-    right_[slot(bin)] = quantise(right);
-  }
-  S load(long long bin, int track) const {
-    return static_cast<S>((track == 0 ? left_ : right_)[slot(bin)]) * kResolution_m;
-  }
+  S load(std::int32_t bin, int track) const { return static_cast<S>((track == 0 ? left_ : right_)[slot(bin)]); }
 
-  std::int16_t left_[kCapacity] = {};
-  std::int16_t right_[kCapacity] = {};
+  float left_[kCapacity] = {};
+  float right_[kCapacity] = {};
   bool have_ = false;
-  long long first_bin_ = 0;
-  long long last_bin_ = -1;
+  std::int32_t first_bin_ = 0;
+  std::int32_t last_bin_ = -1;
   S last_s_ = S(0), last_left_ = S(0), last_right_ = S(0);
 };
 

@@ -72,9 +72,10 @@ constexpr VehicleParams reference_vehicle() {
   // Tandem drive group lumped: 2 axles x (twin tyres) per side.
   p.axle[1] = AxleParams{-4.78, 0.9315, 785.0, 2.0 * 1.026e6, 0.080, 25.0e3, 75.0e3, 4.0 * 0.785e6,
                          4.0 * 2.0e3, 0};
-  // Semitrailer tri-axle group lumped: 3 axles x (twin tyres) per side.
-  p.axle[2] = AxleParams{-7.63, 0.9315, 750.0, 3.0 * 711.0e3, 0.080, 45.0e3, 135.0e3, 6.0 * 0.785e6,
-                         6.0 * 2.0e3, 1};
+  // Semitrailer tri-axle group lumped: 3 axles x one wide-base single tyre per side (385/65R22.5,
+  // usual on tri-axle semitrailers), giving a 23 mm static tyre deflection like the tractor's.
+  p.axle[2] = AxleParams{-7.63, 0.9315, 750.0, 3.0 * 711.0e3, 0.080, 45.0e3, 135.0e3, 3.0 * 0.785e6,
+                         3.0 * 2.0e3, 1};
   p.fifth_wheel = FifthWheelParams{-4.50, 20.0e6, 100.0e3, 15.0e6, 150.0e3};
   p.roll_axis_height_m = 0.80;
   p.wheel_centre_height_m = 0.52;

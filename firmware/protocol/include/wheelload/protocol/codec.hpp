@@ -65,19 +65,21 @@ Decoded<S> decode_signal(const SignalDef& sig, const std::uint8_t* data) {
 /// code for a non-finite value or one outside the table's range (never clipped silently).
 template <typename S>
 std::uint32_t encode_signal(const SignalDef& sig, S value, bool available = true) {
+  // All arithmetic in S: on a Cortex-M4F double is software emulated (about 2,700 instructions
+  // per signal in double, docs/targets.md). Raw values stay below 2^16, exact in float.
   if (!available) return not_available_raw(sig.bits);
   if (!std::isfinite(value)) return error_raw(sig.bits);
-  const double slack = 0.5 * sig.scale;
-  const double v = static_cast<double>(value);
-  if (v < sig.min - slack || v > sig.max + slack) return error_raw(sig.bits);
-  double raw = std::floor((v - sig.offset) / sig.scale + 0.5);
+  const S scale = static_cast<S>(sig.scale), offset = static_cast<S>(sig.offset);
+  const S slack = S(0.5) * scale;
+  if (value < static_cast<S>(sig.min) - slack || value > static_cast<S>(sig.max) + slack) return error_raw(sig.bits);
+  S raw = std::floor((value - offset) / scale + S(0.5));
   // Keep the raw value on grid points that decode inside [min, max] with the decoder's half-step
   // slack (and inside the valid raw range), so that whatever is encoded decodes as valid.
-  const double lo = std::ceil((sig.min - sig.offset) / sig.scale - 0.5 - 1e-6);
-  double hi = std::floor((sig.max - sig.offset) / sig.scale + 0.5 + 1e-6);
-  const double top = static_cast<double>(max_valid_raw(sig.bits));
+  const S lo = std::ceil((static_cast<S>(sig.min) - offset) / scale - S(0.5) - S(1e-3));
+  S hi = std::floor((static_cast<S>(sig.max) - offset) / scale + S(0.5) + S(1e-3));
+  const S top = static_cast<S>(max_valid_raw(sig.bits));
   if (hi > top) hi = top;
-  if (raw < lo) raw = lo < 0.0 ? 0.0 : lo;
+  if (raw < lo) raw = lo < S(0) ? S(0) : lo;
   if (raw > hi) raw = hi;
   return static_cast<std::uint32_t>(raw);
 }

@@ -74,9 +74,15 @@ inline constexpr SignalDef kVdc2Signals[] = {
 };
 #define WL_ROAD(name, start, comment) \
   SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, "m", comment }
+// A rolling sample counter (0..249, a multiple of every fast output period in ticks) lets a
+// sensor-synchronous ECU put its output frames in phase with the samples and say which sample
+// an estimate answers (WL_LOADS_B echoes it): latency and lockstep checks on a bench.
+#define WL_SAMPLE_COUNTER(start) \
+  SignalDef { "SampleCounter", start, 8, 1, 0, 0, 249, "", "rolling sample counter, modulo 250" }
 inline constexpr SignalDef kRoadPreviewSignals[] = {
     WL_ROAD("RoadLeftAhead", 0, "road elevation of the left wheel path at the preview point"),
     WL_ROAD("RoadRightAhead", 16, "road elevation of the right wheel path at the preview point"),
+    WL_SAMPLE_COUNTER(32),
 };
 inline constexpr SignalDef kRoadWheelASignals[] = {
     WL_ROAD("U1_RoadFrontLeft", 0, "road under the wheel (bench)"),
@@ -87,6 +93,7 @@ inline constexpr SignalDef kRoadWheelASignals[] = {
 inline constexpr SignalDef kRoadWheelBSignals[] = {
     WL_ROAD("U5_RoadTrailerLeft", 0, "road under the wheel (bench)"),
     WL_ROAD("U6_RoadTrailerRight", 16, "road under the wheel (bench)"),
+    WL_SAMPLE_COUNTER(32),
 };
 // Loads: 5 N per bit covers 0-321 kN per wheel station at 0.014 % of a front static load.
 #define WL_LOAD(name, start) \
@@ -101,6 +108,7 @@ inline constexpr SignalDef kLoadsBSignals[] = {
     WL_LOAD("F5_TrailerLeftLoad", 0),
     WL_LOAD("F6_TrailerRightLoad", 16),
     WL_LTR("LtrVehicle", 32, "whole-vehicle load transfer ratio (F_right - F_left) / sum"),
+    SignalDef{"AnsweredSample", 48, 8, 1, 0, 0, 249, "", "SampleCounter of the sample these loads are for (n/a: none)"},
 };
 inline constexpr SignalDef kLtrSignals[] = {
     WL_LTR("LtrAxle1", 0, "tractor front axle LTR"),
@@ -155,6 +163,7 @@ inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, 250, "", "observer (re)starts (input gaps, non-finite state), modulo 251"},
 };
 
+#undef WL_SAMPLE_COUNTER
 #undef WL_DEFLECTION
 #undef WL_ROAD
 #undef WL_LOAD

@@ -24,7 +24,7 @@ struct EcuReport {
   bool loads_valid = false;      ///< the last load frames carried values (not "not available")
   bool state_valid = false;
   std::array<double, 3> axle_weight_kg{};
-  // Status frame
+  // Status frame (-1 in a field the frame carried as "not available")
   bool have_status = false;
   int converged = 0, deflection_fresh = 0, speed_fresh = 0, lateral_fresh = 0, road_fresh = 0, status_loads_valid = 0;
   int road_mode = 0;
@@ -32,6 +32,7 @@ struct EcuReport {
   // Bookkeeping
   long frames = 0;               ///< frames from the ECU absorbed
   long load_frames = 0;          ///< WL_LOADS_B frames absorbed (one per load update)
+  int answered_sample = -1;      ///< SampleCounter the last WL_LOADS_B answered (-1: none)
 };
 
 /// Updates `r` from one frame; returns the message it was (kMessageCount for other traffic).

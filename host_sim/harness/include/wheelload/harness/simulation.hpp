@@ -77,12 +77,17 @@ std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, 
 
 /// The firmware application (float, as on the Cortex-M4F) in this process behind the in-memory
 /// CAN bus: the sensor frames go in, the load frames come out and are scored. What the demo runs.
-std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p);
+/// With a `sensor_frame_sink`, every sensor frame sent also goes there, stamped with
+/// kRecordEpochUs + the simulated time (record_bus.hpp; wheelload-sim --record).
+std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p,
+                                                        hal::CanBus* sensor_frame_sink = nullptr);
 
 /// The firmware on the far end of `bus` (a wheelload-ecu on vcan0 or can0). The harness sends
 /// each sample's frames and, on output periods, waits (up to timeout_s of wall time) for the
 /// ECU's load frames, so the run is in lockstep with a sensor-synchronous ECU at any speed.
-std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s);
+/// `sensor_frame_sink`: as for make_inprocess_ecu_estimator (only frames the bus accepted).
+std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s,
+                                                     hal::CanBus* sensor_frame_sink = nullptr);
 
 /// The ECU configuration the harness expects the firmware to run for scenario `s` (tick,
 /// observer tuning from the sensor specification, start offsets from the initial errors).
@@ -122,9 +127,18 @@ struct Summary {
   double convergence_time_s = 0.0;  ///< from the first estimate; -1 if |x~1| never stays inside its band
   double first_estimate_s = 0.0;    ///< when the estimator first gave valid loads
   double estimate_availability = 1.0;  ///< share of scored instants with valid loads
+  long long scored_samples = 0;        ///< instants that entered the error statistics
   Vec8 noise_band = Vec8::Zero();   ///< the band each |x~1_i| must stay under
   std::array<double, 8> state_rms_error{};  ///< x~1 RMS per coordinate after metrics_start_s
   std::array<double, 8> rate_rms_error{};   ///< x~2 RMS per coordinate after metrics_start_s
+  /// Chattering: RMS per velocity coordinate of the high-frequency part of the estimated q',
+  /// i.e. q'^(t) minus its centred moving average over 20 ms (2 k + 1 fresh estimates with
+  /// k = round(10 ms / report period), at least 1), over the scored instants after
+  /// metrics_start_s (the window restarts after a flagged estimate). Units of q' (m/s, rad/s).
+  std::array<double, 8> chattering_rms{};
+  /// The same measure on the true q' at the same instants: what the road itself puts into that
+  /// band, the floor an estimate that tracks perfectly would show.
+  std::array<double, 8> chattering_rms_true{};
   double wall_time_s = 0.0;
   long long observer_steps = 0;
 };

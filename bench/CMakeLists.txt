@@ -1,0 +1,17 @@
+# wheelload-bench: Google Benchmark figures for the observer, the model, the firmware tick, the
+# baselines and the plant simulator. scripts/run-benchmarks.sh runs it and writes the
+# benchmarks block of docs/results.md.
+# Debian's libbenchmark is a host library: a cross build has no benchmark to link.
+if(CMAKE_CROSSCOMPILING)
+  message(STATUS "bench: wheelload-bench is not built in cross builds")
+  return()
+endif()
+find_package(benchmark REQUIRED)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" wheelload_bench_type)
+add_executable(wheelload-bench wheelload_bench.cpp)
+target_link_libraries(wheelload-bench PRIVATE wheelload_baselines wheelload_harness wheelload_plant wheelload_road
+  wheelload_scenario wheelload::app wheelload_hal_memory benchmark::benchmark)
+target_compile_definitions(wheelload-bench PRIVATE WHEELLOAD_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  WHEELLOAD_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${wheelload_bench_type}}")
+wheelload_warnings(wheelload-bench)
+set_target_properties(wheelload-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

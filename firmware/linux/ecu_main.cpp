@@ -1,0 +1,155 @@
+// wheelload-ecu: the firmware application on Linux, against a SocketCAN interface (can0 on an
+// ECU running Linux, vcan0 on a PC or in the VM tests). This file is the Linux port: the only
+// place where the firmware meets a clock, signals and the socket.
+#include <poll.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "wheelload/app/ecu_app.hpp"
+#include "wheelload/hal/socketcan/monotonic_clock.hpp"
+#include "wheelload/hal/socketcan/socketcan_bus.hpp"
+
+namespace {
+
+volatile sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+void write_stats(const std::string& path, const wheelload::app::EcuCounters& c, bool converged) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp);
+    o << "{\n"
+      << "  \"frames_received\": " << c.frames_received << ",\n"
+      << "  \"frames_ignored\": " << c.frames_ignored << ",\n"
+      << "  \"rejected_total\": " << c.rejected_total() << ",\n"
+      << "  \"rejected_format\": " << c.rejected_format << ",\n"
+      << "  \"rejected_dlc\": " << c.rejected_dlc << ",\n"
+      << "  \"rejected_source\": " << c.rejected_source << ",\n"
+      << "  \"rejected_value\": " << c.rejected_value << ",\n"
+      << "  \"receive_budget_hits\": " << c.receive_budget_hits << ",\n"
+      << "  \"missed_periods\": " << c.missed_periods << ",\n"
+      << "  \"observer_steps\": " << c.observer_steps << ",\n"
+      << "  \"observer_restarts\": " << c.observer_restarts << ",\n"
+      << "  \"frames_sent\": " << c.frames_sent << ",\n"
+      << "  \"send_failures\": " << c.send_failures << ",\n"
+      << "  \"converged\": " << (converged ? "true" : "false") << "\n}\n";
+  }
+  std::rename(tmp.c_str(), path.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"wheelload-ecu: the wheel-load observer firmware on a SocketCAN interface"};
+  std::string iface;
+  std::string tick_mode = "timer";
+  std::string road_mode = "preview";
+  double rate_hz = 1000.0;
+  double duration_s = 0.0;
+  double idle_exit_s = 0.0;
+  double start_offset_mm = 0.0;
+  std::string stats_path;
+  cli.add_option("--can", iface, "CAN interface (can0, vcan0)")->required();
+  cli.add_option("--tick", tick_mode,
+                 "timer: fixed-rate loop on the monotonic clock; sensor: one step per sensor sample "
+                 "(lockstep with a simulator or a replay), with a timer fallback when samples stop")
+      ->check(CLI::IsMember({"timer", "sensor"}))
+      ->capture_default_str();
+  cli.add_option("--road", road_mode, "preview: road sensor ahead of the front axle; wheel: per-wheel road (bench)")
+      ->check(CLI::IsMember({"preview", "wheel"}))
+      ->capture_default_str();
+  cli.add_option("--rate-hz", rate_hz, "observer rate")->check(CLI::Range(50.0, 10000.0))->capture_default_str();
+  cli.add_option("--duration", duration_s, "stop after this many seconds (0: run until Ctrl-C)");
+  cli.add_option("--exit-when-idle", idle_exit_s, "stop once no frame has arrived for this many seconds (0: never)");
+  cli.add_option("--start-offset-mm", start_offset_mm,
+                 "test hook: start the observer this far from the first measurement (deflections and heave, "
+                 "half as many mrad of roll), as the accuracy scenarios do");
+  cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
+  CLI11_PARSE(cli, argc, argv);
+
+  wheelload::app::EcuConfig cfg = wheelload::app::default_ecu_config();
+  cfg.tick_us = static_cast<std::uint32_t>(1e6 / rate_hz + 0.5);
+  cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
+  cfg.sync_to_sensor = tick_mode == "sensor";
+  cfg.start_offset_deflection_m = static_cast<float>(start_offset_mm * 1e-3);
+  cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
+  cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
+
+  std::unique_ptr<wheelload::hal::socketcan::SocketCanBus> bus;
+  try {
+    bus = std::make_unique<wheelload::hal::socketcan::SocketCanBus>(iface);
+  } catch (const std::exception& e) {
+    std::cerr << "wheelload-ecu: " << e.what() << "\n";
+    return 1;
+  }
+  static wheelload::app::EcuApp<float> app(cfg, wheelload::observer::reference_vehicle(), *bus);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::cerr << "wheelload-ecu: running on " << iface << " at " << rate_hz << " Hz (" << tick_mode << " tick, "
+            << road_mode << " road); Ctrl-C stops\n";
+
+  using wheelload::hal::socketcan::monotonic_now_us;
+  const std::uint64_t start_us = monotonic_now_us();
+  const std::uint64_t period_us = cfg.tick_us;
+  std::uint64_t next_us = start_us + period_us;
+  std::uint64_t last_rx_count = 0, last_rx_change_us = start_us;
+  // Sensor-synchronous time: one period per sample, wall time only while samples are missing,
+  // so a lockstep peer may run slower or faster than real time without "missed periods".
+  std::uint64_t virtual_us = 0, last_step_wall_us = start_us;
+  // Long enough that a peer stalled by its scheduler (a slow VM) is not taken for silent sensors.
+  constexpr std::uint64_t kSilenceUs = 1000000;
+
+  while (!g_stop) {
+    const std::uint64_t now = monotonic_now_us();
+    if (duration_s > 0.0 && now - start_us > static_cast<std::uint64_t>(duration_s * 1e6)) break;
+    if (bus->counters().frames_received != last_rx_count) {
+      last_rx_count = bus->counters().frames_received;
+      last_rx_change_us = now;
+    }
+    if (idle_exit_s > 0.0 && last_rx_count > 0 && now - last_rx_change_us > static_cast<std::uint64_t>(idle_exit_s * 1e6)) break;
+    if (!cfg.sync_to_sensor) {
+      if (now < next_us) {
+        wheelload::hal::socketcan::sleep_until_us(next_us);
+        continue;
+      }
+      app.tick(now - start_us);
+      next_us += period_us;
+      if (now > next_us + period_us) next_us = now + period_us;  // far behind: resynchronise (missed periods are counted)
+      continue;
+    }
+    pollfd pfd{bus->native_handle(), POLLIN, 0};
+    poll(&pfd, 1, static_cast<int>(2 * period_us / 1000 + 1));
+    app.receive(virtual_us);
+    const std::uint64_t wall = monotonic_now_us();
+    if (app.sample_ready()) {
+      virtual_us += period_us;
+      app.step(virtual_us);
+      last_step_wall_us = wall;
+    } else if (wall - last_step_wall_us >= kSilenceUs) {
+      // No sample for a long time: the sensors (or the peer) have stopped. Step on wall time so
+      // the input timeouts see the silence and the status frame says so. A peer that is merely
+      // slower than real time never gets here.
+      virtual_us += wall - last_step_wall_us;
+      app.step(virtual_us);
+      last_step_wall_us = wall;
+    }
+  }
+
+  const auto& c = app.counters();
+  std::cerr << "wheelload-ecu: stopped after " << c.observer_steps << " observer steps; frames received "
+            << c.frames_received << ", rejected " << c.rejected_total() << " (dlc " << c.rejected_dlc << ", value "
+            << c.rejected_value << ", source " << c.rejected_source << ", format " << c.rejected_format
+            << "), ignored " << c.frames_ignored << ", sent " << c.frames_sent << ", missed periods " << c.missed_periods
+            << "\n";
+  if (!stats_path.empty()) write_stats(stats_path, c, app.converged());
+  return 0;
+}

@@ -1,0 +1,632 @@
+// wheelload-replay: feeds a candump -l log (from candump, a bench logger or wheelload-sim
+// --record) to the firmware application (EcuApp<float>, as on the ECU) through the log backend
+// (hal/candump_log's ReplayCanBus), in the log's time, and writes every frame the firmware sends
+// as a candump -l log (optionally decoded as CSV, and scored against a recorded truth.csv).
+// The same log gives a byte-identical output log on every run. docs/replay.md has the details.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "wheelload/app/ecu_app.hpp"
+#include "wheelload/hal/candump_log/candump_log_reader.hpp"
+#include "wheelload/hal/candump_log/candump_log_writer.hpp"
+#include "wheelload/hal/candump_log/replay_can_bus.hpp"
+#include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/record_bus.hpp"
+#include "wheelload/harness/simulation.hpp"
+#include "wheelload/scenario/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace cl = wheelload::hal::candump_log;
+namespace harness = wheelload::harness;
+using wheelload::hal::CanBus;
+using wheelload::hal::CanFrame;
+using wheelload::hal::CanStatus;
+using harness::Vec8;
+
+constexpr int kExitStrict = 2;
+/// Malformed lines printed as they are met (all are counted).
+constexpr std::size_t kShownErrors = 10;
+/// A timestamp this far behind the latest is a clock step (a logger's clock set back), not a
+/// reordering: the time goes on from the latest and the later stamps are shifted by the step.
+constexpr std::uint64_t kClockStepUs = 1000000;
+/// A gap: no sensor sample for longer than the suspension timeout. The replay then steps on
+/// the timer through it, as a timer-driven ECU would, for at most this long per gap (longer
+/// than every input timeout), so the outputs show the silence without filling hours of log.
+constexpr std::uint64_t kGapFillMaxUs = 1000000;
+
+// ------------------------------------------------------------------ the firmware's bus
+// Hands the firmware the one frame the replay loop put in (so each frame is received at its own
+// time); sends go to the output log and to the decoded report.
+class ReplayAppBus final : public CanBus {
+ public:
+  explicit ReplayAppBus(cl::CandumpLogWriter& out) : out_(out) {}
+
+  void put(const CanFrame& f) {
+    slot_ = f;
+    full_ = true;
+  }
+  CanStatus receive(CanFrame& f) override {
+    if (!full_) return CanStatus::kEmpty;
+    f = slot_;
+    full_ = false;
+    return CanStatus::kOk;
+  }
+  CanStatus send(const CanFrame& f) override {
+    const CanStatus s = out_.send(f);
+    harness::absorb_ecu_frame(f, report);
+    return s;
+  }
+
+  harness::EcuReport report;
+
+ private:
+  cl::CandumpLogWriter& out_;
+  CanFrame slot_;
+  bool full_ = false;
+};
+
+// ------------------------------------------------------------------ scoring (--truth)
+struct RunningRms {
+  double sum_sq = 0.0;
+  long long n = 0;
+  double max_abs = 0.0;
+  void add(double e) {
+    sum_sq += e * e;
+    ++n;
+    max_abs = std::max(max_abs, std::abs(e));
+  }
+  double rms() const { return n > 0 ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
+};
+
+class HighPassRms {
+ public:
+  explicit HighPassRms(int half) : half_(static_cast<std::size_t>(half)) {}
+  void add(const Vec8& x) {
+    std::array<double, 8> v{};
+    for (int i = 0; i < 8; ++i) v[static_cast<std::size_t>(i)] = x[i];
+    window_.push_back(v);
+    if (window_.size() < 2 * half_ + 1) return;
+    const std::array<double, 8>& centre = window_[half_];
+    for (std::size_t i = 0; i < 8; ++i) {
+      double mean = 0.0;
+      for (const auto& w : window_) mean += w[i];
+      mean /= static_cast<double>(window_.size());
+      hp_[i].add(centre[i] - mean);
+    }
+    window_.erase(window_.begin());
+  }
+  void gap() { window_.clear(); }
+  std::array<double, 8> rms() const {
+    std::array<double, 8> r{};
+    for (std::size_t i = 0; i < 8; ++i) r[i] = hp_[i].rms();
+    return r;
+  }
+
+ private:
+  std::size_t half_;
+  std::vector<std::array<double, 8>> window_;
+  RunningRms hp_[8];
+};
+
+// The scores of harness::run (simulation.cpp), computed the same way and in the same order from
+// the firmware's answers and the recorded truth, so that a replay of a recorded log reproduces
+// wheelload-sim's summary.json (test replay_reproduces_sim_summary keeps the two in step).
+class Scorer {
+ public:
+  Scorer(harness::Summary base, double metrics_start_s, double out_step_s)
+      : sum_(std::move(base)), metrics_start_s_(metrics_start_s), out_step_s_(out_step_s),
+        chatter_est_(std::max(1, static_cast<int>(std::lround(0.010 / out_step_s)))),
+        chatter_true_(std::max(1, static_cast<int>(std::lround(0.010 / out_step_s)))) {}
+
+  // One fresh estimate at the truth row's instant.
+  void add(const harness::EcuReport& r, const harness::TruthRow& truth) {
+    const double t = truth.t_s;
+    const bool valid = r.loads_valid && r.state_valid;
+    const auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
+    Vec8 q, qd;
+    for (int i = 0; i < 8; ++i) {
+      q[i] = finite(r.q[static_cast<std::size_t>(i)]);
+      qd[i] = finite(r.qd[static_cast<std::size_t>(i)]);
+    }
+    if (valid && !have_estimate_) {
+      have_estimate_ = true;
+      sum_.first_estimate_s = t;
+    }
+    const Vec8 x1_err = truth.q - q;
+    for (int i = 0; i < 8 && valid; ++i) {
+      if (std::abs(x1_err[i]) > sum_.noise_band[i]) {
+        last_outside_s_ = t;
+        ever_outside_ = true;
+      }
+    }
+    const bool after_start = t >= metrics_start_s_ - 1e-12;
+    if (after_start) {
+      ++fresh_after_start_;
+      if (valid) ++valid_after_start_;
+    }
+    if (valid && after_start) {
+      ++sum_.scored_samples;
+      for (std::size_t i = 0; i < 6; ++i) {
+        load_err_[i].add(finite(r.load_N[i]) - truth.load_N[i]);
+        direct_err_[i].add(truth.direct_load_N[i] - truth.load_N[i]);
+      }
+      for (std::size_t j = 0; j < 3; ++j) axle_ltr_err_[j].add(finite(r.axle_ltr[j]) - truth.axle_ltr[j]);
+      ltr_err_.add(finite(r.vehicle_ltr) - truth.ltr);
+      sum_.ltr_true_max_abs = std::max(sum_.ltr_true_max_abs, std::abs(truth.ltr));
+      for (int i = 0; i < 8; ++i) {
+        q_err_[i].add(x1_err[i]);
+        qd_err_[i].add(truth.qd[i] - qd[i]);
+      }
+    }
+    if (after_start) {
+      if (valid) {
+        chatter_est_.add(qd);
+        chatter_true_.add(truth.qd);
+      } else {
+        chatter_est_.gap();
+        chatter_true_.gap();
+      }
+    }
+    ++scored_;
+  }
+
+  long long scored() const { return scored_; }
+
+  harness::Summary finish(double duration_s, long long observer_steps, double wall_s) {
+    harness::Summary& s = sum_;
+    s.duration_s = duration_s;
+    s.observer_steps = observer_steps;
+    s.wall_time_s = wall_s;
+    for (std::size_t i = 0; i < 6; ++i) {
+      s.wheel_load_rms_error_N[i] = load_err_[i].rms();
+      s.wheel_load_max_abs_error_N[i] = load_err_[i].max_abs;
+      s.wheel_load_rms_error_pct[i] = 100.0 * load_err_[i].rms() / s.static_load_N[i];
+      s.direct_load_rms_error_pct[i] = 100.0 * direct_err_[i].rms() / s.static_load_N[i];
+    }
+    for (std::size_t j = 0; j < 3; ++j) s.axle_ltr_rms_error[j] = axle_ltr_err_[j].rms();
+    s.ltr_rms_error = ltr_err_.rms();
+    s.ltr_max_abs_error = ltr_err_.max_abs;
+    for (std::size_t i = 0; i < 8; ++i) {
+      s.state_rms_error[i] = q_err_[i].rms();
+      s.rate_rms_error[i] = qd_err_[i].rms();
+    }
+    s.chattering_rms = chatter_est_.rms();
+    s.chattering_rms_true = chatter_true_.rms();
+    if (!have_estimate_) {
+      s.convergence_time_s = -1.0;
+    } else if (!ever_outside_) {
+      s.convergence_time_s = 0.0;
+    } else {
+      s.convergence_time_s = last_outside_s_ >= s.duration_s - out_step_s_ * 0.5
+                                 ? -1.0
+                                 : last_outside_s_ + out_step_s_ - s.first_estimate_s;
+    }
+    s.estimate_availability = fresh_after_start_ > 0
+                                  ? static_cast<double>(valid_after_start_) / static_cast<double>(fresh_after_start_)
+                                  : 0.0;
+    return s;
+  }
+
+ private:
+  harness::Summary sum_;
+  double metrics_start_s_, out_step_s_;
+  RunningRms load_err_[6], direct_err_[6], axle_ltr_err_[3], ltr_err_, q_err_[8], qd_err_[8];
+  HighPassRms chatter_est_, chatter_true_;
+  double last_outside_s_ = 0.0;
+  bool ever_outside_ = false, have_estimate_ = false;
+  long long fresh_after_start_ = 0, valid_after_start_ = 0, scored_ = 0;
+};
+
+// ------------------------------------------------------------------ outputs
+std::string csv_header() {
+  std::string h = "t_s,log_time,answered_sample,loads_valid";
+  for (int i = 1; i <= 6; ++i) h += fmt::format(",load{}_N", i);
+  h += ",ltr_axle1,ltr_axle2,ltr_axle3,ltr_vehicle";
+  h += ",converged,deflection_fresh,speed_fresh,lateral_fresh,road_fresh,status_loads_valid,rejected_frames,"
+       "missed_periods,observer_restarts\n";
+  return h;
+}
+
+void csv_row(std::ostream& o, std::uint64_t rel_us, std::uint64_t abs_us, const harness::EcuReport& r) {
+  fmt::memory_buffer b;
+  auto it = std::back_inserter(b);
+  fmt::format_to(it, "{}.{:06},{}.{:06},", rel_us / 1000000, rel_us % 1000000, abs_us / 1000000, abs_us % 1000000);
+  if (r.answered_sample >= 0) fmt::format_to(it, "{}", r.answered_sample);
+  fmt::format_to(it, ",{}", r.loads_valid ? 1 : 0);
+  // "Not available" is an empty cell, never a made-up number.
+  const auto put = [&](double v) {
+    if (std::isfinite(v)) fmt::format_to(it, ",{:.10g}", v);
+    else b.push_back(',');
+  };
+  for (double v : r.load_N) put(v);
+  for (double v : r.axle_ltr) put(v);
+  put(r.vehicle_ltr);
+  if (r.have_status) {
+    fmt::format_to(it, ",{},{},{},{},{},{},{},{},{}", r.converged, r.deflection_fresh, r.speed_fresh, r.lateral_fresh,
+                   r.road_fresh, r.status_loads_valid, r.rejected_frames, r.missed_periods, r.restarts);
+  } else {
+    fmt::format_to(it, ",,,,,,,,,");
+  }
+  b.push_back('\n');
+  o.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+wheelload::scenario::Scenario resolve_scenario(const std::string& arg) {
+  for (const auto& name : wheelload::scenario::builtin_scenario_names()) {
+    if (arg == name) return wheelload::scenario::builtin_scenario(name);
+  }
+  if (fs::exists(arg)) return wheelload::scenario::load_scenario_file(arg);
+  return wheelload::scenario::builtin_scenario(arg);  // throws, listing the built-in names
+}
+
+// The interface of the first classic frame of the log (the name the output log carries).
+std::string first_interface(const std::string& path, const std::string& filter) {
+  cl::CandumpLogReader reader(path);
+  cl::CandumpRecord rec;
+  for (;;) {
+    const auto n = reader.next(rec);
+    if (n == cl::CandumpLogReader::Next::kEnd) return "";
+    if (n == cl::CandumpLogReader::Next::kFrame && !rec.fd && (filter.empty() || rec.interface == filter)) {
+      return std::string(rec.interface);
+    }
+  }
+}
+
+std::string seconds(std::uint64_t us) { return fmt::format("{}.{:06}", us / 1000000, us % 1000000); }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"wheelload-replay: replay a candump -l log into the wheel-load firmware and log its answers"};
+  std::string in_path, out_path, csv_path, truth_path, summary_path, stats_path, scenario_arg, iface_filter, out_iface;
+  bool realtime = false, strict = false, quiet = false;
+  double rate_hz = 0.0, start_offset_mm = std::numeric_limits<double>::quiet_NaN(), metrics_start_s = -1.0;
+  std::string road_mode;
+  cli.add_option("--in", in_path, "the input log (candump -l format)")->required()->check(CLI::ExistingFile);
+  cli.add_option("--out", out_path, "the output log: every frame the firmware sent, candump -l format")->required();
+  cli.add_option("--csv", csv_path, "also write the firmware's outputs decoded, one row per fast-frame set");
+  auto* truth_opt = cli.add_option("--truth", truth_path, "score the outputs against this truth.csv (wheelload-sim --record)")
+                        ->check(CLI::ExistingFile);
+  cli.add_option("--summary", summary_path, "with --truth: write the scores as wheelload-sim's summary.json")
+      ->needs(truth_opt);
+  cli.add_flag("--realtime", realtime, "pace the replay by the log's timestamps (default: as fast as possible)");
+  cli.add_flag("--strict", strict, "stop at the first malformed line (exit status 2; no output is kept)");
+  cli.add_option("--scenario", scenario_arg,
+                 "configure the firmware as wheelload-sim does for this scenario (name or .json, e.g. the "
+                 "scenario.json of --record) and score with its metrics start and bands; default: the "
+                 "firmware's own defaults, as wheelload-ecu runs");
+  cli.add_option("--rate-hz", rate_hz, "observer rate (default 1000, or the scenario's)")->check(CLI::Range(50.0, 10000.0));
+  cli.add_option("--start-offset-mm", start_offset_mm,
+                 "test hook: start the observer this far from the first measurement, as wheelload-ecu's option");
+  cli.add_option("--road", road_mode, "preview (default) or wheel: the firmware's road mode")
+      ->check(CLI::IsMember({"preview", "wheel"}));
+  cli.add_option("--metrics-start", metrics_start_s, "with --truth: scores start at this time (s; default: the scenario's, 0.5)")
+      ->check(CLI::NonNegativeNumber);
+  cli.add_option("--interface", iface_filter, "replay only the frames logged on this interface (default: all)");
+  cli.add_option("--out-interface", out_iface, "interface name written in the output log (default: the input's first)");
+  cli.add_option("--stats-json", stats_path, "write the counts of the run to this file");
+  cli.add_flag("--quiet", quiet, "print only errors and warnings");
+  CLI11_PARSE(cli, argc, argv);
+
+  try {
+    // ---------------------------------------------------------------- configuration
+    std::optional<wheelload::scenario::Scenario> scen;
+    if (!scenario_arg.empty()) scen = resolve_scenario(scenario_arg);
+    wheelload::app::EcuConfig cfg = scen ? harness::ecu_config_for(*scen) : wheelload::app::default_ecu_config();
+    double observer_rate_hz = scen ? scen->observer.rate_hz : 1000.0;
+    if (rate_hz > 0.0) observer_rate_hz = rate_hz;
+    cfg.tick_us = static_cast<std::uint32_t>(std::llround(1e6 / observer_rate_hz));
+    if (std::isfinite(start_offset_mm)) {
+      cfg.start_offset_deflection_m = static_cast<float>(start_offset_mm * 1e-3);
+      cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
+      cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
+    }
+    if (!road_mode.empty()) {
+      cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
+    }
+    cfg.sync_to_sensor = true;  // one step per completed sensor sample
+    const auto params = wheelload::observer::reference_vehicle();
+
+    std::vector<harness::TruthRow> truth;
+    if (!truth_path.empty()) truth = harness::read_truth_csv(truth_path);
+
+    // ---------------------------------------------------------------- the replay
+    if (out_iface.empty()) out_iface = !iface_filter.empty() ? iface_filter : first_interface(in_path, iface_filter);
+    if (out_iface.empty()) out_iface = harness::kRecordInterface;
+    cl::CandumpReaderOptions ropt;
+    ropt.strict = strict;
+    cl::CandumpLogReader reader(in_path, ropt);
+    cl::ReplayOptions popt;
+    popt.interface_filter = iface_filter;
+    cl::ReplayCanBus replay(reader, popt);
+    harness::AtomicOutputFile out_file(out_path);
+    cl::CandumpLogWriter writer(out_file.stream(), out_iface);
+    std::unique_ptr<harness::AtomicOutputFile> csv_file;
+    if (!csv_path.empty()) {
+      csv_file = std::make_unique<harness::AtomicOutputFile>(csv_path);
+      csv_file->stream() << csv_header();
+    }
+    ReplayAppBus bus(writer);
+    auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, params, bus);
+
+    std::optional<Scorer> scorer;
+    if (!truth_path.empty()) {
+      harness::Summary base;
+      base.scenario = scen ? scen->name : fs::path(in_path).stem().string();
+      base.plant = scen ? scen->plant : "unknown";
+      base.estimator = "ecu-float-replay";
+      base.observer_rate_hz = observer_rate_hz;
+      base.plant_rate_hz = scen ? scen->plant_rate_hz : 0.0;
+      const wheelload::scenario::Scenario ref = scen ? *scen : wheelload::scenario::Scenario{};
+      base.metrics_start_s = metrics_start_s >= 0.0 ? metrics_start_s : ref.metrics_start_s;
+      base.noise_band = harness::convergence_band(ref.sensors);
+      const wheelload::observer::VehicleModel<double, 1> model(params);
+      for (int i = 0; i < 6; ++i) base.static_load_N[static_cast<std::size_t>(i)] = model.static_load_N(i);
+      const double dt = 1.0 / observer_rate_hz;
+      const long long report_every = std::max(1LL, static_cast<long long>(std::llround(0.01 * observer_rate_hz)));
+      scorer.emplace(base, base.metrics_start_s, dt * static_cast<double>(report_every));
+    }
+
+    const auto wall_start = std::chrono::steady_clock::now();
+    // Two time lines: `raw` is a frame's stamp in the file; `eff` is the replay's time, raw plus
+    // the clock steps taken out (offset), never going back. The firmware's time is eff - t0.
+    bool started = false;
+    std::uint64_t t0 = 0, now_eff = 0, offset = 0;
+    bool have_step = false;
+    std::uint64_t last_step_eff = 0;
+    long long samples = 0, steps = 0, outputs = 0, unmatched_truth = 0;
+    std::uint64_t frames_to_firmware = 0, remote_skipped = 0, error_skipped = 0;
+    std::uint64_t out_of_order = 0, max_backwards_us = 0, clock_steps = 0, largest_clock_step_us = 0;
+    bool in_gap = false;
+    std::uint64_t gap_start_eff = 0, gap_fill_left = 0, longest_gap_us = 0;
+    long long gaps = 0, gap_steps = 0;
+    std::size_t truth_index = 0, shown_errors = 0;
+    std::uint64_t last_sample_eff = 0;
+
+    const auto show_new_errors = [&]() {
+      const auto& errs = reader.errors();
+      while (shown_errors < errs.size() && shown_errors < kShownErrors) {
+        std::cerr << "wheelload-replay: " << errs[shown_errors].message << (strict ? "" : " (line skipped)") << "\n";
+        ++shown_errors;
+        if (shown_errors == kShownErrors && !strict) {
+          std::cerr << "wheelload-replay: further malformed lines are counted, not shown\n";
+        }
+      }
+    };
+    const auto pace = [&](std::uint64_t eff) {
+      if (realtime) std::this_thread::sleep_until(wall_start + std::chrono::microseconds(eff - t0));
+    };
+    // One firmware step at replay time `eff`; its frames are stamped with the log's clock there.
+    const auto step_at = [&](std::uint64_t eff, bool sample) {
+      const std::uint64_t stamp = eff - offset;
+      writer.set_time_us(stamp);
+      const long before = bus.report.load_frames;
+      app->step(eff - t0);
+      ++steps;
+      have_step = true;
+      last_step_eff = eff;
+      if (bus.report.load_frames == before) return;
+      ++outputs;
+      const std::uint64_t rel = eff - t0;
+      if (csv_file) csv_row(csv_file->stream(), rel, stamp, bus.report);
+      if (scorer && sample) {
+        // The truth row of this instant (rows are in time order, as the answers).
+        while (truth_index < truth.size() && std::llround(truth[truth_index].t_s * 1e6) < static_cast<long long>(rel))
+          ++truth_index;
+        if (truth_index < truth.size() && std::llround(truth[truth_index].t_s * 1e6) == static_cast<long long>(rel)) {
+          scorer->add(bus.report, truth[truth_index]);
+        } else {
+          ++unmatched_truth;
+        }
+      }
+    };
+
+    // The log backend hands out every frame in file order (FD frames, other interfaces and
+    // malformed lines already skipped); this loop owns the time.
+    replay.set_time_us(std::numeric_limits<std::uint64_t>::max());
+    for (;;) {
+      CanFrame f;
+      const CanStatus st = replay.receive(f);
+      show_new_errors();
+      if (st != CanStatus::kOk) break;  // kClosed: the end; kError: --strict stopped, or a read error
+      const std::uint64_t raw = f.timestamp_us;
+      if (!started) {
+        started = true;
+        t0 = now_eff = raw;
+      }
+      std::uint64_t t = raw + offset;
+      if (t < now_eff) {
+        const std::uint64_t back = now_eff - t;
+        if (back > kClockStepUs) {
+          ++clock_steps;
+          largest_clock_step_us = std::max(largest_clock_step_us, back);
+          offset += back;
+        } else {
+          ++out_of_order;
+          max_backwards_us = std::max(max_backwards_us, back);
+        }
+        t = now_eff;  // file order is kept; the time never goes back
+      }
+      // No sample for longer than the suspension timeout: step on the timer through the silence
+      // (at most kGapFillMaxUs), as a timer-driven ECU would, so the outputs show it.
+      if (have_step && (in_gap || t > last_step_eff + cfg.deflection_timeout_us)) {
+        if (!in_gap) {
+          in_gap = true;
+          ++gaps;
+          gap_start_eff = last_step_eff;
+          gap_fill_left = kGapFillMaxUs / cfg.tick_us;
+        }
+        while (gap_fill_left > 0 && last_step_eff + cfg.tick_us < t) {
+          const std::uint64_t ts = last_step_eff + cfg.tick_us;
+          pace(ts);
+          step_at(ts, false);
+          --gap_fill_left;
+          ++gap_steps;
+        }
+      }
+      now_eff = t;
+      pace(t);
+      if (f.error) {  // a bus event, not data: skipped (the firmware's own handling is tested on vcan)
+        ++error_skipped;
+        continue;
+      }
+      if (f.remote) {
+        ++remote_skipped;
+        continue;
+      }
+      ++frames_to_firmware;
+      bus.put(f);
+      app->receive(t - t0);
+      if (app->sample_ready()) {
+        if (in_gap) {
+          in_gap = false;
+          longest_gap_us = std::max(longest_gap_us, t - gap_start_eff);
+        }
+        last_sample_eff = t;
+        ++samples;
+        step_at(t, true);
+      }
+    }
+    show_new_errors();
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+    if (reader.read_failed()) {
+      std::cerr << "wheelload-replay: " << in_path << ": read error\n";
+      return 1;
+    }
+    if (reader.stopped_on_error()) {
+      std::cerr << "wheelload-replay: --strict: stopped at line " << reader.last_error().line_number
+                << "; no output written\n";
+      return kExitStrict;
+    }
+    if (!writer.close()) throw std::runtime_error(out_path + ": " + writer.last_error());
+    out_file.commit();
+    if (csv_file) csv_file->commit();
+
+    // ---------------------------------------------------------------- report
+    const auto& rc = reader.counters();
+    const auto& pc = replay.counters();
+    const auto& ec = app->counters();
+    const std::uint64_t span_us = started ? now_eff - t0 : 0;
+    const double speed = wall_s > 0.0 ? (static_cast<double>(span_us) * 1e-6) / wall_s : 0.0;
+    std::optional<harness::Summary> summary;
+    if (scorer) {
+      const std::uint64_t rel_last = samples > 0 ? last_sample_eff - t0 : 0;
+      const long long n = std::llround(static_cast<double>(rel_last) / cfg.tick_us);
+      // As wheelload-sim: the duration is the number of periods times the period.
+      const double duration = static_cast<std::uint64_t>(n) * cfg.tick_us == rel_last
+                                  ? static_cast<double>(n) * (1.0 / observer_rate_hz)
+                                  : static_cast<double>(rel_last) * 1e-6;
+      summary = scorer->finish(duration, samples > 0 ? samples - 1 : 0, wall_s);
+      if (!summary_path.empty()) harness::write_summary_json(summary_path, *summary);
+    }
+
+    nlohmann::ordered_json j;
+    j["input"] = in_path;
+    j["lines"] = rc.lines;
+    j["frames"] = rc.frames;
+    j["comments"] = rc.comments;
+    j["blank_lines"] = rc.blank_lines;
+    j["malformed"] = rc.malformed;
+    j["malformed_messages"] = nlohmann::json::array();
+    for (const auto& e : reader.errors()) j["malformed_messages"].push_back(e.message);
+    j["fd_skipped"] = pc.skipped_fd;
+    j["remote_skipped"] = remote_skipped;
+    j["error_frames_skipped"] = error_skipped;
+    j["other_interface_skipped"] = pc.skipped_interface;
+    j["frames_to_firmware"] = frames_to_firmware;
+    j["out_of_order"] = out_of_order;
+    j["max_backwards_s"] = static_cast<double>(max_backwards_us) * 1e-6;
+    j["clock_steps_back"] = clock_steps;
+    j["largest_clock_step_s"] = static_cast<double>(largest_clock_step_us) * 1e-6;
+    j["gaps"] = gaps;
+    j["gap_timer_steps"] = gap_steps;
+    j["longest_gap_s"] = static_cast<double>(longest_gap_us) * 1e-6;
+    j["samples"] = samples;
+    j["steps"] = steps;
+    j["outputs"] = outputs;
+    j["frames_written"] = writer.counters().lines_written;
+    j["log_span_s"] = static_cast<double>(span_us) * 1e-6;
+    j["wall_time_s"] = wall_s;
+    j["speed_x_realtime"] = speed;
+    j["truth_rows"] = truth.size();
+    j["scored_outputs"] = scorer ? scorer->scored() : 0;
+    j["outputs_without_truth"] = unmatched_truth;
+    nlohmann::ordered_json e;
+    e["frames_received"] = ec.frames_received;
+    e["frames_ignored"] = ec.frames_ignored;
+    e["rejected_total"] = ec.rejected_total();
+    e["rejected_format"] = ec.rejected_format;
+    e["rejected_dlc"] = ec.rejected_dlc;
+    e["rejected_source"] = ec.rejected_source;
+    e["rejected_value"] = ec.rejected_value;
+    e["receive_budget_hits"] = ec.receive_budget_hits;
+    e["missed_periods"] = ec.missed_periods;
+    e["observer_steps"] = ec.observer_steps;
+    e["observer_restarts"] = ec.observer_restarts;
+    e["frames_sent"] = ec.frames_sent;
+    e["send_failures"] = ec.send_failures;
+    e["converged"] = app->converged();
+    j["ecu"] = e;
+    if (!stats_path.empty()) harness::write_file_atomically(stats_path, j.dump(2) + "\n");
+
+    if (!quiet) {
+      fmt::print("wheelload-replay: {} -> {}\n", in_path, out_path);
+      fmt::print("  lines {}: frames {}, comments {}, blank {}, malformed {}\n", rc.lines, rc.frames, rc.comments,
+                 rc.blank_lines, rc.malformed);
+      for (std::size_t k = 0; k < reader.errors().size() && k < 3; ++k) fmt::print("    {}\n", reader.errors()[k].message);
+      fmt::print("  skipped: CAN FD {}, remote {}, error frames {}, other interfaces {}\n", pc.skipped_fd,
+                 remote_skipped, error_skipped, pc.skipped_interface);
+      fmt::print("  to the firmware: {} frames, {} ignored as other traffic, {} rejected (dlc {}, value {}, source {})\n",
+                 frames_to_firmware, ec.frames_ignored, ec.rejected_total(), ec.rejected_dlc, ec.rejected_value,
+                 ec.rejected_source);
+      fmt::print("  time: {} s of log; {} out-of-order timestamps (held at the latest, up to {} s back); {} clock "
+                 "steps back (largest {} s); {} gaps over {} ms (longest {} s, {} timer steps)\n",
+                 seconds(span_us), out_of_order, seconds(max_backwards_us), clock_steps, seconds(largest_clock_step_us),
+                 gaps, cfg.deflection_timeout_us / 1000, seconds(longest_gap_us), gap_steps);
+      fmt::print("  samples {}, steps {}, output sets {}, frames written {}; ECU: observer steps {}, restarts {}, "
+                 "missed periods {}, {}\n",
+                 samples, steps, outputs, writer.counters().lines_written, ec.observer_steps, ec.observer_restarts,
+                 ec.missed_periods, app->converged() ? "converged" : "not converged");
+      if (summary) {
+        const auto& s = *summary;
+        fmt::print("  scored {} outputs against {} truth rows ({} without a truth row)\n", scorer->scored(), truth.size(),
+                   unmatched_truth);
+        fmt::print("  wheel load RMS error % (after {:.2f} s): {:.2f} {:.2f} / {:.2f} {:.2f} / {:.2f} {:.2f}; LTR RMS {:.4f}\n",
+                   s.metrics_start_s, s.wheel_load_rms_error_pct[0], s.wheel_load_rms_error_pct[1],
+                   s.wheel_load_rms_error_pct[2], s.wheel_load_rms_error_pct[3], s.wheel_load_rms_error_pct[4],
+                   s.wheel_load_rms_error_pct[5], s.ltr_rms_error);
+      }
+      fmt::print("  {:.3f} s wall: {:.0f}x real time{}\n", wall_s, speed, realtime ? " (--realtime)" : "");
+    }
+    if (samples == 0) {
+      std::cerr << "wheelload-replay: " << in_path
+                << ": no complete sensor sample (WL_SUSPENSION_A and _B) in the log: the firmware never stepped\n";
+      return 1;
+    }
+    return 0;
+  } catch (const wheelload::scenario::ScenarioError& e) {
+    std::cerr << "wheelload-replay: bad scenario: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "wheelload-replay: " << e.what() << "\n";
+    return 1;
+  }
+}

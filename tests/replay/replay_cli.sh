@@ -1,0 +1,311 @@
+#!/usr/bin/env bash
+# Bench replay (docs/replay.md): wheelload-sim --record and wheelload-replay as a test-bench
+# engineer runs them. One ctest test per CASE.
+# Usage: replay_cli.sh CASE SIM REPLAY SOURCE_DIR OUT_DIR
+#   record          fixture: a 3 s default-scenario recording in OUT_DIR/rec (others read it)
+#   determinism     the same log gives byte-identical output logs and CSVs; so does re-recording
+#   reproduces-sim  replaying a recording with its scenario reproduces wheelload-sim's summary.json
+#   reference       the committed reference input replays to the committed reference output
+#   messy           comments, blanks, CRLF, FD / remote / error frames, other traffic, a malformed
+#                   line, out-of-order and repeated timestamps, a truncated last line
+#   strict          --strict stops at the first malformed line: exit status 2, no output
+#   gap             300 ms without sensor frames: timer steps, timeouts, observer restart
+#   clock-step      the logger's clock set back an hour mid-log: the replay goes on unchanged
+#   realtime        --realtime takes the log's time and gives the same output
+#   interface       --interface keeps one interface of a two-interface log
+#   dbc             output and recorded logs read with python-can and decode against wheelload.dbc
+#   errors          the messages of a missing input, a bad truth file, a log without samples, ...
+set -uo pipefail
+case_name="$1"; sim="$2"; replay="$3"; src="$4"; out="$5"
+py=/usr/bin/python3   # Debian's interpreter, which has python3-can (facts.md section 4)
+dbc="$src/firmware/protocol/wheelload.dbc"
+decode="$src/tests/protocol/dbc_decode.py"
+data="$src/tests/replay/data"
+rec="$out/rec"
+work="$out/$case_name"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+[ "$case_name" = record ] || { rm -rf "$work"; mkdir -p "$work"; }
+need_rec() { [ -s "$rec/bus.log" ] && [ -s "$rec/truth.csv" ] || fail "no recording in $rec (the replay_record test makes it)"; }
+# A JSON value from a stats file: json_get FILE KEY [SUBKEY]
+json_get() { $py -c 'import json, sys
+d = json.load(open(sys.argv[1]))
+for k in sys.argv[2:]: d = d[k]
+print(d)' "$@"; }
+expect_stat() {  # expect_stat FILE VALUE KEY [SUBKEY]
+  local f="$1" want="$2"; shift 2
+  local got; got=$(json_get "$f" "$@") || fail "no $* in $f"
+  [ "$got" = "$want" ] || fail "$* = $got, expected $want ($f)"
+}
+
+case "$case_name" in
+record)
+  rm -rf "$rec" "$out/rec-sim"; mkdir -p "$out"
+  "$sim" --scenario default --duration 3 --out "$out/rec-sim" --record "$rec" > "$out/record.txt" || fail "wheelload-sim --record failed"
+  grep -q "recorded .* sensor frames" "$out/record.txt" || fail "no recording message: $(cat "$out/record.txt")"
+  for f in bus.log truth.csv scenario.json; do [ -s "$rec/$f" ] || fail "missing $rec/$f"; done
+  ls -a "$rec" | grep -qE '\.partial$|\.tmp$' && fail "a temporary file was left behind"
+  # 3001 samples of 3 frames, VDC2 every 10 ms (301), CCVS every 100 ms (31).
+  lines=$(wc -l < "$rec/bus.log")
+  [ "$lines" -eq 9335 ] || fail "bus.log has $lines lines, expected 9335"
+  head -1 "$rec/bus.log" | grep -qx '(1700000000.000000) vcan0 18FEF100#[0-9A-F]\{16\}' || fail "first line: $(head -1 "$rec/bus.log")"
+  tail -1 "$rec/bus.log" | grep -q '^(1700000003.000000) vcan0 0CFF112F#' || fail "last line: $(tail -1 "$rec/bus.log")"
+  grep -v '^(17000000[0-9][0-9]\.[0-9]\{6\}) vcan0 [0-9A-F]\{8\}#[0-9A-F]\{16\}$' "$rec/bus.log" | head -3 | grep . && fail "lines not in candump -l format"
+  rows=$(($(wc -l < "$rec/truth.csv") - 1))
+  [ "$rows" -eq 301 ] || fail "truth.csv has $rows rows, expected 301 (the 200 Hz rows with a fresh estimate)"
+  head -1 "$rec/truth.csv" | grep -q '^t_s,true_load1_N,.*,true_ltr,true_q1_m,.*,direct_load6_N$' || fail "truth.csv header: $(head -1 "$rec/truth.csv")"
+  # Firmware estimators only: the observer alone sends no frames.
+  "$sim" --scenario default --duration 1 --estimator observer --out "$work-x" --record "$work-x" 2> "$out/record.err" \
+    && fail "--record with --estimator observer accepted"
+  grep -q -- "--record" "$out/record.err" || fail "message does not name --record: $(cat "$out/record.err")"
+  rm -rf "$work-x"
+  ;;
+
+determinism)
+  need_rec
+  for k in 1 2; do
+    "$replay" --in "$rec/bus.log" --out "$work/out$k.log" --csv "$work/out$k.csv" --quiet || fail "replay $k failed"
+  done
+  cmp "$work/out1.log" "$work/out2.log" || fail "two replays of the same log differ"
+  cmp "$work/out1.csv" "$work/out2.csv" || fail "two replays of the same log give different CSVs"
+  [ "$(grep -c '^(' "$work/out1.log")" -gt 2000 ] || fail "only $(grep -c '^(' "$work/out1.log") frames out"
+  grep -v '^(17000000[0-9][0-9]\.[0-9]\{6\}) vcan0 [0-9A-F]\{5\}[0-9A-F]3A#[0-9A-F]\{16\}$' "$work/out1.log" | head -3 | grep . \
+    && fail "output lines not in candump -l format or not from source 0x3A"
+  # The recording is deterministic too: record again, compare.
+  "$sim" --scenario default --duration 3 --out "$work/sim" --record "$work/rec" --quiet || fail "second recording failed"
+  cmp "$rec/bus.log" "$work/rec/bus.log" || fail "two recordings of the same scenario differ"
+  cmp "$rec/truth.csv" "$work/rec/truth.csv" || fail "two recordings give different truth.csv"
+  echo "byte-identical: 2 replays ($(grep -c '^(' "$work/out1.log") frames, $(md5sum < "$work/out1.log" | cut -c1-12)), 2 recordings"
+  ;;
+
+reproduces-sim)
+  need_rec
+  "$replay" --in "$rec/bus.log" --out "$work/out.log" --scenario "$rec/scenario.json" --truth "$rec/truth.csv" \
+      --summary "$work/summary.json" > "$work/stdout" || fail "replay failed"
+  grep -q "scored 301 outputs against 301 truth rows (0 without a truth row)" "$work/stdout" || fail "scoring: $(cat "$work/stdout")"
+  $py - "$out/rec-sim/summary.json" "$work/summary.json" <<'PY' || exit 1
+import json, sys
+sim, rep = (json.load(open(p)) for p in sys.argv[1:3])
+assert rep["estimator"] == "ecu-float-replay", rep["estimator"]
+bad = [k for k in sim if k not in ("estimator", "wall_time_s") and sim[k] != rep.get(k)]
+extra = [k for k in rep if k not in sim]
+for k in bad:
+    print("  %s: wheelload-sim %r, wheelload-replay %r" % (k, sim[k], rep.get(k)))
+if bad or extra:
+    sys.exit("FAIL: the replay's summary differs from wheelload-sim's in %s%s (the Scorer in "
+             "host_sim/tools/wheelload_replay.cpp must follow harness::run)" % (bad, "; extra keys %s" % extra if extra else ""))
+print("summary.json identical to wheelload-sim's in all %d keys but estimator and wall_time_s" % (len(sim) - 2))
+PY
+  ;;
+
+reference)
+  # The change indication: the firmware's answers to a fixed 2 s log, compared byte for byte.
+  "$replay" --in "$data/reference_input.log" --out "$work/reference_output.log" --csv "$work/reference_output.csv" \
+      --quiet || fail "replay of the reference input failed"
+  if ! cmp -s "$data/reference_output.log" "$work/reference_output.log" || ! cmp -s "$data/reference_output.csv" "$work/reference_output.csv"; then
+    echo "The firmware's answers to tests/replay/data/reference_input.log changed. Decoded (CSV) difference:" >&2
+    diff "$data/reference_output.csv" "$work/reference_output.csv" | head -30 >&2
+    echo "($(diff "$data/reference_output.log" "$work/reference_output.log" | grep -c '^>') output frames differ)" >&2
+    echo "If the change in the estimator's behaviour is intended, review it and regenerate the reference:" >&2
+    echo "    scripts/update-replay-reference.sh <build-dir>      # then commit tests/replay/data/reference_output.*" >&2
+    fail "reference output differs"
+  fi
+  echo "reference output identical ($(grep -c '^(' "$work/reference_output.log") frames)"
+  ;;
+
+messy)
+  need_rec
+  # A clean 0.7 s log and the same with everything a real log holds mixed in. Junk carries the
+  # timestamps of its neighbours (one DM1 is stamped 5 ms early: out of order).
+  head -n 2200 "$rec/bus.log" > "$work/clean.log"
+  {
+    printf '# bench log written by a logger, with a header comment\n'
+    printf '\n'
+    sed -n 1,20p "$work/clean.log"
+    ts=$(sed -n 20p "$work/clean.log" | cut -d' ' -f1)
+    printf '%s vcan0 123#DEADBEEF\r\n' "$ts"                              # 11-bit frame, CRLF: other traffic
+    printf '%s vcan0 18FECA00#0000000000000000 R\n' "$ts"                # DM1 (an R direction marker): other traffic
+    printf '   ; a comment of another style\n'
+    printf '  \t \n'                                                       # blanks only: a blank line
+    sed -n 21,40p "$work/clean.log" | sed 's/$/\r/'                       # 20 lines with CRLF
+    ts=$(sed -n 40p "$work/clean.log" | cut -d' ' -f1)
+    printf '%s vcan0 0CFF102F##10102030405060708\n' "$ts"               # CAN FD: skipped
+    printf '%s vcan0 0CFF102F#R\n' "$ts"                                 # remote: skipped
+    printf '%s vcan0 20000080#0000000000000000\n' "$ts"                   # error frame: skipped
+    printf '%s vcan0 0CFF203A#0000000000000000\n' "$ts"                   # our own output, looped back: ignored
+    printf '%s vcan0 0CFF2055#0000000000000000\n' "$ts"                   # another node claims our PGN: rejected (source)
+    printf '%s vcan0 0CFF102F#01020G\n' "$ts"                             # malformed: line 52
+    sed -n 41,45p "$work/clean.log"
+    printf '(1700000000.008000) vcan0 18FECA00#0000000000000000\n'        # 5 ms back in time: out of order
+    sed -n '46,$p' "$work/clean.log"
+    printf '(1700000000.700000) vcan0 0CFF1230#A979'                      # cut off mid-write: line 2214
+  } > "$work/messy.log"
+  sed -n 52p "$work/messy.log" | grep -q '#01020G' || fail "test set-up: the malformed line is not line 52"
+  "$replay" --in "$work/clean.log" --out "$work/clean.out.log" --quiet || fail "replay of the clean log failed"
+  "$replay" --in "$work/messy.log" --out "$work/messy.out.log" --stats-json "$work/stats.json" \
+      > "$work/stdout" 2> "$work/stderr"
+  rc=$?
+  [ $rc -eq 0 ] || fail "exit status $rc on the messy log: $(cat "$work/stderr")"
+  grep -qF "messy.log:52: bad data '01020G': not a hex digit (line skipped)" "$work/stderr" || fail "stderr: $(cat "$work/stderr")"
+  grep -qF "messy.log:2214: truncated last line" "$work/stderr" || fail "no truncated-line message: $(cat "$work/stderr")"
+  s="$work/stats.json"
+  expect_stat "$s" 2 comments
+  expect_stat "$s" 2 blank_lines
+  expect_stat "$s" 2 malformed
+  expect_stat "$s" 1 fd_skipped
+  expect_stat "$s" 1 remote_skipped
+  expect_stat "$s" 1 error_frames_skipped
+  expect_stat "$s" 1 out_of_order
+  expect_stat "$s" 0.005 max_backwards_s
+  expect_stat "$s" 4 ecu frames_ignored     # 11-bit, 2 x DM1, our own looped-back output
+  expect_stat "$s" 1 ecu rejected_source
+  expect_stat "$s" 1 ecu rejected_total
+  expect_stat "$s" 2205 frames_to_firmware  # 2200 clean + 5 junk frames the firmware sees
+  expect_stat "$s" 0 ecu missed_periods
+  grep -q "malformed 2" "$work/stdout" || fail "no malformed count printed: $(cat "$work/stdout")"
+  grep -q "CAN FD 1, remote 1, error frames 1" "$work/stdout" || fail "no skip counts printed: $(cat "$work/stdout")"
+  # None of it changes the estimate: the load and LTR frames are those of the clean log.
+  grep -E '0CFF2[0-2]3A#' "$work/clean.out.log" > "$work/clean.loads"
+  grep -E '0CFF2[0-2]3A#' "$work/messy.out.log" > "$work/messy.loads"
+  [ "$(grep -c . "$work/clean.loads")" -gt 150 ] || fail "too few load frames"
+  cmp "$work/clean.loads" "$work/messy.loads" || fail "the messy log changed the load frames"
+  # The status frames count the one rejected frame.
+  grep -q '18FF2F3A#....0100' "$work/messy.out.log" || fail "no status frame reports 1 rejected frame"
+  echo "messy log: counts and messages as expected, load frames identical to the clean log's"
+  ;;
+
+strict)
+  need_rec
+  { head -n 100 "$rec/bus.log"; echo '(1700000000.040000) vcan0 0CFF102F#0102030'; sed -n '101,200p' "$rec/bus.log"; } > "$work/bad.log"
+  "$replay" --in "$work/bad.log" --out "$work/out.log" --strict > "$work/stdout" 2> "$work/stderr"
+  rc=$?
+  [ $rc -eq 2 ] || fail "--strict exit status $rc, expected 2"
+  grep -qF "bad.log:101: bad data" "$work/stderr" || fail "stderr lacks the line: $(cat "$work/stderr")"
+  grep -qF -- "--strict: stopped at line 101" "$work/stderr" || fail "stderr: $(cat "$work/stderr")"
+  [ -e "$work/out.log" ] && fail "--strict left an output log"
+  ls "$work" | grep -q partial && fail "--strict left a partial file"
+  # Without --strict the same log replays, the line skipped.
+  "$replay" --in "$work/bad.log" --out "$work/out.log" --quiet 2> "$work/stderr" || fail "non-strict replay failed"
+  grep -qF "bad.log:101: bad data '0102030': odd number of hex digits (line skipped)" "$work/stderr" || fail "stderr: $(cat "$work/stderr")"
+  ;;
+
+gap)
+  need_rec
+  # The sensors fall silent from 1.0 s to 1.3 s (every frame of that time removed).
+  awk '{ t = substr($1, 2, 17) + 0; if (t >= 1700000001.0 && t < 1700000001.3) next; print }' "$rec/bus.log" > "$work/gap.log"
+  "$replay" --in "$work/gap.log" --out "$work/out.log" --csv "$work/out.csv" --stats-json "$work/stats.json" --quiet \
+      || fail "replay failed"
+  s="$work/stats.json"
+  expect_stat "$s" 1 gaps
+  expect_stat "$s" 300 gap_timer_steps
+  expect_stat "$s" 0.301 longest_gap_s
+  expect_stat "$s" 2 ecu observer_restarts   # the start, and after the gap
+  expect_stat "$s" 0 ecu missed_periods
+  $py - "$work/out.csv" <<'PY' || exit 1
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+by_t = {round(float(r["t_s"]), 3): r for r in rows}
+assert by_t[0.99]["loads_valid"] == "1" and by_t[0.99]["answered_sample"] == "240", by_t[0.99]
+# In the gap: timer steps answer no sample; the loads go "not available" once the suspension
+# timeout (20 ms) has passed; the status frame says the inputs are stale.
+gap = [r for r in rows if 1.0 <= float(r["t_s"]) < 1.3]
+assert len(gap) == 30 and all(r["answered_sample"] == "" for r in gap), gap[:2]
+assert all(r["loads_valid"] == "0" and r["load1_N"] == "" for r in gap if float(r["t_s"]) >= 1.025)
+assert any(r["deflection_fresh"] == "0" and r["road_fresh"] == "0" for r in gap), "no status frame shows the silence"
+# After it, the road under every axle must be known again (0.44 s at 80 km/h) before loads return.
+after = [r for r in rows if float(r["t_s"]) >= 1.3]
+first_valid = min(float(r["t_s"]) for r in after if r["loads_valid"] == "1")
+assert 1.7 <= first_valid <= 1.8, first_valid
+assert rows[-1]["loads_valid"] == "1" and rows[-1]["deflection_fresh"] == "1"
+print("gap: 30 outputs without a sample, loads n/a after 20 ms, back at %.2f s" % first_valid)
+PY
+  ;;
+
+clock-step)
+  need_rec
+  # From 1.5 s on, every stamp is an hour earlier (an NTP step on the logging PC).
+  awk '{ t = substr($1, 2, 17) + 0; if (t >= 1700000001.5) { $1 = sprintf("(%.6f)", t - 3600) } print }' "$rec/bus.log" > "$work/step.log"
+  grep -q '^(1699996401.500000) vcan0 ' "$work/step.log" || fail "test set-up: no stepped stamps"
+  "$replay" --in "$rec/bus.log" --out "$work/clean.out.log" --quiet || fail "replay failed"
+  "$replay" --in "$work/step.log" --out "$work/step.out.log" --stats-json "$work/stats.json" > "$work/stdout" || fail "replay failed"
+  s="$work/stats.json"
+  expect_stat "$s" 1 clock_steps_back
+  expect_stat "$s" 3599.999 largest_clock_step_s
+  expect_stat "$s" 0 out_of_order
+  expect_stat "$s" 0 gaps
+  expect_stat "$s" 1 ecu observer_restarts
+  expect_stat "$s" 0 ecu missed_periods
+  grep -q "1 clock steps back (largest 3599.999000 s)" "$work/stdout" || fail "stdout: $(cat "$work/stdout")"
+  # The same answers; after the step they carry the log's (stepped) clock, as the input does.
+  cmp <(cut -d' ' -f2- "$work/clean.out.log") <(cut -d' ' -f2- "$work/step.out.log") || fail "the clock step changed the answers"
+  grep -q '^(1699996401.500000) vcan0 0CFF203A#' "$work/step.out.log" || fail "answers after the step are not on the log's clock"
+  ;;
+
+realtime)
+  need_rec
+  awk '{ if (substr($1, 2, 17) + 0 < 1700000000.5) print }' "$rec/bus.log" > "$work/short.log"
+  "$replay" --in "$work/short.log" --out "$work/fast.log" --quiet || fail "replay failed"
+  start=$(date +%s%N)
+  "$replay" --in "$work/short.log" --out "$work/paced.log" --realtime > "$work/stdout" || fail "--realtime replay failed"
+  ms=$(( ($(date +%s%N) - start) / 1000000 ))
+  [ "$ms" -ge 490 ] || fail "--realtime took $ms ms for a 0.499 s log"
+  [ "$ms" -le 5000 ] || fail "--realtime took $ms ms for a 0.499 s log"
+  grep -q "x real time (--realtime)" "$work/stdout" || fail "stdout: $(cat "$work/stdout")"
+  cmp "$work/fast.log" "$work/paced.log" || fail "--realtime changed the output"
+  echo "--realtime: $ms ms for 0.499 s of log, same output"
+  ;;
+
+interface)
+  need_rec
+  # Every frame also logged on can1 (a logger on two buses): --interface vcan0 keeps one copy.
+  head -n 1000 "$rec/bus.log" > "$work/one.log"
+  sed 'p; s/ vcan0 / can1 /' "$work/one.log" > "$work/two.log"
+  "$replay" --in "$work/one.log" --out "$work/one.out.log" --quiet || fail "replay failed"
+  "$replay" --in "$work/two.log" --out "$work/two.out.log" --interface vcan0 --stats-json "$work/stats.json" --quiet \
+      || fail "replay with --interface failed"
+  expect_stat "$work/stats.json" 1000 other_interface_skipped
+  cmp "$work/one.out.log" "$work/two.out.log" || fail "--interface vcan0 output differs from the one-interface log's"
+  # --out-interface names the output's interface.
+  "$replay" --in "$work/one.log" --out "$work/can0.log" --out-interface can0 --quiet || fail "--out-interface failed"
+  [ "$(sed 's/ can0 / vcan0 /' "$work/can0.log" | md5sum)" = "$(md5sum < "$work/one.out.log")" ] || fail "--out-interface"
+  ;;
+
+dbc)
+  need_rec
+  "$replay" --in "$rec/bus.log" --out "$work/out.log" --quiet || fail "replay failed"
+  # python-can's CanutilsLogReader reads the output (dbc_decode.py); every frame decodes.
+  $py "$decode" --dbc "$dbc" --log "$work/out.log" --summary --strict > "$work/out.txt" \
+      || fail "the output log does not decode: $(tail -3 "$work/out.txt")"
+  n=$(grep -c '^(' "$work/out.log")
+  grep -q "^$n frames, $n decoded, 0 not decoded" "$work/out.txt" || fail "decode summary: $(head -1 "$work/out.txt")"
+  for m in WL_LOADS_A WL_LOADS_B WL_LTR WL_RATES_A WL_STATE_B VW WL_STATUS; do
+    grep -q "^$m: .* source addresses 0x3A" "$work/out.txt" || fail "no $m from 0x3A in the decoded output"
+  done
+  grep -A6 '^WL_LOADS_B' "$work/out.txt" | grep -q 'AnsweredSample .*valid [1-9]' || fail "no AnsweredSample decoded"
+  # The recording decodes too: every sensor frame is a frame of the DBC.
+  $py "$decode" --dbc "$dbc" --log "$rec/bus.log" --summary --strict > "$work/rec.txt" \
+      || fail "the recorded log does not decode: $(tail -3 "$work/rec.txt")"
+  grep -q "^9335 frames, 9335 decoded" "$work/rec.txt" || fail "recorded log: $(head -1 "$work/rec.txt")"
+  echo "output ($n frames) and recording (9335 frames) read with python-can and decoded against wheelload.dbc"
+  ;;
+
+errors)
+  need_rec
+  "$replay" --in "$work/missing.log" --out "$work/o.log" 2> "$work/stderr" && fail "missing input accepted"
+  grep -q "missing.log" "$work/stderr" || fail "message does not name the input: $(cat "$work/stderr")"
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --summary "$work/s.json" 2> "$work/stderr" && fail "--summary without --truth accepted"
+  grep -q -- "--truth" "$work/stderr" || fail "message does not name --truth: $(cat "$work/stderr")"
+  printf 'time,load\n0,1\n' > "$work/bad-truth.csv"
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --truth "$work/bad-truth.csv" 2> "$work/stderr"
+  [ $? -eq 1 ] || fail "bad truth file: wrong exit status"
+  grep -q "bad-truth.csv:1: not a truth.csv header" "$work/stderr" || fail "bad truth message: $(cat "$work/stderr")"
+  printf '(1700000000.000000) vcan0 123#00\n(1700000000.001000) vcan0 18FECA00#0000000000000000\n' > "$work/other.log"
+  "$replay" --in "$work/other.log" --out "$work/o.log" --quiet 2> "$work/stderr"
+  [ $? -eq 1 ] || fail "a log without samples: exit status not 1"
+  grep -q "no complete sensor sample" "$work/stderr" || fail "no-sample message: $(cat "$work/stderr")"
+  "$replay" --in "$rec/bus.log" --out "$work/no/such/dir/o.log" 2> "$work/stderr" && fail "unwritable output accepted"
+  grep -q "cannot create" "$work/stderr" || fail "unwritable output message: $(cat "$work/stderr")"
+  ;;
+
+*) fail "unknown case $case_name" ;;
+esac
+echo "PASS: $case_name"
