@@ -42,7 +42,7 @@ echo "wheelload-sim --can vcan0 --record: bus.log and truth.csv identical to the
 # 2. canplayer into a running ECU, against the offline replay.
 "$bin/wheelload-replay" --in "$rec/bus.log" --out "$out/offline.log" --start-offset-mm $offset --quiet \
     || fail "offline wheelload-replay failed"
-candump -L vcan0 > "$out/candump.log" & dump=$!; pids+=($dump)
+candump -r 33554432 -L vcan0 > "$out/candump.log" & dump=$!; pids+=($dump)   # a big buffer: a slow guest must not drop frames
 "$bin/wheelload-ecu" --can vcan0 --tick sensor --start-offset-mm $offset --exit-when-idle 3 \
     --stats-json "$out/ecu-stats.json" 2> "$out/ecu.err" & ecu=$!; pids+=($ecu)
 sleep 1

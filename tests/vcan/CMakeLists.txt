@@ -70,8 +70,10 @@ function(wheelload_add_vcan_test)
   set_tests_properties(${ARG_NAME} PROPERTIES
     LABELS "${labels}"
     TIMEOUT ${ctest_timeout}
-    # A TCG guest keeps one host core busy.
-    PROCESSORS 1)
+    # A TCG guest keeps one host core busy; two guests at once on a 2-core machine starve each
+    # other's real-time tools (candump, canplayer), so they run one at a time.
+    PROCESSORS 1
+    RUN_SERIAL TRUE)
   if(ARG_PROPERTIES)
     set_tests_properties(${ARG_NAME} PROPERTIES ${ARG_PROPERTIES})
   endif()

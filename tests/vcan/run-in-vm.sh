@@ -180,11 +180,15 @@ mount -t tmpfs -o mode=1777 tmpfs $R/tmp || fail "tmpfs /tmp"
 mount -t tmpfs -o mode=1777 tmpfs $R/var/tmp
 mount -t tmpfs -o mode=0755 tmpfs $R/run
 
-# The caller's cwd below one of those tmpfs mounts: show the host's folder there again.
-case $WL_CWD in
-  /tmp/*|/var/tmp/*|/run/*|/dev/shm/*)
-    mkdir -p "$R$WL_CWD" && mount -o bind "/hostview$WL_CWD" "$R$WL_CWD" || fail "bind $WL_CWD" ;;
-esac
+# The repository and the caller's cwd below one of those tmpfs mounts (a CI clone in /tmp, say):
+# show the host's folders there again.
+for d in "$WL_ROOT" "$WL_CWD"; do
+  case $d in
+    /tmp/*|/var/tmp/*|/run/*|/dev/shm/*)
+      mountpoint -q "$R$d" 2>/dev/null && continue
+      mkdir -p "$R$d" && mount -o bind "/hostview$d" "$R$d" || fail "bind $d" ;;
+  esac
+done
 # The writable export at the same path as on the host.
 mkdir -p "$R$WL_OUT" 2>/dev/null
 mount9p wlout "$R$WL_OUT" "rw,msize=262144" || fail "cannot mount the writable export at $WL_OUT"
@@ -448,6 +452,7 @@ TOKEN=$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')
 
 {
   printf 'WL_CWD=%s\n' "$(sq "$CWD")"
+  printf 'WL_ROOT=%s\n' "$(sq "$REPO_ROOT")"
   printf 'WL_OUT=%s\n' "$(sq "$OUT")"
   printf 'WL_NCAN=%s\nWL_CAN_MTU=%s\n' "$NCAN" "$CAN_MTU"
 } > "$CTL/vm.conf"
