@@ -41,3 +41,9 @@ if(COMMAND wheelload_add_vcan_test AND TARGET wheelload-ecu)
     LABELS replay
     PROPERTIES FIXTURES_REQUIRED replay_recorded)
 endif()
+
+# Faulty logs (docs/robustness.md): lost, duplicated, reordered, stuck, not-available, flooded and
+# jittered lines; every output finite, the counts and flags each fault calls for.
+add_test(NAME replay_faults
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_faults.sh $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out})
+set_tests_properties(replay_faults PROPERTIES LABELS replay TIMEOUT 120 FIXTURES_REQUIRED replay_recorded)

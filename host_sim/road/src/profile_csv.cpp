@@ -152,6 +152,20 @@ RoadProfile read_profile_csv(const std::string& path) {
                             " (line " + std::to_string(previous_row_line) +
                             "); distances must increase strictly");
     }
+    // The profile's slope must be a number too: two huge elevations of opposite sign, or a
+    // huge step over a tiny distance, would give an infinite slope (and a NaN downstream).
+    if (!distance_m.empty()) {
+      const double run_m = d - distance_m.back();
+      if (!std::isfinite(run_m)) {
+        ctx.fail(line_no, "column 'distance_m': the step from the previous distance is too large to represent");
+      }
+      const char* steep = !std::isfinite((l - left_m.back()) / run_m)    ? kColumnNames[1]
+                          : !std::isfinite((r - right_m.back()) / run_m) ? kColumnNames[2]
+                                                                         : nullptr;
+      if (steep != nullptr) {
+        ctx.fail(line_no, std::string("column '") + steep + "': the slope from the previous row is too large to represent");
+      }
+    }
     distance_m.push_back(d);
     left_m.push_back(l);
     right_m.push_back(r);
@@ -168,6 +182,7 @@ RoadProfile read_profile_csv(const std::string& path) {
   const std::size_t n = distance_m.size();
   const double first_m = distance_m.front();
   const double span_m = distance_m.back() - first_m;
+  if (!std::isfinite(span_m)) ctx.fail(line_no, "column 'distance_m': the distances span more than a double can hold");
   const double uniform_spacing_m = span_m / static_cast<double>(n - 1);
   bool uniform = true;
   double min_spacing_m = span_m;
