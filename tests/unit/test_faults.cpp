@@ -556,8 +556,8 @@ TEST(BusFaults, ASilentSuspensionSensorIsFlaggedWithinItsTimeoutAndTheObserverRe
   expect_finite_and_never_grossly_wrong(*run);
   // THEN within the timeout the loads are flagged and the status frame says DeflectionFresh = 0,
   // while the other inputs stay fresh
-  EXPECT_LE(first_step(*run, kFaultStart_s, [](const Step& s) { return !s.report.loads_valid; }),
-            kFaultStart_s + loads_latency_s(timeout));
+  const double loads_flagged = first_step(*run, kFaultStart_s, [](const Step& s) { return !s.report.loads_valid; });
+  EXPECT_LE(loads_flagged, kFaultStart_s + loads_latency_s(timeout));
   const double flagged = first_step(*run, kFaultStart_s, [](const Step& s) { return s.report.deflection_fresh == 0; });
   EXPECT_LE(flagged, kFaultStart_s + flag_latency_s(timeout));
   EXPECT_EQ(step_at(*run, flagged).report.road_fresh, 1);
@@ -574,8 +574,8 @@ TEST(BusFaults, ASilentSuspensionSensorIsFlaggedWithinItsTimeoutAndTheObserverRe
   EXPECT_LE(agree, end_s + kReconverge_s);
   EXPECT_LE(first_step(*run, end_s, [](const Step& s) { return s.report.deflection_fresh == 1; }),
             end_s + status_period_s() + 0.002);
-  std::cout << "[ suspension silent ] flagged after " << std::lround(1e3 * (flagged - kFaultStart_s))
-            << " ms; after it returns, loads valid after " << std::lround(1e3 * (back - end_s))
+  std::cout << "[ suspension silent ] load frames flagged after " << std::lround(1e3 * (loads_flagged - kFaultStart_s))
+            << " ms, the status frame after " << std::lround(1e3 * (flagged - kFaultStart_s)) << " ms; after it returns, loads valid after " << std::lround(1e3 * (back - end_s))
             << " ms, with the fault-free run after " << std::lround(1e3 * (agree - end_s)) << " ms\n";
 }
 
@@ -880,27 +880,34 @@ TEST(BusFaults, AFloodBeyondTheFrameBudgetDelaysTheInputsFlagsThemAndRecovers) {
 // ------------------------------------------------------------------ the ECU's own loop and bus
 
 TEST(BusFaults, ClockJitterChangesNothingButTheMissedPeriodCount) {
-  // GIVEN the ECU's loop running up to a quarter of a period early or late, at random
+  // GIVEN the ECU's loop running up to 0.3 of a period early or late, at random (ticks from 0.4
+  // to 1.6 periods apart)
   Rng rng(30);
   Faults f;
-  f.tick_offset_us = [&rng](long long) { return static_cast<long>(rng.next() % 501) - 250; };
+  f.tick_offset_us = [&rng](long long) { return static_cast<long>(rng.next() % 601) - 300; };
   const auto run = run_with(f);
-  // THEN no period counts as missed, no input times out, and the estimates are those of the
+  // THEN no period counts as missed (the count is against a schedule that follows the loop's
+  // mean phase, not from tick to tick), no input times out, and the estimates are those of the
   // fault-free run (the observer integrates over the nominal period; the inputs' ages are real)
   EXPECT_EQ(run->steps.back().counters.missed_periods, 0u);
   EXPECT_TRUE(identical_loads_to_clean(*run));
-  // AND with up to 0.45 ms either way, two ticks more than 1.5 periods apart count as one missed
-  // period (the count is from tick to tick, not against a fixed schedule), while the estimates
-  // stay with the fault-free run's all along
+  // AND with up to 0.45 ms either way some jittered ticks do count as missed (jitter nearly a
+  // period wide cannot be told from a lost period without a sample counter), but the periods
+  // summed stay within half a period of the time elapsed, so the road under the axles does not
+  // drift: the loads stay valid and within the tolerable margin of the fault-free run's (a step
+  // that counted a false miss and the one after it read the road one period apart)
   Rng wide(31);
   Faults g;
   g.tick_offset_us = [&wide](long long) { return static_cast<long>(wide.next() % 901) - 450; };
   const auto jittery = run_with(g);
-  EXPECT_GT(jittery->steps.back().counters.missed_periods, 0u);
   EXPECT_EQ(availability(*jittery, 1.0, 4.5), 1.0);
-  EXPECT_LE(agrees_with_clean_from(*jittery, 1.0, kAgree), 1.0 + 0.011);
+  expect_finite_and_never_grossly_wrong(*jittery);
+  const double rms = rms_error(*jittery, 1.0, 4.5);
+  const double clean_rms = rms_error(*jittery->reference, 1.0, 4.5);
+  EXPECT_LE(rms, tolerable_rms(clean_rms));
   std::cout << "[ jitter +-0.45 ms ] " << jittery->steps.back().counters.missed_periods
-            << " ticks counted as missed periods in " << jittery->steps.size() << "\n";
+            << " ticks counted as missed periods in " << jittery->steps.size() << "; load error RMS "
+            << 100.0 * rms << " % (fault-free " << 100.0 * clean_rms << " %)\n";
 }
 
 /// Between 2 and 3 s the ECU's loop misses one period in fifty at random, and once five periods
@@ -930,31 +937,24 @@ TEST(BusFaults, MissedPeriodsAreCountedReportedAndTheLoadsStayValid) {
   EXPECT_EQ(last.counters.missed_periods, static_cast<std::uint32_t>(skipped));
   EXPECT_EQ(last.report.missed_periods, skipped);
   EXPECT_EQ(availability(*run, 1.0, 4.5), 1.0);
-  // AND the cost today (docs/robustness.md, "Known weaknesses"): the road delay line integrates
-  // the distance per step with the nominal period, so each missed period is a period of travel
-  // (22 mm at 80 km/h) it does not add: the road read under each axle lags the truck until the
-  // preview written after the misses reaches that axle. The loads stay flagged valid while the
-  // error grows to about three times the fault-free run's (single estimates off by more than the
-  // fault-free run's worst error + 10 % of the static load: silently wrong); once the misses
-  // have passed under the last axle the estimate joins the fault-free run's again.
-  const double rms = rms_error(*run, kFaultStart_s, kFaultEnd_s);
-  const double clean_rms = rms_error(*run->reference, kFaultStart_s, kFaultEnd_s);
-  EXPECT_LE(rms, 5.0 * tolerable_rms(clean_rms));
-  const double agree = agrees_with_clean_from(*run, kFaultEnd_s, kAgree);
-  EXPECT_LE(agree, kFaultEnd_s + road_refill_s() + kReconverge_s);
-  std::cout << "[ missed periods ] " << skipped << " missed; load error RMS in the fault " << 100.0 * rms
-            << " % (fault-free " << 100.0 * clean_rms << " %); with the fault-free run again " << agree - kFaultEnd_s
-            << " s after the fault\n";
 }
 
-// What a missed period should cost once the delay line travels the elapsed periods (the fix
-// docs/robustness.md proposes for ecu_app.hpp; checked against a patched copy of the firmware):
-// no more than the tolerable margin, and nothing once the fault is over. Enable with the fix.
-TEST(BusFaults, DISABLED_MissedPeriodsDoNotShiftTheRoadUnderTheAxles) {
+// AND the road under the axles does not shift: a late step advances the travelled distance by
+// the periods really elapsed, so the error in the fault stays within the tolerable margin of the
+// fault-free run's and the estimate joins the fault-free run's as soon as the fault is over.
+// (Before that fix, each missed period was 22 mm of travel at 80 km/h that the road delay line
+// did not add; the error grew to three times the fault-free run's with the loads flagged valid.)
+TEST(BusFaults, MissedPeriodsDoNotShiftTheRoadUnderTheAxles) {
   const auto run = run_with(missed_periods());
   expect_finite_and_never_grossly_wrong(*run);
-  EXPECT_LE(rms_error(*run, kFaultStart_s, kFaultEnd_s), tolerable_rms(rms_error(*run->reference, kFaultStart_s, kFaultEnd_s)));
-  EXPECT_LE(agrees_with_clean_from(*run, kFaultEnd_s, kAgree), kFaultEnd_s + kReconverge_s);
+  const double rms = rms_error(*run, kFaultStart_s, kFaultEnd_s);
+  const double clean_rms = rms_error(*run->reference, kFaultStart_s, kFaultEnd_s);
+  EXPECT_LE(rms, tolerable_rms(clean_rms));
+  const double agree = agrees_with_clean_from(*run, kFaultEnd_s, kAgree);
+  EXPECT_LE(agree, kFaultEnd_s + kReconverge_s);
+  std::cout << "[ missed periods ] load error RMS in the fault " << 100.0 * rms << " % (fault-free "
+            << 100.0 * clean_rms << " %); with the fault-free run again " << agree - kFaultEnd_s
+            << " s after the fault\n";
 }
 
 TEST(BusFaults, AFullTransmitQueueDropsOutputFramesWithoutBlockingOrChangingTheEstimate) {

@@ -120,13 +120,23 @@ class EcuApp {
   bool sample_ready() const { return got_a_since_step_ && got_b_since_step_; }
 
   void step(std::uint64_t now_us) {
-    if (have_stepped_) {
-      const std::uint64_t elapsed = now_us - last_step_us_;
-      const std::uint64_t periods = (elapsed + config_.tick_us / 2) / config_.tick_us;
-      if (periods > 1) counters_.missed_periods += static_cast<std::uint32_t>(periods - 1);
+    std::uint32_t missed = 0;
+    std::uint32_t periods = periods_since_last_step(now_us, missed);
+    // In the sensor-synchronous loop the sensor's clock is the step's: with a sample counter in
+    // this sample and the one before, the samples between them are the periods, whatever the
+    // ECU's clock says (a clock stepped by NTP on a bench PC, a sample whose frame was lost).
+    // Trusted only when the time roughly agrees: a reordered or repeated counter is not a
+    // quarter of a second of travel.
+    if (config_.sync_to_sensor && pending_counter_ >= 0 && sample_counter_ >= 0) {
+      std::int32_t samples = pending_counter_ - sample_counter_;
+      if (samples <= 0) samples += kSampleCounterModulo;
+      if (static_cast<std::uint32_t>(samples) <= periods + 2u) {
+        periods = static_cast<std::uint32_t>(samples);
+        missed = periods - 1;
+      }
     }
+    counters_.missed_periods += missed;
     have_stepped_ = true;
-    last_step_us_ = now_us;
     got_a_since_step_ = got_b_since_step_ = false;
     sample_counter_ = pending_counter_;  // the sample this step answers (-1: no counter)
     pending_counter_ = -1;
@@ -138,7 +148,7 @@ class EcuApp {
     lateral_fresh_ = fresh(lateral_rx_, config_.lateral_timeout_us, now_us);
 
     typename Model::Inputs in;
-    road_fresh_ = road_inputs(now_us, dt, in);
+    road_fresh_ = road_inputs(now_us, dt, periods, in);
     // Without a fresh lateral acceleration the model runs without it (it only drives the
     // prediction; the loads come from the measured positions) and the status frame says so.
     in.lateral_accel_mps2 = lateral_fresh_ ? lateral_accel_mps2_ : S(0);
@@ -179,6 +189,41 @@ class EcuApp {
     band[6] = S(c.heave_band_m);
     band[7] = S(c.roll_band_rad);
     return observer::tune_gains<S, 8>(band, S(6.283185307179586) * S(c.bandwidth_hz), S(c.damping), c.switching);
+  }
+
+  // Observer periods that passed since the last step, counted against a schedule of steps one
+  // tick_us apart rather than from tick to tick: jitter counts nothing, a late tick counts every
+  // period it lost, and the periods summed over any stretch of steps equal the time elapsed to
+  // within half a period. The road delay line advances the travelled distance by them: a late
+  // step must move the road by the distance really travelled, or every axle would read the road
+  // that many periods behind until fresh preview reached it (docs/robustness.md). 0 when a step
+  // comes a second time in one period (after a jittered late one). The schedule follows the
+  // loop's mean phase (1/64 of each step's deviation once settled): anchored to the first step alone,
+  // a first step that happened to be late would make every early one look like two periods.
+  // A clock that went back or jumped further than the cap starts a new schedule at this step.
+  // Divides only when late: on a Cortex-M a 64-bit division is a library call.
+  std::uint32_t periods_since_last_step(std::uint64_t now_us, std::uint32_t& missed) {
+    const std::uint64_t tick = config_.tick_us;
+    if (!have_stepped_ || now_us + tick / 2 < schedule_us_) {
+      schedule_us_ = now_us;
+      phase_weight_ = 1;
+      return 1;
+    }
+    const std::uint64_t since = now_us + tick / 2 - schedule_us_;  // half a period ahead: rounds
+    std::uint64_t periods = since < tick ? 0 : (since < 2 * tick ? 1 : since / tick);
+    if (periods > 1) missed = periods - 1 > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(periods - 1);
+    if (periods > kMaxPeriodsPerStep) {
+      schedule_us_ = now_us;
+      phase_weight_ = 1;
+      return kMaxPeriodsPerStep;
+    }
+    schedule_us_ += periods * tick;
+    // The mean of the deviations over the first 64 steps, then an exponential mean over 64. A
+    // 32-bit division: the deviation is within half a period.
+    const auto deviation_us = static_cast<std::int32_t>(static_cast<std::int64_t>(now_us - schedule_us_));
+    if (phase_weight_ < 64) ++phase_weight_;
+    schedule_us_ += static_cast<std::uint64_t>(static_cast<std::int64_t>(deviation_us / phase_weight_));
+    return static_cast<std::uint32_t>(periods);
   }
 
   static bool fresh(const std::uint64_t& rx_us, std::uint32_t timeout_us, std::uint64_t now_us) {
@@ -320,7 +365,8 @@ class EcuApp {
   }
 
   // Fills the road inputs of this instant; false when the road under some axle is unknown.
-  bool road_inputs(std::uint64_t now_us, S dt, typename Model::Inputs& in) {
+  // `periods` is how many observer periods have passed since the last step (1 unless late).
+  bool road_inputs(std::uint64_t now_us, S dt, std::uint32_t periods, typename Model::Inputs& in) {
     if (config_.road_mode == RoadMode::kPerWheel) {
       const bool ok = fresh(road_a_rx_, config_.road_timeout_us, now_us) && fresh(road_b_rx_, config_.road_timeout_us, now_us);
       for (int i = 0; i < observer::kWheelCount; ++i) {
@@ -339,11 +385,11 @@ class EcuApp {
     // Compensated (Kahan) sum: a plain float sum drifts by 0.1 mm in 18 m at 80 km/h (the
     // increment is rounded to the running total's ulp every tick), which moves the road under
     // the axles against a double build (docs/targets.md, "Float against double").
-    const S increment_m = speed_mps_ * dt - distance_carry_m_;
+    const S increment_m = speed_mps_ * dt * static_cast<S>(periods) - distance_carry_m_;
     const S distance_m = distance_m_ + increment_m;
     distance_carry_m_ = (distance_m - distance_m_) - increment_m;
     distance_m_ = distance_m;
-    if (distance_m_ > RoadDelayLine<S>::rebase_threshold_m()) {
+    while (distance_m_ > RoadDelayLine<S>::rebase_threshold_m()) {  // more than once only after a late tick
       distance_m_ -= RoadDelayLine<S>::rebase_step_m();
       road_.rebase();
     }
@@ -444,6 +490,8 @@ class EcuApp {
   }
 
   static constexpr std::uint64_t kNever = ~std::uint64_t(0);
+  static constexpr std::uint32_t kMaxPeriodsPerStep = 1000;
+  static constexpr std::int32_t kSampleCounterModulo = 250;  ///< the table's SampleCounter range
 
   EcuConfig config_;
   Model model_;
@@ -470,7 +518,8 @@ class EcuApp {
   S distance_carry_m_ = S(0);  ///< what the float sum distance_m_ has not absorbed yet
 
   bool have_stepped_ = false;
-  std::uint64_t last_step_us_ = 0;
+  std::uint64_t schedule_us_ = 0;  ///< when this step was due on the schedule
+  std::int32_t phase_weight_ = 1;  ///< steps averaged into the schedule's phase (up to 64)
   std::uint32_t step_count_ = 0;
   std::uint32_t status_sequence_ = 0;
   bool running_ = false, loads_valid_ = false;
