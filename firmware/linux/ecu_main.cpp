@@ -34,6 +34,7 @@ void write_stats(const std::string& path, const wheelload::app::EcuCounters& c, 
       << "  \"rejected_value\": " << c.rejected_value << ",\n"
       << "  \"receive_budget_hits\": " << c.receive_budget_hits << ",\n"
       << "  \"missed_periods\": " << c.missed_periods << ",\n"
+      << "  \"stuck_detections\": " << c.stuck_detections << ",\n"
       << "  \"observer_steps\": " << c.observer_steps << ",\n"
       << "  \"observer_restarts\": " << c.observer_restarts << ",\n"
       << "  \"frames_sent\": " << c.frames_sent << ",\n"
@@ -71,12 +72,18 @@ int main(int argc, char** argv) {
                  "test hook: start the observer this far from the first measurement (deflections and heave, "
                  "half as many mrad of roll), as the accuracy scenarios do");
   cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
+  double stuck_timeout_ms = 100.0;
+  cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
+                 "flag a measured coordinate frozen this long while moving (0: off, for ideal noiseless sensors)")
+      ->check(CLI::Range(0.0, 60000.0))
+      ->capture_default_str();
   CLI11_PARSE(cli, argc, argv);
 
   wheelload::app::EcuConfig cfg = wheelload::app::default_ecu_config();
   cfg.tick_us = static_cast<std::uint32_t>(1e6 / rate_hz + 0.5);
   cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
   cfg.sync_to_sensor = tick_mode == "sensor";
+  cfg.stuck_timeout_us = static_cast<std::uint32_t>(stuck_timeout_ms * 1e3 + 0.5);
   cfg.start_offset_deflection_m = static_cast<float>(start_offset_mm * 1e-3);
   cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
   cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);

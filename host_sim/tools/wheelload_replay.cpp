@@ -239,8 +239,8 @@ std::string csv_header() {
   std::string h = "t_s,log_time,answered_sample,loads_valid";
   for (int i = 1; i <= 6; ++i) h += fmt::format(",load{}_N", i);
   h += ",ltr_axle1,ltr_axle2,ltr_axle3,ltr_vehicle";
-  h += ",converged,deflection_fresh,speed_fresh,lateral_fresh,road_fresh,status_loads_valid,rejected_frames,"
-       "missed_periods,observer_restarts\n";
+  h += ",converged,deflection_fresh,speed_fresh,lateral_fresh,road_fresh,status_loads_valid,deflection_plausible,"
+       "rejected_frames,missed_periods,observer_restarts\n";
   return h;
 }
 
@@ -259,10 +259,11 @@ void csv_row(std::ostream& o, std::uint64_t rel_us, std::uint64_t abs_us, const 
   for (double v : r.axle_ltr) put(v);
   put(r.vehicle_ltr);
   if (r.have_status) {
-    fmt::format_to(it, ",{},{},{},{},{},{},{},{},{}", r.converged, r.deflection_fresh, r.speed_fresh, r.lateral_fresh,
-                   r.road_fresh, r.status_loads_valid, r.rejected_frames, r.missed_periods, r.restarts);
+    fmt::format_to(it, ",{},{},{},{},{},{},{},{},{},{}", r.converged, r.deflection_fresh, r.speed_fresh, r.lateral_fresh,
+                   r.road_fresh, r.status_loads_valid, r.deflection_plausible, r.rejected_frames, r.missed_periods,
+                   r.restarts);
   } else {
-    fmt::format_to(it, ",,,,,,,,,");
+    fmt::format_to(it, ",,,,,,,,,,");
   }
   b.push_back('\n');
   o.write(b.data(), static_cast<std::streamsize>(b.size()));
@@ -298,6 +299,7 @@ int main(int argc, char** argv) {
   std::string in_path, out_path, csv_path, truth_path, summary_path, stats_path, scenario_arg, iface_filter, out_iface;
   bool realtime = false, strict = false, quiet = false;
   double rate_hz = 0.0, start_offset_mm = std::numeric_limits<double>::quiet_NaN(), metrics_start_s = -1.0;
+  double stuck_timeout_ms = -1.0;
   std::string road_mode;
   cli.add_option("--in", in_path, "the input log (candump -l format)")->required()->check(CLI::ExistingFile);
   cli.add_option("--out", out_path, "the output log: every frame the firmware sent, candump -l format")->required();
@@ -317,6 +319,10 @@ int main(int argc, char** argv) {
                  "test hook: start the observer this far from the first measurement, as wheelload-ecu's option");
   cli.add_option("--road", road_mode, "preview (default) or wheel: the firmware's road mode")
       ->check(CLI::IsMember({"preview", "wheel"}));
+  cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
+                 "flag a measured coordinate frozen this long while moving (default 100; 0: off, for logs of ideal, "
+                 "noiseless sensors)")
+      ->check(CLI::Range(0.0, 60000.0));
   cli.add_option("--metrics-start", metrics_start_s, "with --truth: scores start at this time (s; default: the scenario's, 0.5)")
       ->check(CLI::NonNegativeNumber);
   cli.add_option("--interface", iface_filter, "replay only the frames logged on this interface (default: all)");
@@ -341,6 +347,7 @@ int main(int argc, char** argv) {
     if (!road_mode.empty()) {
       cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
     }
+    if (stuck_timeout_ms >= 0.0) cfg.stuck_timeout_us = static_cast<std::uint32_t>(std::llround(stuck_timeout_ms * 1e3));
     cfg.sync_to_sensor = true;  // one step per completed sensor sample
     const auto params = wheelload::observer::reference_vehicle();
 
@@ -579,6 +586,7 @@ int main(int argc, char** argv) {
     e["rejected_value"] = ec.rejected_value;
     e["receive_budget_hits"] = ec.receive_budget_hits;
     e["missed_periods"] = ec.missed_periods;
+    e["stuck_detections"] = ec.stuck_detections;
     e["observer_steps"] = ec.observer_steps;
     e["observer_restarts"] = ec.observer_restarts;
     e["frames_sent"] = ec.frames_sent;

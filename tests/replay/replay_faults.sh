@@ -154,10 +154,17 @@ run_replay reordered
 [ "$(stat reordered out_of_order)" -gt 10 ] || fail "reordered: $(stat reordered out_of_order) out-of-order stamps"
 csv_check reordered 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5)' "loads flagged"
 
-# a stuck sensor: valid data, accepted (not detected: docs/robustness.md); outputs finite
+# a stuck sensor (1.0 to 1.5 s): valid data, accepted, but frozen while the truck moves: found
+# once after the stuck timeout (100 ms), the loads flagged and DeflectionPlausible = 0 until the
+# sensor moves again, valid again at once after it
 run_replay stuck
 [ "$(stat stuck ecu rejected_total)" -eq 0 ] || fail "stuck: frames rejected"
-csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5)' "loads flagged"
+[ "$(stat stuck ecu stuck_detections)" -eq 1 ] || fail "stuck: $(stat stuck ecu stuck_detections) detections, expected 1"
+csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if 0.5 <= r["t"] < 1.1)' "loads flagged before the stuck timeout"
+csv_check stuck 'all(r["loads_valid"] == "0" and r["deflection_plausible"] == "0" for r in rows if 1.12 <= r["t"] < 1.5)' \
+  "loads not flagged while the sensor is frozen"
+csv_check stuck 'all(r["loads_valid"] == "1" and r["deflection_plausible"] == "1" for r in rows if r["t"] >= 1.52)' \
+  "loads not back after the sensor moves again"
 
 # not available / error / reserved values: every such frame rejected and counted, the loads
 # flagged while no usable WL_SUSPENSION_B arrives, and back afterwards

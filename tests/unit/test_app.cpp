@@ -28,7 +28,14 @@ const double kSpeed_mps = 80.0 / 3.6;
 // sending on time; the test may tamper with any frame through `tamper`.
 class EcuOnBus : public ::testing::Test {
  protected:
-  EcuOnBus() : hub_(2, 1024), app_(wa::default_ecu_config(), wo::reference_vehicle(), hub_.node(1)) {}
+  // Ideal sensors on a flat road send the same value for ever, which the stuck-sensor check
+  // (tested on its own below) would rightly take for a frozen sensor: it is off here.
+  static wa::EcuConfig ideal_sensor_config() {
+    wa::EcuConfig c = wa::default_ecu_config();
+    c.stuck_timeout_us = 0;
+    return c;
+  }
+  EcuOnBus() : hub_(2, 1024), app_(ideal_sensor_config(), wo::reference_vehicle(), hub_.node(1)) {}
 
   // One millisecond: the sensor frames of this instant, then the ECU's tick.
   void tick_once(bool send_deflection = true) {
@@ -107,9 +114,14 @@ TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
   EXPECT_EQ(sent_[wp::kMsgLoadsB], 200);
   EXPECT_EQ(sent_[wp::kMsgLtr], 200);
   EXPECT_EQ(sent_[wp::kMsgStateB], 200);
-  EXPECT_EQ(sent_[wp::kMsgStatus], 20);
+  // (the status frame: 20 at its period, and one more at once when the road under the last axle
+  // became known and the loads valid, 0.43 s in; none more once nothing changes)
+  EXPECT_EQ(sent_[wp::kMsgStatus], 21);
   EXPECT_EQ(sent_[wp::kMsgVehicleWeight], 60);  // one per axle
-  EXPECT_EQ(report_.sequence, 19);  // 0..19: 20 frames
+  EXPECT_EQ(report_.sequence, 20);  // 0..20: 21 frames
+  const int status_before = sent_[wp::kMsgStatus];
+  run_ms(1000);
+  EXPECT_EQ(sent_[wp::kMsgStatus] - status_before, 10);
   EXPECT_EQ(app_.counters().send_failures, 0u);
 }
 
@@ -300,4 +312,60 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
     EXPECT_EQ(answered_at[i] % 10, 0);
     EXPECT_EQ(answered[i], answered_at[i]);
   }
+}
+
+// A small truck-side bench for the stuck-sensor check: the sensor nodes send `deflection_m` on
+// every coordinate, the truck drives at `speed_kmh`, the ECU runs with its default config.
+struct StuckBench {
+  MemoryCanBus hub{2, 256};
+  wa::EcuApp<float> app{wa::default_ecu_config(), wo::reference_vehicle(), hub.node(1)};
+  wh::EcuReport report;
+  long long k = 0;
+  void run_ms(int ms, double speed_kmh, double deflection_m, bool wiggle = false) {
+    for (int i = 0; i < ms; ++i, ++k) {
+      const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000;
+      hub.set_time_us(t_us);
+      if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{speed_kmh}.data()));
+      if (k % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}.data()));
+      hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}.data()));
+      // `wiggle`: one bit (10 um) up and down on every coordinate, as any real sensor's noise does
+      const double q = deflection_m + (wiggle && (k % 2 == 1) ? 1e-5 : 0.0);
+      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}.data()));
+      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}.data()));
+      app.tick(t_us);
+      CanFrame f;
+      while (hub.node(0).receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report);
+    }
+  }
+};
+
+TEST(StuckSensorCheck, AValueHeldWhileMovingIsFlaggedOnlyAfterTheTimeoutAndOnlyWhileMoving) {
+  StuckBench b;
+  const std::uint32_t timeout_ms = b.app.config().stuck_timeout_us / 1000;
+  // GIVEN a truck standing for 2 s with every sensor holding one value: normal when standing
+  b.run_ms(2000, 0.0, 0.001);
+  EXPECT_TRUE(b.app.deflection_plausible());
+  EXPECT_EQ(b.app.counters().stuck_detections, 0u);
+  // AND crawling below the check's minimum speed for 2 s more: still not judged
+  b.run_ms(2000, 3.6 * b.app.config().stuck_min_speed_mps * 0.9, 0.001);
+  EXPECT_TRUE(b.app.deflection_plausible());
+  // WHEN it drives at 80 km/h with the values still held THEN it is plausible until the stuck
+  // timeout has run from the moment it moved (the stop does not count), and frozen after it
+  b.run_ms(static_cast<int>(timeout_ms) - 5, 80.0, 0.001);
+  EXPECT_TRUE(b.app.deflection_plausible());
+  b.run_ms(10, 80.0, 0.001);
+  EXPECT_FALSE(b.app.deflection_plausible());
+  EXPECT_EQ(b.app.counters().stuck_detections, 1u);
+  EXPECT_EQ(b.report.deflection_plausible, 0);  // the status frame said so at once
+  EXPECT_FALSE(b.app.loads_valid());
+  // AND one detection however long it lasts; a moving value clears it at once
+  b.run_ms(500, 80.0, 0.001);
+  EXPECT_EQ(b.app.counters().stuck_detections, 1u);
+  b.run_ms(20, 80.0, 0.001, true);
+  EXPECT_TRUE(b.app.deflection_plausible());
+  EXPECT_EQ(b.report.deflection_plausible, 1);
+  // AND a sensor whose values change by a bit at a time is never taken for frozen
+  b.run_ms(3000, 80.0, 0.001, true);
+  EXPECT_TRUE(b.app.deflection_plausible());
+  EXPECT_EQ(b.app.counters().stuck_detections, 1u);
 }

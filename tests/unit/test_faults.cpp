@@ -246,8 +246,7 @@ struct FaultRun {
   std::map<long long, const wh::Row*> rows_by_ms;  ///< fresh estimates by time in ms
 };
 
-std::unique_ptr<FaultRun> simulate(Faults faults, bool manoeuvre) {
-  const ws::Scenario s = test_scenario(manoeuvre);
+std::unique_ptr<FaultRun> simulate_scenario(const ws::Scenario& s, Faults faults) {
   const wo::VehicleParams p = wo::reference_vehicle();
   FaultyBusEcu ecu(s, p, std::move(faults));
   auto run = std::make_unique<FaultRun>();
@@ -258,6 +257,8 @@ std::unique_ptr<FaultRun> simulate(Faults faults, bool manoeuvre) {
   for (const wh::Row& r : run->result.rows) run->rows_by_ms[std::llround(r.t_s * 1e3)] = &r;
   return run;
 }
+
+std::unique_ptr<FaultRun> simulate(Faults faults, bool manoeuvre) { return simulate_scenario(test_scenario(manoeuvre), std::move(faults)); }
 
 /// The fault-free run, computed once.
 const FaultRun& clean(bool manoeuvre = false) {
@@ -386,7 +387,9 @@ double road_refill_s() {
 /// Status frame period (WL_STATUS) and the tolerance on a flag's timing: one timeout, one
 /// status period and one tick.
 double status_period_s() { return wp::kMessages[wp::kMsgStatus].period_ms * 1e-3; }
-double flag_latency_s(std::uint32_t timeout_us) { return timeout_us * 1e-6 + status_period_s() + 2e-3; }
+/// A flag change goes out in an extra status frame at once, unless one went out less than
+/// status_min_gap_us before.
+double flag_latency_s(std::uint32_t timeout_us) { return timeout_us * 1e-6 + wa::EcuConfig{}.status_min_gap_us * 1e-6 + 2e-3; }
 double loads_latency_s(std::uint32_t timeout_us) { return timeout_us * 1e-6 + wp::kMessages[wp::kMsgLoadsA].period_ms * 1e-3 + 2e-3; }
 
 bool is_msg(const CanFrame& f, wp::MessageId id) { return f.extended && wp::pgn_of(f.id) == wp::kMessages[id].pgn; }
@@ -514,9 +517,10 @@ TEST(BusFaults, ABurstOfLossLongerThanTheTimeoutIsFlaggedAndTheEstimateRecovers)
             << agrees_with_clean_from(*run, end_s, kAgree) - end_s << " s after\n";
 }
 
-TEST(BusFaults, ABurstBetweenTwoStatusFramesLeavesItsTraceInTheRestartCount) {
+TEST(BusFaults, ABurstBetweenTwoStatusFramesIsReportedByTheStatusFrameAtOnce) {
   // GIVEN every sensor frame lost for 40 ms starting just after a status frame (2.001 s): the
-  // inputs time out at 2.021 s and are fresh again at 2.041 s, before the next status frame
+  // inputs time out at 2.021 s and are fresh again at 2.041 s, before the next periodic status
+  // frame (2.1 s)
   const double end_s = kFaultStart_s + 0.041;
   Faults f;
   f.filter = [end_s](double t, CanFrame&) {
@@ -529,15 +533,16 @@ TEST(BusFaults, ABurstBetweenTwoStatusFramesLeavesItsTraceInTheRestartCount) {
   // THEN the load frames are flagged during the gap (they go out every 10 ms)...
   EXPECT_LE(first_step(*run, kFaultStart_s, [](const Step& s) { return !s.report.loads_valid; }),
             kFaultStart_s + 0.001 + loads_latency_s(run->config.deflection_timeout_us));
-  // ... but the status frame's freshness bits are a sample every status period and never show
-  // the gap; what the status frame keeps is the count of observer restarts, up by one once the
-  // observer has restarted (docs/robustness.md: a latched "input lost since the last status
-  // frame" bit would be better)
-  EXPECT_EQ(first_step(*run, kFaultStart_s, [](const Step& s) { return s.report.deflection_fresh == 0; }),
-            std::numeric_limits<double>::infinity());
-  // (the road preview was lost too, so the restart waits until the road is known again)
+  // ... and the change of the freshness flags sends a status frame at once, between the periodic
+  // ones, that says DeflectionFresh = 0 within the timeout
+  const double stale = first_step(*run, kFaultStart_s, [](const Step& s) { return s.report.deflection_fresh == 0; });
+  EXPECT_LE(stale, kFaultStart_s + 0.001 + run->config.deflection_timeout_us * 1e-6 + 0.002);
+  // AND the inputs' return is reported before the next periodic frame, and the restart count goes
+  // up once the observer has restarted (the road preview was lost too, so the restart waits
+  // until the road is known again)
+  EXPECT_LT(first_step(*run, stale, [](const Step& s) { return s.report.deflection_fresh == 1; }), kFaultStart_s + 0.1);
   EXPECT_LE(first_step(*run, kFaultStart_s, [](const Step& s) { return s.report.restarts >= 2; }),
-            end_s + road_refill_s() + status_period_s() + 0.03);
+            end_s + road_refill_s() + flag_latency_s(0) + 0.03);
 }
 
 // ------------------------------------------------------------------ silent inputs
@@ -664,12 +669,11 @@ struct PayloadRuns {
   }
 };
 
-TEST(BusFaults, AStuckSuspensionSensorIsNotDetectedTheLoadsAreWrongAndRecoverWhenItMovesAgain) {
+TEST(BusFaults, AStuckSuspensionSensorIsFlaggedWithinTheStuckTimeoutAndTheEstimateRecoversWhenItMovesAgain) {
   // GIVEN the tractor's suspension sensor node stuck from 2 to 3 s: it keeps sending its last
   // frame, bit for bit, while the truck drives on (valid data: nothing on the bus is wrong)
   CanFrame stuck;
   bool have = false;
-  PayloadRuns seen;
   Faults f;
   f.filter = [&](double t, CanFrame& fr) {
     if (is_msg(fr, wp::kMsgSuspensionA)) {
@@ -679,54 +683,98 @@ TEST(BusFaults, AStuckSuspensionSensorIsNotDetectedTheLoadsAreWrongAndRecoverWhe
       } else if (have) {
         for (int b = 0; b < 8; ++b) fr.data[b] = stuck.data[b];
       }
-      if (t >= 1.0) seen.see(fr);
     }
     return FaultDecision{};
   };
   const auto run = run_with(f);
-  EXPECT_TRUE(all_finite(*run));  // (not "never grossly wrong": a stuck sensor is silently wrong)
-  // THEN the firmware cannot tell a stuck value from a real one: the frames are accepted, the
-  // inputs fresh, and the loads stay flagged valid while they are wrong for the tractor...
-  EXPECT_EQ(availability(*run, kFaultStart_s, kFaultEnd_s), 1.0);
+  EXPECT_TRUE(all_finite(*run));
+  const double timeout_s = run->config.stuck_timeout_us * 1e-6;
+  // THEN the frames are accepted (nothing on the bus is malformed), but once the four frozen
+  // coordinates have not changed for the stuck timeout, the loads are flagged and the status
+  // frame says DeflectionPlausible = 0, at once; one detection is counted
   EXPECT_EQ(run->steps.back().counters.rejected_total(), 0u);
-  double worst_diff = 0.0, worst = 0.0;
-  for (const wh::Row& r : run->result.rows) {
-    if (!in_window(r.t_s) || !r.est_valid) continue;
-    worst_diff = std::max(worst_diff, diff_to_clean(*run, r));
-    worst = std::max(worst, load_error(r));
+  EXPECT_EQ(run->steps.back().counters.stuck_detections, 1u);
+  const double flagged = first_step(*run, kFaultStart_s, [](const Step& s) { return !s.report.loads_valid; });
+  EXPECT_LE(flagged, kFaultStart_s + timeout_s + loads_latency_s(0));
+  const double reported = first_step(*run, kFaultStart_s, [](const Step& s) { return s.report.deflection_plausible == 0; });
+  EXPECT_LE(reported, kFaultStart_s + timeout_s + flag_latency_s(0));
+  EXPECT_EQ(step_at(*run, reported).report.deflection_fresh, 1);  // fresh, but implausible
+  // AND until then the estimate, wrong for a frozen tractor, stays within the fault-free run's
+  // worst error + 10 % of the static load, and no valid load comes out for the rest of the fault
+  expect_finite_and_never_grossly_wrong(*run);
+  for (const Step& s : run->steps) {
+    if (s.t_s > flagged + 0.011 && s.t_s < kFaultEnd_s - 1e-9) ASSERT_FALSE(s.report.loads_valid) << "at t = " << s.t_s;
   }
-  EXPECT_GT(worst_diff, kAgree);
-  // ... and ObserverConverged is no help: on this rough road with the richer 10-dof plant the
-  // 8-dof observer's innovations leave their bands most of the time anyway (see the fault-free
-  // run), so the flag is mostly 0 with or without the fault
-  const auto converged_share = [](const FaultRun& r) {
-    long n = 0, c = 0;
-    for (const Step& s : r.steps) {
-      if (!in_window(s.t_s)) continue;
-      ++n;
-      c += s.converged ? 1 : 0;
-    }
-    return static_cast<double>(c) / static_cast<double>(n);
-  };
-  EXPECT_LE(converged_share(*run), converged_share(*run->reference));
-  // AND when the sensor moves again, the estimate joins the fault-free run's
-  EXPECT_LE(agrees_with_clean_from(*run, kFaultEnd_s, kAgree), kFaultEnd_s + kReconverge_s);
-  // AND what a detector could use: a moving truck's real sensor never repeats its payload for
-  // long (here: the longest run of identical frames outside the fault), a stuck one for ever
-  PayloadRuns clean_runs;
+  // AND when the sensor moves again the flag clears, the observer restarts from the measurement
+  // and the estimate joins the fault-free run's
+  const double back = first_step(*run, kFaultEnd_s, [](const Step& s) { return s.report.loads_valid; });
+  EXPECT_LE(back, kFaultEnd_s + loads_latency_s(0));
+  const double agree = agrees_with_clean_from(*run, kFaultEnd_s, kAgree);
+  EXPECT_LE(agree, kFaultEnd_s + kReconverge_s);
+  std::cout << "[ stuck sensor ] loads flagged after " << std::lround(1e3 * (flagged - kFaultStart_s))
+            << " ms, DeflectionPlausible = 0 after " << std::lround(1e3 * (reported - kFaultStart_s))
+            << " ms; after it moves again, loads valid after " << std::lround(1e3 * (back - kFaultEnd_s))
+            << " ms, with the fault-free run after " << std::lround(1e3 * (agree - kFaultEnd_s)) << " ms\n";
+}
+
+/// The fault-free run of scenario `s` and the longest time (s) any measured coordinate held one
+/// raw value on the bus while the truck moved.
+struct HoldRun {
+  std::unique_ptr<FaultRun> run;
+  double longest_hold_s = 0.0;
+};
+HoldRun longest_hold(const ws::Scenario& s) {
+  auto held = std::make_shared<std::array<std::pair<std::uint32_t, double>, 8>>();
+  auto longest = std::make_shared<double>(0.0);
+  for (auto& h : *held) h = {0xFFFFFFFFu, 0.0};
   Faults watch;
-  watch.filter = [&clean_runs](double t, CanFrame& fr) {
-    if (t >= 1.0 && is_msg(fr, wp::kMsgSuspensionA)) clean_runs.see(fr);
+  watch.filter = [held, longest](double t, CanFrame& fr) {
+    const bool a = is_msg(fr, wp::kMsgSuspensionA);
+    if (!a && !is_msg(fr, wp::kMsgSuspensionB)) return FaultDecision{};
+    for (int k = 0; k < 4; ++k) {
+      auto& [raw, since] = (*held)[static_cast<std::size_t>((a ? 0 : 4) + k)];
+      const std::uint32_t now_raw = wp::extract_raw(fr.data, static_cast<std::uint8_t>(16 * k), 16);
+      if (now_raw != raw) {
+        raw = now_raw;
+        since = t;
+      }
+      *longest = std::max(*longest, t - since);
+    }
     return FaultDecision{};
   };
-  const auto watched = run_with(watch);
-  EXPECT_TRUE(identical_loads_to_clean(*watched));
-  EXPECT_LT(clean_runs.longest, 10);
-  EXPECT_GE(seen.longest, 999);
-  std::cout << "[ stuck sensor ] not flagged; loads off the fault-free run's by up to " << 100.0 * worst_diff
-            << " % of static (worst error " << 100.0 * worst << " %); ObserverConverged " << 100.0 * converged_share(*run)
-            << " % of the time (fault-free " << 100.0 * converged_share(*run->reference)
-            << " %); longest run of identical payloads when moving: " << clean_runs.longest << " frames\n";
+  HoldRun r;
+  r.run = simulate_scenario(s, watch);
+  r.longest_hold_s = *longest;
+  return r;
+}
+
+TEST(BusFaults, TheStuckSensorCheckDoesNotFireOnASmoothRoadAtLowSpeed) {
+  // GIVEN the smoothest road of ISO 8608 (class A) at 20 km/h, just above the check's minimum
+  // speed, with the sensors' datasheet noise, and the default scenario for comparison
+  ws::Scenario smooth = test_scenario();
+  smooth.road.road_class = wheelload::road::Iso8608Class::A;
+  smooth.speed = {{0.0, 20.0 / 3.6}};
+  for (const ws::Scenario& s : {test_scenario(), smooth}) {
+    const HoldRun h = longest_hold(s);
+    // THEN no coordinate holds its value for anywhere near the stuck timeout, nothing is
+    // detected and the loads stay valid once the road under the axles is known
+    EXPECT_LT(h.longest_hold_s, 0.1 * h.run->config.stuck_timeout_us * 1e-6);
+    EXPECT_EQ(h.run->steps.back().counters.stuck_detections, 0u);
+    EXPECT_EQ(availability(*h.run, 2.0, 4.5), 1.0);
+    std::cout << "[ stuck check, class " << (s.road.road_class == wheelload::road::Iso8608Class::A ? "A" : "C") << " at "
+              << std::lround(s.speed.front().speed_mps * 3.6) << " km/h ] longest hold of one raw value while moving "
+              << 1e3 * h.longest_hold_s << " ms\n";
+  }
+  // AND what it needs is the noise: the same road with ideal sensors (quantised to 0.05 mm, no
+  // noise) holds values for longer; with such a source (a bench, a simulation with the noise
+  // off, for which the harness switches the check off) it must be off
+  ws::Scenario ideal = smooth;
+  ideal.sensors.noise_on = false;
+  const HoldRun h = longest_hold(ideal);
+  EXPECT_EQ(h.run->config.stuck_timeout_us, 0u);
+  EXPECT_GT(h.longest_hold_s, 0.05);
+  std::cout << "[ stuck check, class A at 20 km/h, noiseless sensors ] longest hold " << 1e3 * h.longest_hold_s
+            << " ms; detections " << h.run->steps.back().counters.stuck_detections << "\n";
 }
 
 TEST(BusFaults, NotAvailableErrorAndReservedValuesAreRejectedCountedAndFlagged) {

@@ -182,6 +182,10 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   c.start_offset_heave_m = static_cast<float>(s.observer.initial_heave_error_m);
   c.start_offset_roll_rad = static_cast<float>(s.observer.initial_roll_error_rad);
   c.preview_distance_m = static_cast<float>(kPreviewDistance_m);
+  // Ideal sensors (noise off: only the 0.05 mm quantum) on a smooth road hold one value for more
+  // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
+  // the check is for real sensors, off for ideal ones.
+  if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
   return c;
 }
 

@@ -88,10 +88,12 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
       r.road_fresh = static_cast<int>(integer_or(v[4], -1));
       r.status_loads_valid = static_cast<int>(integer_or(v[5], -1));
       r.road_mode = static_cast<int>(integer_or(v[6], -1));
-      r.rejected_frames = integer_or(v[7], -1);
-      r.missed_periods = integer_or(v[8], -1);
-      r.sequence = integer_or(v[9], -1);
-      r.restarts = integer_or(v[10], -1);
+      r.deflection_plausible = static_cast<int>(integer_or(v[7], -1));
+      r.rejected_frames = integer_or(v[8], -1);
+      r.missed_periods = integer_or(v[9], -1);
+      r.sequence = integer_or(v[10], -1);
+      r.restarts = integer_or(v[11], -1);
+      ++r.status_frames;
       break;
     default:
       break;

@@ -37,6 +37,16 @@ struct EcuConfig {
   std::uint32_t road_timeout_us = 20000;
   std::uint32_t lateral_timeout_us = 50000;
   std::uint32_t speed_timeout_us = 300000;
+  /// A measured coordinate (a deflection, the heave or the roll) that has not changed by one bit
+  /// for this long while the truck moves at stuck_min_speed_mps or more is taken for a frozen
+  /// sensor: the loads are flagged and DeflectionPlausible = 0. A moving truck's real sensor
+  /// changes within milliseconds (docs/robustness.md). 0 switches the check off, for a bench or
+  /// a simulation with ideal, noiseless sensors on a flat road, which look frozen.
+  std::uint32_t stuck_timeout_us = 100000;
+  float stuck_min_speed_mps = 5.0f;
+  /// Least time between two status frames: a change of an input or validity flag sends one at
+  /// once (not at the next 100 ms period), but never more often than this.
+  std::uint32_t status_min_gap_us = 10000;
   std::uint8_t own_source = protocol::kSaWheelload;
   /// Source addresses accepted for each input message (up to 4; default: the table's).
   std::uint8_t allowed_sources[protocol::kMessageCount][4] = {};
@@ -77,6 +87,7 @@ struct EcuCounters {
   std::uint32_t rejected_value = 0;    ///< not available, error code or out of range
   std::uint32_t receive_budget_hits = 0;  ///< receive() stopped at its frame budget (flood)
   std::uint32_t missed_periods = 0;
+  std::uint32_t stuck_detections = 0;  ///< times a measured coordinate was found frozen while moving
   std::uint32_t observer_steps = 0;
   std::uint32_t observer_restarts = 0;
   std::uint32_t observer_rejected_steps = 0;
@@ -146,6 +157,7 @@ class EcuApp {
                         fresh(susp_b_rx_, config_.deflection_timeout_us, now_us);
     speed_fresh_ = fresh(speed_rx_, config_.speed_timeout_us, now_us);
     lateral_fresh_ = fresh(lateral_rx_, config_.lateral_timeout_us, now_us);
+    deflection_plausible_ = deflections_plausible(now_us);
 
     typename Model::Inputs in;
     road_fresh_ = road_inputs(now_us, dt, periods, in);
@@ -153,9 +165,10 @@ class EcuApp {
     // prediction; the loads come from the measured positions) and the status frame says so.
     in.lateral_accel_mps2 = lateral_fresh_ ? lateral_accel_mps2_ : S(0);
 
-    if (!deflection_fresh_ || !road_fresh_) {
+    if (!deflection_fresh_ || !road_fresh_ || !deflection_plausible_) {
       // The estimate cannot follow the vehicle: stop, flag, and restart from the measurement when
-      // the inputs return (an observer coasting on its model alone drifts).
+      // the inputs return (an observer coasting on its model alone drifts, and one fed a frozen
+      // sensor is silently wrong).
       running_ = false;
       loads_valid_ = false;
     } else {
@@ -181,6 +194,7 @@ class EcuApp {
   bool road_fresh() const { return road_fresh_; }
   bool lateral_fresh() const { return lateral_fresh_; }
   bool speed_fresh() const { return speed_fresh_; }
+  bool deflection_plausible() const { return deflection_plausible_; }
 
  private:
   static typename Observer::Gains gains(const EcuConfig& c) {
@@ -224,6 +238,36 @@ class EcuApp {
     if (phase_weight_ < 64) ++phase_weight_;
     schedule_us_ += static_cast<std::uint64_t>(static_cast<std::int64_t>(deviation_us / phase_weight_));
     return static_cast<std::uint32_t>(periods);
+  }
+
+  // Notes which of the measured coordinates first..first+count-1 changed in the frame just
+  // decoded into y_ (a decoded raw value is exactly reproducible, so == compares bits).
+  void note_changes(int first, int count, std::uint64_t now_us) {
+    for (int i = first; i < first + count; ++i) {
+      if (changed_us_[i] == kNever || y_[i] != last_y_[i]) {
+        last_y_[i] = y_[i];
+        changed_us_[i] = now_us;
+      }
+    }
+  }
+
+  // False while some measured coordinate has been frozen for longer than stuck_timeout_us with
+  // the truck moving. The clock of each coordinate runs only while moving: standing still, a
+  // frozen value is normal, and the first metres after a stop must not count it.
+  bool deflections_plausible(std::uint64_t now_us) {
+    if (config_.stuck_timeout_us == 0) return true;
+    const bool moving = speed_fresh_ && speed_mps_ >= S(config_.stuck_min_speed_mps);
+    bool ok = true;
+    for (int i = 0; i < kMeasuredCount; ++i) {
+      if (changed_us_[i] == kNever) continue;
+      if (!moving || now_us < changed_us_[i]) {
+        changed_us_[i] = now_us;
+      } else if (now_us - changed_us_[i] > config_.stuck_timeout_us) {
+        ok = false;
+      }
+    }
+    if (!ok && deflection_plausible_) ++counters_.stuck_detections;
+    return ok;
   }
 
   static bool fresh(const std::uint64_t& rx_us, std::uint32_t timeout_us, std::uint64_t now_us) {
@@ -274,12 +318,14 @@ class EcuApp {
     switch (id) {
       case protocol::kMsgSuspensionA:
         if (decode_all(msg, f.data, &y_[0])) {
+          note_changes(0, 4, now_us);
           susp_a_rx_ = now_us;
           got_a_since_step_ = true;
         }
         break;
       case protocol::kMsgSuspensionB:
         if (decode_all(msg, f.data, &y_[4])) {
+          note_changes(4, 4, now_us);
           susp_b_rx_ = now_us;
           got_b_since_step_ = true;
         }
@@ -471,14 +517,26 @@ class EcuApp {
         send(protocol::kMsgVehicleWeight, v, a);
       }
     }
-    if (due(protocol::kMsgStatus)) {
-      const S v[11] = {S(converged() ? 1 : 0),
+    // The status frame at its period, and at once (rate-limited) when an input or validity flag
+    // changes, so a consumer learns what is wrong within the input's timeout, not up to a status
+    // period later. ObserverConverged does not trigger it: it flickers with the innovations.
+    const std::uint8_t flags = static_cast<std::uint8_t>((deflection_fresh_ ? 1 : 0) | (speed_fresh_ ? 2 : 0) |
+                                                         (lateral_fresh_ ? 4 : 0) | (road_fresh_ ? 8 : 0) |
+                                                         (loads_valid_ ? 16 : 0) | (deflection_plausible_ ? 32 : 0));
+    const bool changed = have_sent_status_ && flags != sent_status_flags_ &&
+                         static_cast<std::uint64_t>(step_count_ - status_step_) * config_.tick_us >= config_.status_min_gap_us;
+    if (due(protocol::kMsgStatus) || changed) {
+      sent_status_flags_ = flags;
+      have_sent_status_ = true;
+      status_step_ = step_count_;
+      const S v[12] = {S(converged() ? 1 : 0),
                        S(deflection_fresh_ ? 1 : 0),
                        S(speed_fresh_ ? 1 : 0),
                        S(lateral_fresh_ ? 1 : 0),
                        S(road_fresh_ ? 1 : 0),
                        S(loads_valid_ ? 1 : 0),
                        S(config_.road_mode == RoadMode::kPerWheel ? 1 : 0),
+                       S(deflection_plausible_ ? 1 : 0),
                        // J1939 reserves the top of each raw range: counters wrap below it.
                        S(counters_.rejected_total() % 64256u),
                        S(counters_.missed_periods % 64256u),
@@ -491,7 +549,8 @@ class EcuApp {
 
   static constexpr std::uint64_t kNever = ~std::uint64_t(0);
   static constexpr std::uint32_t kMaxPeriodsPerStep = 1000;
-  static constexpr std::int32_t kSampleCounterModulo = 250;  ///< the table's SampleCounter range
+  static constexpr std::int32_t kSampleCounterModulo = 250;
+  static constexpr int kMeasuredCount = 8;  ///< six deflections, the tractor's heave and roll  ///< the table's SampleCounter range
 
   EcuConfig config_;
   Model model_;
@@ -522,8 +581,14 @@ class EcuApp {
   std::int32_t phase_weight_ = 1;  ///< steps averaged into the schedule's phase (up to 64)
   std::uint32_t step_count_ = 0;
   std::uint32_t status_sequence_ = 0;
+  std::uint32_t status_step_ = 0;  ///< step_count_ at the last status frame
+  std::uint8_t sent_status_flags_ = 0;
+  bool have_sent_status_ = false;
+  S last_y_[kMeasuredCount] = {};
+  std::uint64_t changed_us_[kMeasuredCount] = {kNever, kNever, kNever, kNever, kNever, kNever, kNever, kNever};
   bool running_ = false, loads_valid_ = false;
   bool deflection_fresh_ = false, speed_fresh_ = false, lateral_fresh_ = false, road_fresh_ = false;
+  bool deflection_plausible_ = true;
   observer::LoadEstimate<S> loads_;
 };
 

@@ -157,6 +157,7 @@ inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"RoadFresh", 8, 2, 1, 0, 0, 1, "", "1 = road input within its timeout"},
     SignalDef{"LoadsValid", 10, 2, 1, 0, 0, 1, "", "1 = load frames carry valid values"},
     SignalDef{"RoadMode", 12, 2, 1, 0, 0, 1, "", "0 = preview sensor, 1 = per-wheel (bench)"},
+    SignalDef{"DeflectionPlausible", 14, 2, 1, 0, 0, 1, "", "0 = a measured coordinate frozen while moving (stuck sensor)"},
     SignalDef{"RejectedFrames", 16, 16, 1, 0, 0, 64255, "", "count of frames rejected, modulo 64256 (J1939 reserves 0xFB00-0xFFFF)"},
     SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, 64255, "", "count of missed tick periods, modulo 64256"},
     SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, 250, "", "increments with every status frame, modulo 251"},

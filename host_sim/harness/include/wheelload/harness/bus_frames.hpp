@@ -28,10 +28,12 @@ struct EcuReport {
   bool have_status = false;
   int converged = 0, deflection_fresh = 0, speed_fresh = 0, lateral_fresh = 0, road_fresh = 0, status_loads_valid = 0;
   int road_mode = 0;
+  int deflection_plausible = 1;  ///< 0: the ECU found a measured coordinate frozen while moving
   long rejected_frames = 0, missed_periods = 0, sequence = -1, restarts = 0;
   // Bookkeeping
   long frames = 0;               ///< frames from the ECU absorbed
   long load_frames = 0;          ///< WL_LOADS_B frames absorbed (one per load update)
+  long status_frames = 0;        ///< WL_STATUS frames absorbed
   int answered_sample = -1;      ///< SampleCounter the last WL_LOADS_B answered (-1: none)
 };
 
