@@ -88,6 +88,11 @@ int main(int argc, char** argv) {
   cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
   cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
 
+  if (const char* problem = wheelload::app::config_problem(cfg)) {
+    std::cerr << "wheelload-ecu: the firmware cannot run with these options: " << problem << "\n";
+    return 2;
+  }
+
   std::unique_ptr<wheelload::hal::socketcan::SocketCanBus> bus;
   try {
     bus = std::make_unique<wheelload::hal::socketcan::SocketCanBus>(iface);

@@ -349,6 +349,9 @@ int main(int argc, char** argv) {
     }
     if (stuck_timeout_ms >= 0.0) cfg.stuck_timeout_us = static_cast<std::uint32_t>(std::llround(stuck_timeout_ms * 1e3));
     cfg.sync_to_sensor = true;  // one step per completed sensor sample
+    if (const char* problem = wheelload::app::config_problem(cfg)) {
+      throw std::invalid_argument(std::string("the firmware cannot run with these options: ") + problem);
+    }
     const auto params = wheelload::observer::reference_vehicle();
 
     std::vector<harness::TruthRow> truth;

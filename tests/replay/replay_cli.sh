@@ -304,6 +304,12 @@ errors)
   grep -q "no complete sensor sample" "$work/stderr" || fail "no-sample message: $(cat "$work/stderr")"
   "$replay" --in "$rec/bus.log" --out "$work/no/such/dir/o.log" 2> "$work/stderr" && fail "unwritable output accepted"
   grep -q "cannot create" "$work/stderr" || fail "unwritable output message: $(cat "$work/stderr")"
+  # A configuration the firmware cannot run: a 50 Hz observer with its 15 Hz bandwidth (the
+  # explicit observer would be unstable); refused before anything is written
+  rm -f "$work/o.log"
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --rate-hz 50 2> "$work/stderr" && fail "an unstable observer rate accepted"
+  grep -q "firmware cannot run with these options: bandwidth_hz" "$work/stderr" || fail "bad config message: $(cat "$work/stderr")"
+  [ ! -e "$work/o.log" ] || fail "an output was written for a refused configuration"
   ;;
 
 *) fail "unknown case $case_name" ;;

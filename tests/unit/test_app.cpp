@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "wheelload/app/ecu_app.hpp"
@@ -347,7 +348,7 @@ TEST(StuckSensorCheck, AValueHeldWhileMovingIsFlaggedOnlyAfterTheTimeoutAndOnlyW
   EXPECT_TRUE(b.app.deflection_plausible());
   EXPECT_EQ(b.app.counters().stuck_detections, 0u);
   // AND crawling below the check's minimum speed for 2 s more: still not judged
-  b.run_ms(2000, 3.6 * b.app.config().stuck_min_speed_mps * 0.9, 0.001);
+  b.run_ms(2000, 3.6 * static_cast<double>(b.app.config().stuck_min_speed_mps) * 0.9, 0.001);
   EXPECT_TRUE(b.app.deflection_plausible());
   // WHEN it drives at 80 km/h with the values still held THEN it is plausible until the stuck
   // timeout has run from the moment it moved (the stop does not count), and frozen after it
@@ -368,4 +369,54 @@ TEST(StuckSensorCheck, AValueHeldWhileMovingIsFlaggedOnlyAfterTheTimeoutAndOnlyW
   b.run_ms(3000, 80.0, 0.001, true);
   EXPECT_TRUE(b.app.deflection_plausible());
   EXPECT_EQ(b.app.counters().stuck_detections, 1u);
+}
+
+TEST(EcuConfigCheck, EachUnusableFieldIsNamedAndTheDefaultsPass) {
+  EXPECT_EQ(wa::config_problem(wa::default_ecu_config()), nullptr);
+  const auto problem = [](auto change) {
+    wa::EcuConfig c = wa::default_ecu_config();
+    change(c);
+    const char* p = wa::config_problem(c);
+    return std::string(p ? p : "");
+  };
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.tick_us = 0; }).find("tick_us"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.max_frames_per_receive = 0; }).find("max_frames_per_receive"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.deflection_timeout_us = 500; }).find("deflection_timeout_us"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.allowed_count[0] = 9; }).find("allowed_count"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.bandwidth_hz = std::numeric_limits<float>::quiet_NaN(); }).find("bandwidth_hz"),
+            std::string::npos);
+  // a 15 Hz observer stepped at 50 Hz: omega dt = 1.9, beyond what the explicit step can follow
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.tick_us = 20000; }).find("bandwidth_hz"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.heave_band_m = 0.0f; }).find("heave_band_m"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.preview_distance_m = 30.0f; }).find("preview_distance_m"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.start_offset_roll_rad = INFINITY; }).find("start_offset"), std::string::npos);
+}
+
+TEST(EcuConfigCheck, AnAppGivenAnUnusableConfigurationRunsButNeverPutsLoadsOnTheBus) {
+  // GIVEN a configuration with a zero tick (a division by zero in a naive firmware)
+  wa::EcuConfig c = wa::default_ecu_config();
+  c.tick_us = 0;
+  MemoryCanBus hub(2, 256);
+  wa::EcuApp<float> app(c, wo::reference_vehicle(), hub.node(1));
+  ASSERT_NE(app.config_error(), nullptr);
+  // WHEN the healthy sensor stream of a moving truck arrives for 2 s
+  wh::EcuReport r;
+  for (int k = 0; k < 2000; ++k) {
+    const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000;
+    hub.set_time_us(t_us);
+    if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}.data()));
+    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}.data()));
+    const double q = (k % 2) * 1e-5;
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}.data()));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}.data()));
+    app.tick(t_us);
+    CanFrame f;
+    while (hub.node(0).receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, r);
+    ASSERT_FALSE(app.loads_valid()) << "at " << k << " ms";
+  }
+  // THEN it ran on the default periods (status frames every 100 ms) and said LoadsValid = 0
+  EXPECT_TRUE(r.have_status);
+  EXPECT_GE(r.status_frames, 20);
+  EXPECT_EQ(r.status_loads_valid, 0);
+  EXPECT_FALSE(r.loads_valid);
 }

@@ -703,7 +703,9 @@ TEST(BusFaults, AStuckSuspensionSensorIsFlaggedWithinTheStuckTimeoutAndTheEstima
   // worst error + 10 % of the static load, and no valid load comes out for the rest of the fault
   expect_finite_and_never_grossly_wrong(*run);
   for (const Step& s : run->steps) {
-    if (s.t_s > flagged + 0.011 && s.t_s < kFaultEnd_s - 1e-9) ASSERT_FALSE(s.report.loads_valid) << "at t = " << s.t_s;
+    if (s.t_s > flagged + 0.011 && s.t_s < kFaultEnd_s - 1e-9) {
+      ASSERT_FALSE(s.report.loads_valid) << "at t = " << s.t_s;
+    }
   }
   // AND when the sensor moves again the flag clears, the observer restarts from the measurement
   // and the estimate joins the fault-free run's

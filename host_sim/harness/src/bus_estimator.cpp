@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "wheelload/hal/memory/memory_can_bus.hpp"
@@ -186,6 +187,9 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
   // the check is for real sensors, off for ideal ones.
   if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
+  if (const char* problem = app::config_problem(c)) {
+    throw scenario::ScenarioError("scenario '" + s.name + "': the firmware cannot run with it: " + problem);
+  }
   return c;
 }
 

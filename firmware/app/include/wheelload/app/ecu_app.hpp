@@ -76,6 +76,38 @@ inline EcuConfig default_ecu_config() {
   return c;
 }
 
+/// What is wrong with a configuration, naming the field; nullptr when it is usable. A port
+/// checks it before it starts (the Linux tools refuse to run with the message); EcuApp given a
+/// bad one runs on the defaults with its loads never valid (config_error() says why), so a bad
+/// calibration can neither crash the firmware nor put numbers on the bus.
+inline const char* config_problem(const EcuConfig& c) {
+  const auto finite = [](float v) { return std::isfinite(v); };
+  if (c.tick_us < 50 || c.tick_us > 100000) return "tick_us outside 50..100000 (a 10 kHz to 10 Hz observer)";
+  if (c.max_frames_per_receive == 0) return "max_frames_per_receive is 0: no frame would ever be read";
+  if (c.deflection_timeout_us < c.tick_us) return "deflection_timeout_us shorter than one tick";
+  if (c.road_timeout_us < c.tick_us) return "road_timeout_us shorter than one tick";
+  if (c.lateral_timeout_us < c.tick_us) return "lateral_timeout_us shorter than one tick";
+  if (c.speed_timeout_us < c.tick_us) return "speed_timeout_us shorter than one tick";
+  for (int m = 0; m < protocol::kMessageCount; ++m) {
+    if (c.allowed_count[m] > 4) return "allowed_count above 4 for some message";
+  }
+  // The observer is explicit: its bandwidth must stay well below the step rate.
+  if (!finite(c.bandwidth_hz) || c.bandwidth_hz <= 0.0f || 6.2831853f * c.bandwidth_hz * static_cast<float>(c.tick_us) * 1e-6f > 1.0f)
+    return "bandwidth_hz not in (0, rate / (2 pi)]";
+  if (!finite(c.damping) || c.damping <= 0.0f || c.damping > 10.0f) return "damping not in (0, 10]";
+  if (!finite(c.deflection_band_m) || c.deflection_band_m <= 0.0f) return "deflection_band_m not positive";
+  if (!finite(c.heave_band_m) || c.heave_band_m <= 0.0f) return "heave_band_m not positive";
+  if (!finite(c.roll_band_rad) || c.roll_band_rad <= 0.0f) return "roll_band_rad not positive";
+  // The road seen at the preview point must still be in the delay line when the last axle
+  // (7.6 m behind the front one on the reference truck) gets there: 20 m of ring in all.
+  if (!finite(c.preview_distance_m) || c.preview_distance_m < 0.0f || c.preview_distance_m > 10.0f)
+    return "preview_distance_m not in [0, 10]";
+  if (!finite(c.stuck_min_speed_mps) || c.stuck_min_speed_mps < 0.0f) return "stuck_min_speed_mps negative or not finite";
+  if (!finite(c.start_offset_deflection_m) || !finite(c.start_offset_heave_m) || !finite(c.start_offset_roll_rad))
+    return "a start_offset is not finite";
+  return nullptr;
+}
+
 /// Counters, all wrapping 32-bit. "Rejected" frames were meant for wheelload but unusable;
 /// "ignored" frames are other traffic.
 struct EcuCounters {
@@ -104,10 +136,15 @@ class EcuApp {
   using Observer = observer::SlidingModeObserver<Model>;
 
   EcuApp(const EcuConfig& config, const observer::VehicleParams& params, hal::CanBus& bus)
-      : config_(config), model_(params), observer_(model_, gains(config)), bus_(bus), g_(S(params.gravity_mps2)) {
+      : config_error_(config_problem(config)),
+        config_(config_error_ ? safe_config(config) : config),
+        model_(params),
+        observer_(model_, gains(config_)),
+        bus_(bus),
+        g_(S(params.gravity_mps2)) {
     for (int j = 0; j < observer::kAxleCount; ++j) axle_behind_m_[j] = static_cast<S>(-params.axle[j].x_m);
     for (int m = 0; m < protocol::kMessageCount; ++m) {
-      const std::uint32_t ticks = (protocol::kMessages[m].period_ms * 1000u) / config.tick_us;
+      const std::uint32_t ticks = (protocol::kMessages[m].period_ms * 1000u) / config_.tick_us;
       period_steps_[m] = ticks == 0 ? 1 : ticks;
     }
   }
@@ -165,7 +202,7 @@ class EcuApp {
     // prediction; the loads come from the measured positions) and the status frame says so.
     in.lateral_accel_mps2 = lateral_fresh_ ? lateral_accel_mps2_ : S(0);
 
-    if (!deflection_fresh_ || !road_fresh_ || !deflection_plausible_) {
+    if (!deflection_fresh_ || !road_fresh_ || !deflection_plausible_ || config_error_ != nullptr) {
       // The estimate cannot follow the vehicle: stop, flag, and restart from the measurement when
       // the inputs return (an observer coasting on its model alone drifts, and one fed a frozen
       // sensor is silently wrong).
@@ -195,8 +232,18 @@ class EcuApp {
   bool lateral_fresh() const { return lateral_fresh_; }
   bool speed_fresh() const { return speed_fresh_; }
   bool deflection_plausible() const { return deflection_plausible_; }
+  /// config_problem() of the configuration given (nullptr: it is the one running).
+  const char* config_error() const { return config_error_; }
 
  private:
+  // The defaults, with the allow-lists and addresses of `c` where they are usable.
+  static EcuConfig safe_config(const EcuConfig& c) {
+    EcuConfig d = default_ecu_config();
+    d.own_source = c.own_source;
+    d.road_mode = c.road_mode;
+    return d;
+  }
+
   static typename Observer::Gains gains(const EcuConfig& c) {
     Vector band;
     for (int i = 0; i < observer::kWheelCount; ++i) band[i] = S(c.deflection_band_m);
@@ -552,6 +599,7 @@ class EcuApp {
   static constexpr std::int32_t kSampleCounterModulo = 250;
   static constexpr int kMeasuredCount = 8;  ///< six deflections, the tractor's heave and roll  ///< the table's SampleCounter range
 
+  const char* config_error_;
   EcuConfig config_;
   Model model_;
   Observer observer_;
