@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Quick start 2: install what is missing, build, run the whole test suite (unit, command-line,
-# and, where their scripts are present, the vcan VM and the Cortex-M target tests).
+# and, where their scripts are present, the vcan VM and the Cortex-M target tests), then the
+# robustness checks: the tests again under ASan + UBSan, and the libFuzzer targets.
 set -euo pipefail
 WHEELLOAD_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export WHEELLOAD_ROOT
@@ -19,3 +20,9 @@ ctest --test-dir "$WHEELLOAD_ROOT/build" --output-on-failure -j2 --timeout 1200
 WHEELLOAD_JOBS="${WHEELLOAD_JOBS:-2}" "$WHEELLOAD_ROOT/scripts/build-targets.sh"
 "$WHEELLOAD_ROOT/scripts/footprint.sh" "$WHEELLOAD_ROOT/build-m4f" "$WHEELLOAD_ROOT/build-m7"
 WHEELLOAD_JOBS="${WHEELLOAD_JOBS:-2}" "$WHEELLOAD_ROOT/scripts/build-aarch64.sh"
+
+# Robustness (docs/robustness.md): the unit, command-line, protocol and replay tests again under
+# AddressSanitizer + UndefinedBehaviorSanitizer (build-asan), then each libFuzzer target for
+# WHEELLOAD_FUZZ_SECONDS (build-fuzz, clang).
+WHEELLOAD_JOBS="${WHEELLOAD_JOBS:-2}" WHEELLOAD_FUZZ_SECONDS="${WHEELLOAD_FUZZ_SECONDS:-20}" \
+  "$WHEELLOAD_ROOT/scripts/run-fuzz-and-sanitizers.sh"

@@ -35,13 +35,18 @@ void print_summary(const Summary& s) {
   static const char* kWheel[6] = {"front left ", "front right", "rear left  ", "rear right ", "trailer L  ", "trailer R  "};
   fmt::print("wheelload-sim: scenario '{}', plant {}, estimator {}, {:.1f} s at {:.0f} Hz ({:.2f} s wall)\n",
              s.scenario, s.plant, s.estimator, s.duration_s, s.observer_rate_hz, s.wall_time_s);
-  fmt::print("  wheel load RMS error (after {:.2f} s):\n", s.metrics_start_s);
-  for (int i = 0; i < 6; ++i) {
-    fmt::print("    {}  {:8.0f} N  {:6.2f} % of {:7.0f} N static   (direct eq. 5 on raw q: {:6.2f} %)\n", kWheel[i],
-               s.wheel_load_rms_error_N[i], s.wheel_load_rms_error_pct[i], s.static_load_N[i], s.direct_load_rms_error_pct[i]);
+  if (s.scored_samples == 0) {
+    fmt::print("  no valid estimate after {:.2f} s: nothing scored (summary.json has null errors)\n", s.metrics_start_s);
+  } else {
+    fmt::print("  wheel load RMS error (after {:.2f} s):\n", s.metrics_start_s);
+    for (int i = 0; i < 6; ++i) {
+      fmt::print("    {}  {:8.0f} N  {:6.2f} % of {:7.0f} N static   (direct eq. 5 on raw q: {:6.2f} %)\n", kWheel[i],
+                 s.wheel_load_rms_error_N[i], s.wheel_load_rms_error_pct[i], s.static_load_N[i],
+                 s.direct_load_rms_error_pct[i]);
+    }
+    fmt::print("  vehicle LTR error: RMS {:.4f}, max {:.4f} (true |LTR| up to {:.3f})\n", s.ltr_rms_error,
+               s.ltr_max_abs_error, s.ltr_true_max_abs);
   }
-  fmt::print("  vehicle LTR error: RMS {:.4f}, max {:.4f} (true |LTR| up to {:.3f})\n", s.ltr_rms_error,
-             s.ltr_max_abs_error, s.ltr_true_max_abs);
   if (s.first_estimate_s > 0.0) {
     fmt::print("  first estimate at {:.3f} s (the road under every axle had to be known first)\n", s.first_estimate_s);
   }
@@ -168,6 +173,10 @@ int main(int argc, char** argv) {
     };
     const auto result = wheelload::harness::run(s, params, *estimator, progress);
     if (show_progress) fmt::print(stderr, "\r{:40}\r", "");
+    if (result.summary.scored_samples == 0) {
+      fmt::print(stderr, "wheelload-sim: warning: no valid estimate after {:.2f} s: nothing scored, the errors in "
+                         "summary.json are null\n", s.metrics_start_s);
+    }
     // The results appear only once complete: each file is written to a temporary name first.
     wheelload::harness::write_file_atomically((fs::path(out_dir) / "scenario.json").string(),
                                               wheelload::scenario::scenario_to_json(s));

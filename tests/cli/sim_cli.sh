@@ -99,6 +99,24 @@ PY
   bad-road-file)
     printf 'distance_m,left_m,right_m\n0,0,0\n1,abc,0\n' > "$work/road.csv"
     expect_error '{"road": {"type": "csv", "path": "road.csv"}}' "road.csv:3" "left_m" ;;
+  nothing-scored)
+    # the firmware gives its first estimate once the road under the last axle is known (0.44 s
+    # at 80 km/h): a 0.4 s run has nothing to score, and says so instead of printing 0 % errors
+    printf '{"duration_s": 0.4, "output": {"metrics_start_s": 0.1}}' > "$work/short.json"
+    "$sim" --scenario "$work/short.json" --out "$work/out" --quiet 2> "$work/stderr" || fail "short run failed"
+    grep -q "nothing scored" "$work/stderr" || fail "no warning: $(cat "$work/stderr")"
+    $py - "$work/out/summary.json" <<'PY' || fail "summary of an unscored run"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["scored_samples"] == 0, s["scored_samples"]
+for k in ("wheel_load_rms_error_pct", "wheel_load_rms_error_N", "ltr_rms_error", "axle_ltr_rms_error"):
+    assert s[k] is None, (k, s[k])
+PY
+    ;;
+  absurd-road-elevation)
+    # a finite but absurd bump (1e200 m) used to reach the plant and give NaN scores
+    printf 'distance_m,left_m,right_m\n0,0,0\n1,1e200,0\n2,0,0\n' > "$work/road.csv"
+    expect_error '{"road": {"type": "csv", "path": "road.csv"}}' "road.csv:3" "column 'left_m': elevation 1e200 m is outside" ;;
   unknown-scenario)
     "$sim" --scenario no-such-thing --out "$work/out" 2> "$work/stderr"; rc=$?
     [ $rc -eq 2 ] || fail "exit $rc"

@@ -189,6 +189,6 @@ for n in clean loss10 burst duplicated reordered stuck notavailable flood jitter
   printf '%-13s samples %5s  rejected %4s  ignored %5s  out-of-order %3s  gaps %s  restarts %s  ltr RMS error %s\n' "$n" \
     "$(stat $n samples)" "$(stat $n ecu rejected_total)" "$(stat $n ecu frames_ignored)" "$(stat $n out_of_order)" \
     "$(stat $n gaps)" "$(stat $n ecu observer_restarts)" \
-    "$($py -c 'import json,sys; print(round(json.load(open(sys.argv[1]))["ltr_rms_error"], 4))' "$work/$n.summary.json")"
+    "$($py -c 'import json,sys; e = json.load(open(sys.argv[1]))["ltr_rms_error"]; print("n/a (nothing scored)" if e is None else round(e, 4))' "$work/$n.summary.json")"
 done
 echo "faulty logs: every output finite, counts and flags as expected"

@@ -273,6 +273,13 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     const double t = static_cast<double>(k) * dt;
     const plant::Plant::Inputs in = inputs_at(t);
     const plant::PlantOutputs truth = plant->outputs(in);
+    // A plant driven past what doubles hold (a road or parameters far out of range) must stop the
+    // run with an error, not leave NaN scores in a summary that looks like a result.
+    if (!truth.measured_q.allFinite() || !truth.load_N.allFinite()) {
+      throw std::runtime_error(fmt::format("scenario '{}': the plant's state is no longer finite at t = {:.4f} s "
+                                           "(road elevations or vehicle parameters out of range?)",
+                                           s.name, t));
+    }
     if (k % sensor_hold == 0) {
       sample.y = sensors.measure_q(truth.measured_q);
       sample.semitrailer_heave_m = sensors.measure(truth.semitrailer_heave_m, s.sensors.heave_m);
@@ -488,6 +495,10 @@ std::string summary_to_json(const Summary& s) {
     for (double x : a) v.push_back(x);
     return v;
   };
+  // With no estimate scored, an error statistic is not a measurement: null, never a made-up 0.
+  const bool scored = s.scored_samples > 0;
+  const auto err_arr = [&](const auto& a) { return scored ? arr(a) : nlohmann::json(nullptr); };
+  const auto err = [&](double x) { return scored ? nlohmann::json(x) : nlohmann::json(nullptr); };
   j["scenario"] = s.scenario;
   j["plant"] = s.plant;
   j["estimator"] = s.estimator;
@@ -496,13 +507,13 @@ std::string summary_to_json(const Summary& s) {
   j["plant_rate_hz"] = s.plant_rate_hz;
   j["metrics_start_s"] = s.metrics_start_s;
   j["static_load_N"] = arr(s.static_load_N);
-  j["wheel_load_rms_error_N"] = arr(s.wheel_load_rms_error_N);
-  j["wheel_load_rms_error_pct"] = arr(s.wheel_load_rms_error_pct);
-  j["wheel_load_max_abs_error_N"] = arr(s.wheel_load_max_abs_error_N);
-  j["direct_load_rms_error_pct"] = arr(s.direct_load_rms_error_pct);
-  j["axle_ltr_rms_error"] = arr(s.axle_ltr_rms_error);
-  j["ltr_rms_error"] = s.ltr_rms_error;
-  j["ltr_max_abs_error"] = s.ltr_max_abs_error;
+  j["wheel_load_rms_error_N"] = err_arr(s.wheel_load_rms_error_N);
+  j["wheel_load_rms_error_pct"] = err_arr(s.wheel_load_rms_error_pct);
+  j["wheel_load_max_abs_error_N"] = err_arr(s.wheel_load_max_abs_error_N);
+  j["direct_load_rms_error_pct"] = err_arr(s.direct_load_rms_error_pct);
+  j["axle_ltr_rms_error"] = err_arr(s.axle_ltr_rms_error);
+  j["ltr_rms_error"] = err(s.ltr_rms_error);
+  j["ltr_max_abs_error"] = err(s.ltr_max_abs_error);
   j["ltr_true_max_abs"] = s.ltr_true_max_abs;
   j["convergence_time_s"] = s.convergence_time_s;
   j["first_estimate_s"] = s.first_estimate_s;
@@ -510,8 +521,8 @@ std::string summary_to_json(const Summary& s) {
   j["scored_samples"] = s.scored_samples;
   j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],
                                                     s.noise_band[4], s.noise_band[5], s.noise_band[6], s.noise_band[7]});
-  j["state_rms_error"] = arr(s.state_rms_error);
-  j["rate_rms_error"] = arr(s.rate_rms_error);
+  j["state_rms_error"] = err_arr(s.state_rms_error);
+  j["rate_rms_error"] = err_arr(s.rate_rms_error);
   j["chattering_rms"] = arr(s.chattering_rms);
   j["chattering_rms_true"] = arr(s.chattering_rms_true);
   j["observer_steps"] = s.observer_steps;

@@ -27,6 +27,10 @@ constexpr double kMaxResampleSpacingM = 0.01;
 // uniform: absorbs the rounding of distances printed with a finite number of decimals.
 constexpr double kUniformTolerance = 1e-6;
 
+// Largest elevation accepted: a relative road profile with the grade of a long climb stays far
+// below it; 1e200 m (found by hand against the fuzz target's checks) drove the plant to NaN.
+constexpr double kMaxElevation_m = 1000.0;
+
 constexpr const char* kColumnNames[3] = {"distance_m", "left_m", "right_m"};
 
 std::string_view trim(std::string_view text) {
@@ -146,6 +150,16 @@ RoadProfile read_profile_csv(const std::string& path) {
     const double d = ctx.parse_number(line_no, kColumnNames[0], fields[column_index[0]]);
     const double l = ctx.parse_number(line_no, kColumnNames[1], fields[column_index[1]]);
     const double r = ctx.parse_number(line_no, kColumnNames[2], fields[column_index[2]]);
+    // A road profile is elevations in metres: a value beyond any road on earth is a unit or a
+    // typing error, and drives the plant to numbers that are no longer finite.
+    for (int c = 1; c <= 2; ++c) {
+      const double z = c == 1 ? l : r;
+      if (std::fabs(z) > kMaxElevation_m) {
+        ctx.fail(line_no, std::string("column '") + kColumnNames[c] + "': elevation " +
+                              std::string(fields[column_index[static_cast<std::size_t>(c)]]) + " m is outside +-" +
+                              fmt(kMaxElevation_m) + " m (a road profile is in metres)");
+      }
+    }
     if (!distance_m.empty() && !(d > distance_m.back())) {
       ctx.fail(line_no, "column 'distance_m': " + std::string(fields[column_index[0]]) +
                             " is not greater than the previous distance " + fmt(distance_m.back()) +
