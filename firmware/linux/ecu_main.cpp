@@ -35,6 +35,7 @@ void write_stats(const std::string& path, const wheelload::app::EcuCounters& c, 
       << "  \"receive_budget_hits\": " << c.receive_budget_hits << ",\n"
       << "  \"missed_periods\": " << c.missed_periods << ",\n"
       << "  \"stuck_detections\": " << c.stuck_detections << ",\n"
+      << "  \"stale_frames\": " << c.stale_frames << ",\n"
       << "  \"observer_steps\": " << c.observer_steps << ",\n"
       << "  \"observer_restarts\": " << c.observer_restarts << ",\n"
       << "  \"frames_sent\": " << c.frames_sent << ",\n"

@@ -7,4 +7,5 @@ add_library(wheelload_road STATIC
 add_library(wheelload::road ALIAS wheelload_road)
 target_include_directories(wheelload_road PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(wheelload_road PUBLIC cxx_std_17)
+target_link_libraries(wheelload_road PRIVATE wheelload::host_common)
 wheelload_warnings(wheelload_road)

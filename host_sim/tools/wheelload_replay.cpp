@@ -27,6 +27,7 @@
 #include "wheelload/hal/candump_log/replay_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
 #include "wheelload/harness/record_bus.hpp"
+#include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/scenario/scenario.hpp"
 
@@ -38,7 +39,6 @@ namespace harness = wheelload::harness;
 using wheelload::hal::CanBus;
 using wheelload::hal::CanFrame;
 using wheelload::hal::CanStatus;
-using harness::Vec8;
 
 constexpr int kExitStrict = 2;
 /// Malformed lines printed as they are met (all are counted).
@@ -83,156 +83,12 @@ class ReplayAppBus final : public CanBus {
 };
 
 // ------------------------------------------------------------------ scoring (--truth)
-struct RunningRms {
-  double sum_sq = 0.0;
-  long long n = 0;
-  double max_abs = 0.0;
-  void add(double e) {
-    sum_sq += e * e;
-    ++n;
-    max_abs = std::max(max_abs, std::abs(e));
-  }
-  double rms() const { return n > 0 ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
-};
-
-class HighPassRms {
- public:
-  explicit HighPassRms(int half) : half_(static_cast<std::size_t>(half)) {}
-  void add(const Vec8& x) {
-    std::array<double, 8> v{};
-    for (int i = 0; i < 8; ++i) v[static_cast<std::size_t>(i)] = x[i];
-    window_.push_back(v);
-    if (window_.size() < 2 * half_ + 1) return;
-    const std::array<double, 8>& centre = window_[half_];
-    for (std::size_t i = 0; i < 8; ++i) {
-      double mean = 0.0;
-      for (const auto& w : window_) mean += w[i];
-      mean /= static_cast<double>(window_.size());
-      hp_[i].add(centre[i] - mean);
-    }
-    window_.erase(window_.begin());
-  }
-  void gap() { window_.clear(); }
-  std::array<double, 8> rms() const {
-    std::array<double, 8> r{};
-    for (std::size_t i = 0; i < 8; ++i) r[i] = hp_[i].rms();
-    return r;
-  }
-
- private:
-  std::size_t half_;
-  std::vector<std::array<double, 8>> window_;
-  RunningRms hp_[8];
-};
-
-// The scores of harness::run (simulation.cpp), computed the same way and in the same order from
-// the firmware's answers and the recorded truth, so that a replay of a recorded log reproduces
-// wheelload-sim's summary.json (test replay_reproduces_sim_summary keeps the two in step).
-class Scorer {
- public:
-  Scorer(harness::Summary base, double metrics_start_s, double out_step_s)
-      : sum_(std::move(base)), metrics_start_s_(metrics_start_s), out_step_s_(out_step_s),
-        chatter_est_(std::max(1, static_cast<int>(std::lround(0.010 / out_step_s)))),
-        chatter_true_(std::max(1, static_cast<int>(std::lround(0.010 / out_step_s)))) {}
-
-  // One fresh estimate at the truth row's instant.
-  void add(const harness::EcuReport& r, const harness::TruthRow& truth) {
-    const double t = truth.t_s;
-    const bool valid = r.loads_valid && r.state_valid;
-    const auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
-    Vec8 q, qd;
-    for (int i = 0; i < 8; ++i) {
-      q[i] = finite(r.q[static_cast<std::size_t>(i)]);
-      qd[i] = finite(r.qd[static_cast<std::size_t>(i)]);
-    }
-    if (valid && !have_estimate_) {
-      have_estimate_ = true;
-      sum_.first_estimate_s = t;
-    }
-    const Vec8 x1_err = truth.q - q;
-    for (int i = 0; i < 8 && valid; ++i) {
-      if (std::abs(x1_err[i]) > sum_.noise_band[i]) {
-        last_outside_s_ = t;
-        ever_outside_ = true;
-      }
-    }
-    const bool after_start = t >= metrics_start_s_ - 1e-12;
-    if (after_start) {
-      ++fresh_after_start_;
-      if (valid) ++valid_after_start_;
-    }
-    if (valid && after_start) {
-      ++sum_.scored_samples;
-      for (std::size_t i = 0; i < 6; ++i) {
-        load_err_[i].add(finite(r.load_N[i]) - truth.load_N[i]);
-        direct_err_[i].add(truth.direct_load_N[i] - truth.load_N[i]);
-      }
-      for (std::size_t j = 0; j < 3; ++j) axle_ltr_err_[j].add(finite(r.axle_ltr[j]) - truth.axle_ltr[j]);
-      ltr_err_.add(finite(r.vehicle_ltr) - truth.ltr);
-      sum_.ltr_true_max_abs = std::max(sum_.ltr_true_max_abs, std::abs(truth.ltr));
-      for (int i = 0; i < 8; ++i) {
-        q_err_[i].add(x1_err[i]);
-        qd_err_[i].add(truth.qd[i] - qd[i]);
-      }
-    }
-    if (after_start) {
-      if (valid) {
-        chatter_est_.add(qd);
-        chatter_true_.add(truth.qd);
-      } else {
-        chatter_est_.gap();
-        chatter_true_.gap();
-      }
-    }
-    ++scored_;
-  }
-
-  long long scored() const { return scored_; }
-
-  harness::Summary finish(double duration_s, long long observer_steps, double wall_s) {
-    harness::Summary& s = sum_;
-    s.duration_s = duration_s;
-    s.observer_steps = observer_steps;
-    s.wall_time_s = wall_s;
-    for (std::size_t i = 0; i < 6; ++i) {
-      s.wheel_load_rms_error_N[i] = load_err_[i].rms();
-      s.wheel_load_max_abs_error_N[i] = load_err_[i].max_abs;
-      s.wheel_load_rms_error_pct[i] = 100.0 * load_err_[i].rms() / s.static_load_N[i];
-      s.direct_load_rms_error_pct[i] = 100.0 * direct_err_[i].rms() / s.static_load_N[i];
-    }
-    for (std::size_t j = 0; j < 3; ++j) s.axle_ltr_rms_error[j] = axle_ltr_err_[j].rms();
-    s.ltr_rms_error = ltr_err_.rms();
-    s.ltr_max_abs_error = ltr_err_.max_abs;
-    for (std::size_t i = 0; i < 8; ++i) {
-      s.state_rms_error[i] = q_err_[i].rms();
-      s.rate_rms_error[i] = qd_err_[i].rms();
-    }
-    s.chattering_rms = chatter_est_.rms();
-    s.chattering_rms_true = chatter_true_.rms();
-    if (!have_estimate_) {
-      s.convergence_time_s = -1.0;
-    } else if (!ever_outside_) {
-      s.convergence_time_s = 0.0;
-    } else {
-      s.convergence_time_s = last_outside_s_ >= s.duration_s - out_step_s_ * 0.5
-                                 ? -1.0
-                                 : last_outside_s_ + out_step_s_ - s.first_estimate_s;
-    }
-    s.estimate_availability = fresh_after_start_ > 0
-                                  ? static_cast<double>(valid_after_start_) / static_cast<double>(fresh_after_start_)
-                                  : 0.0;
-    return s;
-  }
-
- private:
-  harness::Summary sum_;
-  double metrics_start_s_, out_step_s_;
-  RunningRms load_err_[6], direct_err_[6], axle_ltr_err_[3], ltr_err_, q_err_[8], qd_err_[8];
-  HighPassRms chatter_est_, chatter_true_;
-  double last_outside_s_ = 0.0;
-  bool ever_outside_ = false, have_estimate_ = false;
-  long long fresh_after_start_ = 0, valid_after_start_ = 0, scored_ = 0;
-};
+// Scored by harness::Scorer, as harness::run scores, so that a replay of a recorded log
+// reproduces wheelload-sim's summary.json (test replay_reproduces-sim): the firmware's answer
+// through harness::estimate_from_report, as the harness's ECU estimators take it.
+harness::ScoringTruth scoring_truth_of(const harness::TruthRow& row) {
+  return {row.q, row.qd, row.load_N, row.direct_load_N, row.axle_ltr, row.ltr};
+}
 
 // ------------------------------------------------------------------ outputs
 std::string csv_header() {
@@ -376,9 +232,9 @@ int main(int argc, char** argv) {
     ReplayAppBus bus(writer);
     auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, params, bus);
 
-    std::optional<Scorer> scorer;
+    std::optional<harness::Scorer> scorer;
+    harness::Summary base;  // what the scores are written into
     if (!truth_path.empty()) {
-      harness::Summary base;
       base.scenario = scen ? scen->name : fs::path(in_path).stem().string();
       base.plant = scen ? scen->plant : "unknown";
       base.estimator = "ecu-float-replay";
@@ -391,7 +247,7 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 6; ++i) base.static_load_N[static_cast<std::size_t>(i)] = model.static_load_N(i);
       const double dt = 1.0 / observer_rate_hz;
       const long long report_every = std::max(1LL, static_cast<long long>(std::llround(0.01 * observer_rate_hz)));
-      scorer.emplace(base, base.metrics_start_s, dt * static_cast<double>(report_every));
+      scorer.emplace(base.noise_band, base.metrics_start_s, dt * static_cast<double>(report_every));
     }
 
     const auto wall_start = std::chrono::steady_clock::now();
@@ -441,7 +297,8 @@ int main(int argc, char** argv) {
         while (truth_index < truth.size() && std::llround(truth[truth_index].t_s * 1e6) < static_cast<long long>(rel))
           ++truth_index;
         if (truth_index < truth.size() && std::llround(truth[truth_index].t_s * 1e6) == static_cast<long long>(rel)) {
-          scorer->add(bus.report, truth[truth_index]);
+          const harness::TruthRow& row = truth[truth_index];
+          scorer->add(row.t_s, harness::estimate_from_report(bus.report, true), scoring_truth_of(row));
         } else {
           ++unmatched_truth;
         }
@@ -544,7 +401,11 @@ int main(int argc, char** argv) {
       const double duration = static_cast<std::uint64_t>(n) * cfg.tick_us == rel_last
                                   ? static_cast<double>(n) * (1.0 / observer_rate_hz)
                                   : static_cast<double>(rel_last) * 1e-6;
-      summary = scorer->finish(duration, samples > 0 ? samples - 1 : 0, wall_s);
+      summary = base;
+      summary->duration_s = duration;
+      summary->observer_steps = samples > 0 ? samples - 1 : 0;
+      summary->wall_time_s = wall_s;
+      scorer->finish(*summary);
       if (!summary_path.empty()) harness::write_summary_json(summary_path, *summary);
     }
 
@@ -577,7 +438,7 @@ int main(int argc, char** argv) {
     j["wall_time_s"] = wall_s;
     j["speed_x_realtime"] = speed;
     j["truth_rows"] = truth.size();
-    j["scored_outputs"] = scorer ? scorer->scored() : 0;
+    j["scored_outputs"] = scorer ? scorer->fresh_estimates() : 0;
     j["outputs_without_truth"] = unmatched_truth;
     nlohmann::ordered_json e;
     e["frames_received"] = ec.frames_received;
@@ -590,6 +451,7 @@ int main(int argc, char** argv) {
     e["receive_budget_hits"] = ec.receive_budget_hits;
     e["missed_periods"] = ec.missed_periods;
     e["stuck_detections"] = ec.stuck_detections;
+    e["stale_frames"] = ec.stale_frames;
     e["observer_steps"] = ec.observer_steps;
     e["observer_restarts"] = ec.observer_restarts;
     e["frames_sent"] = ec.frames_sent;
@@ -618,7 +480,7 @@ int main(int argc, char** argv) {
                  ec.missed_periods, app->converged() ? "converged" : "not converged");
       if (summary) {
         const auto& s = *summary;
-        fmt::print("  scored {} outputs against {} truth rows ({} without a truth row)\n", scorer->scored(), truth.size(),
+        fmt::print("  scored {} outputs against {} truth rows ({} without a truth row)\n", scorer->fresh_estimates(), truth.size(),
                    unmatched_truth);
         fmt::print("  wheel load RMS error % (after {:.2f} s): {:.2f} {:.2f} / {:.2f} {:.2f} / {:.2f} {:.2f}; LTR RMS {:.4f}\n",
                    s.metrics_start_s, s.wheel_load_rms_error_pct[0], s.wheel_load_rms_error_pct[1],

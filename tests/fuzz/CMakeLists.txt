@@ -70,12 +70,12 @@ set(road_sources ${src}/host_sim/road/src/road_profile.cpp ${src}/host_sim/road/
     ${src}/host_sim/road/src/profile_csv.cpp ${src}/host_sim/road/src/band_psd.cpp)
 wheelload_add_fuzzer(NAME road_csv MAX_LEN 4096
   SOURCES ${road_sources}
-  INCLUDES ${src}/host_sim/road/include)
+  INCLUDES ${src}/host_sim/road/include ${src}/host_sim/common/include)
 
 # parse_scenario and the scenario.json round trip.
 wheelload_add_fuzzer(NAME scenario MAX_LEN 4096
   SOURCES ${src}/host_sim/scenario/src/scenario.cpp ${road_sources}
-  INCLUDES ${src}/host_sim/scenario/include ${src}/host_sim/road/include
+  INCLUDES ${src}/host_sim/scenario/include ${src}/host_sim/road/include ${src}/host_sim/common/include
   LIBS nlohmann_json::nlohmann_json)
 
 # The firmware application (EcuApp<float>, header-only) over the in-memory bus.

@@ -17,7 +17,7 @@ add_test(NAME protocol_dbc_current COMMAND wheelload-dbc --dbc --check ${WHEELLO
 add_test(NAME protocol_docs_current COMMAND wheelload-dbc --markdown --check ${WHEELLOAD_FRAMES_MD})
 
 add_executable(protocol_encode_samples encode_samples.cpp)
-target_link_libraries(protocol_encode_samples PRIVATE wheelload::protocol)
+target_link_libraries(protocol_encode_samples PRIVATE wheelload::protocol wheelload::host_common)
 wheelload_warnings(protocol_encode_samples)
 
 # python-can is packaged for Debian's interpreter only (facts.md section 4): not the python3 on PATH.

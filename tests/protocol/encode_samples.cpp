@@ -22,25 +22,18 @@
 
 #include "wheelload/protocol/codec.hpp"
 #include "wheelload/protocol/j1939.hpp"
+#include "wheelload/common/rng.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
 namespace {
 
 namespace wp = wheelload::protocol;
 
-/// splitmix64: deterministic on every platform (std::uniform_real_distribution is not).
+/// Uniform in [lo, hi) from the host's deterministic generator (std::uniform_real_distribution
+/// differs between standard libraries).
 struct Rng {
-  std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) {
-    const double u = static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0);  // [0, 1)
-    return lo + (hi - lo) * u;
-  }
+  wheelload::common::Rng gen;
+  double uniform(double lo, double hi) { return lo + (hi - lo) * gen.uniform(); }
 };
 
 const char* status_name(wp::SignalStatus s) {
@@ -120,7 +113,7 @@ int main(int argc, char** argv) {
   }
   std::fprintf(w.csv, "frame,id,message,signal,kind,requested,expected_status,codec_raw,codec_value,codec_status,scale\n");
 
-  Rng rng{0x5EED0F'1939ull};
+  Rng rng{wheelload::common::Rng(0x5EED0F'1939ull)};
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {

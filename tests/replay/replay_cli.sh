@@ -91,8 +91,8 @@ extra = [k for k in rep if k not in sim]
 for k in bad:
     print("  %s: wheelload-sim %r, wheelload-replay %r" % (k, sim[k], rep.get(k)))
 if bad or extra:
-    sys.exit("FAIL: the replay's summary differs from wheelload-sim's in %s%s (the Scorer in "
-             "host_sim/tools/wheelload_replay.cpp must follow harness::run)" % (bad, "; extra keys %s" % extra if extra else ""))
+    sys.exit("FAIL: the replay's summary differs from wheelload-sim's in %s%s (both score with "
+             "harness::Scorer: look at what wheelload-replay feeds it)" % (bad, "; extra keys %s" % extra if extra else ""))
 print("summary.json identical to wheelload-sim's in all %d keys but estimator and wall_time_s" % (len(sim) - 2))
 PY
   ;;

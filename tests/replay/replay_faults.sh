@@ -147,6 +147,9 @@ csv_check burst 'any(r["loads_valid"] == "1" for r in rows if 1.7 <= r["t"] < 2.
 # docs/robustness.md)
 run_replay duplicated
 [ "$(stat duplicated ecu rejected_total)" -eq 0 ] || fail "duplicated: frames rejected"
+# every repeated road line (500 in the 0.5 s) is told by its sample counter and ignored
+[ "$(stat duplicated ecu stale_frames)" -eq 500 ] || fail "duplicated: $(stat duplicated ecu stale_frames) stale road frames, expected 500"
+[ "$(stat clean ecu stale_frames)" -eq 0 ] || fail "clean: $(stat clean ecu stale_frames) stale road frames"
 csv_check duplicated 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5)' "loads flagged"
 
 # reordered lines: the stamps that go back are counted, nothing is rejected, the loads stay valid

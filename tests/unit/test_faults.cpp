@@ -24,8 +24,10 @@
 #include <vector>
 
 #include "wheelload/app/ecu_app.hpp"
+#include "wheelload/common/rng.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 #include "wheelload/protocol/codec.hpp"
@@ -46,21 +48,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ------------------------------------------------------------------ the run and its faults
 
-/// A deterministic generator (splitmix64): the same faults on every machine and compiler.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-
- private:
-  std::uint64_t s_;
-};
+/// The host's deterministic generator: the same faults on every machine and compiler.
+using Rng = wheelload::common::Rng;
 
 /// What a test does to the bus and to the ECU's loop.
 struct Faults {
@@ -143,7 +132,7 @@ class FaultyBusEcu final : public wh::Estimator {
     st.counters = app_.counters();
     st.rx_overflow = hub_.node(kEcu).counters().dropped_frames;
     steps_.push_back(st);
-    return estimate_from(report_, report_.load_frames != before);
+    return wh::estimate_from_report(report_, report_.load_frames != before);
   }
   void update(const wh::SensorSample&, double) override {}
   int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
@@ -194,21 +183,6 @@ class FaultyBusEcu final : public wh::Estimator {
       tx.send(f);
       ++flood_n_;
     }
-  }
-
-  static wh::Estimate estimate_from(const wh::EcuReport& r, bool fresh) {
-    wh::Estimate e;
-    e.fresh = fresh;
-    e.valid = r.loads_valid && r.state_valid;
-    const auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
-    for (int i = 0; i < 8; ++i) {
-      e.q[i] = finite(r.q[static_cast<std::size_t>(i)]);
-      e.qd[i] = finite(r.qd[static_cast<std::size_t>(i)]);
-    }
-    for (int i = 0; i < 6; ++i) e.loads.load_N[i] = finite(r.load_N[static_cast<std::size_t>(i)]);
-    for (int j = 0; j < 3; ++j) e.loads.axle_ltr[j] = finite(r.axle_ltr[static_cast<std::size_t>(j)]);
-    e.loads.vehicle_ltr = finite(r.vehicle_ltr);
-    return e;
   }
 
   Faults faults_;
@@ -870,18 +844,28 @@ TEST(BusFaults, ReorderedFramesCostBoundedAccuracyAndAreNotFlagged) {
   Faults f;
   f.filter = [&rng](double t, CanFrame&) {
     FaultDecision d;
-    if (in_window(t) && rng.uniform() < 0.10) d.delay_us = 500 + rng.next() % 2001;
+    if (in_window(t) && rng.uniform() < 0.10) d.delay_us = 500 + rng.next_u64() % 2001;
     return d;
   };
   const auto run = run_with(f);
-  // THEN (the suspension frames carry no sequence number, so the firmware cannot see the order)
-  // the step that gets an old frame last uses a sample 1-2 ms old: the loads stay valid, the
-  // error within a margin of the fault-free run's, and the estimate joins it after the fault
+  // THEN (the suspension frames carry no sequence number, so the firmware cannot see their
+  // order) the step that gets an old frame last uses a sample 1-2 ms old: the loads stay valid,
+  // the error within a margin of the fault-free run's, and the estimate joins it after the fault.
+  // A road preview frame overtaken by a newer one is told by its sample counter and ignored
+  // (counted): written at the present distance, its old elevation would ride under every axle
+  // for the 0.43 s the road takes from the preview point to the last axle
   expect_finite_and_never_grossly_wrong(*run);
   EXPECT_EQ(availability(*run, 1.0, 4.5), 1.0);
   EXPECT_EQ(run->steps.back().counters.rejected_total(), 0u);
+  EXPECT_GT(run->steps.back().counters.stale_frames, 0u);
+  EXPECT_EQ(run->reference->steps.back().counters.stale_frames, 0u);
   EXPECT_LE(rms_error(*run, kFaultStart_s, kFaultEnd_s), tolerable_rms(rms_error(*run->reference, kFaultStart_s, kFaultEnd_s)));
-  EXPECT_LE(agrees_with_clean_from(*run, kFaultEnd_s, kAgree), kFaultEnd_s + kReconverge_s);
+  const double agree = agrees_with_clean_from(*run, kFaultEnd_s, kAgree);
+  EXPECT_LE(agree, kFaultEnd_s + kReconverge_s);
+  std::cout << "[ reordered ] " << run->steps.back().counters.stale_frames << " stale road frames ignored; error RMS "
+            << 100.0 * rms_error(*run, kFaultStart_s, kFaultEnd_s) << " % (fault-free "
+            << 100.0 * rms_error(*run->reference, kFaultStart_s, kFaultEnd_s) << " %); with the fault-free run "
+            << std::lround(1e3 * (agree - kFaultEnd_s)) << " ms after the fault\n";
 }
 
 TEST(BusFaults, AFloodOfOtherTrafficAtFullBusLoadChangesNothing) {
@@ -934,7 +918,7 @@ TEST(BusFaults, ClockJitterChangesNothingButTheMissedPeriodCount) {
   // to 1.6 periods apart)
   Rng rng(30);
   Faults f;
-  f.tick_offset_us = [&rng](long long) { return static_cast<long>(rng.next() % 601) - 300; };
+  f.tick_offset_us = [&rng](long long) { return static_cast<long>(rng.next_u64() % 601) - 300; };
   const auto run = run_with(f);
   // THEN no period counts as missed (the count is against a schedule that follows the loop's
   // mean phase, not from tick to tick), no input times out, and the estimates are those of the
@@ -948,7 +932,7 @@ TEST(BusFaults, ClockJitterChangesNothingButTheMissedPeriodCount) {
   // that counted a false miss and the one after it read the road one period apart)
   Rng wide(31);
   Faults g;
-  g.tick_offset_us = [&wide](long long) { return static_cast<long>(wide.next() % 901) - 450; };
+  g.tick_offset_us = [&wide](long long) { return static_cast<long>(wide.next_u64() % 901) - 450; };
   const auto jittery = run_with(g);
   EXPECT_EQ(availability(*jittery, 1.0, 4.5), 1.0);
   expect_finite_and_never_grossly_wrong(*jittery);
@@ -972,7 +956,7 @@ Faults missed_periods() {
     if (k >= 2500 && k < 2505) return true;
     return rng->uniform() < 0.02;
   };
-  f.tick_offset_us = [jitter](long long) { return static_cast<long>(jitter->next() % 401) - 200; };
+  f.tick_offset_us = [jitter](long long) { return static_cast<long>(jitter->next_u64() % 401) - 200; };
   return f;
 }
 

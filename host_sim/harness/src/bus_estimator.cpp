@@ -10,6 +10,7 @@
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
 #include "wheelload/harness/record_bus.hpp"
+#include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/simulation.hpp"
 
 namespace wheelload::harness {
@@ -44,20 +45,6 @@ void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10
   put(protocol::kMsgSuspensionB, b);
 }
 
-Estimate estimate_from(const EcuReport& r, bool fresh) {
-  Estimate e;
-  e.fresh = fresh;
-  e.valid = r.loads_valid && r.state_valid;
-  for (int i = 0; i < 8; ++i) {
-    e.q[i] = std::isfinite(r.q[i]) ? r.q[i] : 0.0;
-    e.qd[i] = std::isfinite(r.qd[i]) ? r.qd[i] : 0.0;
-  }
-  for (int i = 0; i < 6; ++i) e.loads.load_N[i] = std::isfinite(r.load_N[i]) ? r.load_N[i] : 0.0;
-  for (int j = 0; j < 3; ++j) e.loads.axle_ltr[j] = std::isfinite(r.axle_ltr[j]) ? r.axle_ltr[j] : 0.0;
-  e.loads.vehicle_ltr = std::isfinite(r.vehicle_ltr) ? r.vehicle_ltr : 0.0;
-  return e;
-}
-
 long long steps_per_10ms(const scenario::Scenario& s) {
   return std::max(1LL, static_cast<long long>(std::llround(0.01 * s.observer.rate_hz)));
 }
@@ -79,7 +66,7 @@ class InProcessEcuEstimator final : public Estimator {
     const long before = report_.load_frames;
     hal::CanFrame f;
     while (hub_.node(kHarness).receive(f) == hal::CanStatus::kOk) absorb_ecu_frame(f, report_);
-    return estimate_from(report_, report_.load_frames != before);
+    return estimate_from_report(report_, report_.load_frames != before);
   }
   void update(const SensorSample&, double) override {}
   int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
@@ -133,7 +120,7 @@ class RemoteEcuEstimator final : public Estimator {
       std::this_thread::yield();
     }
     const bool answered = report_.load_frames != before && report_.answered_sample == static_cast<int>(now.step % 250);
-    return estimate_from(report_, answered);
+    return estimate_from_report(report_, answered);
   }
   void update(const SensorSample&, double) override {}
   int report_every_steps() const override { return static_cast<int>(steps_10ms_); }

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -12,7 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "wheelload/harness/rng.hpp"
+#include "wheelload/common/rng.hpp"
+#include "wheelload/harness/scorer.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/plant/plant.hpp"
 #include "wheelload/road/road_profile.hpp"
@@ -115,7 +115,7 @@ class Sensors {
 
  private:
   scenario::SensorSpec spec_;
-  Rng rng_;
+  common::Rng rng_;
 };
 
 road::RoadProfile build_road(const scenario::Scenario& s, const observer::VehicleParams& p) {
@@ -143,51 +143,6 @@ road::RoadProfile build_road(const scenario::Scenario& s, const observer::Vehicl
   for (const auto& e : s.road.events) road::add_event(profile, e);
   return profile;
 }
-
-struct RunningRms {
-  double sum_sq = 0.0;
-  long long n = 0;
-  double max_abs = 0.0;
-  void add(double e) {
-    sum_sq += e * e;
-    ++n;
-    max_abs = std::max(max_abs, std::abs(e));
-  }
-  double rms() const { return n > 0 ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0; }
-};
-
-// ---------------------------------------------------------------- chattering
-// RMS of the high-pass part of a sampled 8-vector: each sample minus the centred moving average
-// of the 2 half + 1 samples around it (Summary::chattering_rms). A gap restarts the window.
-class HighPassRms {
- public:
-  explicit HighPassRms(int half) : half_(static_cast<std::size_t>(half)) {}
-  void add(const Vec8& x) {
-    std::array<double, 8> v{};
-    for (int i = 0; i < 8; ++i) v[static_cast<std::size_t>(i)] = x[i];
-    window_.push_back(v);
-    if (window_.size() < 2 * half_ + 1) return;
-    const std::array<double, 8>& centre = window_[half_];
-    for (std::size_t i = 0; i < 8; ++i) {
-      double mean = 0.0;
-      for (const auto& w : window_) mean += w[i];
-      mean /= static_cast<double>(window_.size());
-      hp_[i].add(centre[i] - mean);
-    }
-    window_.pop_front();
-  }
-  void gap() { window_.clear(); }
-  std::array<double, 8> rms() const {
-    std::array<double, 8> r{};
-    for (std::size_t i = 0; i < 8; ++i) r[i] = hp_[i].rms();
-    return r;
-  }
-
- private:
-  std::size_t half_;
-  std::deque<std::array<double, 8>> window_;
-  RunningRms hp_[8];
-};
 
 }  // namespace
 
@@ -259,13 +214,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   for (int i = 0; i < kWheelCount; ++i) sum.static_load_N[i] = reference.static_load_N(i);
   result.rows.reserve(static_cast<std::size_t>(steps / output_every + 2));
 
-  RunningRms load_err[6], direct_err[6], axle_ltr_err[3], ltr_err, q_err[8], qd_err[8];
-  // Chattering over 20 ms of fresh estimates (at the estimator's report period).
-  const int chatter_half = std::max(1, static_cast<int>(std::lround(0.010 / (dt * estimator.report_every_steps()))));
-  HighPassRms chatter_est(chatter_half), chatter_true(chatter_half);
-  double last_outside_s = 0.0;
-  bool ever_outside = false, have_estimate = false;
-  long long fresh_after_start = 0, valid_after_start = 0;
+  // Scored on the estimator's fresh estimates, one every report period (Scorer ignores the rest).
+  Scorer scorer(sum.noise_band, s.metrics_start_s, dt * static_cast<double>(estimator.report_every_steps()));
   SensorSample sample;
   auto last_wall = wall_start;
 
@@ -299,22 +249,6 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     if (k == 0) estimator.start(sample);
 
     const Estimate est = estimator.estimate(sample);
-    const bool scored = est.fresh && est.valid;
-    if (scored && !have_estimate) {
-      have_estimate = true;
-      sum.first_estimate_s = t;
-    }
-    const Vec8 x1_err = truth.measured_q - est.q;
-    for (int i = 0; i < 8 && scored; ++i) {
-      if (std::abs(x1_err[i]) > sum.noise_band[i]) {
-        last_outside_s = t;
-        ever_outside = true;
-      }
-    }
-    if (est.fresh && t >= s.metrics_start_s - 1e-12) {
-      ++fresh_after_start;
-      if (est.valid) ++valid_after_start;
-    }
     Model8::Inputs direct_in;
     direct_in.road_m = in.road_m;
     const auto direct = observer::estimate_loads(reference, sample.y, Vec8::Zero().eval(), direct_in);
@@ -324,28 +258,17 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     std::array<double, 3> axle_true{};
     for (int j = 0; j < 3; ++j) axle_true[j] = observer::load_transfer_ratio(truth.load_N[2 * j], truth.load_N[2 * j + 1]);
 
-    if (scored && t >= s.metrics_start_s - 1e-12) {
-      ++sum.scored_samples;
+    if (est.fresh) {
+      ScoringTruth scoring_truth;
+      scoring_truth.q = truth.measured_q;
+      scoring_truth.qd = truth.measured_qd;
       for (int i = 0; i < kWheelCount; ++i) {
-        load_err[i].add(est.loads.load_N[i] - truth.load_N[i]);
-        direct_err[i].add(direct.load_N[i] - truth.load_N[i]);
+        scoring_truth.load_N[i] = truth.load_N[i];
+        scoring_truth.direct_load_N[i] = direct.load_N[i];
       }
-      for (int j = 0; j < 3; ++j) axle_ltr_err[j].add(est.loads.axle_ltr[j] - axle_true[j]);
-      ltr_err.add(est.loads.vehicle_ltr - ltr_true);
-      sum.ltr_true_max_abs = std::max(sum.ltr_true_max_abs, std::abs(ltr_true));
-      for (int i = 0; i < 8; ++i) {
-        q_err[i].add(x1_err[i]);
-        qd_err[i].add(truth.measured_qd[i] - est.qd[i]);
-      }
-    }
-    if (est.fresh && t >= s.metrics_start_s - 1e-12) {
-      if (est.valid) {
-        chatter_est.add(est.qd);
-        chatter_true.add(truth.measured_qd);
-      } else {
-        chatter_est.gap();
-        chatter_true.gap();
-      }
+      scoring_truth.axle_ltr = axle_true;
+      scoring_truth.vehicle_ltr = ltr_true;
+      scorer.add(t, est, scoring_truth);
     }
 
     if (k % output_every == 0 && est.fresh) {
@@ -388,32 +311,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     }
   }
 
-  for (int i = 0; i < kWheelCount; ++i) {
-    sum.wheel_load_rms_error_N[i] = load_err[i].rms();
-    sum.wheel_load_max_abs_error_N[i] = load_err[i].max_abs;
-    sum.wheel_load_rms_error_pct[i] = 100.0 * load_err[i].rms() / sum.static_load_N[i];
-    sum.direct_load_rms_error_pct[i] = 100.0 * direct_err[i].rms() / sum.static_load_N[i];
-  }
-  for (int j = 0; j < 3; ++j) sum.axle_ltr_rms_error[j] = axle_ltr_err[j].rms();
-  sum.ltr_rms_error = ltr_err.rms();
-  sum.ltr_max_abs_error = ltr_err.max_abs;
-  for (int i = 0; i < 8; ++i) {
-    sum.state_rms_error[i] = q_err[i].rms();
-    sum.rate_rms_error[i] = qd_err[i].rms();
-  }
-  sum.chattering_rms = chatter_est.rms();
-  sum.chattering_rms_true = chatter_true.rms();
-  // Converged from the first sample after the last excursion, counted from the first estimate;
-  // never, if it was outside the band at the end (or never gave an estimate).
-  const double out_step = dt * static_cast<double>(estimator.report_every_steps());
-  if (!have_estimate) {
-    sum.convergence_time_s = -1.0;
-  } else if (!ever_outside) {
-    sum.convergence_time_s = 0.0;
-  } else {
-    sum.convergence_time_s = last_outside_s >= sum.duration_s - out_step * 0.5 ? -1.0 : last_outside_s + out_step - sum.first_estimate_s;
-  }
-  sum.estimate_availability = fresh_after_start > 0 ? static_cast<double>(valid_after_start) / static_cast<double>(fresh_after_start) : 0.0;
+  scorer.finish(sum);  // after duration_s and static_load_N, which it reads
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }

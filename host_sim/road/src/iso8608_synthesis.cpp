@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "road_internal.hpp"
+#include "wheelload/common/rng.hpp"
 #include "wheelload/road/road_profile.hpp"
 
 namespace wheelload::road {
@@ -47,41 +48,6 @@ constexpr double kN0Cpm = 0.1;                 // ISO 8608 reference spatial fre
 constexpr double kCoherenceLengthM = 0.8;      // see the coherence note above
 constexpr std::size_t kReseedInterval = 1024;  // exact cos/sin every this many points
 constexpr std::size_t kLanes = 8;              // components advanced side by side
-
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-/// xoshiro256** (Blackman & Vigna), seeded from a single 64-bit seed through splitmix64 as
-/// its authors recommend, so seeds 0, 1, 2 ... give unrelated streams.
-class Xoshiro256 {
- public:
-  explicit Xoshiro256(std::uint64_t seed) {
-    for (auto& word : s_) word = splitmix64(seed);
-  }
-
-  std::uint64_t next() {
-    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-
-  /// Uniform in [0, 1) with 53 random bits: exact, no implementation-defined distribution.
-  double uniform01() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-
- private:
-  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-  std::array<std::uint64_t, 4> s_{};
-};
 
 void check_settings(const Iso8608Settings& s) {
   const std::string prefix = "Iso8608Settings.";
@@ -130,10 +96,10 @@ RoadProfile make_iso8608_profile(const Iso8608Settings& settings) {
 
   // Phases: all left phases first, then all right ones, so the left track of a seed does not
   // change when the coherence model does.
-  Xoshiro256 rng(settings.seed);
+  common::Rng rng(settings.seed);
   std::vector<double> phi(n_comp), psi(n_comp);
-  for (auto& p : phi) p = kTwoPi * rng.uniform01();
-  for (auto& p : psi) p = kTwoPi * rng.uniform01();
+  for (auto& p : phi) p = kTwoPi * rng.uniform();
+  for (auto& p : psi) p = kTwoPi * rng.uniform();
 
   // Per component: frequency, per-step rotation and the four coefficients that turn the
   // running phasor (cos theta, sin theta), theta = 2 pi n x, into both track contributions:

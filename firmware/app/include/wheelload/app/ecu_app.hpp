@@ -120,6 +120,7 @@ struct EcuCounters {
   std::uint32_t receive_budget_hits = 0;  ///< receive() stopped at its frame budget (flood)
   std::uint32_t missed_periods = 0;
   std::uint32_t stuck_detections = 0;  ///< times a measured coordinate was found frozen while moving
+  std::uint32_t stale_frames = 0;  ///< road frames not newer than the last by their sample counter (ignored)
   std::uint32_t observer_steps = 0;
   std::uint32_t observer_restarts = 0;
   std::uint32_t observer_rejected_steps = 0;
@@ -395,7 +396,8 @@ class EcuApp {
       }
       case protocol::kMsgRoadPreview: {
         S v[2];
-        if (config_.road_mode == RoadMode::kPreview && decode_first(msg, 2, f.data, v)) {
+        if (config_.road_mode == RoadMode::kPreview && !stale(msg.signals[2], f.data, preview_rx_, now_us) &&
+            decode_first(msg, 2, f.data, v)) {
           preview_[0] = v[0];
           preview_[1] = v[1];
           preview_rx_ = now_us;
@@ -408,7 +410,8 @@ class EcuApp {
         if (config_.road_mode == RoadMode::kPerWheel && decode_all(msg, f.data, &wheel_road_[0])) road_a_rx_ = now_us;
         break;
       case protocol::kMsgRoadWheelB:
-        if (config_.road_mode == RoadMode::kPerWheel && decode_first(msg, 2, f.data, &wheel_road_[4])) {
+        if (config_.road_mode == RoadMode::kPerWheel && !stale(msg.signals[2], f.data, road_b_rx_, now_us) &&
+            decode_first(msg, 2, f.data, &wheel_road_[4])) {
           road_b_rx_ = now_us;
           take_counter(msg.signals[2], f.data);
         }
@@ -445,7 +448,22 @@ class EcuApp {
     const auto d = protocol::decode_signal<S>(sig, data);
     if (d.status == protocol::SignalStatus::kValid) {
       pending_counter_ = static_cast<std::int16_t>(d.value);
+      road_counter_ = pending_counter_;
     }
+  }
+  // A road frame whose sample counter is the last one's or older (a repeated or overtaken
+  // frame) would write an old elevation at the present distance: the road under every axle
+  // would carry it until it had passed under the last one. Judged only while the road input is
+  // fresh: after a silence the counter may be anywhere. Without a counter nothing is stale.
+  bool stale(const protocol::SignalDef& sig, const std::uint8_t* data, std::uint64_t last_rx_us, std::uint64_t now_us) {
+    if (road_counter_ < 0 || !fresh(last_rx_us, config_.road_timeout_us, now_us)) return false;
+    const auto d = protocol::decode_signal<S>(sig, data);
+    if (d.status != protocol::SignalStatus::kValid) return false;
+    std::int32_t ahead = static_cast<std::int32_t>(d.value) - road_counter_;
+    if (ahead < 0) ahead += kSampleCounterModulo;
+    if (ahead != 0 && ahead < kSampleCounterModulo / 2) return false;
+    ++counters_.stale_frames;
+    return true;
   }
   bool decode_one(const protocol::SignalDef& sig, const std::uint8_t* data, S& out) {
     const auto d = protocol::decode_signal<S>(sig, data);
@@ -617,6 +635,7 @@ class EcuApp {
   S preview_[2] = {S(0), S(0)};
   bool preview_pending_ = false;
   std::int16_t pending_counter_ = -1, sample_counter_ = -1;
+  std::int16_t road_counter_ = -1;  ///< the newest road frame's sample counter (-1: none yet)
   S wheel_road_[observer::kWheelCount] = {};
   S previous_road_[observer::kWheelCount] = {};
   bool have_previous_road_ = false;

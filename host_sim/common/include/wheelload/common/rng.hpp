@@ -1,10 +1,12 @@
 #pragma once
-/// A small deterministic random source for the simulator: the same seed gives the same
+/// The one deterministic random source of the host side (road synthesis, sensor noise, the
+/// tests' faults and samples): xoshiro256** (Blackman & Vigna) seeded through splitmix64 as its
+/// authors recommend, so seeds 0, 1, 2 ... give unrelated streams. The same seed gives the same
 /// numbers on every compiler and platform (std:: distributions do not promise that).
 #include <cmath>
 #include <cstdint>
 
-namespace wheelload::harness {
+namespace wheelload::common {
 
 class Rng {
  public:
@@ -29,7 +31,7 @@ class Rng {
     s_[3] = rotl(s_[3], 45);
     return result;
   }
-  /// Uniform in [0, 1) with 53 random bits.
+  /// Uniform in [0, 1) with 53 random bits: exact, no implementation-defined distribution.
   double uniform() { return static_cast<double>(next_u64() >> 11) * (1.0 / 9007199254740992.0); }
   /// Standard normal (Box-Muller; the second value of each pair is kept for the next call).
   double normal() {
@@ -53,4 +55,4 @@ class Rng {
   bool has_spare_ = false;
 };
 
-}  // namespace wheelload::harness
+}  // namespace wheelload::common
