@@ -11,6 +11,12 @@
 ///   step(now)    one observer period: loads for this instant from the state predicted at the
 ///                last step (latency: at most one period), then the observer step with this
 ///                sample, then the frames that are due.
+///
+/// The loads are sent as "not available" whenever the estimate cannot be vouched for: an input
+/// timed out, a measured coordinate frozen while moving (stuck sensor), the road under an axle
+/// unknown, or a configuration config_problem() refuses. The status frame says which, at its
+/// period and at once when a flag changes. Late steps advance the road by the periods really
+/// elapsed (see periods_since_last_step()).
 #include <cmath>
 #include <cstdint>
 
