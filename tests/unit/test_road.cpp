@@ -676,3 +676,30 @@ TEST(BandPsd, RejectsBandsOutsideTheGrid) {
   EXPECT_THROW(wr::band_psd_m3(track, 0.01, 0.0, 0.4), wr::ProfileError);
   EXPECT_THROW(wr::band_psd_m3(track, 0.01, 0.0001, 0.0002), wr::ProfileError);  // < 1 bin
 }
+
+TEST(ProfileCsv, AnElevationBeyondAnyRoadNamesFileLineAndColumn) {
+  // A road profile is in metres: 1e200 (finite) drove the plant to NaN; 1500 is kilometres off.
+  TempDir dir;
+  const std::string bump = dir.write("bump.csv", "distance_m,left_m,right_m\n0,0,0\n1,1e200,0\n2,0,0\n");
+  expect_contains(csv_error(bump), {bump + ":3:", "'left_m'", "1e200", "outside"});
+  const std::string high = dir.write("high.csv", "distance_m,left_m,right_m\n0,0,0\n1,0,-1500\n2,0,0\n");
+  expect_contains(csv_error(high), {high + ":3:", "'right_m'", "-1500"});
+  // while a long climb's grade is fine
+  const std::string climb = dir.write("climb.csv", "distance_m,left_m,right_m\n0,0,0\n5000,250,250\n");
+  EXPECT_EQ(csv_error(climb), "");
+}
+
+TEST(ProfileCsv, AMistypedDistanceFarBeyondTheOthersNamesItsLine) {
+  // GIVEN a 1 cm profile with 3.833329 typed as 333329 (a 333 km jump: 33 million points)
+  TempDir dir;
+  std::string text = "distance_m,left_m,right_m\n";
+  for (int i = 0; i < 300; ++i) text += std::to_string(i * 0.01 + (i >= 200 ? 333325.0 : 0.0)) + ",0,0\n";
+  const std::string typo = dir.write("typo.csv", text);
+  // THEN the reader refuses it, naming the row where the distance jumps
+  expect_contains(csv_error(typo), {typo + ":202:", "'distance_m'", "median step", "mistyped"});
+  // AND a profile whose spacing merely changes (1 cm, then 1 m) is read
+  std::string coarse = "distance_m,left_m,right_m\n";
+  for (int i = 0; i < 100; ++i) coarse += std::to_string(i * 0.01) + ",0,0\n";
+  for (int i = 1; i <= 100; ++i) coarse += std::to_string(0.99 + i * 1.0) + ",0,0\n";
+  EXPECT_EQ(csv_error(dir.write("coarse.csv", coarse)), "");
+}

@@ -31,6 +31,11 @@ constexpr double kUniformTolerance = 1e-6;
 // below it; 1e200 m (found by hand against the fuzz target's checks) drove the plant to NaN.
 constexpr double kMaxElevation_m = 1000.0;
 
+// A step between two rows larger than this many median steps, and than kMinSuspectStep_m, is
+// taken for a mistyped distance (a real profile with a gap that long is not a road profile).
+constexpr double kMaxStepOverMedian = 1000.0;
+constexpr double kMinSuspectStep_m = 10.0;
+
 constexpr const char* kColumnNames[3] = {"distance_m", "left_m", "right_m"};
 
 std::string_view trim(std::string_view text) {
@@ -107,6 +112,7 @@ RoadProfile read_profile_csv(const std::string& path) {
   bool have_header = false;
   std::size_t line_no = 0;
   std::size_t previous_row_line = 0;
+  std::vector<std::size_t> row_line;  // the file line of each data row, for messages
 
   std::string_view rest(content);
   while (!rest.empty()) {
@@ -183,6 +189,7 @@ RoadProfile read_profile_csv(const std::string& path) {
     distance_m.push_back(d);
     left_m.push_back(l);
     right_m.push_back(r);
+    row_line.push_back(line_no);
     previous_row_line = line_no;
   }
 
@@ -209,6 +216,25 @@ RoadProfile read_profile_csv(const std::string& path) {
   }
   if (uniform) {
     return RoadProfile(first_m, uniform_spacing_m, std::move(left_m), std::move(right_m));
+  }
+
+  // One distance mistyped (333329 for 3.833329) makes a single step far larger than all the
+  // others: a profile hundreds of kilometres long, linearly interpolated over the gap and
+  // resampled at 1 cm (gigabytes) that the simulator would drive without complaint. A step of
+  // more than kMaxStepOverMedian median steps (and more than kMinSuspectStep_m) is refused.
+  if (n >= 3) {
+    std::vector<double> steps(n - 1);
+    for (std::size_t i = 1; i < n; ++i) steps[i - 1] = distance_m[i] - distance_m[i - 1];
+    std::vector<double> sorted = steps;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double median_m = sorted[sorted.size() / 2];
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      if (steps[i] > kMinSuspectStep_m && steps[i] > kMaxStepOverMedian * median_m) {
+        ctx.fail(row_line[i + 1], "column 'distance_m': " + fmt(distance_m[i + 1]) + " is " + fmt(steps[i]) +
+                                      " m after the previous distance, more than " + fmt(kMaxStepOverMedian) +
+                                      " times the median step " + fmt(median_m) + " m (a mistyped distance?)");
+      }
+    }
   }
 
   // Non-uniform: resample by linear interpolation on a grid no coarser than the finest input
