@@ -83,3 +83,9 @@ wheelload_add_fuzzer(NAME app MAX_LEN 4096
   SOURCES ${src}/hal/memory/memory_can_bus.cpp ${src}/host_sim/harness/src/bus_frames.cpp
   INCLUDES ${src}/hal/memory/include ${src}/host_sim/harness/include
   LIBS wheelload::app)
+
+# The firmware application built with an arbitrary EcuConfig, fed a healthy truck's traffic.
+wheelload_add_fuzzer(NAME config MAX_LEN 128
+  SOURCES ${src}/hal/memory/memory_can_bus.cpp ${src}/host_sim/harness/src/bus_frames.cpp
+  INCLUDES ${src}/hal/memory/include ${src}/host_sim/harness/include
+  LIBS wheelload::app)

@@ -10,6 +10,8 @@ Origins (docs/robustness.md):
                        (--timeseries FILE), as distance_m,left_m,right_m, plus format variants
   scenario             scenario.json written by wheelload-sim (--scenario-json FILE), the
                        docs/scenarios.md example, and the scenario fragments of tests/cli
+  config               EcuConfig layouts: the defaults, accepted variants, one refused
+                       configuration per kind of problem
 
 Deterministic: the same inputs give the same files. Usage:
   tests/fuzz/make_seeds.py [--timeseries build/out/timeseries.csv] [--scenario-json build/out/scenario.json]
@@ -225,6 +227,34 @@ def scenario_seeds(scenario_json):
         write(d, name, text)
 
 
+def config_seeds():
+    """EcuConfig layouts for fuzz_config (see its header): the defaults, variants the firmware
+    accepts, and one refused configuration per kind of problem."""
+    d = fresh_dir("config")
+
+    def cfg(tick=1000, budget=48, flags=0, kmh=80, timeouts=(20000, 20000, 50000, 300000), stuck=100000,
+            gap=10000, floats=(15.0, 1.0, 9e-4, 1.5e-3, 9e-4, 2.0, 5.0, 0.0), allowed=None):
+        head = struct.pack("<IHBB4III", tick, budget, flags, kmh, *timeouts, stuck, gap)
+        return head + struct.pack("<8f", *floats) + bytes(allowed if allowed is not None else [1] * len(TABLE_PGNS))
+
+    nan = float("nan")
+    write(d, "defaults", cfg())
+    write(d, "bench-sync-sign", cfg(flags=1 | 2 | 4, kmh=60))
+    write(d, "frozen-sensors", cfg(flags=16, kmh=90))
+    write(d, "stuck-off-fast", cfg(tick=100, stuck=0, floats=(40.0, 0.7, 9e-4, 1.5e-3, 9e-4, 0.5, 0.0, 0.01)))
+    write(d, "slow-200hz", cfg(tick=5000, timeouts=(50000, 50000, 100000, 300000), floats=(10.0, 1.0, 9e-4, 1.5e-3, 9e-4, 2.0, 5.0, 0.0)))
+    write(d, "tick-zero", cfg(tick=0))
+    write(d, "budget-zero", cfg(budget=0))
+    write(d, "timeout-below-tick", cfg(timeouts=(500, 20000, 50000, 300000)))
+    write(d, "bandwidth-nan", cfg(floats=(nan, 1.0, 9e-4, 1.5e-3, 9e-4, 2.0, 5.0, 0.0)))
+    write(d, "bandwidth-50hz-step", cfg(tick=20000))
+    write(d, "damping-high", cfg(floats=(15.0, 10.0, 9e-4, 1.5e-3, 9e-4, 2.0, 5.0, 0.0)))
+    write(d, "band-zero", cfg(floats=(15.0, 1.0, 0.0, 1.5e-3, 9e-4, 2.0, 5.0, 0.0)))
+    write(d, "preview-far", cfg(floats=(15.0, 1.0, 9e-4, 1.5e-3, 9e-4, 30.0, 5.0, 0.0)))
+    write(d, "offset-inf", cfg(floats=(15.0, 1.0, 9e-4, 1.5e-3, 9e-4, 2.0, 5.0, float("inf"))))
+    write(d, "allowed-count-9", cfg(allowed=[9] + [1] * (len(TABLE_PGNS) - 1)))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--timeseries", help="a wheelload-sim timeseries.csv (road under the front wheels)")
@@ -235,6 +265,7 @@ def main():
     codec_seeds(inp, out)
     candump_seeds()
     app_seeds(inp)
+    config_seeds()
     if a.timeseries or not os.path.isdir(os.path.join(HERE, "corpus", "road_csv")):
         road_seeds(a.timeseries)
     if a.scenario_json or not os.path.isdir(os.path.join(HERE, "corpus", "scenario")):

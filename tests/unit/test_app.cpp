@@ -387,6 +387,11 @@ TEST(EcuConfigCheck, EachUnusableFieldIsNamedAndTheDefaultsPass) {
             std::string::npos);
   // a 15 Hz observer stepped at 50 Hz: omega dt = 1.9, beyond what the explicit step can follow
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.tick_us = 20000; }).find("bandwidth_hz"), std::string::npos);
+  // damping 10 at the default 15 Hz and 1 kHz: 2 zeta omega dt = 1.9; the explicit step is still
+  // stable, but one of its modes is z = -0.89: the estimate rings at half the step rate. Damping
+  // 5 (0.94: modes 0.99 and 0.06) is accepted
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.damping = 10.0f; }).find("damping x bandwidth"), std::string::npos);
+  EXPECT_EQ(problem([](wa::EcuConfig& c) { c.damping = 5.0f; }), "");
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.heave_band_m = 0.0f; }).find("heave_band_m"), std::string::npos);
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.preview_distance_m = 30.0f; }).find("preview_distance_m"), std::string::npos);
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.start_offset_roll_rad = INFINITY; }).find("start_offset"), std::string::npos);

@@ -97,10 +97,15 @@ inline const char* config_problem(const EcuConfig& c) {
   for (int m = 0; m < protocol::kMessageCount; ++m) {
     if (c.allowed_count[m] > 4) return "allowed_count above 4 for some message";
   }
-  // The observer is explicit: its bandwidth must stay well below the step rate.
-  if (!finite(c.bandwidth_hz) || c.bandwidth_hz <= 0.0f || 6.2831853f * c.bandwidth_hz * static_cast<float>(c.tick_us) * 1e-6f > 1.0f)
-    return "bandwidth_hz not in (0, rate / (2 pi)]";
+  // The observer's error in its linear boundary layer, stepped as the observer steps (x2 first,
+  // then x1 with the new x2), has the step matrix's determinant 1 - 2 z w dt and trace
+  // 2 - (w dt)^2 - 2 z w dt: stable while 2 z w dt < 2 and (w dt)^2 < 4 - 4 z w dt. Asking
+  // w dt <= 1 and 2 z w dt <= 1 keeps it well inside, and the determinant >= 0: no mode that
+  // flips its sign every step (ringing at half the step rate).
+  const float w_dt = 6.2831853f * c.bandwidth_hz * static_cast<float>(c.tick_us) * 1e-6f;
+  if (!finite(c.bandwidth_hz) || c.bandwidth_hz <= 0.0f || w_dt > 1.0f) return "bandwidth_hz not in (0, rate / (2 pi)]";
   if (!finite(c.damping) || c.damping <= 0.0f || c.damping > 10.0f) return "damping not in (0, 10]";
+  if (2.0f * c.damping * w_dt > 1.0f) return "damping x bandwidth too high for the rate (2 zeta omega dt > 1)";
   if (!finite(c.deflection_band_m) || c.deflection_band_m <= 0.0f) return "deflection_band_m not positive";
   if (!finite(c.heave_band_m) || c.heave_band_m <= 0.0f) return "heave_band_m not positive";
   if (!finite(c.roll_band_rad) || c.roll_band_rad <= 0.0f) return "roll_band_rad not positive";
