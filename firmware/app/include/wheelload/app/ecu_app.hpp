@@ -248,7 +248,7 @@ class EcuApp {
   const char* config_error() const { return config_error_; }
 
  private:
-  // The defaults, with the allow-lists and addresses of `c` where they are usable.
+  // The defaults, with the own address and road mode of `c` (both always usable).
   static EcuConfig safe_config(const EcuConfig& c) {
     EcuConfig d = default_ecu_config();
     d.own_source = c.own_source;
