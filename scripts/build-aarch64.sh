@@ -19,7 +19,7 @@
 # cli, replay, accuracy...: that needs binfmt_misc, which containers do not mount) and the vcan
 # tests (they need a VM).
 #
-# Environment: WHEELLOAD_JOBS (build parallelism, default 1), CMAKE_BUILD_TYPE (default
+# Environment: WHEELLOAD_JOBS (build and test parallelism, default 1), CMAKE_BUILD_TYPE (default
 # RelWithDebInfo). Exits non-zero if the build or a test failed.
 set -euo pipefail
 
@@ -77,7 +77,8 @@ cmake --build "$build" -j"$jobs"
 built=$(date +%s)
 echo "=== aarch64: ctest under qemu-aarch64"
 status=0
-(cd "$build" && ctest --output-on-failure -L '^(unit|protocol)$' --timeout 600) || status=$?
+# One qemu-aarch64 process per test: as many at once as build jobs (the tests share no files).
+(cd "$build" && ctest --output-on-failure -j"$jobs" -L '^(unit|protocol)$' --timeout 600) || status=$?
 file "$build/bin/wheelload-ecu" 2>/dev/null || true
 echo "build-aarch64: build $((built - start)) s, tests $(($(date +%s) - built)) s"
 if [ "$status" -ne 0 ]; then
