@@ -11,6 +11,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "lib"))
+from results_block import replace_block  # noqa: E402
+
 build = sys.argv[1] if len(sys.argv) > 1 else "build"
 doc = sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(__file__), "..", "docs", "results.md")
 sim = os.path.join(build, "bin", "wheelload-sim")
@@ -74,16 +77,5 @@ section = [
     "<!-- END default-scenario -->",
 ]
 
-text = open(doc).read() if os.path.exists(doc) else "# Results\n\n"
-begin = text.find("<!-- BEGIN default-scenario")
-end = text.find("<!-- END default-scenario -->")
-block = "\n".join(section)
-if begin >= 0 and end >= 0:
-    text = text[:begin] + block + text[end + len("<!-- END default-scenario -->"):]
-else:
-    text = text.rstrip("\n") + "\n\n" + block + "\n"
-tmp = doc + ".tmp"
-with open(tmp, "w") as f:
-    f.write(text)
-os.replace(tmp, doc)
+replace_block(doc, "default-scenario", section)
 print("\n".join(section))

@@ -406,27 +406,30 @@ class EcuApp {
         break;
       }
       case protocol::kMsgRoadPreview: {
+        if (config_.road_mode != RoadMode::kPreview) break;
+        const std::int16_t counter = counter_of(msg.signals[2], f.data);
         S v[2];
-        if (config_.road_mode == RoadMode::kPreview && !stale(msg.signals[2], f.data, preview_rx_, now_us) &&
-            decode_first(msg, 2, f.data, v)) {
+        if (!stale(counter, preview_rx_, now_us) && decode_first(msg, 2, f.data, v)) {
           preview_[0] = v[0];
           preview_[1] = v[1];
           preview_rx_ = now_us;
           preview_pending_ = true;
-          take_counter(msg.signals[2], f.data);
+          take_counter(counter);
         }
         break;
       }
       case protocol::kMsgRoadWheelA:
         if (config_.road_mode == RoadMode::kPerWheel && decode_all(msg, f.data, &wheel_road_[0])) road_a_rx_ = now_us;
         break;
-      case protocol::kMsgRoadWheelB:
-        if (config_.road_mode == RoadMode::kPerWheel && !stale(msg.signals[2], f.data, road_b_rx_, now_us) &&
-            decode_first(msg, 2, f.data, &wheel_road_[4])) {
+      case protocol::kMsgRoadWheelB: {
+        if (config_.road_mode != RoadMode::kPerWheel) break;
+        const std::int16_t counter = counter_of(msg.signals[2], f.data);
+        if (!stale(counter, road_b_rx_, now_us) && decode_first(msg, 2, f.data, &wheel_road_[4])) {
           road_b_rx_ = now_us;
-          take_counter(msg.signals[2], f.data);
+          take_counter(counter);
         }
         break;
+      }
       default:
         ++counters_.frames_ignored;
         break;
@@ -454,23 +457,24 @@ class EcuApp {
     for (std::uint8_t k = 0; k < count; ++k) out[k] = tmp[k];
     return true;
   }
-  // The optional rolling sample counter: absent (not available) is fine, garbage is not used.
-  void take_counter(const protocol::SignalDef& sig, const std::uint8_t* data) {
+  // The optional rolling sample counter of a road frame, decoded once per frame: -1 when absent
+  // (not available, which is fine) or unusable (garbage is not used).
+  std::int16_t counter_of(const protocol::SignalDef& sig, const std::uint8_t* data) const {
     const auto d = protocol::decode_signal<S>(sig, data);
-    if (d.status == protocol::SignalStatus::kValid) {
-      pending_counter_ = static_cast<std::int16_t>(d.value);
-      road_counter_ = pending_counter_;
-    }
+    return d.status == protocol::SignalStatus::kValid ? static_cast<std::int16_t>(d.value) : std::int16_t(-1);
+  }
+  void take_counter(std::int16_t counter) {
+    if (counter < 0) return;
+    pending_counter_ = counter;
+    road_counter_ = counter;
   }
   // A road frame whose sample counter is the last one's or older (a repeated or overtaken
   // frame) would write an old elevation at the present distance: the road under every axle
   // would carry it until it had passed under the last one. Judged only while the road input is
   // fresh: after a silence the counter may be anywhere. Without a counter nothing is stale.
-  bool stale(const protocol::SignalDef& sig, const std::uint8_t* data, std::uint64_t last_rx_us, std::uint64_t now_us) {
-    if (road_counter_ < 0 || !fresh(last_rx_us, config_.road_timeout_us, now_us)) return false;
-    const auto d = protocol::decode_signal<S>(sig, data);
-    if (d.status != protocol::SignalStatus::kValid) return false;
-    std::int32_t ahead = static_cast<std::int32_t>(d.value) - road_counter_;
+  bool stale(std::int16_t counter, std::uint64_t last_rx_us, std::uint64_t now_us) {
+    if (counter < 0 || road_counter_ < 0 || !fresh(last_rx_us, config_.road_timeout_us, now_us)) return false;
+    std::int32_t ahead = static_cast<std::int32_t>(counter) - road_counter_;
     if (ahead < 0) ahead += kSampleCounterModulo;
     if (ahead != 0 && ahead < kSampleCounterModulo / 2) return false;
     ++counters_.stale_frames;
