@@ -1,6 +1,7 @@
 # What every command-line tool shares (docs/tools.md): one number-parsing rule, one exit-code
 # scheme, --version, the check that no output overwrites an input, and excerpts of bad input.
 find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
 # The version string: the project version and `git describe`, refreshed on every build (only
 # rewritten when it changes, so nothing relinks for nothing).
 set(wheelload_version_cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
@@ -13,5 +14,5 @@ add_library(wheelload_host_cli STATIC src/numbers.cpp src/tool.cpp src/files.cpp
 add_dependencies(wheelload_host_cli wheelload_version_stamp)
 add_library(wheelload::host_cli ALIAS wheelload_host_cli)
 target_include_directories(wheelload_host_cli PUBLIC include)
-target_link_libraries(wheelload_host_cli PUBLIC CLI11::CLI11 wheelload::host_common)
+target_link_libraries(wheelload_host_cli PUBLIC CLI11::CLI11 wheelload::host_common PRIVATE fmt::fmt)
 wheelload_warnings(wheelload_host_cli)
