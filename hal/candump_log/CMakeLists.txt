@@ -9,6 +9,6 @@ add_library(wheelload_hal_candump_log STATIC
   candump_log_writer.cpp)
 add_library(wheelload::hal_candump_log ALIAS wheelload_hal_candump_log)
 target_include_directories(wheelload_hal_candump_log PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wheelload_hal_candump_log PUBLIC wheelload::hal)
+target_link_libraries(wheelload_hal_candump_log PUBLIC wheelload::hal PRIVATE wheelload::host_common)
 target_compile_features(wheelload_hal_candump_log PUBLIC cxx_std_17)
 wheelload_warnings(wheelload_hal_candump_log)

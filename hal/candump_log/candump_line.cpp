@@ -4,6 +4,8 @@
 #include <cstring>
 #include <limits>
 
+#include "wheelload/common/text.hpp"
+
 namespace wheelload::hal::candump_log {
 namespace {
 
@@ -27,7 +29,8 @@ bool all_hex(std::string_view s) {
   return true;
 }
 
-std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
+// Cut and escaped: a field of a corrupt log may be megabytes of binary.
+std::string quoted(std::string_view s) { return "'" + common::printable_excerpt(s) + "'"; }
 
 // Splits off the next blank-separated field of `rest`.
 std::string_view next_field(std::string_view& rest) {

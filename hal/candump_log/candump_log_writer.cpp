@@ -40,6 +40,11 @@ CandumpLogWriter::CandumpLogWriter(const std::string& path, std::string interfac
 
 CandumpLogWriter::~CandumpLogWriter() { close(); }
 
+void CandumpLogWriter::set_interface(std::string interface) {
+  interface_ = checked_interface(std::move(interface));
+  if (line_buf_.size() < kCandumpLineMax + interface_.size()) line_buf_.resize(kCandumpLineMax + interface_.size(), '\0');
+}
+
 CanStatus CandumpLogWriter::send(const CanFrame& frame) {
   if (closed_) return CanStatus::kClosed;
   const std::uint64_t stamp_us = frame.timestamp_us != 0 ? frame.timestamp_us : now_us_;

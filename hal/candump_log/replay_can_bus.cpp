@@ -27,6 +27,7 @@ CanStatus ReplayCanBus::fill() {
         } else {
           pending_ = record.frame;
           have_pending_ = true;
+          if (first_interface_.empty()) first_interface_ = std::string(record.interface);
           return CanStatus::kOk;
         }
         break;

@@ -17,11 +17,16 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "wheelload/app/ecu_app.hpp"
+#include "wheelload/cli/files.hpp"
+#include "wheelload/cli/numbers.hpp"
+#include "wheelload/cli/tool.hpp"
 #include "wheelload/hal/candump_log/candump_log_reader.hpp"
 #include "wheelload/hal/candump_log/candump_log_writer.hpp"
 #include "wheelload/hal/candump_log/replay_can_bus.hpp"
@@ -40,7 +45,8 @@ using wheelload::hal::CanBus;
 using wheelload::hal::CanFrame;
 using wheelload::hal::CanStatus;
 
-constexpr int kExitStrict = 2;
+namespace cli = wheelload::cli;
+constexpr const char* kTool = "wheelload-replay";
 /// Malformed lines printed as they are met (all are counted).
 constexpr std::size_t kShownErrors = 10;
 /// A timestamp this far behind the latest is a clock step (a logger's clock set back), not a
@@ -129,73 +135,88 @@ wheelload::scenario::Scenario resolve_scenario(const std::string& arg) {
   for (const auto& name : wheelload::scenario::builtin_scenario_names()) {
     if (arg == name) return wheelload::scenario::builtin_scenario(name);
   }
-  if (fs::exists(arg)) return wheelload::scenario::load_scenario_file(arg);
-  return wheelload::scenario::builtin_scenario(arg);  // throws, listing the built-in names
-}
-
-// The interface of the first classic frame of the log (the name the output log carries).
-std::string first_interface(const std::string& path, const std::string& filter) {
-  cl::CandumpLogReader reader(path);
-  cl::CandumpRecord rec;
-  for (;;) {
-    const auto n = reader.next(rec);
-    if (n == cl::CandumpLogReader::Next::kEnd) return "";
-    if (n == cl::CandumpLogReader::Next::kFrame && !rec.fd && (filter.empty() || rec.interface == filter)) {
-      return std::string(rec.interface);
-    }
+  if (fs::exists(arg)) {
+    cli::require_input_file({"--scenario", arg});
+    return wheelload::scenario::load_scenario_file(arg);
   }
+  return wheelload::scenario::builtin_scenario(arg);  // throws, listing the built-in names
 }
 
 std::string seconds(std::uint64_t us) { return fmt::format("{}.{:06}", us / 1000000, us % 1000000); }
 
+// The median of the intervals between completed sensor samples: the log's sample period.
+std::uint64_t median_us(std::vector<std::uint64_t> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"wheelload-replay: replay a candump -l log into the wheel-load firmware and log its answers"};
+  CLI::App app_cli{"wheelload-replay: replay a candump -l log into the wheel-load firmware and log its answers"};
   std::string in_path, out_path, csv_path, truth_path, summary_path, stats_path, scenario_arg, iface_filter, out_iface;
   bool realtime = false, strict = false, quiet = false;
-  double rate_hz = 0.0, start_offset_mm = std::numeric_limits<double>::quiet_NaN(), metrics_start_s = -1.0;
-  double stuck_timeout_ms = -1.0;
+  double rate_hz = 0.0, start_offset_mm = 0.0, metrics_start_s = 0.0, stuck_timeout_ms = 0.0;
   std::string road_mode;
-  cli.add_option("--in", in_path, "the input log (candump -l format)")->required()->check(CLI::ExistingFile);
-  cli.add_option("--out", out_path, "the output log: every frame the firmware sent, candump -l format")->required();
-  cli.add_option("--csv", csv_path, "also write the firmware's outputs decoded, one row per fast-frame set");
-  auto* truth_opt = cli.add_option("--truth", truth_path, "score the outputs against this truth.csv (wheelload-sim --record)")
-                        ->check(CLI::ExistingFile);
-  cli.add_option("--summary", summary_path, "with --truth: write the scores as wheelload-sim's summary.json")
+  app_cli.add_option("--in", in_path, "the input log (candump -l format; - for standard input, read once as a stream)")->required();
+  app_cli.add_option("--out", out_path, "the output log: every frame the firmware sent, candump -l format")->required();
+  app_cli.add_option("--csv", csv_path, "also write the firmware's outputs decoded, one row per fast-frame set");
+  auto* truth_opt = app_cli.add_option("--truth", truth_path, "score the outputs against this truth.csv (wheelload-sim --record)")
+                        ;
+  app_cli.add_option("--summary", summary_path, "with --truth: write the scores as wheelload-sim's summary.json")
       ->needs(truth_opt);
-  cli.add_flag("--realtime", realtime, "pace the replay by the log's timestamps (default: as fast as possible)");
-  cli.add_flag("--strict", strict, "stop at the first malformed line (exit status 2; no output is kept)");
-  cli.add_option("--scenario", scenario_arg,
+  app_cli.add_flag("--realtime", realtime, "pace the replay by the log's timestamps (default: as fast as possible)");
+  app_cli.add_flag("--strict", strict, "stop at the first malformed line (exit status 2; no output is kept)");
+  app_cli.add_option("--scenario", scenario_arg,
                  "configure the firmware as wheelload-sim does for this scenario (name or .json, e.g. the "
                  "scenario.json of --record) and score with its metrics start and bands; default: the "
                  "firmware's own defaults, as wheelload-ecu runs");
-  cli.add_option("--rate-hz", rate_hz, "observer rate (default 1000, or the scenario's)")->check(CLI::Range(50.0, 10000.0));
-  cli.add_option("--start-offset-mm", start_offset_mm,
-                 "test hook: start the observer this far from the first measurement, as wheelload-ecu's option");
-  cli.add_option("--road", road_mode, "preview (default) or wheel: the firmware's road mode")
+  auto* rate_opt = app_cli.add_option("--rate-hz", rate_hz, "observer rate (default 1000, or the scenario's)")
+                       ->check(cli::Real(50.0, 10000.0));
+  auto* offset_opt = app_cli.add_option("--start-offset-mm", start_offset_mm,
+                                    "test hook: start the observer this far from the first measurement, as "
+                                    "wheelload-ecu's option")
+                         ->check(cli::Real(-1000.0, 1000.0));
+  app_cli.add_option("--road", road_mode, "preview (default) or wheel: the firmware's road mode")
       ->check(CLI::IsMember({"preview", "wheel"}));
-  cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
+  auto* stuck_opt = app_cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
                  "flag a measured coordinate frozen this long while moving (default 100; 0: off, for logs of ideal, "
                  "noiseless sensors)")
-      ->check(CLI::Range(0.0, 60000.0));
-  cli.add_option("--metrics-start", metrics_start_s, "with --truth: scores start at this time (s; default: the scenario's, 0.5)")
-      ->check(CLI::NonNegativeNumber);
-  cli.add_option("--interface", iface_filter, "replay only the frames logged on this interface (default: all)");
-  cli.add_option("--out-interface", out_iface, "interface name written in the output log (default: the input's first)");
-  cli.add_option("--stats-json", stats_path, "write the counts of the run to this file");
-  cli.add_flag("--quiet", quiet, "print only errors and warnings");
-  CLI11_PARSE(cli, argc, argv);
+      ->check(cli::Real(0.0, 60000.0));
+  auto* metrics_opt = app_cli.add_option("--metrics-start", metrics_start_s,
+                                     "with --truth: scores start at this time (s; default: the scenario's, 0.5)")
+                          ->check(cli::Real(0.0, 1e6));
+  app_cli.add_option("--interface", iface_filter, "replay only the frames logged on this interface (default: all)");
+  app_cli.add_option("--out-interface", out_iface, "interface name written in the output log (default: the input's first)");
+  app_cli.add_option("--stats-json", stats_path, "write the counts of the run to this file");
+  app_cli.add_flag("--quiet", quiet, "print only errors and warnings");
+  cli::add_standard_options(app_cli, kTool);
+  if (const auto rc = cli::parse(app_cli, kTool, argc, argv)) return *rc;
 
   try {
+    // ---------------------------------------------------------------- files
+    // Refused before anything is opened for writing: an output that is an input or another
+    // output would be lost or interleaved (device + inode, so links and /dev/stdin count too).
+    cli::require_input_file({"--in", in_path});
+    if (!truth_path.empty()) cli::require_input_file({"--truth", truth_path});
+    std::vector<cli::NamedPath> inputs{{"--in", in_path}, {"--truth", truth_path}};
+    if (!scenario_arg.empty() && fs::exists(scenario_arg)) inputs.push_back({"--scenario", scenario_arg});
+    cli::check_distinct_files(
+        inputs, {{"--out", out_path}, {"--csv", csv_path}, {"--summary", summary_path}, {"--stats-json", stats_path}});
+    if (in_path == "-" && realtime && isatty(STDIN_FILENO)) {
+      throw cli::UsageError("--in -: standard input is a terminal; pipe a log in or name a file");
+    }
+
     // ---------------------------------------------------------------- configuration
     std::optional<wheelload::scenario::Scenario> scen;
     if (!scenario_arg.empty()) scen = resolve_scenario(scenario_arg);
     wheelload::app::EcuConfig cfg = scen ? harness::ecu_config_for(*scen) : wheelload::app::default_ecu_config();
     double observer_rate_hz = scen ? scen->observer.rate_hz : 1000.0;
-    if (rate_hz > 0.0) observer_rate_hz = rate_hz;
+    if (rate_opt->count() > 0) observer_rate_hz = rate_hz;
     cfg.tick_us = static_cast<std::uint32_t>(std::llround(1e6 / observer_rate_hz));
-    if (std::isfinite(start_offset_mm)) {
+    if (offset_opt->count() > 0) {
       cfg.start_offset_deflection_m = static_cast<float>(start_offset_mm * 1e-3);
       cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
       cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
@@ -203,45 +224,62 @@ int main(int argc, char** argv) {
     if (!road_mode.empty()) {
       cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
     }
-    if (stuck_timeout_ms >= 0.0) cfg.stuck_timeout_us = static_cast<std::uint32_t>(std::llround(stuck_timeout_ms * 1e3));
+    if (stuck_opt->count() > 0) cfg.stuck_timeout_us = static_cast<std::uint32_t>(std::llround(stuck_timeout_ms * 1e3));
     cfg.sync_to_sensor = true;  // one step per completed sensor sample
     if (const char* problem = wheelload::app::config_problem(cfg)) {
-      throw std::invalid_argument(std::string("the firmware cannot run with these options: ") + problem);
+      throw cli::UsageError(std::string("the firmware cannot run with these options: ") + problem);
     }
     const auto params = wheelload::observer::reference_vehicle();
 
     std::vector<harness::TruthRow> truth;
-    if (!truth_path.empty()) truth = harness::read_truth_csv(truth_path);
+    if (!truth_path.empty()) {
+      try {
+        truth = harness::read_truth_csv(truth_path);
+      } catch (const std::runtime_error& e) {
+        throw cli::DataError(e.what());
+      }
+    }
 
     // ---------------------------------------------------------------- the replay
-    if (out_iface.empty()) out_iface = !iface_filter.empty() ? iface_filter : first_interface(in_path, iface_filter);
-    if (out_iface.empty()) out_iface = harness::kRecordInterface;
+    // The output lines carry --out-interface, else the filter, else the interface of the first
+    // frame replayed (learnt as the log streams by: it is read once, and may be a pipe).
+    const bool learn_iface = out_iface.empty() && iface_filter.empty();
+    if (out_iface.empty()) out_iface = !iface_filter.empty() ? iface_filter : harness::kRecordInterface;
     cl::CandumpReaderOptions ropt;
     ropt.strict = strict;
-    cl::CandumpLogReader reader(in_path, ropt);
+    std::unique_ptr<cl::CandumpLogReader> reader_ptr;
+    try {
+      reader_ptr = in_path == "-" ? std::make_unique<cl::CandumpLogReader>(std::cin, "<stdin>", ropt)
+                                  : std::make_unique<cl::CandumpLogReader>(in_path, ropt);
+    } catch (const std::runtime_error& e) {
+      throw cli::IoError(std::string("--in: ") + e.what());
+    }
+    cl::CandumpLogReader& reader = *reader_ptr;
     cl::ReplayOptions popt;
     popt.interface_filter = iface_filter;
     cl::ReplayCanBus replay(reader, popt);
-    harness::AtomicOutputFile out_file(out_path);
-    cl::CandumpLogWriter writer(out_file.stream(), out_iface);
-    std::unique_ptr<harness::AtomicOutputFile> csv_file;
-    if (!csv_path.empty()) {
-      csv_file = std::make_unique<harness::AtomicOutputFile>(csv_path);
-      csv_file->stream() << csv_header();
+    std::unique_ptr<harness::AtomicOutputFile> out_file, csv_file;
+    try {
+      out_file = std::make_unique<harness::AtomicOutputFile>(out_path);
+      if (!csv_path.empty()) csv_file = std::make_unique<harness::AtomicOutputFile>(csv_path);
+    } catch (const std::runtime_error& e) {
+      throw cli::IoError(e.what());
     }
+    if (csv_file) csv_file->stream() << csv_header();
+    cl::CandumpLogWriter writer(out_file->stream(), out_iface);
     ReplayAppBus bus(writer);
     auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, params, bus);
 
     std::optional<harness::Scorer> scorer;
     harness::Summary base;  // what the scores are written into
     if (!truth_path.empty()) {
-      base.scenario = scen ? scen->name : fs::path(in_path).stem().string();
+      base.scenario = scen ? scen->name : in_path == "-" ? std::string("stdin") : fs::path(in_path).stem().string();
       base.plant = scen ? scen->plant : "unknown";
       base.estimator = "ecu-float-replay";
       base.observer_rate_hz = observer_rate_hz;
       base.plant_rate_hz = scen ? scen->plant_rate_hz : 0.0;
       const wheelload::scenario::Scenario ref = scen ? *scen : wheelload::scenario::Scenario{};
-      base.metrics_start_s = metrics_start_s >= 0.0 ? metrics_start_s : ref.metrics_start_s;
+      base.metrics_start_s = metrics_opt->count() > 0 ? metrics_start_s : ref.metrics_start_s;
       base.noise_band = harness::convergence_band(ref.sensors);
       const wheelload::observer::VehicleModel<double, 1> model(params);
       for (int i = 0; i < 6; ++i) base.static_load_N[static_cast<std::size_t>(i)] = model.static_load_N(i);
@@ -257,7 +295,7 @@ int main(int argc, char** argv) {
     std::uint64_t t0 = 0, now_eff = 0, offset = 0;
     bool have_step = false;
     std::uint64_t last_step_eff = 0;
-    long long samples = 0, steps = 0, outputs = 0, unmatched_truth = 0;
+    long long samples = 0, steps = 0, outputs = 0, unmatched_truth = 0, scorer_answers = 0;
     std::uint64_t frames_to_firmware = 0, remote_skipped = 0, error_skipped = 0;
     std::uint64_t out_of_order = 0, max_backwards_us = 0, clock_steps = 0, largest_clock_step_us = 0;
     bool in_gap = false;
@@ -265,6 +303,10 @@ int main(int argc, char** argv) {
     long long gaps = 0, gap_steps = 0;
     std::size_t truth_index = 0, shown_errors = 0;
     std::uint64_t last_sample_eff = 0;
+    bool iface_learnt = !learn_iface;
+    std::vector<std::uint64_t> sample_intervals_us;
+    const bool show_progress = realtime && !quiet && isatty(STDERR_FILENO);
+    auto next_progress = wall_start + std::chrono::seconds(1);
 
     const auto show_new_errors = [&]() {
       const auto& errs = reader.errors();
@@ -277,7 +319,13 @@ int main(int argc, char** argv) {
       }
     };
     const auto pace = [&](std::uint64_t eff) {
-      if (realtime) std::this_thread::sleep_until(wall_start + std::chrono::microseconds(eff - t0));
+      if (!realtime) return;
+      std::this_thread::sleep_until(wall_start + std::chrono::microseconds(eff - t0));
+      if (show_progress && std::chrono::steady_clock::now() >= next_progress) {
+        next_progress += std::chrono::seconds(1);
+        fmt::print(stderr, "\r  replaying: log time {:.1f} s, {} samples, {} output sets", 1e-6 * static_cast<double>(eff - t0),
+                   samples, outputs);
+      }
     };
     // One firmware step at replay time `eff`; its frames are stamped with the log's clock there.
     const auto step_at = [&](std::uint64_t eff, bool sample) {
@@ -293,6 +341,7 @@ int main(int argc, char** argv) {
       const std::uint64_t rel = eff - t0;
       if (csv_file) csv_row(csv_file->stream(), rel, stamp, bus.report);
       if (scorer && sample) {
+        ++scorer_answers;
         // The truth row of this instant (rows are in time order, as the answers).
         while (truth_index < truth.size() && std::llround(truth[truth_index].t_s * 1e6) < static_cast<long long>(rel))
           ++truth_index;
@@ -317,6 +366,10 @@ int main(int argc, char** argv) {
       if (!started) {
         started = true;
         t0 = now_eff = raw;
+      }
+      if (!iface_learnt) {
+        iface_learnt = true;
+        if (!replay.first_interface().empty()) writer.set_interface(replay.first_interface());
       }
       std::uint64_t t = raw + offset;
       if (t < now_eff) {
@@ -366,26 +419,42 @@ int main(int argc, char** argv) {
           in_gap = false;
           longest_gap_us = std::max(longest_gap_us, t - gap_start_eff);
         }
+        if (samples > 0) sample_intervals_us.push_back(t - last_sample_eff);
         last_sample_eff = t;
         ++samples;
         step_at(t, true);
       }
     }
     show_new_errors();
+    if (show_progress) fmt::print(stderr, "\r{:70}\r", "");
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-    if (reader.read_failed()) {
-      std::cerr << "wheelload-replay: " << in_path << ": read error\n";
-      return 1;
-    }
+    // A failed replay leaves every output as it was: the files below are written to .partial
+    // names and only renamed into place once the whole run has succeeded.
+    if (reader.read_failed()) throw cli::IoError(in_path + ": read error; no output written");
     if (reader.stopped_on_error()) {
-      std::cerr << "wheelload-replay: --strict: stopped at line " << reader.last_error().line_number
-                << "; no output written\n";
-      return kExitStrict;
+      throw cli::DataError("--strict: stopped at line " + std::to_string(reader.last_error().line_number) +
+                           "; no output written");
+    }
+    if (samples == 0) {
+      throw cli::DataError(in_path + ": no complete sensor sample (WL_SUSPENSION_A and _B" +
+                           (iface_filter.empty() ? std::string() : " on interface " + iface_filter) +
+                           ") in the log: the firmware never stepped; no output written");
     }
     if (!writer.close()) throw std::runtime_error(out_path + ": " + writer.last_error());
-    out_file.commit();
-    if (csv_file) csv_file->commit();
+
+    // Warnings: a replay that runs but does not fit its options.
+    const std::uint64_t log_period_us = median_us(sample_intervals_us);
+    if (log_period_us > 0) {
+      const double ratio = static_cast<double>(log_period_us) / static_cast<double>(cfg.tick_us);
+      if (ratio < 0.95 || ratio > 1.05) {
+        fmt::print(stderr,
+                   "wheelload-replay: warning: the log's sensor samples come every {:.3f} ms ({:.1f} Hz) but the "
+                   "firmware runs at {:.1f} Hz ({}): its observer steps with the wrong period\n",
+                   1e-3 * static_cast<double>(log_period_us), 1e6 / static_cast<double>(log_period_us),
+                   observer_rate_hz, rate_opt->count() > 0 ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
+      }
+    }
 
     // ---------------------------------------------------------------- report
     const auto& rc = reader.counters();
@@ -406,7 +475,22 @@ int main(int argc, char** argv) {
       summary->observer_steps = samples > 0 ? samples - 1 : 0;
       summary->wall_time_s = wall_s;
       scorer->finish(*summary);
-      if (!summary_path.empty()) harness::write_summary_json(summary_path, *summary);
+      const long long answered = scorer_answers;
+      if (answered > 0 && static_cast<double>(answered - unmatched_truth) < 0.9 * static_cast<double>(answered)) {
+        fmt::print(stderr,
+                   "wheelload-replay: warning: only {} of {} answers have a truth row at their time: is {} the truth "
+                   "of this log?\n",
+                   answered - unmatched_truth, answered, truth_path);
+      }
+      if (!truth.empty()) {
+        const double truth_span_s = truth.back().t_s, log_span_s = 1e-6 * static_cast<double>(rel_last);
+        if (std::abs(truth_span_s - log_span_s) > 0.05 + 0.01 * log_span_s) {
+          fmt::print(stderr,
+                     "wheelload-replay: warning: {} ends at {:.3f} s but the log's samples at {:.3f} s: the truth "
+                     "does not match this log's duration\n",
+                     truth_path, truth_span_s, log_span_s);
+        }
+      }
     }
 
     nlohmann::ordered_json j;
@@ -458,6 +542,10 @@ int main(int argc, char** argv) {
     e["send_failures"] = ec.send_failures;
     e["converged"] = app->converged();
     j["ecu"] = e;
+    // Everything is complete: now the outputs replace what was there.
+    out_file->commit();
+    if (csv_file) csv_file->commit();
+    if (summary && !summary_path.empty()) harness::write_summary_json(summary_path, *summary);
     if (!stats_path.empty()) harness::write_file_atomically(stats_path, j.dump(2) + "\n");
 
     if (!quiet) {
@@ -478,7 +566,10 @@ int main(int argc, char** argv) {
                  "missed periods {}, {}\n",
                  samples, steps, outputs, writer.counters().lines_written, ec.observer_steps, ec.observer_restarts,
                  ec.missed_periods, app->converged() ? "converged" : "not converged");
-      if (summary) {
+      if (summary && summary->scored_samples == 0) {
+        fmt::print("  scored nothing: no valid estimate with a truth row after {:.2f} s (summary.json has null errors)\n",
+                   summary->metrics_start_s);
+      } else if (summary) {
         const auto& s = *summary;
         fmt::print("  scored {} outputs against {} truth rows ({} without a truth row)\n", scorer->fresh_estimates(), truth.size(),
                    unmatched_truth);
@@ -489,17 +580,16 @@ int main(int argc, char** argv) {
       }
       fmt::print("  {:.3f} s wall: {:.0f}x real time{}\n", wall_s, speed, realtime ? " (--realtime)" : "");
     }
-    if (samples == 0) {
-      std::cerr << "wheelload-replay: " << in_path
-                << ": no complete sensor sample (WL_SUSPENSION_A and _B) in the log: the firmware never stepped\n";
-      return 1;
-    }
     return 0;
+  } catch (const cli::UsageError& e) {
+    return cli::fail(kTool, cli::Exit::kUsage, e.what());
+  } catch (const cli::DataError& e) {
+    return cli::fail(kTool, cli::Exit::kBadData, e.what());
+  } catch (const cli::IoError& e) {
+    return cli::fail(kTool, cli::Exit::kIo, e.what());
   } catch (const wheelload::scenario::ScenarioError& e) {
-    std::cerr << "wheelload-replay: bad scenario: " << e.what() << "\n";
-    return 2;
+    return cli::fail(kTool, cli::Exit::kBadData, std::string("bad scenario: ") + e.what());
   } catch (const std::exception& e) {
-    std::cerr << "wheelload-replay: " << e.what() << "\n";
-    return 1;
+    return cli::fail(kTool, cli::Exit::kRuntime, e.what());
   }
 }

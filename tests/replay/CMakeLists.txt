@@ -15,11 +15,16 @@ add_test(NAME replay_record
   COMMAND ${replay_cli} record $<TARGET_FILE:wheelload-sim> $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out})
 set_tests_properties(replay_record PROPERTIES LABELS replay TIMEOUT 120 FIXTURES_SETUP replay_recorded)
 
-foreach(case determinism reproduces-sim messy strict gap clock-step realtime interface dbc errors)
+foreach(case determinism reproduces-sim messy strict gap clock-step realtime interface dbc errors overwrite pipe
+        keeps-outputs numbers warnings long-line)
   add_test(NAME replay_${case}
     COMMAND ${replay_cli} ${case} $<TARGET_FILE:wheelload-sim> $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out})
   set_tests_properties(replay_${case} PROPERTIES LABELS replay TIMEOUT 120 FIXTURES_REQUIRED replay_recorded)
 endforeach()
+
+add_test(NAME replay_version
+  COMMAND ${replay_cli} version $<TARGET_FILE:wheelload-sim> $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out})
+set_tests_properties(replay_version PROPERTIES LABELS replay TIMEOUT 60)
 
 # The change indication: the committed reference input replays to the committed output, byte
 # for byte. Not in cross builds: another libm or FMA contraction may round a last bit differently.

@@ -8,13 +8,20 @@
 #   reference       the committed reference input replays to the committed reference output
 #   messy           comments, blanks, CRLF, FD / remote / error frames, other traffic, a malformed
 #                   line, out-of-order and repeated timestamps, a truncated last line
-#   strict          --strict stops at the first malformed line: exit status 2, no output
+#   strict          --strict stops at the first malformed line: exit status 3, no output
 #   gap             300 ms without sensor frames: timer steps, timeouts, observer restart
 #   clock-step      the logger's clock set back an hour mid-log: the replay goes on unchanged
 #   realtime        --realtime takes the log's time and gives the same output
 #   interface       --interface keeps one interface of a two-interface log
 #   dbc             output and recorded logs read with python-can and decode against wheelload.dbc
 #   errors          the messages of a missing input, a bad truth file, a log without samples, ...
+#   overwrite       an output that is an input or another output is refused, nothing is touched
+#   pipe            a log on standard input (--in -, /dev/stdin) replays exactly as the file
+#   keeps-outputs   a failed replay (no sample, garbage, no matching interface) changes no output
+#   numbers         NaN, hex and out-of-range numbers are refused, naming the option
+#   warnings        a truth file or --rate-hz that does not fit the log is warned about
+#   long-line       a huge malformed line is quoted cut and escaped, not echoed whole
+#   version         --version and --help, with the exit-status scheme
 set -uo pipefail
 case_name="$1"; sim="$2"; replay="$3"; src="$4"; out="$5"
 py=/usr/bin/python3   # Debian's interpreter, which has python3-can (facts.md section 4)
@@ -178,7 +185,7 @@ strict)
   { head -n 100 "$rec/bus.log"; echo '(1700000000.040000) vcan0 0CFF102F#0102030'; sed -n '101,200p' "$rec/bus.log"; } > "$work/bad.log"
   "$replay" --in "$work/bad.log" --out "$work/out.log" --strict > "$work/stdout" 2> "$work/stderr"
   rc=$?
-  [ $rc -eq 2 ] || fail "--strict exit status $rc, expected 2"
+  [ $rc -eq 3 ] || fail "--strict exit status $rc, expected 3 (bad input data)"
   grep -qF "bad.log:101: bad data" "$work/stderr" || fail "stderr lacks the line: $(cat "$work/stderr")"
   grep -qF -- "--strict: stopped at line 101" "$work/stderr" || fail "stderr: $(cat "$work/stderr")"
   [ -e "$work/out.log" ] && fail "--strict left an output log"
@@ -296,20 +303,156 @@ errors)
   grep -q -- "--truth" "$work/stderr" || fail "message does not name --truth: $(cat "$work/stderr")"
   printf 'time,load\n0,1\n' > "$work/bad-truth.csv"
   "$replay" --in "$rec/bus.log" --out "$work/o.log" --truth "$work/bad-truth.csv" 2> "$work/stderr"
-  [ $? -eq 1 ] || fail "bad truth file: wrong exit status"
+  [ $? -eq 3 ] || fail "bad truth file: wrong exit status"
   grep -q "bad-truth.csv:1: not a truth.csv header" "$work/stderr" || fail "bad truth message: $(cat "$work/stderr")"
+  grep -q "expected the 33 columns t_s,true_load1_N,.*direct_load6_N" "$work/stderr" || fail "the truth message does not list the columns: $(cat "$work/stderr")"
   printf '(1700000000.000000) vcan0 123#00\n(1700000000.001000) vcan0 18FECA00#0000000000000000\n' > "$work/other.log"
   "$replay" --in "$work/other.log" --out "$work/o.log" --quiet 2> "$work/stderr"
-  [ $? -eq 1 ] || fail "a log without samples: exit status not 1"
+  [ $? -eq 3 ] || fail "a log without samples: exit status not 3"
   grep -q "no complete sensor sample" "$work/stderr" || fail "no-sample message: $(cat "$work/stderr")"
-  "$replay" --in "$rec/bus.log" --out "$work/no/such/dir/o.log" 2> "$work/stderr" && fail "unwritable output accepted"
+  "$replay" --in "$rec/bus.log" --out "$work/no/such/dir/o.log" 2> "$work/stderr"
+  [ $? -eq 4 ] || fail "unwritable output: exit status not 4 (I/O)"
   grep -q "cannot create" "$work/stderr" || fail "unwritable output message: $(cat "$work/stderr")"
+  "$replay" --in "$work" --out "$work/o.log" 2> "$work/stderr"
+  [ $? -eq 4 ] || fail "a folder as --in: exit status not 4"
+  grep -q -- "--in $work: is a folder" "$work/stderr" || fail "folder input message: $(cat "$work/stderr")"
   # A configuration the firmware cannot run: a 50 Hz observer with its 15 Hz bandwidth (the
   # explicit observer would be unstable); refused before anything is written
   rm -f "$work/o.log"
   "$replay" --in "$rec/bus.log" --out "$work/o.log" --rate-hz 50 2> "$work/stderr" && fail "an unstable observer rate accepted"
   grep -q "firmware cannot run with these options: bandwidth_hz" "$work/stderr" || fail "bad config message: $(cat "$work/stderr")"
   [ ! -e "$work/o.log" ] || fail "an output was written for a refused configuration"
+  ;;
+
+overwrite)
+  need_rec
+  cp "$rec/bus.log" "$work/a.log"; cp "$rec/truth.csv" "$work/t.csv"
+  ln "$work/a.log" "$work/hard.log"; ln -s a.log "$work/soft.log"
+  cp "$work/a.log" "$work/a.orig"; cp "$work/t.csv" "$work/t.orig"
+  # GIVEN an output path that is the input under any spelling WHEN replaying THEN refused (usage, 2)
+  for o in "$work/a.log" "$work/hard.log" "$work/soft.log" "$work/./a.log"; do
+    "$replay" --in "$work/a.log" --out "$o" --quiet 2> "$work/stderr"
+    [ $? -eq 2 ] || fail "--out $o (the input): exit status not 2"
+    grep -q "is the same file as --in" "$work/stderr" || fail "message: $(cat "$work/stderr")"
+  done
+  "$replay" --in "$work/a.log" --out "$work/o.log" --truth "$work/t.csv" --summary "$work/t.csv" --quiet 2> "$work/stderr"
+  [ $? -eq 2 ] || fail "--summary over --truth accepted"
+  grep -q -- "--summary .* is the same file as --truth" "$work/stderr" || fail "message: $(cat "$work/stderr")"
+  "$replay" --in "$work/a.log" --out "$work/x.log" --csv "$work/x.log" --quiet 2> "$work/stderr"
+  [ $? -eq 2 ] || fail "--out and --csv on one file accepted"
+  grep -q -- "--out .* and --csv .* are the same file" "$work/stderr" || fail "message: $(cat "$work/stderr")"
+  "$replay" --in "$work/a.log" --out "$work/y.log" --stats-json "$work/hard.log" --quiet 2> "$work/stderr"
+  [ $? -eq 2 ] || fail "--stats-json over an input accepted"
+  "$replay" --in - --out "$work/a.log" --quiet < "$work/a.log" 2> "$work/stderr"
+  [ $? -eq 2 ] || fail "--out over the file redirected to standard input accepted"
+  cmp -s "$work/a.log" "$work/a.orig" || fail "the input log was changed"
+  cmp -s "$work/t.csv" "$work/t.orig" || fail "the truth file was changed"
+  for f in x.log y.log o.log; do [ -e "$work/$f" ] && fail "$f was created"; done
+  ls "$work" | grep -q partial && fail "a partial file was left"
+  echo "outputs over inputs and over each other refused; inputs unchanged"
+  ;;
+
+pipe)
+  need_rec
+  "$replay" --in "$rec/bus.log" --out "$work/file.log" --csv "$work/file.csv" --stats-json "$work/file.json" --quiet || fail "file replay failed"
+  # GIVEN the log through a pipe WHEN replayed from - and from /dev/stdin THEN the same answers
+  cat "$rec/bus.log" | "$replay" --in - --out "$work/dash.log" --csv "$work/dash.csv" --stats-json "$work/dash.json" --quiet \
+    || fail "--in - failed"
+  cat "$rec/bus.log" | "$replay" --in /dev/stdin --out "$work/dev.log" --stats-json "$work/dev.json" --quiet \
+    || fail "--in /dev/stdin failed"
+  for v in dash dev; do
+    cmp -s "$work/file.log" "$work/$v.log" || fail "$v: the answers differ from the file replay's"
+    expect_stat "$work/$v.json" 9335 frames
+  done
+  cmp -s "$work/file.csv" "$work/dash.csv" || fail "the CSV differs"
+  grep -q '^(1700000000.[0-9]*) vcan0 ' "$work/dash.log" || fail "the piped replay lost the interface name"
+  echo "a piped log replays as the file: 9335 frames, identical answers"
+  ;;
+
+keeps-outputs)
+  need_rec
+  # GIVEN earlier results in place WHEN a replay fails THEN every one is left as it was, none is created
+  printf 'old answers\n' > "$work/o.log"; printf 'old csv\n' > "$work/o.csv"; printf '{"old": 1}\n' > "$work/o.json"
+  cp "$work/o.log" "$work/o.log.orig"; cp "$work/o.csv" "$work/o.csv.orig"; cp "$work/o.json" "$work/o.json.orig"
+  : > "$work/empty.log"
+  printf '# a comment\n\n# another\n' > "$work/comments.log"
+  head -c 20000 /dev/urandom > "$work/garbage.log"
+  n=0
+  for bad in empty comments garbage iface; do
+    args=(--in "$work/$bad.log")
+    [ "$bad" = iface ] && args=(--in "$rec/bus.log" --interface can7)
+    "$replay" "${args[@]}" --out "$work/o.log" --csv "$work/o.csv" --stats-json "$work/o.json" \
+        --truth "$rec/truth.csv" --summary "$work/new-summary.json" --quiet 2> "$work/stderr"
+    rc=$?
+    [ $rc -eq 3 ] || fail "$bad: exit status $rc, expected 3"
+    grep -q "no complete sensor sample" "$work/stderr" || fail "$bad: message: $(head -3 "$work/stderr")"
+    grep -q "no output written" "$work/stderr" || fail "$bad: message does not say that nothing was written"
+    for f in o.log o.csv o.json; do cmp -s "$work/$f" "$work/$f.orig" || fail "$bad: $f was changed"; done
+    [ -e "$work/new-summary.json" ] && fail "$bad: a summary was created"
+    ls "$work" | grep -q partial && fail "$bad: a partial file was left"
+    n=$((n + 1))
+  done
+  echo "$n failed replays left the earlier outputs untouched"
+  ;;
+
+numbers)
+  need_rec
+  for bad in "--rate-hz nan" "--rate-hz 0x10" "--rate-hz 1e5" "--start-offset-mm nan" "--stuck-timeout-ms nan" \
+             "--stuck-timeout-ms -1" "--metrics-start nan" "--metrics-start inf" "--rate-hz 1000x"; do
+    read -r opt val <<< "$bad"
+    "$replay" --in "$rec/bus.log" --out "$work/o.log" --truth "$rec/truth.csv" "$opt" "$val" 2> "$work/stderr"
+    rc=$?
+    [ $rc -eq 2 ] || fail "$bad: exit status $rc, expected 2"
+    grep -q -- "$opt" "$work/stderr" || fail "$bad: message does not name the option: $(cat "$work/stderr")"
+    [ "$(wc -l < "$work/stderr")" -eq 1 ] || fail "$bad: not a one-line error: $(cat "$work/stderr")"
+    [ -e "$work/o.log" ] && fail "$bad: an output was written"
+  done
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --rate-hz 1000 --stuck-timeout-ms 100 --metrics-start 0.5 --quiet \
+    || fail "plain numbers refused"
+  echo "NaN, infinity, hex, trailing text and out-of-range values refused with one line naming the option"
+  ;;
+
+warnings)
+  need_rec
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --truth "$rec/truth.csv" --quiet 2> "$work/clean.err" || fail "clean replay failed"
+  grep -q warning "$work/clean.err" && fail "a matching truth file was warned about: $(cat "$work/clean.err")"
+  # A truth file of another (shorter) drive: its rows end at 1 s.
+  awk -F, 'NR == 1 || $1 <= 1.0' "$rec/truth.csv" > "$work/short.csv"
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --truth "$work/short.csv" --quiet 2> "$work/short.err" || fail "replay failed"
+  grep -q "warning: only [0-9]* of [0-9]* answers have a truth row" "$work/short.err" || fail "no coverage warning: $(cat "$work/short.err")"
+  grep -q "warning: .*short.csv ends at 1.000 s but the log's samples at 3.000 s" "$work/short.err" || fail "no duration warning: $(cat "$work/short.err")"
+  # A rate that is not the log's.
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --rate-hz 500 --quiet 2> "$work/rate.err" || fail "replay failed"
+  grep -q "warning: the log's sensor samples come every 1.000 ms (1000.0 Hz) but the firmware runs at 500.0 Hz (--rate-hz)" \
+    "$work/rate.err" || fail "no rate warning: $(cat "$work/rate.err")"
+  # Nothing scored: said so, not "0.00 %".
+  "$replay" --in "$rec/bus.log" --out "$work/o.log" --truth "$rec/truth.csv" --metrics-start 100 --summary "$work/s.json" \
+    > "$work/late.out" 2>&1 || fail "replay failed"
+  grep -q "scored nothing" "$work/late.out" || fail "nothing scored not said: $(cat "$work/late.out")"
+  grep -q "0.00 0.00" "$work/late.out" && fail "zero errors printed for nothing scored"
+  [ "$(json_get "$work/s.json" ltr_rms_error)" = None ] || fail "summary.json has a number for nothing scored"
+  echo "mismatched truth, wrong rate and nothing scored are reported"
+  ;;
+
+long-line)
+  need_rec
+  { head -n 50 "$rec/bus.log"; printf '(1700000000.020000) vcan0 0CFF102F#'; head -c 1000000 /dev/zero | tr '\0' 'Z'; printf '\001\n'; sed -n '51,$p' "$rec/bus.log"; } > "$work/long.log"
+  "$replay" --in "$work/long.log" --out "$work/o.log" --quiet 2> "$work/stderr" || fail "replay failed"
+  longest=$(awk '{ if (length($0) > m) m = length($0) } END { print m }' "$work/stderr")
+  [ "$longest" -lt 400 ] || fail "an error line of $longest bytes was printed"
+  grep -q "long.log:51: .*(1000001 bytes)" "$work/stderr" || fail "the cut is not said: $(cut -c1-300 "$work/stderr")"
+  echo "a 1 MB malformed line is quoted in $longest bytes"
+  ;;
+
+version)
+  "$replay" --version > "$work/v.txt" || fail "--version failed"
+  grep -qE '^wheelload-replay [0-9]+\.[0-9]+\.[0-9]+ \(.+\)$' "$work/v.txt" || fail "--version: $(cat "$work/v.txt")"
+  "$replay" --help > "$work/h.txt" || fail "--help failed"
+  grep -q "Exit status: 0 done; 1 the run failed; 2 a usage error" "$work/h.txt" || fail "--help lacks the exit codes"
+  "$replay" --no-such-option 2> "$work/e.txt"
+  [ $? -eq 2 ] || fail "an unknown option: exit status not 2"
+  [ "$(wc -l < "$work/e.txt")" -eq 1 ] || fail "an unknown option: not one line: $(cat "$work/e.txt")"
+  echo "--version: $(cat "$work/v.txt")"
   ;;
 
 *) fail "unknown case $case_name" ;;

@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "wheelload/common/text.hpp"
+
 namespace wheelload::harness {
 
 hal::CanStatus RecordingCanBus::send(const hal::CanFrame& frame) {
@@ -96,7 +98,10 @@ std::vector<TruthRow> read_truth_csv(const std::string& path) {
   if (!std::getline(in, line)) fail("empty file (expected the truth.csv header)");
   ++line_no;
   if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != truth_header()) fail("not a truth.csv header (written by wheelload-sim --record): '" + line.substr(0, 60) + "'");
+  if (line != truth_header()) {
+    fail(fmt::format("not a truth.csv header (written by wheelload-sim --record): expected the {} columns {}; found '{}'",
+                     kTruthColumns, truth_header(), common::printable_excerpt(line)));
+  }
   std::vector<TruthRow> rows;
   double v[kTruthColumns];
   while (std::getline(in, line)) {

@@ -41,6 +41,10 @@ class CandumpLogWriter final : public CanBus {
   /// (1: every line, 0: only on close); kAtomic ignores it.
   CandumpLogWriter(const std::string& path, std::string interface, CandumpFileMode mode,
                    std::size_t flush_every_lines = 100);
+  /// Changes the interface name written on the lines from now on (checked as in the
+  /// constructor; throws std::invalid_argument). For a caller that learns the name from its
+  /// input only once the input is being read (wheelload-replay reads its log once, as a stream).
+  void set_interface(std::string interface);
   /// Calls close() (errors are dropped: call close() to see them).
   ~CandumpLogWriter() override;
   CandumpLogWriter(const CandumpLogWriter&) = delete;

@@ -58,6 +58,9 @@ class ReplayCanBus final : public CanBus {
 
   const ReplayCounters& counters() const noexcept { return counters_; }
   const CandumpLogReader& reader() const noexcept { return *reader_; }
+  /// The interface name of the first frame read ahead for delivery (empty before that): what a
+  /// replay writes on its output lines, learnt without reading the log twice (it may be a pipe).
+  const std::string& first_interface() const noexcept { return first_interface_; }
 
  private:
   // Reads ahead to the next deliverable frame; returns its status (kOk: pending_ holds it).
@@ -69,6 +72,7 @@ class ReplayCanBus final : public CanBus {
   std::uint64_t now_us_ = 0;
   bool have_pending_ = false;
   CanFrame pending_;
+  std::string first_interface_;
   CanStatus end_status_ = CanStatus::kOk;  // kClosed / kError once the reader has nothing more
   ReplayCounters counters_;
 };
