@@ -10,45 +10,66 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "wheelload/app/ecu_app.hpp"
+#include "wheelload/cli/files.hpp"
+#include "wheelload/cli/numbers.hpp"
+#include "wheelload/cli/tool.hpp"
 #include "wheelload/hal/socketcan/monotonic_clock.hpp"
 #include "wheelload/hal/socketcan/socketcan_bus.hpp"
 
 namespace {
 
+namespace cli = wheelload::cli;
+constexpr const char* kTool = "wheelload-ecu";
+
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-void write_stats(const std::string& path, const wheelload::app::EcuCounters& c, bool converged) {
-  const std::string tmp = path + ".tmp";
+// Written to a temporary name and renamed, so a reader never sees half a file. Returns false
+// (and says why) when the file cannot be written.
+bool write_stats(const std::string& path, const wheelload::app::EcuCounters& c, bool converged) {
+  nlohmann::ordered_json j;
+  j["frames_received"] = c.frames_received;
+  j["frames_ignored"] = c.frames_ignored;
+  j["rejected_total"] = c.rejected_total();
+  j["rejected_format"] = c.rejected_format;
+  j["rejected_dlc"] = c.rejected_dlc;
+  j["rejected_source"] = c.rejected_source;
+  j["rejected_value"] = c.rejected_value;
+  j["receive_budget_hits"] = c.receive_budget_hits;
+  j["missed_periods"] = c.missed_periods;
+  j["stuck_detections"] = c.stuck_detections;
+  j["stale_frames"] = c.stale_frames;
+  j["observer_steps"] = c.observer_steps;
+  j["observer_restarts"] = c.observer_restarts;
+  j["frames_sent"] = c.frames_sent;
+  j["send_failures"] = c.send_failures;
+  j["converged"] = converged;
+  const std::string tmp = path + ".partial";
   {
-    std::ofstream o(tmp);
-    o << "{\n"
-      << "  \"frames_received\": " << c.frames_received << ",\n"
-      << "  \"frames_ignored\": " << c.frames_ignored << ",\n"
-      << "  \"rejected_total\": " << c.rejected_total() << ",\n"
-      << "  \"rejected_format\": " << c.rejected_format << ",\n"
-      << "  \"rejected_dlc\": " << c.rejected_dlc << ",\n"
-      << "  \"rejected_source\": " << c.rejected_source << ",\n"
-      << "  \"rejected_value\": " << c.rejected_value << ",\n"
-      << "  \"receive_budget_hits\": " << c.receive_budget_hits << ",\n"
-      << "  \"missed_periods\": " << c.missed_periods << ",\n"
-      << "  \"stuck_detections\": " << c.stuck_detections << ",\n"
-      << "  \"stale_frames\": " << c.stale_frames << ",\n"
-      << "  \"observer_steps\": " << c.observer_steps << ",\n"
-      << "  \"observer_restarts\": " << c.observer_restarts << ",\n"
-      << "  \"frames_sent\": " << c.frames_sent << ",\n"
-      << "  \"send_failures\": " << c.send_failures << ",\n"
-      << "  \"converged\": " << (converged ? "true" : "false") << "\n}\n";
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    o << j.dump(2) << "\n";
+    o.flush();
+    if (!o) {
+      std::cerr << kTool << ": --stats-json " << path << ": cannot write " << tmp << "\n";
+      std::remove(tmp.c_str());
+      return false;
+    }
   }
-  std::rename(tmp.c_str(), path.c_str());
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::cerr << kTool << ": --stats-json " << path << ": cannot move the file into place\n";
+    std::remove(tmp.c_str());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"wheelload-ecu: the wheel-load observer firmware on a SocketCAN interface"};
+  CLI::App app_cli{"wheelload-ecu: the wheel-load observer firmware on a SocketCAN interface"};
   std::string iface;
   std::string tick_mode = "timer";
   std::string road_mode = "preview";
@@ -57,28 +78,40 @@ int main(int argc, char** argv) {
   double idle_exit_s = 0.0;
   double start_offset_mm = 0.0;
   std::string stats_path;
-  cli.add_option("--can", iface, "CAN interface (can0, vcan0)")->required();
-  cli.add_option("--tick", tick_mode,
+  app_cli.add_option("--can", iface, "CAN interface (can0, vcan0)")->required();
+  app_cli.add_option("--tick", tick_mode,
                  "timer: fixed-rate loop on the monotonic clock; sensor: one step per sensor sample "
                  "(lockstep with a simulator or a replay), with a timer fallback when samples stop")
       ->check(CLI::IsMember({"timer", "sensor"}))
       ->capture_default_str();
-  cli.add_option("--road", road_mode, "preview: road sensor ahead of the front axle; wheel: per-wheel road (bench)")
+  app_cli.add_option("--road", road_mode, "preview: road sensor ahead of the front axle; wheel: per-wheel road (bench)")
       ->check(CLI::IsMember({"preview", "wheel"}))
       ->capture_default_str();
-  cli.add_option("--rate-hz", rate_hz, "observer rate")->check(CLI::Range(50.0, 10000.0))->capture_default_str();
-  cli.add_option("--duration", duration_s, "stop after this many seconds (0: run until Ctrl-C)");
-  cli.add_option("--exit-when-idle", idle_exit_s, "stop once no frame has arrived for this many seconds (0: never)");
-  cli.add_option("--start-offset-mm", start_offset_mm,
+  app_cli.add_option("--rate-hz", rate_hz, "observer rate")->check(cli::Real(50.0, 10000.0))->capture_default_str();
+  // At most about 115 days, so that the microsecond arithmetic below stays exact.
+  app_cli.add_option("--duration", duration_s, "stop after this many seconds (0: run until Ctrl-C)")
+      ->check(cli::Real(0.0, 1e7));
+  app_cli.add_option("--exit-when-idle", idle_exit_s, "stop once no frame has arrived for this many seconds (0: never)")
+      ->check(cli::Real(0.0, 1e7));
+  app_cli.add_option("--start-offset-mm", start_offset_mm,
                  "test hook: start the observer this far from the first measurement (deflections and heave, "
-                 "half as many mrad of roll), as the accuracy scenarios do");
-  cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
+                 "half as many mrad of roll), as the accuracy scenarios do")
+      ->check(cli::Real(-1000.0, 1000.0));
+  app_cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
   double stuck_timeout_ms = 100.0;
-  cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
+  app_cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
                  "flag a measured coordinate frozen this long while moving (0: off, for ideal noiseless sensors)")
-      ->check(CLI::Range(0.0, 60000.0))
+      ->check(cli::Real(0.0, 60000.0))
       ->capture_default_str();
-  CLI11_PARSE(cli, argc, argv);
+  cli::add_standard_options(app_cli, kTool);
+  if (const auto rc = cli::parse(app_cli, kTool, argc, argv)) return *rc;
+  if (!stats_path.empty()) {
+    try {
+      cli::check_distinct_files({}, {{"--stats-json", stats_path}});
+    } catch (const cli::UsageError& e) {
+      return cli::fail(kTool, cli::Exit::kUsage, e.what());
+    }
+  }
 
   wheelload::app::EcuConfig cfg = wheelload::app::default_ecu_config();
   cfg.tick_us = static_cast<std::uint32_t>(1e6 / rate_hz + 0.5);
@@ -90,16 +123,14 @@ int main(int argc, char** argv) {
   cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
 
   if (const char* problem = wheelload::app::config_problem(cfg)) {
-    std::cerr << "wheelload-ecu: the firmware cannot run with these options: " << problem << "\n";
-    return 2;
+    return cli::fail(kTool, cli::Exit::kUsage, std::string("the firmware cannot run with these options: ") + problem);
   }
 
   std::unique_ptr<wheelload::hal::socketcan::SocketCanBus> bus;
   try {
     bus = std::make_unique<wheelload::hal::socketcan::SocketCanBus>(iface);
   } catch (const std::exception& e) {
-    std::cerr << "wheelload-ecu: " << e.what() << "\n";
-    return 1;
+    return cli::fail(kTool, cli::Exit::kIo, std::string("--can ") + iface + ": " + e.what());
   }
   static wheelload::app::EcuApp<float> app(cfg, wheelload::observer::reference_vehicle(), *bus);
 
@@ -163,6 +194,6 @@ int main(int argc, char** argv) {
             << c.rejected_value << ", source " << c.rejected_source << ", format " << c.rejected_format
             << "), ignored " << c.frames_ignored << ", sent " << c.frames_sent << ", missed periods " << c.missed_periods
             << "\n";
-  if (!stats_path.empty()) write_stats(stats_path, c, app.converged());
+  if (!stats_path.empty() && !write_stats(stats_path, c, app.converged())) return static_cast<int>(cli::Exit::kIo);
   return 0;
 }

@@ -4,3 +4,8 @@ foreach(case outputs ecu-outputs unknown-field wrong-type out-of-range bad-class
   add_test(NAME cli_sim_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli.sh $<TARGET_FILE:wheelload-sim> ${case})
   set_tests_properties(cli_sim_${case} PROPERTIES LABELS cli TIMEOUT 120)
 endforeach()
+# wheelload-ecu's command line (no CAN interface needed).
+if(TARGET wheelload-ecu)
+  add_test(NAME cli_ecu_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_cli.sh $<TARGET_FILE:wheelload-ecu>)
+  set_tests_properties(cli_ecu_options PROPERTIES LABELS cli TIMEOUT 60)
+endif()
