@@ -21,6 +21,8 @@
 #include <Eigen/Core>
 #include <benchmark/benchmark.h>
 
+#include "wheelload/cli/tool.hpp"
+
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/baselines/baselines.hpp"
 #include "wheelload/baselines/ekf.hpp"
@@ -243,7 +245,8 @@ std::vector<std::vector<hal::CanFrame>> sample_frames() {
       const double v[4] = {nan, nan, s.lateral_accel_mps2, nan};
       f.push_back(harness::make_frame(protocol::kMsgVdc2, v));
     }
-    const double road[2] = {s.preview_left_m, s.preview_right_m};
+    // The road preview carries its SampleCounter as the sensor node sends it (modulo 250).
+    const double road[3] = {s.preview_left_m, s.preview_right_m, static_cast<double>(s.step % 250)};
     f.push_back(harness::make_frame(protocol::kMsgRoadPreview, road));
     const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
     const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
@@ -407,6 +410,24 @@ BENCHMARK_CAPTURE(HarnessRun, ekf, Kind::kEkf)->Name("HarnessRun/10dof/ekf")->Un
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --version and --help as every wheelload tool (docs/tools.md); the rest is Google Benchmark's.
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--version") {
+      std::printf("%s\n", wheelload::cli::version_string("wheelload-bench").c_str());
+      return 0;
+    }
+    if (a == "-h" || a == "--help") {
+      std::printf(
+          "wheelload-bench: Google Benchmark figures for the observer, the model, the firmware tick, the baselines "
+          "and the plant simulator (scripts/run-benchmarks.sh writes docs/results.md from them).\n"
+          "Usage: wheelload-bench [--version] [Google Benchmark options], e.g. --benchmark_filter=ObserverStep\n"
+          "Exit status: 0 done; 1 an unknown option.\n\nGoogle Benchmark's options:\n");
+      std::fflush(stdout);
+      argv[i] = const_cast<char*>("--help");  // benchmark::Initialize prints its own flags for --help
+      break;
+    }
+  }
   benchmark::AddCustomContext("compiler", "g++ " __VERSION__);
   benchmark::AddCustomContext("build_type", WHEELLOAD_BUILD_TYPE);
   benchmark::AddCustomContext("cxx_flags", WHEELLOAD_CXX_FLAGS);

@@ -22,7 +22,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Sends one sample as the vehicle's sensor nodes would, in an order that puts the frame that
 // completes a sample (WL_SUSPENSION_B) last, for a sensor-synchronous ECU.
 void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10ms) {
-  const auto put = [&](MessageId id, const double* v) {
+  const auto put = [&](MessageId id, SignalValues v) {
     const hal::CanFrame f = make_frame(id, v);
     // A full transmit queue (vcan's default is 10 frames) empties as soon as the receivers run:
     // yield to them (a sleep would cost a whole timer tick on a slow or single-CPU machine).

@@ -3,6 +3,7 @@
 /// and the decoding of what the wheelload ECU sends back. Uses the same protocol table and
 /// codec as the firmware (firmware/protocol).
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "wheelload/hal/can_bus.hpp"
@@ -10,9 +11,22 @@
 
 namespace wheelload::harness {
 
-/// A frame of message `id` carrying `values` (physical, table order; NaN = not available),
-/// from the message's default source address unless `source` is given.
-hal::CanFrame make_frame(protocol::MessageId id, const double* values, int source = -1);
+/// A sized, read-only view of signal values (physical, table order; NaN = not available): a
+/// plain array or std::array converts to it, so its length travels with it.
+struct SignalValues {
+  const double* data = nullptr;
+  std::size_t size = 0;
+  SignalValues(const double* d, std::size_t n) : data(d), size(n) {}
+  template <std::size_t N>
+  SignalValues(const double (&a)[N]) : data(a), size(N) {}  // NOLINT(google-explicit-constructor)
+  template <std::size_t N>
+  SignalValues(const std::array<double, N>& a) : data(a.data()), size(N) {}  // NOLINT(google-explicit-constructor)
+};
+
+/// A frame of message `id` carrying `values`, from the message's default source address unless
+/// `source` is given. Throws std::invalid_argument when `values` holds fewer values than the
+/// message has signals (a shorter array used to be read past its end).
+hal::CanFrame make_frame(protocol::MessageId id, SignalValues values, int source = -1);
 
 /// What the ECU last reported, decoded from its frames.
 struct EcuReport {
