@@ -1,17 +1,25 @@
 #!/usr/bin/python3
-"""dbc_decode.py: decode a candump -l log with a DBC file, matching J1939 frames by PGN.
+"""dbc_decode.py: decode a candump -l log with a DBC file, J1939 frames matched by PGN.
 
-A small DBC reader of our own (cantools is not packaged in Debian 12) for Debian's
-/usr/bin/python3 with python3-can (apt-get install -y python3-can). It reads BO_ and SG_
-lines and ignores the rest of the file. Extended frames are matched on their PGN, never on
-the whole identifier: the DBC's identifier carries a default source address, and a node
-configured to another address still decodes (tools that match exact ids break; see
-docs and facts.md section 3). The source address is reported as data.
+The DBC is read, and frames are matched and unpacked, by canmatrix (Debian python3-canmatrix,
+for Debian's /usr/bin/python3: apt-get install -y python3-canmatrix). canmatrix 0.9.5 matches a
+29-bit frame of a DBC whose ProtocolType is J1939 on its PGN when no message has the exact
+identifier (CanMatrix.decode falls back to frame_by_pgn), so a node configured to another
+source address still decodes; canmatrix issue #335 (no PGN matching) does not apply to this
+version, which tests/protocol's protocol_dbc_decode_reports_unknown shows (a CCVS from 0x17).
 
-Raw values are classified as J1939 does for their width (16 bit: 0xFF00-0xFFFF not
-available, 0xFE00-0xFEFF error, 0xFB00-0xFDFF reserved; 8 bit: 0xFF, 0xFE, 0xFB-0xFD;
-2 bit: 3, 2), and a valid-looking value outside the DBC's [min|max] (by more than half a
-scale step) as out of range, exactly as the C++ codec (codec.hpp) does.
+What this script does itself, because canmatrix does not:
+  - reading the log: canmatrix reads no logs, and python-can's CanutilsLogReader takes
+    malformed lines without a word or dies on them ("123#001" becomes 00 01, an 11-digit id is
+    cut to 8, "0CFF102F##" raises IndexError), none with a line number. read_log() checks every
+    line against the candump -l format (as can-utils writes it) and names the file, the line
+    and what is wrong;
+  - J1939 value meanings: canmatrix returns raw * factor + offset for every raw value (0xFFFF
+    of a load is 327675 N). Raw values are classified as J1939 does for their width (16 bit:
+    0xFF00-0xFFFF not available, 0xFE00-0xFEFF error, 0xFB00-0xFDFF reserved; 8 bit: 0xFF,
+    0xFE, 0xFB-0xFD; 2 bit: 3, 2), and a valid-looking value outside the DBC's [min|max] (by
+    more than half a scale step) as out of range, exactly as the C++ codec (codec.hpp) does;
+  - reporting: the source address as data, per-message summaries, --expect for the tests.
 
 Usage:
   dbc_decode.py --dbc wheelload.dbc --log bus.log [--csv out.csv] [--summary] [--strict]
@@ -20,82 +28,103 @@ Usage:
   (no --csv, no --summary)  prints one line per frame with its decoded signals
   --csv FILE      writes one row per decoded signal (frame, timestamp, id, pgn, source, ...)
   --summary       prints per message: frames, source addresses, per signal range and codes
-  --strict        exits 1 on the first frame it cannot decode (unknown PGN, short data, ...)
+  --strict        exits 1 at the first malformed line or frame it cannot decode (unknown PGN,
+                  short data, ...); without it those are reported, counted and skipped
   --expect FILE   checks the decoded values against a CSV written by encode_samples (tests)
 """
 
 import argparse
 import csv
-import io
+import logging
 import math
 import re
 import signal
 import sys
 
 EXIT_USAGE = 2
+TOOL = "dbc_decode.py"
+
+
+def import_canmatrix():
+    # canmatrix names, on import, every optional format it cannot load (xls, ldf, ...) as a
+    # warning: noise for a DBC reader.
+    logging.getLogger("canmatrix").setLevel(logging.ERROR)
+    try:
+        import canmatrix
+        import canmatrix.formats
+    except ImportError:
+        raise SystemExit("%s: canmatrix is missing. Run with Debian's /usr/bin/python3 after "
+                         "apt-get install -y python3-canmatrix" % TOOL)
+    return canmatrix
+
 
 # ----------------------------------------------------------------------------------------
-# DBC
+# Bad input is quoted as wheelload/common/text.hpp's printable_excerpt does.
+
+
+def printable_excerpt(data, max_bytes=200):
+    """At most max_bytes of `data` (bytes), non-printable bytes as \\xHH, and the length after a cut."""
+    out = []
+    for c in data[:max_bytes]:
+        if c == 0x09:
+            out.append("\\t")
+        elif c == 0x0D:
+            out.append("\\r")
+        elif c == 0x5C:
+            out.append("\\\\")
+        elif 0x20 <= c < 0x7F:
+            out.append(chr(c))
+        else:
+            out.append("\\x%02x" % c)
+    if len(data) > max_bytes:
+        out.append("... (%d bytes)" % len(data))
+    return "".join(out)
+
+
+# ----------------------------------------------------------------------------------------
+# DBC (canmatrix)
 
 
 class Signal:
+    """What the decoder needs of a canmatrix signal, as plain numbers."""
     __slots__ = ("name", "start", "length", "little_endian", "signed", "scale", "offset", "minimum",
                  "maximum", "unit")
 
-    def __init__(self, name, start, length, little_endian, signed, scale, offset, minimum, maximum, unit):
-        self.name = name
-        self.start = start
-        self.length = length
-        self.little_endian = little_endian
-        self.signed = signed
-        self.scale = scale
-        self.offset = offset
-        self.minimum = minimum
-        self.maximum = maximum
-        self.unit = unit
-
-    def bit_positions(self):
-        """The frame bit numbers (byte * 8 + bit, bit 0 = LSB) from LSB to MSB of the value."""
-        if self.little_endian:
-            return list(range(self.start, self.start + self.length))
-        # Motorola: start is the MSB; walk towards the LSB in the DBC sawtooth order.
-        bits = []
-        pos = self.start
-        for _ in range(self.length):
-            bits.append(pos)
-            if pos % 8 == 0:
-                pos += 15
-            else:
-                pos -= 1
-        return list(reversed(bits))
-
-    def extract(self, data):
-        raw = 0
-        for i, pos in enumerate(self.bit_positions()):
-            byte = pos // 8
-            if byte >= len(data):
-                raise ValueError("signal %s needs byte %d, frame has %d" % (self.name, byte, len(data)))
-            if (data[byte] >> (pos % 8)) & 1:
-                raw |= 1 << i
-        return raw
+    def __init__(self, cm_signal):
+        self.name = cm_signal.name
+        self.start = int(cm_signal.start_bit)
+        self.length = int(cm_signal.size)
+        self.little_endian = bool(cm_signal.is_little_endian)
+        self.signed = bool(cm_signal.is_signed)
+        self.scale = float(cm_signal.factor)
+        self.offset = float(cm_signal.offset)
+        self.minimum = float(cm_signal.min)
+        self.maximum = float(cm_signal.max)
+        self.unit = cm_signal.unit or ""
 
 
 class Message:
-    __slots__ = ("frame_id", "extended", "name", "dlc", "sender", "signals")
+    __slots__ = ("frame_id", "extended", "name", "dlc", "sender", "signals", "cm_frame")
 
-    def __init__(self, frame_id, extended, name, dlc, sender):
-        self.frame_id = frame_id
-        self.extended = extended
-        self.name = name
-        self.dlc = dlc
-        self.sender = sender
-        self.signals = []
+    def __init__(self, cm_frame):
+        self.cm_frame = cm_frame
+        self.frame_id = cm_frame.arbitration_id.id
+        self.extended = bool(cm_frame.arbitration_id.extended)
+        self.name = cm_frame.name
+        self.dlc = int(cm_frame.size)
+        self.sender = cm_frame.transmitters[0] if cm_frame.transmitters else ""
+        self.signals = [Signal(s) for s in cm_frame.signals]
 
 
-_NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
-_BO = re.compile(r"^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)")
-_SG = re.compile(r"^SG_\s+(\w+)\s*(\w+)?\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(\s*(" + _NUM + r")\s*,\s*(" + _NUM +
-                 r")\s*\)\s*\[\s*(" + _NUM + r")\s*\|\s*(" + _NUM + r")\s*\]\s*\"([^\"]*)\"")
+class Database:
+    """A canmatrix CanMatrix and our views of its messages (by canmatrix frame name)."""
+
+    def __init__(self, path, matrix, canmatrix):
+        self.path = path
+        self.matrix = matrix
+        self.canmatrix = canmatrix
+        self.j1939 = bool(matrix.contains_j1939)
+        self.messages = {f.name: Message(f) for f in matrix.frames}
 
 
 def pgn_of(can_id):
@@ -107,46 +136,32 @@ def pgn_of(can_id):
 
 
 def load_dbc(path):
-    """Returns (messages by PGN for extended ids, messages by exact id for standard ids)."""
-    by_pgn = {}
-    by_std_id = {}
-    current = None
-    with open(path, encoding="latin-1") as f:
-        for lineno, line in enumerate(f, 1):
-            text = line.strip()
-            if text.startswith("BO_ "):
-                m = _BO.match(text)
-                if not m:
-                    raise SystemExit("%s:%d: cannot parse message line: %s" % (path, lineno, text))
-                dbc_id = int(m.group(1))
-                extended = bool(dbc_id & 0x80000000)
-                frame_id = dbc_id & 0x1FFFFFFF
-                if not extended and frame_id > 0x7FF:
-                    raise SystemExit("%s:%d: standard id 0x%X does not fit 11 bits" % (path, lineno, frame_id))
-                if m.group(2) == "VECTOR__INDEPENDENT_SIG_MSG":
-                    current = None  # CANdb++'s holder of signals not in any message
-                    continue
-                current = Message(frame_id, extended, m.group(2), int(m.group(3)), m.group(4))
-                table, key = (by_pgn, pgn_of(frame_id)) if extended else (by_std_id, frame_id)
-                if key in table:
-                    raise SystemExit("%s:%d: %s has the same %s as %s" % (
-                        path, lineno, current.name, "PGN" if extended else "id", table[key].name))
-                table[key] = current
-            elif text.startswith("SG_ "):
-                if current is None:
-                    continue
-                m = _SG.match(text)
-                if not m:
-                    raise SystemExit("%s:%d: cannot parse signal line: %s" % (path, lineno, text))
-                name, mux, start, length, order, sign, scale, offset, lo, hi, unit = m.groups()
-                if mux:
-                    raise SystemExit("%s:%d: multiplexed signal %s is not supported" % (path, lineno, name))
-                current.signals.append(Signal(name, int(start), int(length), order == "1", sign == "-",
-                                              float(scale), float(offset), float(lo), float(hi), unit))
-            elif text and not text.startswith("SG_"):
-                # Everything else (CM_, BA_, VAL_, NS_, ...) ends the signal list of a message.
-                current = None
-    return by_pgn, by_std_id
+    """The DBC at `path`, read by canmatrix. SystemExit with a one-line reason when it cannot be used."""
+    canmatrix = import_canmatrix()
+    try:
+        with open(path, "rb"):
+            pass
+        matrix = canmatrix.formats.loadp_flat(path)
+    except OSError as e:
+        raise SystemExit("%s: cannot read the DBC %s: %s" % (TOOL, path, e.strerror or e))
+    except Exception as e:  # canmatrix's parser raises whatever its grammar hits
+        raise SystemExit("%s: %s: canmatrix cannot read it as a DBC: %s" % (TOOL, path, e))
+    if matrix is None:
+        raise SystemExit("%s: %s: canmatrix cannot read it as a DBC" % (TOOL, path))
+    db = Database(path, matrix, canmatrix)
+    # Two messages with one PGN would make PGN matching ambiguous (canmatrix takes the first).
+    seen = {}
+    for msg in db.messages.values():
+        if msg.extended and db.j1939:
+            key = ("PGN 0x%05X" % pgn_of(msg.frame_id))
+        else:
+            key = ("id 0x%X" % msg.frame_id)
+        if key in seen:
+            raise SystemExit("%s: %s: %s has the same %s as %s" % (TOOL, path, msg.name, key, seen[key]))
+        seen[key] = msg.name
+        if msg.cm_frame.is_multiplexed:
+            raise SystemExit("%s: %s: multiplexed message %s is not supported" % (TOOL, path, msg.name))
+    return db
 
 
 # ----------------------------------------------------------------------------------------
@@ -174,17 +189,13 @@ def classify_raw(raw, bits):
     return VALID
 
 
-def decode_signal(sig, data):
-    """(raw, value or None, status)."""
-    raw = sig.extract(data)
+def judge_signal(sig, raw, phys):
+    """(raw, value or None, status) from canmatrix's raw and physical value."""
     if not sig.signed:
         state = classify_raw(raw, sig.length)
         if state != VALID:
             return raw, None, state
-        value_raw = raw
-    else:
-        value_raw = raw - (1 << sig.length) if raw & (1 << (sig.length - 1)) else raw
-    value = value_raw * sig.scale + sig.offset
+    value = float(phys)
     if not (sig.minimum == 0.0 and sig.maximum == 0.0):  # [0|0]: no range given
         slack = 0.5 * sig.scale
         if value < sig.minimum - slack or value > sig.maximum + slack:
@@ -197,28 +208,42 @@ class Undecodable(Exception):
 
 
 def find_message(db, frame):
-    by_pgn, by_std_id = db
     if frame.is_error_frame:
         raise Undecodable("error frame")
     if frame.is_remote_frame:
         raise Undecodable("remote frame")
-    if frame.is_extended_id:
-        msg = by_pgn.get(pgn_of(frame.arbitration_id))
-        if msg is None:
-            raise Undecodable("no message with PGN 0x%05X in the DBC" % pgn_of(frame.arbitration_id))
-    else:
-        msg = by_std_id.get(frame.arbitration_id)
-        if msg is None:
-            raise Undecodable("no message with standard id 0x%03X in the DBC" % frame.arbitration_id)
+    cm = db.canmatrix
+    aid = cm.ArbitrationId(frame.arbitration_id, extended=frame.is_extended_id)
+    # canmatrix's own matching (CanMatrix.decode): the exact identifier, then, for a J1939
+    # DBC, the PGN.
+    cm_frame = db.matrix.frame_by_id(aid)
+    if cm_frame is None and frame.is_extended_id and db.j1939:
+        cm_frame = db.matrix.frame_by_pgn(aid.pgn)
+        if cm_frame is None:
+            raise Undecodable("no message with PGN 0x%05X in the DBC" % aid.pgn)
+    if cm_frame is None:
+        raise Undecodable("no message with %s id 0x%0*X in the DBC" % (
+            "extended" if frame.is_extended_id else "standard", 8 if frame.is_extended_id else 3,
+            frame.arbitration_id))
+    msg = db.messages[cm_frame.name]
     if len(frame.data) < msg.dlc:
         raise Undecodable("%s needs %d data bytes, frame has %d" % (msg.name, msg.dlc, len(frame.data)))
     return msg
 
 
 def decode_frame(db, frame):
-    """(message, [(signal, raw, value, status)])."""
+    """(message, [(signal, raw, value, status)]); values unpacked by canmatrix."""
     msg = find_message(db, frame)
-    return msg, [(sig,) + decode_signal(sig, frame.data) for sig in msg.signals]
+    data = bytes(frame.data[:msg.dlc])
+    try:
+        decoded = msg.cm_frame.decode(data)
+    except Exception as e:
+        raise Undecodable("canmatrix cannot unpack it as %s: %s" % (msg.name, e))
+    results = []
+    for sig in msg.signals:
+        d = decoded[sig.name]
+        results.append((sig,) + judge_signal(sig, int(d.raw_value), d.phys_value))
+    return msg, results
 
 
 def format_id(frame):
@@ -233,27 +258,160 @@ def format_value(sig, value, status):
 
 
 # ----------------------------------------------------------------------------------------
-# Log reading
+# Log reading: the candump -l format as can-utils writes it (lib.c), checked line by line.
+#   (SECONDS.FRACTION) INTERFACE FRAME [R|T]
+#   FRAME: III#DD..  (1-3 hex digits: standard id <= 7FF; 4-8: extended <= 1FFFFFFF, with
+#          20000000 added an error frame), DD.. up to 8 bytes, '.' allowed between bytes,
+#          _9.._F after 8 bytes a raw DLC; III#R[0-8] remote; III##F DD.. CAN FD (flags digit
+#          F, up to 64 bytes).
+# Lines whose first non-blank character is not '(' are comments or blanks, skipped as canplayer
+# and wheelload-replay skip them.
+
+_FD_LENGTHS = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64}
+_HEX = re.compile(r"[0-9A-Fa-f]+\Z")
+_TIMESTAMP = re.compile(r"\((\d+)\.(\d{1,9})\)\Z")
 
 
-def read_log(path):
-    """Frames of a candump -l log. Lines not starting with '(' are skipped (as canplayer does)."""
-    try:
-        import can  # python3-can
-    except ImportError:
-        raise SystemExit("dbc_decode.py: python-can is missing. Run with Debian's /usr/bin/python3 after "
-                         "apt-get install -y python3-can")
-    with open(path, encoding="ascii", errors="replace") as f:
-        lines = [ln for ln in f if ln.lstrip().startswith("(")]
-    reader = can.CanutilsLogReader(io.StringIO("".join(lines)))
-    try:
-        for frame in reader:
-            yield frame
-    except ValueError as e:
-        raise SystemExit("dbc_decode.py: %s: malformed candump line (%s)" % (path, e))
+class LogFrame:
+    """A frame of a candump log, with the attributes of python-can's Message that we use."""
+    __slots__ = ("timestamp", "channel", "arbitration_id", "is_extended_id", "is_error_frame", "is_remote_frame",
+                 "is_fd", "data", "dlc", "line_number")
+
+    def __init__(self, **kw):
+        for k in self.__slots__:
+            setattr(self, k, kw.get(k))
 
 
-# ----------------------------------------------------------------------------------------
+class MalformedLine(Exception):
+    """A line that is not in the candump -l format: str() is 'FILE:LINE: what: 'line''."""
+
+    def __init__(self, path, line_number, what, line):
+        self.path, self.line_number, self.what, self.line = path, line_number, what, line
+        super().__init__("%s:%d: %s: '%s'" % (path, line_number, what, printable_excerpt(line)))
+
+
+def _parse_data(text, max_bytes, kind):
+    """Bytes of hex pairs with optional '.' between pairs; raises ValueError(why)."""
+    digits = []
+    for i, c in enumerate(text):
+        if c == "." and len(digits) % 2 == 0:
+            continue
+        if c not in "0123456789abcdefABCDEF":
+            raise ValueError("bad data '%s': %r is not a hex digit" % (text, c))
+        digits.append(c)
+    if len(digits) % 2:
+        raise ValueError("bad data '%s': odd number of hex digits" % text)
+    n = len(digits) // 2
+    if n > max_bytes:
+        raise ValueError("bad data '%s': %d bytes, a %s holds at most %d" % (text, n, kind, max_bytes))
+    return bytes(int("".join(digits[2 * i:2 * i + 2]), 16) for i in range(n))
+
+
+def parse_line(text):
+    """A LogFrame from one candump -l line (str, no line end); ValueError(why) when malformed."""
+    fields = text.split()
+    if len(fields) < 2:
+        if not _TIMESTAMP.match(fields[0]):
+            raise ValueError("bad timestamp '%s': expected (seconds.microseconds)" % fields[0])
+        raise ValueError("no interface name after the timestamp")
+    m = _TIMESTAMP.match(fields[0])
+    if not m:
+        raise ValueError("bad timestamp '%s': expected (seconds.microseconds)" % fields[0])
+    timestamp = int(m.group(1)) + int(m.group(2)) / 10 ** len(m.group(2))
+    channel = fields[1]
+    if len(fields) < 3:
+        raise ValueError("no frame after interface '%s'" % channel)
+    if len(fields) > 4 or (len(fields) == 4 and fields[3] not in ("R", "T")):
+        raise ValueError("unexpected text '%s' after the frame (only a direction marker R or T may follow it)"
+                         % " ".join(fields[3:]))
+    frame = fields[2]
+    id_text, hash_, body = frame.partition("#")
+    if not hash_:
+        raise ValueError("bad frame '%s': no '#' after the id" % frame)
+    if not id_text:
+        raise ValueError("bad frame '%s': no id before the '#'" % frame)
+    if not _HEX.match(id_text):
+        raise ValueError("bad id '%s': not a hex number" % id_text)
+    if len(id_text) > 8:
+        raise ValueError("bad id '%s': more than 8 hex digits" % id_text)
+    can_id = int(id_text, 16)
+    error = False
+    if len(id_text) <= 3:
+        extended = False
+        if can_id > 0x7FF:
+            raise ValueError("bad id '%s': a standard (1-3 digit) id is at most 7FF" % id_text)
+    else:
+        if can_id & ~0x3FFFFFFF:
+            raise ValueError("bad id '%s': an extended (4-8 digit) id is at most 1FFFFFFF "
+                             "(20000000 added marks an error frame)" % id_text)
+        error = bool(can_id & 0x20000000)
+        extended = not error
+        can_id &= 0x1FFFFFFF
+    remote = fd = False
+    if body[:1] in ("R", "r"):
+        if error:
+            raise ValueError("bad frame '%s': an error frame cannot be a remote frame" % frame)
+        if len(body) > 2 or (len(body) == 2 and body[1] not in "012345678"):
+            raise ValueError("bad remote frame '%s': R may only be followed by one DLC digit 0-8" % frame)
+        remote = True
+        data = b""
+        dlc = int(body[1]) if len(body) == 2 else 0
+    elif body[:1] == "#":
+        if error:
+            raise ValueError("bad frame '%s': an error frame cannot be a CAN FD frame" % frame)
+        if len(body) < 2 or body[1] not in "0123456789abcdefABCDEF":
+            raise ValueError("bad CAN FD frame '%s': ## must be followed by one hex flags digit" % frame)
+        fd = True
+        data = _parse_data(body[2:], 64, "CAN FD frame")
+        if len(data) not in _FD_LENGTHS:
+            raise ValueError("bad CAN FD frame '%s': %d bytes is not a CAN FD length" % (frame, len(data)))
+        dlc = len(data)
+    else:
+        data_text, underscore, raw_dlc = body.partition("_")
+        if underscore and (len(raw_dlc) != 1 or raw_dlc not in "9ABCDEFabcdef" or len(data_text.replace(".", "")) != 16):
+            raise ValueError("bad data '%s': a raw DLC _9.._F may only follow exactly 8 data bytes" % body)
+        data = _parse_data(data_text, 8, "classic CAN frame")
+        dlc = len(data)
+    return LogFrame(timestamp=timestamp, channel=channel, arbitration_id=can_id, is_extended_id=extended,
+                    is_error_frame=error, is_remote_frame=remote, is_fd=fd, data=data, dlc=dlc)
+
+
+def read_log(path, malformed=None):
+    """Frames of the candump -l log at `path`, in order, each with its line_number. A malformed
+    line raises MalformedLine; when `malformed` is a list, it is appended there instead and the
+    line skipped. OSError when the file cannot be read."""
+    with open(path, "rb") as f:
+        raw_lines = f.read().split(b"\n")
+    terminated_last = raw_lines[-1] == b""
+    if terminated_last:
+        raw_lines.pop()
+    for number, raw in enumerate(raw_lines, 1):
+        line = raw.rstrip(b"\r")
+        stripped = line.strip(b" \t\v\f\r")
+        if not stripped.startswith(b"("):
+            continue  # a comment or a blank line
+        try:
+            text = stripped.decode("ascii")
+        except UnicodeDecodeError:
+            what = "not a candump line: a byte that is not ASCII"
+        else:
+            try:
+                frame = parse_line(text)
+            except ValueError as e:
+                what = str(e)
+            else:
+                if number == len(raw_lines) and not terminated_last:
+                    what = "truncated last line (no newline at the end of the file)"
+                else:
+                    frame.line_number = number
+                    yield frame
+                    continue
+        err = MalformedLine(path, number, what, line)
+        if malformed is None:
+            raise err
+        malformed.append(err)
+
+
 # Expected values (tests: the C++ codec's encode_samples writes them)
 
 
@@ -312,31 +470,46 @@ def check_expected(path, decoded_frames):
 # ----------------------------------------------------------------------------------------
 
 
+SHOWN_MALFORMED = 20  # then counted, not shown
+
+
 def main(argv=None):
+    import os
     signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet exit when piped into head
-    ap = argparse.ArgumentParser(description="Decode a candump -l log with a DBC, matching J1939 frames by PGN.")
+    ap = argparse.ArgumentParser(description="Decode a candump -l log with a DBC (read by canmatrix), matching "
+                                             "J1939 frames by PGN.")
     ap.add_argument("--dbc", required=True, help="the DBC file")
     ap.add_argument("--log", required=True, help="a candump -l log")
     ap.add_argument("--csv", help="write one row per decoded signal to this CSV file")
     ap.add_argument("--summary", action="store_true", help="print per-message statistics")
-    ap.add_argument("--strict", action="store_true", help="exit 1 on a frame that cannot be decoded")
+    ap.add_argument("--strict", action="store_true",
+                    help="exit 1 at the first malformed line or frame that cannot be decoded")
     ap.add_argument("--expect", help="check decoded values against this CSV (encode_samples)")
     args = ap.parse_args(argv)
 
-    try:
-        db = load_dbc(args.dbc)
-    except OSError as e:
-        print("dbc_decode.py: cannot read the DBC: %s" % e, file=sys.stderr)
-        return EXIT_USAGE
-    if not db[0] and not db[1]:
-        print("dbc_decode.py: %s defines no messages" % args.dbc, file=sys.stderr)
+    if args.csv:
+        if os.path.isdir(args.csv):
+            print("%s: --csv %s: is a folder, not a file" % (TOOL, args.csv), file=sys.stderr)
+            return EXIT_USAGE
+        for opt, path in (("--log", args.log), ("--dbc", args.dbc), ("--expect", args.expect)):
+            if path and os.path.exists(path) and os.path.exists(args.csv) and os.path.samefile(path, args.csv):
+                print("%s: --csv %s is the same file as %s %s: refusing to overwrite an input" % (
+                    TOOL, args.csv, opt, path), file=sys.stderr)
+                return EXIT_USAGE
+    db = load_dbc(args.dbc)
+    if not db.messages:
+        print("%s: %s defines no messages" % (TOOL, args.dbc), file=sys.stderr)
         return 1
 
     print_frames = not args.csv and not args.summary and not args.expect
     csv_file = None
     writer = None
+    csv_tmp = None
     if args.csv:
-        csv_file = open(args.csv, "w", newline="")
+        # Written beside the target and renamed at the end: an earlier CSV is never half-overwritten.
+        csv_tmp = os.path.join(os.path.dirname(os.path.abspath(args.csv)),
+                               ".%s.tmp.%d" % (os.path.basename(args.csv), os.getpid()))
+        csv_file = open(csv_tmp, "w", newline="")
         writer = csv.writer(csv_file, lineterminator="\n")
         writer.writerow(["frame", "timestamp", "channel", "id", "pgn", "source", "priority", "message", "signal",
                          "raw", "value", "unit", "status"])
@@ -345,19 +518,27 @@ def main(argv=None):
     undecodable = 0
     decoded_frames = {}
     total = 0
+    malformed = []
+    shown = 0
+    done = False
     try:
-        frames = read_log(args.log)
-        for index, frame in enumerate(frames):
+        for index, frame in enumerate(read_log(args.log, None if args.strict else malformed)):
+            # Report malformed lines as they come, in order with the frames.
+            while shown < len(malformed) and shown < SHOWN_MALFORMED:
+                print("%s: %s (line skipped)" % (TOOL, malformed[shown]), file=sys.stderr)
+                shown += 1
+                if shown == SHOWN_MALFORMED:
+                    print("%s: further malformed lines are counted, not shown" % TOOL, file=sys.stderr)
             total += 1
             try:
                 msg, results = decode_frame(db, frame)
             except Undecodable as e:
                 undecodable += 1
-                text = "frame %d (%.6f %s %s#%s): cannot decode: %s" % (
-                    index, frame.timestamp, frame.channel, format_id(frame),
+                text = "frame %d (line %d, %.6f %s %s#%s): cannot decode: %s" % (
+                    index, frame.line_number, frame.timestamp, frame.channel, format_id(frame),
                     bytes(frame.data or b"").hex().upper(), e)
                 if args.strict:
-                    print("dbc_decode.py: " + text, file=sys.stderr)
+                    print("%s: %s" % (TOOL, text), file=sys.stderr)
                     return 1
                 if print_frames:
                     print(text)
@@ -387,12 +568,31 @@ def main(argv=None):
                 if value is not None:
                     s["min"] = min(s["min"], value)
                     s["max"] = max(s["max"], value)
+        done = True
+    except MalformedLine as e:  # --strict
+        print("%s: %s" % (TOOL, e), file=sys.stderr)
+        return 1
+    except OSError as e:
+        print("%s: cannot read the log %s: %s" % (TOOL, args.log, e.strerror or e), file=sys.stderr)
+        return 4
     finally:
         if csv_file:
             csv_file.close()
+            if done:
+                os.replace(csv_tmp, args.csv)
+            else:
+                os.unlink(csv_tmp)
+    while shown < len(malformed) and shown < SHOWN_MALFORMED:
+        print("%s: %s (line skipped)" % (TOOL, malformed[shown]), file=sys.stderr)
+        shown += 1
+    if malformed:
+        print("%s: %s: %d malformed lines skipped (first at line %d)" % (
+            TOOL, args.log, len(malformed), malformed[0].line_number), file=sys.stderr)
 
     if args.summary:
-        print("%d frames, %d decoded, %d not decoded" % (total, total - undecodable, undecodable))
+        print("%d frames, %d decoded, %d not decoded%s" % (
+            total, total - undecodable, undecodable,
+            ", %d malformed lines skipped" % len(malformed) if malformed else ""))
         for name, st in stats.items():
             sources = ", ".join("0x%02X" % s for s in sorted(st["sources"])) or "-"
             print("%s: %d frames, source addresses %s" % (name, st["frames"], sources))
@@ -406,15 +606,18 @@ def main(argv=None):
         checked, failures = check_expected(args.expect, decoded_frames)
         if undecodable:
             failures.append("%d frames of the log could not be decoded" % undecodable)
+        if malformed:
+            failures.append("%d lines of the log are malformed" % len(malformed))
         if failures:
             for text in failures[:50]:
                 print("MISMATCH " + text, file=sys.stderr)
             if len(failures) > 50:
                 print("... and %d more" % (len(failures) - 50), file=sys.stderr)
-            print("dbc_decode.py: %d problems in %d expected values (DBC %s, log %s)" % (
-                len(failures), checked, args.dbc, args.log), file=sys.stderr)
+            print("%s: %d problems in %d expected values (DBC %s, log %s)" % (
+                TOOL, len(failures), checked, args.dbc, args.log), file=sys.stderr)
             return 1
-        print("dbc_decode.py: all %d expected values of %d frames agree (DBC %s)" % (checked, total, args.dbc))
+        print("%s: all %d expected values of %d frames agree (DBC %s read by canmatrix)" % (
+            TOOL, checked, total, args.dbc))
     return 0
 
 
