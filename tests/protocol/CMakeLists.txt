@@ -1,9 +1,12 @@
 # Protocol artefacts and the DBC <-> codec agreement (label `protocol`):
 #   protocol_dbc_current, protocol_docs_current  the committed wheelload.dbc and
 #       docs/protocol-frames.md are what wheelload-dbc generates from protocol_table.hpp now
-#   protocol_dbc_agrees_with_codec  frames encoded by the C++ codec (encode_samples) decode,
-#       with the committed DBC and our own Python decoder (dbc_decode.py), to the encoded values
-#   protocol_dbc_decode_*  the decoder's handling of frames the DBC does not describe
+#   protocol_dbc_agrees_with_codec  frames encoded by the C++ codec (encode_samples) decode, with
+#       the committed DBC read by canmatrix (Debian python3-canmatrix, through dbc_decode.py,
+#       which adds the J1939 not-available/error codes canmatrix does not know), to the encoded values
+#   protocol_dbc_decode_*  the decoder's handling of frames the DBC does not describe and of
+#       malformed candump lines (file, line and fault named; --strict stops at the first)
+#   protocol_wheelload_dbc_cli  wheelload-dbc's --check advice and --out guards
 # Regenerate the artefacts with: cmake --build <build> --target protocol-artefacts
 if(NOT TARGET wheelload-dbc OR NOT TARGET wheelload::protocol)
   message(STATUS "tests/protocol: skipped (wheelload-dbc or wheelload::protocol is not built)")
@@ -20,8 +23,9 @@ add_executable(protocol_encode_samples encode_samples.cpp)
 target_link_libraries(protocol_encode_samples PRIVATE wheelload::protocol wheelload::host_common)
 wheelload_warnings(protocol_encode_samples)
 
-# python-can is packaged for Debian's interpreter only (facts.md section 4): not the python3 on PATH.
-set(WHEELLOAD_DEBIAN_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3, which has python3-can")
+# canmatrix (python3-canmatrix) is packaged for Debian's interpreter only (facts.md section 4):
+# not the python3 on PATH.
+set(WHEELLOAD_DEBIAN_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3, which has python3-canmatrix")
 set(samples ${CMAKE_CURRENT_BINARY_DIR}/samples)
 add_test(NAME protocol_encode_samples
   COMMAND protocol_encode_samples ${samples}.log ${samples}.csv ${samples}-unknown.log)
@@ -43,8 +47,19 @@ add_test(NAME protocol_dbc_decode_strict_fails_on_unknown
 set_tests_properties(protocol_dbc_decode_strict_fails_on_unknown PROPERTIES
   PASS_REGULAR_EXPRESSION "frame 1 [^\n]*cannot decode: no message with PGN 0x0FF99 in the DBC\nexit status 1")
 
+# Malformed candump lines: one line each naming file, line and fault, never a traceback.
+add_test(NAME protocol_dbc_decode_malformed
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode_malformed.sh ${WHEELLOAD_DEBIAN_PYTHON}
+          ${CMAKE_CURRENT_SOURCE_DIR}/dbc_decode.py ${WHEELLOAD_DBC} ${CMAKE_CURRENT_BINARY_DIR}/malformed)
+# wheelload-dbc --check's advice names the right kind; --out refuses a folder, keeps its
+# temporary file beside the target.
+add_test(NAME protocol_wheelload_dbc_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/wheelload_dbc_cli.sh $<TARGET_FILE:wheelload-dbc> ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/dbc-cli)
+
 set_tests_properties(protocol_dbc_current protocol_docs_current protocol_encode_samples
   protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown protocol_dbc_decode_strict_fails_on_unknown
+  protocol_dbc_decode_malformed protocol_wheelload_dbc_cli
   PROPERTIES LABELS protocol TIMEOUT 60)
 set_tests_properties(protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown
   protocol_dbc_decode_strict_fails_on_unknown PROPERTIES FIXTURES_REQUIRED protocol_samples)

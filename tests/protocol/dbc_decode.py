@@ -290,6 +290,11 @@ class MalformedLine(Exception):
         super().__init__("%s:%d: %s: '%s'" % (path, line_number, what, printable_excerpt(line)))
 
 
+def q(text):
+    """A field of a bad line, quoted and escaped for an error message."""
+    return "'" + printable_excerpt(text.encode("ascii", "backslashreplace"), 80) + "'"
+
+
 def _parse_data(text, max_bytes, kind):
     """Bytes of hex pairs with optional '.' between pairs; raises ValueError(why)."""
     digits = []
@@ -297,13 +302,13 @@ def _parse_data(text, max_bytes, kind):
         if c == "." and len(digits) % 2 == 0:
             continue
         if c not in "0123456789abcdefABCDEF":
-            raise ValueError("bad data '%s': %r is not a hex digit" % (text, c))
+            raise ValueError("bad data %s: %s is not a hex digit" % (q(text), q(c)))
         digits.append(c)
     if len(digits) % 2:
-        raise ValueError("bad data '%s': odd number of hex digits" % text)
+        raise ValueError("bad data %s: odd number of hex digits" % q(text))
     n = len(digits) // 2
     if n > max_bytes:
-        raise ValueError("bad data '%s': %d bytes, a %s holds at most %d" % (text, n, kind, max_bytes))
+        raise ValueError("bad data %s: %d bytes, a %s holds at most %d" % (q(text), n, kind, max_bytes))
     return bytes(int("".join(digits[2 * i:2 * i + 2]), 16) for i in range(n))
 
 
@@ -312,64 +317,64 @@ def parse_line(text):
     fields = text.split()
     if len(fields) < 2:
         if not _TIMESTAMP.match(fields[0]):
-            raise ValueError("bad timestamp '%s': expected (seconds.microseconds)" % fields[0])
+            raise ValueError("bad timestamp %s: expected (seconds.microseconds)" % q(fields[0]))
         raise ValueError("no interface name after the timestamp")
     m = _TIMESTAMP.match(fields[0])
     if not m:
-        raise ValueError("bad timestamp '%s': expected (seconds.microseconds)" % fields[0])
+        raise ValueError("bad timestamp %s: expected (seconds.microseconds)" % q(fields[0]))
     timestamp = int(m.group(1)) + int(m.group(2)) / 10 ** len(m.group(2))
     channel = fields[1]
     if len(fields) < 3:
-        raise ValueError("no frame after interface '%s'" % channel)
+        raise ValueError("no frame after interface %s" % q(channel))
     if len(fields) > 4 or (len(fields) == 4 and fields[3] not in ("R", "T")):
-        raise ValueError("unexpected text '%s' after the frame (only a direction marker R or T may follow it)"
-                         % " ".join(fields[3:]))
+        raise ValueError("unexpected text %s after the frame (only a direction marker R or T may follow it)"
+                         % q(" ".join(fields[3:])))
     frame = fields[2]
     id_text, hash_, body = frame.partition("#")
     if not hash_:
-        raise ValueError("bad frame '%s': no '#' after the id" % frame)
+        raise ValueError("bad frame %s: no '#' after the id" % q(frame))
     if not id_text:
-        raise ValueError("bad frame '%s': no id before the '#'" % frame)
+        raise ValueError("bad frame %s: no id before the '#'" % q(frame))
     if not _HEX.match(id_text):
-        raise ValueError("bad id '%s': not a hex number" % id_text)
+        raise ValueError("bad id %s: not a hex number" % q(id_text))
     if len(id_text) > 8:
-        raise ValueError("bad id '%s': more than 8 hex digits" % id_text)
+        raise ValueError("bad id %s: more than 8 hex digits" % q(id_text))
     can_id = int(id_text, 16)
     error = False
     if len(id_text) <= 3:
         extended = False
         if can_id > 0x7FF:
-            raise ValueError("bad id '%s': a standard (1-3 digit) id is at most 7FF" % id_text)
+            raise ValueError("bad id %s: a standard (1-3 digit) id is at most 7FF" % q(id_text))
     else:
         if can_id & ~0x3FFFFFFF:
-            raise ValueError("bad id '%s': an extended (4-8 digit) id is at most 1FFFFFFF "
-                             "(20000000 added marks an error frame)" % id_text)
+            raise ValueError("bad id %s: an extended (4-8 digit) id is at most 1FFFFFFF "
+                             "(20000000 added marks an error frame)" % q(id_text))
         error = bool(can_id & 0x20000000)
         extended = not error
         can_id &= 0x1FFFFFFF
     remote = fd = False
     if body[:1] in ("R", "r"):
         if error:
-            raise ValueError("bad frame '%s': an error frame cannot be a remote frame" % frame)
+            raise ValueError("bad frame %s: an error frame cannot be a remote frame" % q(frame))
         if len(body) > 2 or (len(body) == 2 and body[1] not in "012345678"):
-            raise ValueError("bad remote frame '%s': R may only be followed by one DLC digit 0-8" % frame)
+            raise ValueError("bad remote frame %s: R may only be followed by one DLC digit 0-8" % q(frame))
         remote = True
         data = b""
         dlc = int(body[1]) if len(body) == 2 else 0
     elif body[:1] == "#":
         if error:
-            raise ValueError("bad frame '%s': an error frame cannot be a CAN FD frame" % frame)
+            raise ValueError("bad frame %s: an error frame cannot be a CAN FD frame" % q(frame))
         if len(body) < 2 or body[1] not in "0123456789abcdefABCDEF":
-            raise ValueError("bad CAN FD frame '%s': ## must be followed by one hex flags digit" % frame)
+            raise ValueError("bad CAN FD frame %s: ## must be followed by one hex flags digit" % q(frame))
         fd = True
         data = _parse_data(body[2:], 64, "CAN FD frame")
         if len(data) not in _FD_LENGTHS:
-            raise ValueError("bad CAN FD frame '%s': %d bytes is not a CAN FD length" % (frame, len(data)))
+            raise ValueError("bad CAN FD frame %s: %d bytes is not a CAN FD length" % (q(frame), len(data)))
         dlc = len(data)
     else:
         data_text, underscore, raw_dlc = body.partition("_")
         if underscore and (len(raw_dlc) != 1 or raw_dlc not in "9ABCDEFabcdef" or len(data_text.replace(".", "")) != 16):
-            raise ValueError("bad data '%s': a raw DLC _9.._F may only follow exactly 8 data bytes" % body)
+            raise ValueError("bad data %s: a raw DLC _9.._F may only follow exactly 8 data bytes" % q(body))
         data = _parse_data(data_text, 8, "classic CAN frame")
         dlc = len(data)
     return LogFrame(timestamp=timestamp, channel=channel, arbitration_id=can_id, is_extended_id=extended,
