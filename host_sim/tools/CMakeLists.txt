@@ -12,7 +12,7 @@ if(TARGET wheelload::protocol)
 else()
   target_include_directories(wheelload-dbc PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol/include)
 endif()
-target_link_libraries(wheelload-dbc PRIVATE CLI11::CLI11 fmt::fmt)
+target_link_libraries(wheelload-dbc PRIVATE wheelload_host_cli CLI11::CLI11 fmt::fmt)
 wheelload_warnings(wheelload-dbc)
 set_target_properties(wheelload-dbc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # Rewrites the committed artefacts in the source tree (firmware/protocol/wheelload.dbc,

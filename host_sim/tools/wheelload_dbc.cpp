@@ -4,6 +4,10 @@
 // this tool's output; ctest (protocol_dbc_current, protocol_docs_current) checks they are current.
 //
 //   wheelload-dbc [--dbc | --markdown] [--out FILE | --check FILE]
+//
+// Without --dbc or --markdown the kind follows FILE (.dbc, .md, else what it holds), and a kind
+// that contradicts FILE is refused: the DBC never lands in the Markdown doc, nor the reverse.
+// Exit status as every tool's (wheelload/cli/tool.hpp): 1 --check found a difference.
 #include <unistd.h>
 
 #include <cctype>
@@ -24,6 +28,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "wheelload/cli/files.hpp"
+#include "wheelload/cli/tool.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
@@ -31,6 +37,7 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace wp = wheelload::protocol;
+namespace cli = wheelload::cli;
 
 // ---------------------------------------------------------------------------------------------
 // Formatting helpers
@@ -353,36 +360,82 @@ std::string make_markdown() {
 // ---------------------------------------------------------------------------------------------
 // Output
 
+enum class Kind { kDbc, kMarkdown, kUnknown };
+
+const char* kind_flag(Kind k) { return k == Kind::kMarkdown ? "--markdown" : "--dbc"; }
+const char* kind_name(Kind k) { return k == Kind::kMarkdown ? "the Markdown frame table" : "the DBC"; }
+
+/// What `path` is meant to hold, by its extension, else by the start of what it holds now: a DBC
+/// starts with VERSION (or NS_/BU_/BO_), the Markdown table with a "#" heading.
+Kind kind_of_file(const fs::path& path) {
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".dbc") return Kind::kDbc;
+  if (ext == ".md" || ext == ".markdown") return Kind::kMarkdown;
+  std::ifstream f(path, std::ios::binary);
+  std::string first;
+  if (!f || !std::getline(f, first)) return Kind::kUnknown;
+  for (const char* key : {"VERSION", "NS_", "BU_", "BO_"}) {
+    if (first.rfind(key, 0) == 0) return Kind::kDbc;
+  }
+  if (first.rfind("#", 0) == 0) return Kind::kMarkdown;
+  return Kind::kUnknown;
+}
+
+/// The kind to generate for `path` given with `option`: the one asked for, else the file's own.
+/// A request that contradicts the file is refused, so that neither --out nor the command --check
+/// advises ever puts DBC text into the Markdown doc or the other way round.
+Kind resolve_kind(Kind asked, const std::string& option, const fs::path& path) {
+  const Kind file = path.empty() ? Kind::kUnknown : kind_of_file(path);
+  if (asked == Kind::kUnknown) return file == Kind::kUnknown ? Kind::kDbc : file;
+  if (file != Kind::kUnknown && file != asked) {
+    throw cli::UsageError(fmt::format("{} {} holds {} (by its name or content), but {} asks for {}: give {}, or "
+                                      "another file",
+                                      option, path.string(), kind_name(file), kind_flag(asked), kind_name(asked),
+                                      kind_flag(file)));
+  }
+  return asked;
+}
+
+/// Replaces `path` by `text` without ever leaving it half-written: a temporary file in the same
+/// folder (so that the rename stays on one file system), then rename.
 void write_atomically(const fs::path& path, const std::string& text) {
+  // A path ending in '/' names a folder even when it does not exist (yet).
+  const std::string spelled = path.string();
+  if (!spelled.empty() && spelled.back() == '/') throw cli::UsageError(fmt::format("--out {}: is a folder, not a file", spelled));
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw cli::IoError(fmt::format("cannot create {}: no folder {}", spelled, dir.string()));
   const fs::path tmp = dir / fmt::format(".{}.tmp.{}", path.filename().string(), static_cast<long>(::getpid()));
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(fmt::format("cannot create {}: {}", tmp.string(), std::strerror(errno)));
+    if (!f) throw cli::IoError(fmt::format("cannot create {}: {}", tmp.string(), std::strerror(errno)));
     f << text;
     f.flush();
     if (!f) {
       std::error_code ignored;
       fs::remove(tmp, ignored);
-      throw std::runtime_error(fmt::format("cannot write {}", tmp.string()));
+      throw cli::IoError(fmt::format("cannot write {}", tmp.string()));
     }
   }
-  std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
     std::error_code ignored;
     fs::remove(tmp, ignored);
-    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), ec.message()));
+    throw cli::IoError(fmt::format("cannot rename {} to {}: {}", tmp.string(), spelled, ec.message()));
   }
 }
 
 /// 0 when `path` holds exactly `text`; otherwise prints where they differ and how to regenerate.
 int check_current(const fs::path& path, const std::string& text, const std::string& regenerate) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
     std::cerr << fmt::format("wheelload-dbc: {} is missing.\nRegenerate it with:\n  {}\n", path.string(), regenerate);
     return 1;
   }
+  cli::require_input_file({"--check", path.string()});
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw cli::IoError(fmt::format("--check {}: cannot be read: {}", path.string(), std::strerror(errno)));
   std::ostringstream buf;
   buf << f.rdbuf();
   const std::string have = buf.str();
@@ -414,36 +467,47 @@ int check_current(const fs::path& path, const std::string& text, const std::stri
 }  // namespace
 
 int main(int argc, char** argv) {
+  constexpr const char* kTool = "wheelload-dbc";
   CLI::App app{"wheelload-dbc: the CAN database (DBC) or the Markdown frame table, generated from the protocol table"};
   bool want_dbc = false;
   bool want_markdown = false;
   std::string out_path;
   std::string check_path;
-  auto* dbc_flag = app.add_flag("--dbc", want_dbc, "print the DBC file (the default)");
-  app.add_flag("--markdown", want_markdown, "print the Markdown frame table for the docs")->excludes(dbc_flag);
-  auto* out_opt = app.add_option("--out", out_path, "write to FILE (atomically: a temporary file, then rename)");
+  auto* dbc_flag = app.add_flag("--dbc", want_dbc, "the DBC file (the default, unless FILE is a .md file)");
+  app.add_flag("--markdown", want_markdown, "the Markdown frame table for the docs (the default for a .md FILE)")
+      ->excludes(dbc_flag);
+  auto* out_opt = app.add_option("--out", out_path, "write to FILE (atomically: a temporary file beside it, then rename)");
   app.add_option("--check", check_path, "do not write: exit 1 unless FILE holds exactly what would be generated")
       ->excludes(out_opt);
-  CLI11_PARSE(app, argc, argv);
+  cli::add_standard_options(app, kTool);
+  if (auto rc = cli::parse(app, kTool, argc, argv)) return *rc;
 
   try {
+    if (!out_path.empty()) cli::check_distinct_files({}, {{"--out", out_path}});
+    const Kind asked = want_markdown ? Kind::kMarkdown : want_dbc ? Kind::kDbc : Kind::kUnknown;
+    const Kind kind = !check_path.empty() ? resolve_kind(asked, "--check", check_path)
+                      : !out_path.empty() ? resolve_kind(asked, "--out", out_path)
+                                          : (asked == Kind::kMarkdown ? Kind::kMarkdown : Kind::kDbc);
     check_table();
-    const std::string text = want_markdown ? make_markdown() : make_dbc();
+    const std::string text = kind == Kind::kMarkdown ? make_markdown() : make_dbc();
     if (!check_path.empty()) {
       const std::string self = fs::absolute(argv[0]).lexically_normal().string();
       const std::string regenerate =
-          fmt::format("{} {} --out {}", self, want_markdown ? "--markdown" : "--dbc", fs::absolute(check_path).string());
+          fmt::format("{} {} --out {}", self, kind_flag(kind), fs::absolute(check_path).lexically_normal().string());
       return check_current(check_path, text, regenerate);
     }
     if (out_path.empty()) {
       std::cout << text;
       std::cout.flush();
-      return std::cout ? 0 : 1;
+      return std::cout ? 0 : cli::fail(kTool, cli::Exit::kIo, "cannot write to standard output");
     }
     write_atomically(out_path, text);
     return 0;
+  } catch (const cli::UsageError& e) {
+    return cli::fail(kTool, cli::Exit::kUsage, e.what());
+  } catch (const cli::IoError& e) {
+    return cli::fail(kTool, cli::Exit::kIo, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "wheelload-dbc: " << e.what() << "\n";
-    return 1;
+    return cli::fail(kTool, cli::Exit::kRuntime, e.what());
   }
 }
