@@ -47,3 +47,10 @@ endif()
 add_test(NAME replay_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_faults.sh $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out})
 set_tests_properties(replay_faults PROPERTIES LABELS replay TIMEOUT 120 FIXTURES_REQUIRED replay_recorded)
+
+# The recording replayed with --out and --csv; every answer frame decoded by canmatrix (Debian
+# python3-canmatrix, /usr/bin/python3) with the committed DBC must give the CSV's columns.
+add_test(NAME replay_canmatrix
+  COMMAND sh -c "rm -rf \"$3\" && mkdir -p \"$3\" && \"$0\" --in \"$2/bus.log\" --out \"$3/answers.log\" --csv \"$3/answers.csv\" --quiet && /usr/bin/python3 \"$1/tests/replay/replay_canmatrix.py\" \"$1\" \"$3/answers.log\" \"$3/answers.csv\""
+          $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out}/rec ${replay_out}/canmatrix)
+set_tests_properties(replay_canmatrix PROPERTIES LABELS replay TIMEOUT 120 FIXTURES_REQUIRED replay_recorded)
