@@ -5,8 +5,9 @@ The DBC is read, and frames are matched and unpacked, by canmatrix (Debian pytho
 for Debian's /usr/bin/python3: apt-get install -y python3-canmatrix). canmatrix 0.9.5 matches a
 29-bit frame of a DBC whose ProtocolType is J1939 on its PGN when no message has the exact
 identifier (CanMatrix.decode falls back to frame_by_pgn), so a node configured to another
-source address still decodes; canmatrix issue #335 (no PGN matching) does not apply to this
-version, which tests/protocol's protocol_dbc_decode_reports_unknown shows (a CCVS from 0x17).
+source address still decodes. canmatrix issue #335 is cited for lacking PGN matching; the
+installed version (Debian 12's 0.9.5~github-3) has it, as protocol_dbc_decode_reports_unknown
+shows (a CCVS from source 0x17 decodes).
 
 What this script does itself, because canmatrix does not:
   - reading the log: canmatrix reads no logs, and python-can's CanutilsLogReader takes
