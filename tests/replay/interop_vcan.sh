@@ -6,7 +6,7 @@
 #   Then:
 #   canplayer replays RECORDING_DIR/bus.log (wheelload-sim --record, interface vcan0) onto vcan0
 #   into a running wheelload-ecu --tick sensor; candump -L records the bus; the ECU's answers,
-#   read with python-can and decoded against wheelload.dbc, must agree with the offline
+#   read and decoded against wheelload.dbc (dbc_decode.py: canmatrix), must agree with the offline
 #   wheelload-replay of the same log (tolerance: one raw step, 5 N and 0.0001 LTR; expected and
 #   observed: identical), answered sample by answered sample, with none missing.
 set -uo pipefail
@@ -61,7 +61,7 @@ $py "$decode" --dbc "$dbc" --log "$out/offline.log" --summary --strict > "$out/d
 $py - "$src/tests/protocol" "$dbc" "$out" "$rec/bus.log" <<'PY' || exit 1
 import json, sys
 sys.path.insert(0, sys.argv[1])
-import dbc_decode  # our DBC decoder; reads candump logs with python-can's CanutilsLogReader
+import dbc_decode  # canmatrix for the DBC, its own strict reader for candump logs
 db = dbc_decode.load_dbc(sys.argv[2])
 out = sys.argv[3]
 inputs = sum(1 for line in open(sys.argv[4]) if line.startswith("("))

@@ -13,7 +13,7 @@
 #   clock-step      the logger's clock set back an hour mid-log: the replay goes on unchanged
 #   realtime        --realtime takes the log's time and gives the same output
 #   interface       --interface keeps one interface of a two-interface log
-#   dbc             output and recorded logs read with python-can and decode against wheelload.dbc
+#   dbc             output and recorded logs decoded against wheelload.dbc (canmatrix, dbc_decode.py)
 #   errors          the messages of a missing input, a bad truth file, a log without samples, ...
 #   overwrite       an output that is an input or another output is refused, nothing is touched
 #   pipe            a log on standard input (--in -, /dev/stdin) replays exactly as the file
@@ -24,7 +24,7 @@
 #   version         --version and --help, with the exit-status scheme
 set -uo pipefail
 case_name="$1"; sim="$2"; replay="$3"; src="$4"; out="$5"
-py=/usr/bin/python3   # Debian's interpreter, which has python3-can (facts.md section 4)
+py=/usr/bin/python3   # Debian's interpreter, which has python3-canmatrix (facts.md section 4)
 dbc="$src/firmware/protocol/wheelload.dbc"
 decode="$src/tests/protocol/dbc_decode.py"
 data="$src/tests/replay/data"
@@ -279,7 +279,7 @@ interface)
 dbc)
   need_rec
   "$replay" --in "$rec/bus.log" --out "$work/out.log" --quiet || fail "replay failed"
-  # python-can's CanutilsLogReader reads the output (dbc_decode.py); every frame decodes.
+  # dbc_decode.py (canmatrix) reads the output; every frame decodes.
   $py "$decode" --dbc "$dbc" --log "$work/out.log" --summary --strict > "$work/out.txt" \
       || fail "the output log does not decode: $(tail -3 "$work/out.txt")"
   n=$(grep -c '^(' "$work/out.log")
@@ -292,7 +292,7 @@ dbc)
   $py "$decode" --dbc "$dbc" --log "$rec/bus.log" --summary --strict > "$work/rec.txt" \
       || fail "the recorded log does not decode: $(tail -3 "$work/rec.txt")"
   grep -q "^9335 frames, 9335 decoded" "$work/rec.txt" || fail "recorded log: $(head -1 "$work/rec.txt")"
-  echo "output ($n frames) and recording (9335 frames) read with python-can and decoded against wheelload.dbc"
+  echo "output ($n frames) and recording (9335 frames) decoded with canmatrix against wheelload.dbc"
   ;;
 
 errors)

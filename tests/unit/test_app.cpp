@@ -141,7 +141,7 @@ TEST_F(EcuOnBus, NoLoadsUntilTheRoadUnderEveryAxleIsKnown) {
 TEST_F(EcuOnBus, WrongDlcIsRejectedCountedAndHarmless) {
   run_ms(600);
   // WHEN a suspension frame arrives with 6 data bytes
-  CanFrame bad = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.1, 0.1, 0.1, 0.1}.data());
+  CanFrame bad = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.1, 0.1, 0.1, 0.1});
   bad.dlc = 6;
   hub_.node(0).send(bad);
   run_ms(100);
@@ -156,7 +156,7 @@ TEST_F(EcuOnBus, NotAvailableAndErrorValuesAreRejected) {
   // WHEN frames carry the J1939 not-available and error codes
   const double na[4] = {0.0, 0.0, kNaN, 0.0};
   hub_.node(0).send(wh::make_frame(wp::kMsgSuspensionB, na));
-  CanFrame err = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0}.data());
+  CanFrame err = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0});
   wp::insert_raw(err.data, 16, 16, 0xFE05);
   hub_.node(0).send(err);
   run_ms(50);
@@ -172,7 +172,7 @@ TEST_F(EcuOnBus, ASensorFrameFromAnUnexpectedSourceIsIgnored) {
   const auto before = report_.load_N;
   // WHEN another node (source 0x77) sends suspension frames claiming 50 mm deflections
   for (int i = 0; i < 50; ++i) {
-    hub_.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.05, 0.05, 0.05, 0.05}.data(), 0x77));
+    hub_.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.05, 0.05, 0.05, 0.05}, 0x77));
     run_ms(1);
   }
   run_ms(20);
@@ -292,11 +292,11 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
     const int counter = (3 + n) % 250;
     const std::uint64_t t_us = static_cast<std::uint64_t>(7 + n) * 1000;
     hub.set_time_us(t_us);
-    if (n % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}.data()));
-    if (n % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}.data()));
-    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, double(counter)}.data()));
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0}.data()));
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{0, 0, 0, 0}.data()));
+    if (n % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}));
+    if (n % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}));
+    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, double(counter)}));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0}));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{0, 0, 0, 0}));
     app.tick(t_us);
     CanFrame f;
     wh::EcuReport r;
@@ -326,13 +326,13 @@ struct StuckBench {
     for (int i = 0; i < ms; ++i, ++k) {
       const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000;
       hub.set_time_us(t_us);
-      if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{speed_kmh}.data()));
-      if (k % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}.data()));
-      hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}.data()));
+      if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{speed_kmh}));
+      if (k % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}));
+      hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}));
       // `wiggle`: one bit (10 um) up and down on every coordinate, as any real sensor's noise does
       const double q = deflection_m + (wiggle && (k % 2 == 1) ? 1e-5 : 0.0);
-      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}.data()));
-      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}.data()));
+      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}));
+      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}));
       app.tick(t_us);
       CanFrame f;
       while (hub.node(0).receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report);
@@ -409,11 +409,11 @@ TEST(EcuConfigCheck, AnAppGivenAnUnusableConfigurationRunsButNeverPutsLoadsOnThe
   for (int k = 0; k < 2000; ++k) {
     const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000;
     hub.set_time_us(t_us);
-    if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}.data()));
-    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}.data()));
+    if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}));
+    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}));
     const double q = (k % 2) * 1e-5;
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}.data()));
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}.data()));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}));
+    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}));
     app.tick(t_us);
     CanFrame f;
     while (hub.node(0).receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, r);
