@@ -15,6 +15,7 @@ option(WHEELLOAD_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSaniti
 
 include(cmake/eigen_config.cmake)
 include(cmake/warnings.cmake)
+include(cmake/test_tiers.cmake)
 
 if(WHEELLOAD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -24,13 +25,36 @@ endif()
 # Firmware: the observer core (Eigen + freestanding std only) and, later, the application.
 add_subdirectory(firmware)
 
-# hal/ on both sides: host backends for host builds; on MCU builds (WHEELLOAD_HOST=OFF with
-# toolchain/cortex-m*.cmake) hal/mcu, whose QEMU tests carry the ctest label `target`.
+# MCU builds (WHEELLOAD_HOST=OFF with toolchain/cortex-m*.cmake): the board's facts first
+# (boards/<board>/board.cmake), then the tools that build and run images on it.
+if(WHEELLOAD_MCU_TARGET)
+  set(board_file ${PROJECT_SOURCE_DIR}/boards/${WHEELLOAD_BOARD}/board.cmake)
+  if(NOT EXISTS ${board_file})
+    message(FATAL_ERROR "WHEELLOAD_BOARD=${WHEELLOAD_BOARD}: no ${board_file}")
+  endif()
+  include(${board_file})
+  if(NOT WHEELLOAD_BOARD_CORE STREQUAL WHEELLOAD_MCU_TARGET)
+    message(FATAL_ERROR "board ${WHEELLOAD_BOARD} has a ${WHEELLOAD_BOARD_CORE} core, the toolchain builds for "
+      "${WHEELLOAD_MCU_TARGET}")
+  endif()
+  find_program(WHEELLOAD_ARM_SIZE arm-none-eabi-size REQUIRED)
+  find_program(WHEELLOAD_QEMU_SYSTEM_ARM qemu-system-arm)
+  if(NOT WHEELLOAD_QEMU_SYSTEM_ARM)
+    message(WARNING "qemu-system-arm not found; images build but no target tests run "
+      "(toolchain/install-deps.sh installs it)")
+  endif()
+  include(cmake/mcu_image.cmake)
+endif()
+
+# The rooms (docs/architecture.md): hal/ the CAN bus interface and its backends; ports/ the
+# firmware's entry points (Linux, MCU); host_sim/ the plant, tools and harness; tests/.
 enable_testing()
 add_subdirectory(hal)
+add_subdirectory(ports)
 if(WHEELLOAD_HOST)
-  add_subdirectory(firmware/linux)
   add_subdirectory(host_sim)
   add_subdirectory(tests)
   add_subdirectory(bench)
+elseif(WHEELLOAD_MCU_TARGET)
+  add_subdirectory(tests/target)
 endif()

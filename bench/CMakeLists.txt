@@ -2,6 +2,7 @@
 # baselines and the plant simulator. scripts/run-benchmarks.sh runs it and writes the
 # benchmarks block of docs/results.md.
 # Debian's libbenchmark is a host library: a cross build has no benchmark to link.
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 if(CMAKE_CROSSCOMPILING)
   message(STATUS "bench: wheelload-bench is not built in cross builds")
   return()

@@ -1,5 +1,6 @@
 # Cross builds (toolchain/aarch64-linux-gnu.cmake) cannot link Debian's x86-64 GoogleTest
 # libraries: they compile its sources (libgtest-dev ships them in /usr/src/googletest).
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 if(CMAKE_CROSSCOMPILING)
   set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
   set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
@@ -41,12 +42,18 @@ foreach(src ${WHEELLOAD_UNIT_TESTS})
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${libs} GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   wheelload_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  # test_faults runs the plant for every fault (about 0.6 s a test): slow; the rest are fast.
+  if(name STREQUAL "test_faults")
+    wheelload_gtest_labels(labels slow)
+  else()
+    wheelload_gtest_labels(labels fast)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
 endforeach()
 
-foreach(extra layering cli vcan target protocol accuracy replay fuzz)
+# tests/target is built by the MCU cross builds only (top-level CMakeLists.txt).
+foreach(extra layering cli vcan protocol accuracy replay fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
     add_subdirectory(${extra})
   endif()

@@ -1,6 +1,6 @@
 # Shared part of the bare-metal Arm toolchain files (cortex-m4f.cmake, cortex-m7.cmake).
 # The including file sets WHEELLOAD_MCU_CPU_FLAGS, WHEELLOAD_MCU_TARGET_DEFAULT and
-# WHEELLOAD_QEMU_MACHINE_DEFAULT first.
+# WHEELLOAD_BOARD_DEFAULT (a folder of boards/) first.
 #
 # Debian packages: gcc-arm-none-eabi, libnewlib-arm-none-eabi, libstdc++-arm-none-eabi-newlib
 # (see toolchain/install-deps.sh).
@@ -17,8 +17,8 @@ set(CMAKE_ASM_COMPILER arm-none-eabi-gcc)
 
 set(WHEELLOAD_MCU_TARGET ${WHEELLOAD_MCU_TARGET_DEFAULT} CACHE STRING
   "MCU core this build is for (m4f or m7); empty for host builds")
-set(WHEELLOAD_QEMU_MACHINE ${WHEELLOAD_QEMU_MACHINE_DEFAULT} CACHE STRING
-  "qemu-system-arm -M board that emulates this core (target tests run on it)")
+set(WHEELLOAD_BOARD ${WHEELLOAD_BOARD_DEFAULT} CACHE STRING
+  "board of this build: a folder of boards/ (its board.cmake holds the board's facts)")
 
 # Sections per function/object so that --gc-sections drops what the image does not reach;
 # -fstack-usage writes a .su file next to every object (worst-case frame size per function).

@@ -1,3 +1,4 @@
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 add_executable(wheelload-sim wheelload_sim.cpp)
@@ -25,18 +26,18 @@ add_custom_target(protocol-artefacts
   VERBATIM)
 
 # wheelload-selftest-vectors: the recorded sensor frames and the host's double-precision load
-# frames that the MCU self-test replays (hal/mcu/selftest/ecu_selftest.cpp). The header is
+# frames that the MCU self-test replays (tests/target/ecu_selftest.cpp). The header is
 # committed, because the cross builds cannot run host tools; a test here keeps it current.
 add_executable(wheelload-selftest-vectors make_selftest_vectors.cpp)
 target_link_libraries(wheelload-selftest-vectors PRIVATE wheelload_harness wheelload::app wheelload_hal_memory
   wheelload_scenario CLI11::CLI11 fmt::fmt)
 wheelload_warnings(wheelload-selftest-vectors)
 set_target_properties(wheelload-selftest-vectors PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(WHEELLOAD_SELFTEST_VECTORS ${PROJECT_SOURCE_DIR}/hal/mcu/selftest/selftest_vectors.hpp)
+set(WHEELLOAD_SELFTEST_VECTORS ${PROJECT_SOURCE_DIR}/tests/target/selftest_vectors.hpp)
 add_custom_target(selftest-vectors
   COMMAND wheelload-selftest-vectors --out ${WHEELLOAD_SELFTEST_VECTORS}
   DEPENDS wheelload-selftest-vectors
-  COMMENT "Regenerating hal/mcu/selftest/selftest_vectors.hpp"
+  COMMENT "Regenerating tests/target/selftest_vectors.hpp"
   VERBATIM)
 # Exact text comparison: a change in the plant, sensors, harness or firmware that moves one
 # frame bit or one load shows up here, and the regenerated header is a reviewed diff. Not run

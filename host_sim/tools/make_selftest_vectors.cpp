@@ -1,5 +1,5 @@
 // wheelload-selftest-vectors: writes the recorded sensor sequence and the double-precision
-// reference results that the on-target self-test (hal/mcu/selftest/ecu_selftest.cpp) replays.
+// reference results that the on-target self-test (tests/target/ecu_selftest.cpp) replays.
 //
 //   wheelload-selftest-vectors [--start S] [--duration S] (--out FILE | --check FILE)
 //
@@ -290,7 +290,7 @@ void check_allow_lists(const app::EcuConfig& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"Writes hal/mcu/selftest/selftest_vectors.hpp: the self-test's recorded sensor frames and the host's "
+  CLI::App cli{"Writes tests/target/selftest_vectors.hpp: the self-test's recorded sensor frames and the host's "
                "double-precision load frames for them"};
   double start_s = 9.0;
   double duration_s = 0.8;

@@ -1,4 +1,5 @@
 # Command-line tests: the tools as a user runs them.
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 foreach(case outputs ecu-outputs unknown-field wrong-type out-of-range bad-class bad-enum bad-json bad-speed-profile
         missing-road-file bad-road-file absurd-road-elevation nothing-scored unknown-scenario bad-option keeps-old-results)
   add_test(NAME cli_sim_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli.sh $<TARGET_FILE:wheelload-sim> ${case})

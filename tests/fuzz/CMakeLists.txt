@@ -8,6 +8,7 @@
 #                            a scratch folder in the build tree; the committed corpus is not touched)
 #   fuzz_<name>_regressions  every committed seed (corpus/<name>) and crash reproducer
 #                            (regressions/<name>) run once, as a plain input
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 option(WHEELLOAD_FUZZ "Build the libFuzzer targets and their ctest tests (clang only)" OFF)
 set(WHEELLOAD_FUZZ_SECONDS 25 CACHE STRING "How long each fuzz_<name>_run test fuzzes (seconds)")
 if(NOT WHEELLOAD_FUZZ)

@@ -8,6 +8,7 @@
 #       malformed candump lines (file, line and fault named; --strict stops at the first)
 #   protocol_wheelload_dbc_cli  wheelload-dbc's --check advice and --out guards
 # Regenerate the artefacts with: cmake --build <build> --target protocol-artefacts
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 if(NOT TARGET wheelload-dbc OR NOT TARGET wheelload::protocol)
   message(STATUS "tests/protocol: skipped (wheelload-dbc or wheelload::protocol is not built)")
   return()
@@ -63,3 +64,5 @@ set_tests_properties(protocol_dbc_current protocol_docs_current protocol_encode_
   PROPERTIES LABELS protocol TIMEOUT 60)
 set_tests_properties(protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown
   protocol_dbc_decode_strict_fails_on_unknown PROPERTIES FIXTURES_REQUIRED protocol_samples)
+# It starts Python some 36 times (about 15 s): slow.
+set_tests_properties(protocol_dbc_decode_malformed PROPERTIES LABELS "protocol;slow")

@@ -1,6 +1,7 @@
 # Bench replay (docs/replay.md), label `replay`: wheelload-sim --record, wheelload-replay, the
 # committed reference output (change indication) and, in the vcan VM, canplayer into a running
 # wheelload-ecu compared with the offline replay.
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 if(NOT TARGET wheelload-replay OR NOT TARGET wheelload-sim)
   message(STATUS "tests/replay: skipped (wheelload-replay or wheelload-sim is not built)")
   return()
@@ -51,7 +52,7 @@ endif()
 # jittered lines; every output finite, the counts and flags each fault calls for.
 add_test(NAME replay_faults
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/replay_faults.sh $<TARGET_FILE:wheelload-replay> ${PROJECT_SOURCE_DIR} ${replay_out})
-set_tests_properties(replay_faults PROPERTIES LABELS replay TIMEOUT 120 FIXTURES_REQUIRED replay_recorded)
+set_tests_properties(replay_faults PROPERTIES LABELS "replay;slow" TIMEOUT 120 FIXTURES_REQUIRED replay_recorded)
 
 # The recording replayed with --out and --csv; every answer frame decoded by canmatrix (Debian
 # python3-canmatrix, /usr/bin/python3) with the committed DBC must give the CSV's columns.

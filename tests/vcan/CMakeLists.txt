@@ -6,6 +6,7 @@
 # download linux-image-<ver>-amd64 (cached in WHEELLOAD_VM_CACHE_DIR).
 #
 # ctest -L vcan runs them all.
+wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 
 option(WHEELLOAD_VCAN_TESTS "Register the SocketCAN tests that run in a QEMU guest (label vcan)" ON)
 # $WHEELLOAD_VM_CACHE at configure time (e.g. a folder kept between CI runs) overrides the default.

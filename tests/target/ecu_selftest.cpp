@@ -24,12 +24,12 @@
 #include "wheelload/protocol/codec.hpp"
 
 #include "selftest_vectors.hpp"
-#include "tx_queue_can_bus.hpp"
+#include "wheelload/hal/mcu/tx_queue_can_bus.hpp"
 
 #include <cstdint>
 
 #ifndef WHEELLOAD_SELFTEST_SCALAR
-#error "build with -DWHEELLOAD_SELFTEST_SCALAR=float or double (hal/mcu/selftest/CMakeLists.txt)"
+#error "build with -DWHEELLOAD_SELFTEST_SCALAR=float or double (tests/target/CMakeLists.txt)"
 #endif
 
 extern "C" {

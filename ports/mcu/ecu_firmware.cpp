@@ -12,7 +12,7 @@
 #include "wheelload/hal/mcu/can_loopback.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 
-#include "tx_queue_can_bus.hpp"
+#include "wheelload/hal/mcu/tx_queue_can_bus.hpp"
 
 #include <cstdint>
 

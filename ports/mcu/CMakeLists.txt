@@ -1,0 +1,8 @@
+# The firmware alone on the Cortex-M boards: 1 kHz SysTick loop, no recorded data, no test code.
+# It is what the footprint figures describe (scripts/footprint.sh after every build); it builds
+# only, it never exits. Its behaviour is tested by tests/target's ecu_selftest images.
+set(WHEELLOAD_FOOTPRINT_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/footprint.sh)
+wheelload_add_mcu_image(NAME ecu_firmware SOURCES ecu_firmware.cpp LIBRARIES wheelload::app NO_TEST)
+add_custom_command(TARGET ecu_firmware POST_BUILD
+  COMMAND ${WHEELLOAD_FOOTPRINT_SCRIPT} $<TARGET_FILE:ecu_firmware>
+  VERBATIM)
