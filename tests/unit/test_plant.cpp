@@ -1,14 +1,24 @@
 // The plant simulator: its two models agree in the rigid-coupling limit (the seed's 8-dof model
 // is the two-body model with a rigid fifth wheel), RK4 conserves energy when nothing dissipates,
-// and a plant started off equilibrium settles back to it.
+// a plant started off equilibrium settles back to it, and a plant started at rest on an uneven
+// road is in equilibrium there from the first instant (as the harness starts it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <stdexcept>
+#include <string>
 
+#include "wheelload/harness/simulation.hpp"
+#include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/plant/plant.hpp"
+#include "wheelload/scenario/scenario.hpp"
 
 namespace wp = wheelload::plant;
 namespace wo = wheelload::observer;
+namespace wh = wheelload::harness;
+namespace ws = wheelload::scenario;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -22,6 +32,20 @@ wp::Plant::Inputs road(double t) {
   }
   in.lateral_accel_mps2 = t > 1.0 ? 1.5 : 0.0;
   return in;
+}
+
+// A road standing still under the truck with a different elevation under every wheel: a level
+// start would leave the left rear wheel (23.6 mm static tyre deflection) 30 mm above it.
+wp::Plant::Inputs uneven_fixed_road(double = 0.0) {
+  wp::Plant::Inputs in;
+  const double u[6] = {0.012, -0.020, -0.030, 0.005, -0.015, 0.025};
+  for (int i = 0; i < wo::kWheelCount; ++i) in.road_m[i] = u[i];
+  return in;
+}
+
+double total(const wo::WheelVector<double>& f) { return f.sum(); }
+double vehicle_ltr(const wo::WheelVector<double>& f) {
+  return wo::load_transfer_ratio(f[0] + f[2] + f[4], f[1] + f[3] + f[5]);
 }
 }  // namespace
 
@@ -87,4 +111,102 @@ TEST(Plant, EnergyDecaysMonotonicallyToEquilibriumWithDamping) {
     }
     EXPECT_LT(e, 1e-4 * e0);
   }
+}
+
+TEST(Plant, StartedAtRestOnAnUnevenRoadItStaysPutAndCarriesItsWeight) {
+  const double weight_N = wo::static_loads(wo::reference_vehicle()).total_weight_N;
+  for (auto kind : {wp::PlantKind::kEightDof, wp::PlantKind::kTenDof}) {
+    SCOPED_TRACE(wp::plant_kind_name(kind));
+    // GIVEN a plant started at rest on a road with fixed, different elevations under its wheels
+    auto p = wp::make_plant(kind, wo::reference_vehicle());
+    p->start_at_rest(uneven_fixed_road());
+    // THEN nothing accelerates, every tyre touches the road, and the loads sum to the weight
+    EXPECT_LT(p->accelerations(uneven_fixed_road()).cwiseAbs().maxCoeff(), 1e-6);
+    const wp::PlantOutputs o0 = p->outputs(uneven_fixed_road());
+    EXPECT_GT(o0.load_N.minCoeff(), 0.0);
+    EXPECT_NEAR(total(o0.load_N), weight_N, 1e-6 * weight_N);
+    // WHEN it stands there for 1 s THEN its state does not move
+    for (int k = 0; k < 10000; ++k) p->advance(k * 1e-4, 1e-4, uneven_fixed_road);
+    const wp::PlantOutputs o1 = p->outputs(uneven_fixed_road());
+    EXPECT_LT((o1.measured_q - o0.measured_q).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(o1.measured_qd.cwiseAbs().maxCoeff(), 1e-8);
+    EXPECT_LT((o1.load_N - o0.load_N).cwiseAbs().maxCoeff(), 1e-3);
+  }
+}
+
+TEST(Plant, StartedAtRestItHasTheLoadsAndLtrItWouldSettleToOnThatRoad) {
+  for (auto kind : {wp::PlantKind::kEightDof, wp::PlantKind::kTenDof}) {
+    SCOPED_TRACE(wp::plant_kind_name(kind));
+    // GIVEN the same road, with a steady lateral acceleration, and two plants: one started at
+    // rest there, one dropped onto it level and left to come to rest through its dampers
+    const auto road = [](double) {
+      wp::Plant::Inputs in = uneven_fixed_road();
+      in.lateral_accel_mps2 = 1.0;
+      return in;
+    };
+    auto started = wp::make_plant(kind, wo::reference_vehicle());
+    started->start_at_rest(road(0.0));
+    auto settled = wp::make_plant(kind, wo::reference_vehicle());
+    settled->reset();
+    for (int k = 0; k < 300000; ++k) settled->advance(k * 1e-4, 1e-4, road);
+    // THEN the first one's loads and LTR at t = 0 are the second one's after 30 s
+    const auto a = started->outputs(road(0.0)).load_N, b = settled->outputs(road(30.0)).load_N;
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1.0);
+    EXPECT_NEAR(vehicle_ltr(a), vehicle_ltr(b), 1e-5);
+    EXPECT_GT(vehicle_ltr(a), 0.0);  // the left turn moves load to the right wheels
+    EXPECT_LT(vehicle_ltr(a), 0.5);
+  }
+}
+
+TEST(Plant, OnARoadRaisedEverywhereByTheSameHeightTheTruckStandsThatMuchHigherWithItsStaticLoads) {
+  for (auto kind : {wp::PlantKind::kEightDof, wp::PlantKind::kTenDof}) {
+    SCOPED_TRACE(wp::plant_kind_name(kind));
+    for (double rise_m : {-0.05, 0.3, 1000.0}) {  // 1000 m: the largest elevation a CSV road may have
+      wp::Plant::Inputs in;
+      in.road_m.setConstant(rise_m);
+      auto p = wp::make_plant(kind, wo::reference_vehicle());
+      p->start_at_rest(in);
+      const wp::PlantOutputs o = p->outputs(in);
+      for (int i = 0; i < wo::kWheelCount; ++i) {
+        EXPECT_NEAR(o.load_N[i], wo::static_loads(wo::reference_vehicle()).wheel_N[i], 1e-3) << rise_m << " m, wheel " << i + 1;
+        EXPECT_NEAR(o.wheel_displacement_m[i], rise_m, 1e-9);
+        EXPECT_NEAR(o.measured_q[i], 0.0, 1e-9);  // the suspensions at their static length
+      }
+      EXPECT_NEAR(o.semitrailer_heave_m, rise_m, 1e-9);
+      EXPECT_NEAR(o.measured_q[7], 0.0, 1e-12);
+    }
+  }
+}
+
+TEST(Plant, NoEquilibriumPastTheRolloverThresholdIsAClearError) {
+  // GIVEN a lateral acceleration of 1 g, far past the static rollover threshold (0.41 g)
+  wp::Plant::Inputs in;
+  in.lateral_accel_mps2 = 9.81;
+  auto p = wp::make_plant(wp::PlantKind::kTenDof, wo::reference_vehicle());
+  // THEN there is nowhere to stand, and start_at_rest says so
+  try {
+    p->start_at_rest(in);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no static equilibrium"), std::string::npos) << e.what();
+    std::cout << "[ message ] " << e.what() << "\n";
+  }
+}
+
+TEST(Plant, TheHarnessStartsTheDefaultScenarioWithEveryWheelOnTheRoad) {
+  // GIVEN the default scenario (an ISO class-B road at 80 km/h) WHEN the harness runs it
+  ws::Scenario s = ws::builtin_scenario("default");
+  s.duration_s = 0.05;
+  const wo::VehicleParams params = wo::reference_vehicle();
+  auto estimator = wh::make_observer_estimator(s, params);
+  const wh::RunResult r = wh::run(s, params, *estimator);
+  ASSERT_FALSE(r.rows.empty());
+  const wh::Row& first = r.rows.front();
+  ASSERT_EQ(first.t_s, 0.0);
+  // THEN at t = 0 every tyre carries load, no axle shows the -1 of a lifted wheel, and the loads
+  // sum to the weight (up to the tyre damping of the road's rate under the moving truck)
+  const double weight_N = wo::static_loads(params).total_weight_N;
+  for (int i = 0; i < wo::kWheelCount; ++i) EXPECT_GT(first.load_true_N[i], 0.5 * r.summary.static_load_N[i]) << "wheel " << i + 1;
+  for (int j = 0; j < 3; ++j) EXPECT_LT(std::abs(first.axle_ltr_true[j]), 0.5) << "axle " << j + 1;
+  EXPECT_NEAR(first.load_true_N.sum(), weight_N, 0.02 * weight_N);
 }

@@ -192,6 +192,9 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     in.lateral_accel_mps2 = scenario::lateral_accel_mps2(s.manoeuvre, t);
     return in;
   };
+  // The truck starts at rest where it stands on the road at t = 0, not level above it (a level
+  // start on an uneven road lifts a wheel off at t = 0: a true load of 0 N).
+  plant->start_at_rest(inputs_at(0.0));
 
   const double dt = 1.0 / s.observer.rate_hz;
   const int substeps = static_cast<int>(std::lround(s.plant_rate_hz / s.observer.rate_hz));

@@ -47,8 +47,20 @@ class Plant {
     const Inputs a = inputs(t_s), b = inputs(t_s + 0.5 * dt_s), c = inputs(t_s + dt_s);
     rk4(dt_s, a, b, c);
   }
-  /// Sets the state to static equilibrium plus a tractor-body offset (heave m, roll rad).
+  /// Sets the state to static equilibrium on a flat road plus a tractor-body offset (heave m,
+  /// roll rad), at rest.
   virtual void reset(double heave_m = 0.0, double roll_rad = 0.0) = 0;
+  /// Sets the state to rest in the static equilibrium of the plant's own model under `in`: the
+  /// road elevation under each wheel and the lateral acceleration, held constant (the rates in
+  /// `in` are ignored: at rest nothing moves). This is where a truck standing on that road sits,
+  /// so its true loads sum to its weight from the first instant. Solved by Newton's method on
+  /// the generalized forces (gravity, springs, tyres with their lift-off limit, fifth wheel).
+  /// Throws std::runtime_error naming the worst residual when no equilibrium is found (a lateral
+  /// acceleration past the rollover threshold has none; a road far out of range may not).
+  virtual void start_at_rest(const Inputs& in) = 0;
+  /// The generalized accelerations q'' of the present state under `in` (the model's unit per
+  /// coordinate per s^2): 0 at an equilibrium.
+  virtual Eigen::VectorXd accelerations(const Inputs& in) const = 0;
   virtual PlantOutputs outputs(const Inputs& in) const = 0;
   /// Total mechanical energy (J) relative to static equilibrium (tests: conservation).
   virtual double energy_J() const = 0;
