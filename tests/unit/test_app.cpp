@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <string>
@@ -11,6 +13,9 @@
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/scorer.hpp"
+#include "wheelload/harness/simulation.hpp"
+#include "wheelload/scenario/scenario.hpp"
 
 namespace wa = wheelload::app;
 namespace wh = wheelload::harness;
@@ -116,10 +121,11 @@ TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
   EXPECT_EQ(sent_[wp::kMsgLtr], 200);
   EXPECT_EQ(sent_[wp::kMsgStateB], 200);
   // (the status frame: 20 at its period, and one more at once when the road under the last axle
-  // became known and the loads valid, 0.43 s in; none more once nothing changes)
-  EXPECT_EQ(sent_[wp::kMsgStatus], 21);
+  // became known and the loads valid, 0.43 s in, and one when the observer was found converged
+  // 50 steps later; none more once nothing changes)
+  EXPECT_EQ(sent_[wp::kMsgStatus], 22);
   EXPECT_EQ(sent_[wp::kMsgVehicleWeight], 60);  // one per axle
-  EXPECT_EQ(report_.sequence, 20);  // 0..20: 21 frames
+  EXPECT_EQ(report_.sequence, 21);  // 0..21: 22 frames
   const int status_before = sent_[wp::kMsgStatus];
   run_ms(1000);
   EXPECT_EQ(sent_[wp::kMsgStatus] - status_before, 10);
@@ -395,6 +401,10 @@ TEST(EcuConfigCheck, EachUnusableFieldIsNamedAndTheDefaultsPass) {
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.heave_band_m = 0.0f; }).find("heave_band_m"), std::string::npos);
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.preview_distance_m = 30.0f; }).find("preview_distance_m"), std::string::npos);
   EXPECT_NE(problem([](wa::EcuConfig& c) { c.start_offset_roll_rad = INFINITY; }).find("start_offset"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.converged_dwell_steps = 0; }).find("converged_dwell_steps"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.converged_lost_steps = 0; }).find("converged_lost_steps"), std::string::npos);
+  EXPECT_NE(problem([](wa::EcuConfig& c) { c.converged_lost_band_factor = 0.5f; }).find("converged_lost_band_factor"),
+            std::string::npos);
 }
 
 TEST(EcuConfigCheck, AnAppGivenAnUnusableConfigurationRunsButNeverPutsLoadsOnTheBus) {
@@ -424,4 +434,164 @@ TEST(EcuConfigCheck, AnAppGivenAnUnusableConfigurationRunsButNeverPutsLoadsOnThe
   EXPECT_GE(r.status_frames, 20);
   EXPECT_EQ(r.status_loads_valid, 0);
   EXPECT_FALSE(r.loads_valid);
+}
+
+// ------------------------------------------------------------------ ObserverConverged on a drive
+namespace {
+
+/// The firmware (float, as on the ECU) behind the in-memory bus, driven by the harness with the
+/// default scenario's plant, road and sensors (10 mm, 10 mm and 5 mrad start-up errors), with
+/// an optional sensor fault: `alter` may change the measured q before it is sent, `silent` drops
+/// both suspension frames. Keeps app.converged() of every step.
+class DrivenEcu final : public wh::Estimator {
+ public:
+  struct Fault {
+    std::function<void(double t_s, wh::Vec8& y)> alter;
+    std::function<bool(double t_s)> silent;
+  };
+  DrivenEcu(const wheelload::scenario::Scenario& s, Fault fault)
+      : fault_(std::move(fault)), hub_(2, 256), app_(wh::ecu_config_for(s), wo::reference_vehicle(), hub_.node(1)) {}
+  std::string name() const override { return "ecu-converged-test"; }
+  void start(const wh::SensorSample&) override {}
+  wh::Estimate estimate(const wh::SensorSample& now) override {
+    const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
+    hub_.set_time_us(t_us);
+    auto& tx = hub_.node(0);
+    if (now.step % 100 == 0) tx.send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{now.speed_mps * 3.6}.data()));
+    if (now.step % 10 == 0) {
+      tx.send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, now.lateral_accel_mps2, kNaN}.data()));
+    }
+    tx.send(wh::make_frame(wp::kMsgRoadPreview,
+                           std::array<double, 3>{now.preview_left_m, now.preview_right_m, double(now.step % 250)}.data()));
+    wh::Vec8 y = now.y;
+    if (fault_.alter) fault_.alter(now.t_s, y);
+    if (!(fault_.silent && fault_.silent(now.t_s))) {
+      tx.send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{y[0], y[1], y[2], y[3]}.data()));
+      tx.send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{y[4], y[5], y[6], y[7]}.data()));
+    }
+    app_.tick(t_us);
+    const long before = report_.load_frames;
+    CanFrame f;
+    while (tx.receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report_);
+    t_s_.push_back(now.t_s);
+    converged_.push_back(app_.converged());
+    running_.push_back(app_.loads_valid());
+    return wh::estimate_from_report(report_, report_.load_frames != before);
+  }
+  void update(const wh::SensorSample&, double) override {}
+  int report_every_steps() const override { return 10; }
+
+  /// Share of the steps in [from_s, to_s) with the flag set.
+  double share(double from_s, double to_s) const {
+    long n = 0, set = 0;
+    for (std::size_t k = 0; k < t_s_.size(); ++k) {
+      if (t_s_[k] < from_s - 1e-9 || t_s_[k] >= to_s - 1e-9) continue;
+      ++n;
+      set += converged_[k] ? 1 : 0;
+    }
+    return n > 0 ? static_cast<double>(set) / static_cast<double>(n) : 0.0;
+  }
+  /// The first time at or after from_s when the flag is `value` (infinity: never).
+  double first(bool value, double from_s) const {
+    for (std::size_t k = 0; k < t_s_.size(); ++k) {
+      if (t_s_[k] >= from_s - 1e-9 && converged_[k] == value) return t_s_[k];
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+  /// The flag at the step of time t_s.
+  bool converged_at(double t_s) const {
+    for (std::size_t k = 0; k < t_s_.size(); ++k) {
+      if (std::abs(t_s_[k] - t_s) < 1e-9) return converged_[k];
+    }
+    return false;
+  }
+  /// The first time the loads were valid (the observer ran).
+  double first_running() const {
+    for (std::size_t k = 0; k < t_s_.size(); ++k) {
+      if (running_[k]) return t_s_[k];
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+  const wh::EcuReport& report() const { return report_; }
+
+ private:
+  Fault fault_;
+  MemoryCanBus hub_;
+  wa::EcuApp<float> app_;
+  wh::EcuReport report_;
+  std::vector<double> t_s_;
+  std::vector<bool> converged_, running_;
+};
+
+struct Drive {
+  std::unique_ptr<DrivenEcu> ecu;
+  wh::RunResult result;
+};
+
+Drive drive(double duration_s, DrivenEcu::Fault fault = {}) {
+  wheelload::scenario::Scenario s = wheelload::scenario::builtin_scenario("default");
+  s.duration_s = duration_s;
+  Drive d;
+  d.ecu = std::make_unique<DrivenEcu>(s, std::move(fault));
+  d.result = wh::run(s, wo::reference_vehicle(), *d.ecu);
+  return d;
+}
+
+}  // namespace
+
+TEST(ObserverConverged, IsSetThroughANominalDriveOnceTheStartUpErrorHasClosed) {
+  // GIVEN the default drive (class C road at 80 km/h, a double lane change at 8 s, the observer
+  // started 10 mm / 10 mm / 5 mrad off) WHEN the ECU runs it for 30 s
+  const Drive d = drive(30.0);
+  const DrivenEcu& ecu = *d.ecu;
+  const double start_s = ecu.first_running();
+  ASSERT_LT(start_s, 0.5);
+  // THEN the flag is not set while the start-up error closes, then set within 0.5 s of the start
+  EXPECT_FALSE(ecu.converged_at(start_s));
+  const double set_s = ecu.first(true, start_s);
+  std::cout << "[ converged ] observer started at " << start_s << " s, flag set at " << set_s << " s, share after 0.5 s "
+            << ecu.share(0.5, 30.0) << "\n";
+  EXPECT_LT(set_s - start_s, 0.5);
+  // AND it is set on at least 95 % of the drive after the first 0.5 s, and on the status frame
+  EXPECT_GE(ecu.share(0.5, 30.0), 0.95);
+  EXPECT_EQ(ecu.share(set_s, 30.0), 1.0);
+  EXPECT_EQ(ecu.report().converged, 1);
+}
+
+TEST(ObserverConverged, DropsOnARestartAndReturnsOnceTheEstimateHasSettledAgain) {
+  // GIVEN the default drive with the suspension frames missing for 50 ms at 5 s (longer than
+  // their 20 ms timeout: the loads are flagged and the observer restarts from the measurement
+  // when they return, with its start-up offsets)
+  DrivenEcu::Fault f;
+  f.silent = [](double t) { return t >= 5.0 && t < 5.05; };
+  const Drive d = drive(8.0, f);
+  const DrivenEcu& ecu = *d.ecu;
+  // THEN the flag is set before, drops within the timeout, is still off just after the restart,
+  // and is set again within 0.5 s
+  EXPECT_EQ(ecu.share(1.0, 5.0), 1.0);
+  EXPECT_LE(ecu.first(false, 5.0), 5.0 + 0.021 + 1e-9);
+  EXPECT_EQ(ecu.share(5.03, 5.06), 0.0);
+  const double back_s = ecu.first(true, 5.05);
+  EXPECT_LT(back_s, 5.55);
+  EXPECT_EQ(ecu.share(back_s, 8.0), 1.0);
+}
+
+TEST(ObserverConverged, DropsOnALargeSustainedSensorFaultButNotOnABriefGlitch) {
+  // GIVEN the default drive with the right rear deflection sensor reading 20 mm too much (22 of
+  // its bands) for 20 ms at 3 s, and for 1.5 s from 5 s
+  DrivenEcu::Fault f;
+  f.alter = [](double t, wh::Vec8& y) {
+    if ((t >= 3.0 && t < 3.02) || (t >= 5.0 && t < 6.5)) y[3] += 0.020;
+  };
+  const Drive d = drive(8.0, f);
+  const DrivenEcu& ecu = *d.ecu;
+  // THEN the glitch leaves the flag set; the sustained fault clears it within 0.5 s and it stays
+  // clear while the fault lasts; it is set again within 1 s once the sensor reads true
+  EXPECT_EQ(ecu.share(1.0, 5.0), 1.0);
+  const double drop_s = ecu.first(false, 5.0);
+  std::cout << "[ converged ] sustained fault from 5 s: flag dropped at " << drop_s << " s, back at "
+            << ecu.first(true, 6.5) << " s\n";
+  EXPECT_LT(drop_s, 5.5);
+  EXPECT_EQ(ecu.share(drop_s, 6.5), 0.0);
+  EXPECT_LT(ecu.first(true, 6.5), 7.5);
 }

@@ -22,6 +22,7 @@
 
 #include "wheelload/app/road_delay_line.hpp"
 #include "wheelload/hal/can_bus.hpp"
+#include "wheelload/observer/convergence_monitor.hpp"
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/protocol/codec.hpp"
@@ -64,7 +65,13 @@ struct EcuConfig {
   float deflection_band_m = 9e-4f;
   float heave_band_m = 1.5e-3f;
   float roll_band_rad = 9e-4f;
-  std::uint16_t converged_dwell_steps = 50;  ///< innovations inside their bands this long = converged
+  /// ObserverConverged (docs/firmware.md): set once, after a (re)start, every innovation's
+  /// running RMS (observer/convergence_monitor.hpp) has been inside its band this many steps in
+  /// a row; cleared by a restart or when some innovation's RMS has stayed above
+  /// converged_lost_band_factor bands for converged_lost_steps steps in a row.
+  std::uint16_t converged_dwell_steps = 50;
+  float converged_lost_band_factor = 3.0f;
+  std::uint16_t converged_lost_steps = 200;
   /// Offsets added to the first measurement when the observer (re)starts: a test hook to start it
   /// from a wrong state, as the accuracy scenarios do. 0 on a vehicle.
   float start_offset_deflection_m = 0.0f;
@@ -114,6 +121,10 @@ inline const char* config_problem(const EcuConfig& c) {
   if (!finite(c.preview_distance_m) || c.preview_distance_m < 0.0f || c.preview_distance_m > 10.0f)
     return "preview_distance_m not in [0, 10]";
   if (!finite(c.stuck_min_speed_mps) || c.stuck_min_speed_mps < 0.0f) return "stuck_min_speed_mps negative or not finite";
+  if (c.converged_dwell_steps == 0) return "converged_dwell_steps is 0: the flag would say converged before any step";
+  if (c.converged_lost_steps == 0) return "converged_lost_steps is 0";
+  if (!finite(c.converged_lost_band_factor) || c.converged_lost_band_factor < 1.0f || c.converged_lost_band_factor > 100.0f)
+    return "converged_lost_band_factor not in [1, 100]";
   if (!finite(c.start_offset_deflection_m) || !finite(c.start_offset_heave_m) || !finite(c.start_offset_roll_rad))
     return "a start_offset is not finite";
   return nullptr;
@@ -152,6 +163,8 @@ class EcuApp {
         config_(config_error_ ? safe_config(config) : config),
         model_(params),
         observer_(model_, gains(config_)),
+        convergence_(observer_.gains().boundary_layer, config_.converged_dwell_steps,
+                     S(config_.converged_lost_band_factor), config_.converged_lost_steps),
         bus_(bus),
         g_(S(params.gravity_mps2)) {
     for (int j = 0; j < observer::kAxleCount; ++j) axle_behind_m_[j] = static_cast<S>(-params.axle[j].x_m);
@@ -226,14 +239,21 @@ class EcuApp {
       loads_valid_ = loads_.load_N.allFinite();
       const observer::StepStatus st = observer_.step(y_, in, dt);
       ++counters_.observer_steps;
-      if (st == observer::StepStatus::kReset) ++counters_.observer_restarts;
+      if (st == observer::StepStatus::kOk) convergence_.update(observer_.innovation());
+      if (st == observer::StepStatus::kReset) {
+        ++counters_.observer_restarts;
+        convergence_.restart();
+      }
       if (st == observer::StepStatus::kRejectedInput) ++counters_.observer_rejected_steps;
     }
     send_due_frames();
     ++step_count_;
   }
 
-  bool converged() const { return running_ && observer_.settled_steps() >= config_.converged_dwell_steps; }
+  /// The ObserverConverged flag: the estimate has converged from its start-up error since the
+  /// last (re)start and its innovations have not since stayed far outside their bands
+  /// (EcuConfig::converged_dwell_steps); false while the observer is stopped.
+  bool converged() const { return running_ && convergence_.converged(); }
   bool loads_valid() const { return loads_valid_; }
   const observer::LoadEstimate<S>& loads() const { return loads_; }
   const Observer& observer_state() const { return observer_; }
@@ -543,6 +563,7 @@ class EcuApp {
     x1[6] += S(config_.start_offset_heave_m);
     x1[7] += S(config_.start_offset_roll_rad);
     observer_.reset(x1, Vector::Zero());
+    convergence_.restart();
     running_ = true;
     ++counters_.observer_restarts;
   }
@@ -599,10 +620,11 @@ class EcuApp {
     }
     // The status frame at its period, and at once (rate-limited) when an input or validity flag
     // changes, so a consumer learns what is wrong within the input's timeout, not up to a status
-    // period later. ObserverConverged does not trigger it: it flickers with the innovations.
+    // period later. ObserverConverged too: it latches, so a change is news (a restart, a fault).
     const std::uint8_t flags = static_cast<std::uint8_t>((deflection_fresh_ ? 1 : 0) | (speed_fresh_ ? 2 : 0) |
                                                          (lateral_fresh_ ? 4 : 0) | (road_fresh_ ? 8 : 0) |
-                                                         (loads_valid_ ? 16 : 0) | (deflection_plausible_ ? 32 : 0));
+                                                         (loads_valid_ ? 16 : 0) | (deflection_plausible_ ? 32 : 0) |
+                                                         (converged() ? 64 : 0));
     const bool changed = have_sent_status_ && flags != sent_status_flags_ &&
                          static_cast<std::uint64_t>(step_count_ - status_step_) * config_.tick_us >= config_.status_min_gap_us;
     if (due(protocol::kMsgStatus) || changed) {
@@ -636,6 +658,7 @@ class EcuApp {
   EcuConfig config_;
   Model model_;
   Observer observer_;
+  observer::ConvergenceMonitor<S, 8> convergence_;
   hal::CanBus& bus_;
   S g_;
   S axle_behind_m_[observer::kAxleCount] = {};
