@@ -430,14 +430,16 @@ TEST(BusFaults, TenPercentRandomFrameLossIsToleratedTheLoadsStayValidAndAccurate
   };
   const auto run = run_with(f);
   // THEN the estimates stay finite and valid, no input times out, and the error is within a
-  // margin of the fault-free run's; the observer is never restarted
+  // margin of the fault-free run's; the observer is never restarted; the estimate joins the
+  // fault-free run's once the road written during the loss (a lost preview frame leaves an
+  // interpolated stretch) has passed under the last axle, road_refill_s() after the fault
   expect_finite_and_never_grossly_wrong(*run);
   EXPECT_EQ(availability(*run, 1.0, 4.5), 1.0);
   EXPECT_EQ(run->steps.back().counters.observer_restarts, 1u);
   const double clean_rms = rms_error(*run->reference, kFaultStart_s, kFaultEnd_s);
   const double rms = rms_error(*run, kFaultStart_s, kFaultEnd_s);
   EXPECT_LE(rms, tolerable_rms(clean_rms));
-  EXPECT_LE(agrees_with_clean_from(*run, kFaultEnd_s, kAgree), kFaultEnd_s + kReconverge_s);
+  EXPECT_LE(agrees_with_clean_from(*run, kFaultEnd_s, kAgree), kFaultEnd_s + std::max(kReconverge_s, road_refill_s()));
   std::cout << "[ 10 % loss ] load error RMS in the fault " << 100.0 * rms << " % (fault-free " << 100.0 * clean_rms
             << " %)\n";
 }
