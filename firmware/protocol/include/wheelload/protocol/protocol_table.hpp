@@ -150,7 +150,8 @@ inline constexpr SignalDef kVehicleWeightSignals[] = {
     SignalDef{"CargoWeight", 40, 16, 2.0, 0.0, 0.0, 128510.0, "kg", "SPN 181 (not available)"},
 };
 inline constexpr SignalDef kStatusSignals[] = {
-    SignalDef{"ObserverConverged", 0, 2, 1, 0, 0, 1, "", "1 = every innovation inside its band for 50 ms"},
+    SignalDef{"ObserverConverged", 0, 2, 1, 0, 0, 1, "",
+              "1 = converged since the last (re)start: innovation RMS inside its bands 50 ms, not above 3 bands for 200 ms"},
     SignalDef{"DeflectionFresh", 2, 2, 1, 0, 0, 1, "", "1 = both suspension frames within their timeout"},
     SignalDef{"SpeedFresh", 4, 2, 1, 0, 0, 1, "", "1 = CCVS within its timeout"},
     SignalDef{"LateralAccelFresh", 6, 2, 1, 0, 0, 1, "", "1 = VDC2 within its timeout"},
