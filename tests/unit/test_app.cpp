@@ -457,17 +457,17 @@ class DrivenEcu final : public wh::Estimator {
     const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
     hub_.set_time_us(t_us);
     auto& tx = hub_.node(0);
-    if (now.step % 100 == 0) tx.send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{now.speed_mps * 3.6}.data()));
+    if (now.step % 100 == 0) tx.send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{now.speed_mps * 3.6}));
     if (now.step % 10 == 0) {
-      tx.send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, now.lateral_accel_mps2, kNaN}.data()));
+      tx.send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, now.lateral_accel_mps2, kNaN}));
     }
     tx.send(wh::make_frame(wp::kMsgRoadPreview,
-                           std::array<double, 3>{now.preview_left_m, now.preview_right_m, double(now.step % 250)}.data()));
+                           std::array<double, 3>{now.preview_left_m, now.preview_right_m, double(now.step % 250)}));
     wh::Vec8 y = now.y;
     if (fault_.alter) fault_.alter(now.t_s, y);
     if (!(fault_.silent && fault_.silent(now.t_s))) {
-      tx.send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{y[0], y[1], y[2], y[3]}.data()));
-      tx.send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{y[4], y[5], y[6], y[7]}.data()));
+      tx.send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{y[0], y[1], y[2], y[3]}));
+      tx.send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{y[4], y[5], y[6], y[7]}));
     }
     app_.tick(t_us);
     const long before = report_.load_frames;
