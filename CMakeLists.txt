@@ -13,6 +13,16 @@ endif()
 option(WHEELLOAD_HOST "Build the host side (simulator, tools, tests)" ON)
 option(WHEELLOAD_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
+# A rebuild after switching branches or presets costs seconds instead of minutes with ccache.
+option(WHEELLOAD_CCACHE "Compile through ccache when it is installed" ON)
+if(WHEELLOAD_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(WHEELLOAD_CCACHE_PROGRAM ccache)
+  if(WHEELLOAD_CCACHE_PROGRAM)
+    set(CMAKE_C_COMPILER_LAUNCHER ${WHEELLOAD_CCACHE_PROGRAM})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${WHEELLOAD_CCACHE_PROGRAM})
+  endif()
+endif()
+
 include(cmake/eigen_config.cmake)
 include(cmake/warnings.cmake)
 include(cmake/test_tiers.cmake)

@@ -12,8 +12,9 @@ wheelload_ensure_packages "${wheelload_core_packages[@]}"
 [ -x "$WHEELLOAD_ROOT/tests/vcan/install-deps.sh" ] && "$WHEELLOAD_ROOT/tests/vcan/install-deps.sh"
 [ -x "$WHEELLOAD_ROOT/toolchain/install-deps.sh" ] && "$WHEELLOAD_ROOT/toolchain/install-deps.sh"
 
-wheelload_build_host build
-ctest --test-dir "$WHEELLOAD_ROOT/build" --output-on-failure -j2 --timeout 1200
+# The `ci` preset (CMakePresets.json): the host build in build/, then every host test (fast, slow
+# and the vcan VM tiers; README "Running tests" says how to run one tier or one test).
+(cd "$WHEELLOAD_ROOT" && cmake --preset ci >/dev/null && cmake --build --preset ci && ctest --preset ci)
 
 # On-board ECU targets (docs/targets.md): the Cortex-M4F / M7 images and their QEMU self-tests,
 # their footprint, then the aarch64 Linux cross build with the tests under qemu-aarch64.

@@ -2,7 +2,7 @@
 # As root it runs apt-get (update only when something must be installed); otherwise it names
 # the missing packages and stops, so nothing half-configured is left behind.
 
-wheelload_core_packages=(cmake make g++ pkg-config libeigen3-dev googletest libgtest-dev
+wheelload_core_packages=(cmake make g++ pkg-config ccache libeigen3-dev googletest libgtest-dev
   nlohmann-json3-dev libcli11-dev libfmt-dev libbenchmark-dev python3-numpy python3-matplotlib python3-canmatrix)
 
 wheelload_ensure_packages() {
