@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 add_executable(wheelload-sim wheelload_sim.cpp)
-target_link_libraries(wheelload-sim PRIVATE wheelload_harness wheelload_baselines wheelload::app wheelload_hal_socketcan wheelload_scenario wheelload_road CLI11::CLI11 fmt::fmt)
+target_link_libraries(wheelload-sim PRIVATE wheelload_harness wheelload_baselines wheelload::app wheelload_hal_socketcan wheelload_scenario wheelload_road wheelload_host_cli CLI11::CLI11 fmt::fmt)
 wheelload_warnings(wheelload-sim)
 set_target_properties(wheelload-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

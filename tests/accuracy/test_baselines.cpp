@@ -92,8 +92,8 @@ TEST(Ekf, OnItsOwnModelFiltersTheSensorNoiseAndBeatsEq5) {
     EXPECT_LT(m.state_rms_error[i], 0.5 * s.sensors.deflection_m.sigma) << i;
     EXPECT_LT(m.wheel_load_rms_error_pct[i], 0.5 * m.direct_load_rms_error_pct[i]) << i;
   }
-  EXPECT_GE(m.convergence_time_s, 0.0);
-  EXPECT_LE(m.convergence_time_s, 0.1);
+  ASSERT_TRUE(m.settling_time_s.has_value());
+  EXPECT_LE(*m.settling_time_s, 0.1);
 }
 
 TEST(Ekf, CovarianceStaysSymmetricPositiveDefiniteAndTheStateSettlesAtRest) {

@@ -224,7 +224,9 @@ std::unique_ptr<FaultRun> simulate_scenario(const ws::Scenario& s, Faults faults
   const wo::VehicleParams p = wo::reference_vehicle();
   FaultyBusEcu ecu(s, p, std::move(faults));
   auto run = std::make_unique<FaultRun>();
-  run->result = wh::run(s, p, ecu);
+  wh::RunOptions keep_rows;  // the tests compare the rows
+  keep_rows.keep_rows = true;
+  run->result = wh::run(s, p, ecu, keep_rows);
   run->steps = ecu.steps();
   run->config = ecu.config();
   run->hub = ecu.hub_counters();
@@ -414,7 +416,7 @@ TEST(BusFaults, TheFaultFreeRunIsValidConvergedAndCleanAfterTheStart) {
   EXPECT_EQ(last.counters.missed_periods, 0u);
   EXPECT_EQ(last.counters.observer_restarts, 1u);  // the start
   std::cout << "[ fault-free ] load error RMS after 1 s: " << 100.0 * rms_error(run, 1.0, 4.5)
-            << " % of static; first estimate " << run.result.summary.first_estimate_s << " s\n";
+            << " % of static; first estimate " << run.result.summary.first_estimate_s.value_or(-1.0) << " s\n";
 }
 
 // ------------------------------------------------------------------ loss

@@ -41,9 +41,9 @@ int main(int argc, char** argv) {
       for (double v : m.wheel_load_rms_error_pct) mean += v / 6.0;
       fmt::print("{{\"process_bandwidth_hz\": {}, \"plant\": \"{}\", \"mean_load_rms_pct\": {:.4f}, "
                  "\"wheel_load_rms_error_pct\": [{:.4f}], \"ltr_rms_error\": {:.5f}, \"ltr_max_abs_error\": {:.5f}, "
-                 "\"convergence_time_s\": {:.4f}, \"default_process_bandwidth_hz\": {}}}\n",
+                 "\"settling_time_s\": {}, \"default_process_bandwidth_hz\": {}}}\n",
                  bw, plant, mean, fmt::join(m.wheel_load_rms_error_pct, ", "), m.ltr_rms_error, m.ltr_max_abs_error,
-                 m.convergence_time_s, wheelload::baselines::default_ekf_tuning().process_bandwidth_hz);
+                 m.settling_time_s ? fmt::format("{:.4f}", *m.settling_time_s) : std::string("null"), wheelload::baselines::default_ekf_tuning().process_bandwidth_hz);
       std::fflush(stdout);
     }
     return 0;

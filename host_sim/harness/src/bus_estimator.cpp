@@ -175,7 +175,7 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   // the check is for real sensors, off for ideal ones.
   if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
   if (const char* problem = app::config_problem(c)) {
-    throw scenario::ScenarioError("scenario '" + s.name + "': the firmware cannot run with it: " + problem);
+    throw scenario::ScenarioError(config_problem_message(s, problem));
   }
   return c;
 }

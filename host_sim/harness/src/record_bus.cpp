@@ -65,23 +65,37 @@ std::string truth_header() {
 
 }  // namespace
 
+namespace {
+
+// "{}" is the shortest text that reads back to the same double (fmt's default for doubles).
+void format_truth_row(fmt::memory_buffer& b, const Row& r) {
+  const auto put = [&b](double v) { fmt::format_to(std::back_inserter(b), ",{}", v); };
+  fmt::format_to(std::back_inserter(b), "{}", r.t_s);
+  for (int i = 0; i < 6; ++i) put(r.load_true_N[i]);
+  for (int j = 0; j < 3; ++j) put(r.axle_ltr_true[j]);
+  put(r.ltr_true);
+  for (int i = 0; i < 8; ++i) put(r.q_true[i]);
+  for (int i = 0; i < 8; ++i) put(r.qd_true[i]);
+  for (int i = 0; i < 6; ++i) put(r.load_direct_N[i]);
+  b.push_back('\n');
+}
+
+}  // namespace
+
+void write_truth_csv_header(std::ostream& out) { out << truth_header() << '\n'; }
+
+void write_truth_csv_row(std::ostream& out, const Row& r) {
+  fmt::memory_buffer b;
+  format_truth_row(b, r);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
 void write_truth_csv(const std::string& path, const std::vector<Row>& rows) {
   fmt::memory_buffer b;
   const std::string header = truth_header();
   b.append(header.data(), header.data() + header.size());
   b.push_back('\n');
-  // "{}" is the shortest text that reads back to the same double (fmt's default for doubles).
-  const auto put = [&b](double v) { fmt::format_to(std::back_inserter(b), ",{}", v); };
-  for (const Row& r : rows) {
-    fmt::format_to(std::back_inserter(b), "{}", r.t_s);
-    for (int i = 0; i < 6; ++i) put(r.load_true_N[i]);
-    for (int j = 0; j < 3; ++j) put(r.axle_ltr_true[j]);
-    put(r.ltr_true);
-    for (int i = 0; i < 8; ++i) put(r.q_true[i]);
-    for (int i = 0; i < 8; ++i) put(r.qd_true[i]);
-    for (int i = 0; i < 6; ++i) put(r.load_direct_N[i]);
-    b.push_back('\n');
-  }
+  for (const Row& r : rows) format_truth_row(b, r);
   write_file_atomically(path, std::string(b.data(), b.size()));
 }
 

@@ -63,11 +63,17 @@ void Scorer::add(double t, const Estimate& est, const ScoringTruth& truth) {
     first_estimate_s_ = t;
   }
   const Vec8 x1_err = truth.q - est.q;
+  bool outside = false;
   for (int i = 0; i < 8 && valid; ++i) {
     if (std::abs(x1_err[i]) > noise_band_[i]) {
       last_outside_s_ = t;
       ever_outside_ = true;
+      outside = true;
     }
+  }
+  if (valid && !outside && !ever_inside_) {
+    ever_inside_ = true;
+    first_inside_s_ = t;
   }
   const bool after_start = t >= metrics_start_s_ - 1e-12;
   if (after_start) {
@@ -117,18 +123,20 @@ void Scorer::finish(Summary& s) const {
   }
   s.chattering_rms = chatter_est_.rms();
   s.chattering_rms_true = chatter_true_.rms();
-  s.first_estimate_s = first_estimate_s_;
   s.scored_samples = scored_samples_;
-  // Converged from the first sample after the last excursion, counted from the first estimate;
-  // never, if it was outside the band at the end (or never gave an estimate).
-  if (!have_estimate_) {
-    s.convergence_time_s = -1.0;
-  } else if (!ever_outside_) {
-    s.convergence_time_s = 0.0;
-  } else {
-    s.convergence_time_s = last_outside_s_ >= s.duration_s - out_step_s_ * 0.5
-                               ? -1.0
-                               : last_outside_s_ + out_step_s_ - first_estimate_s_;
+  s.first_estimate_s.reset();
+  s.settling_time_s.reset();
+  s.stays_in_band_after_s.reset();
+  if (have_estimate_) {
+    s.first_estimate_s = first_estimate_s_;
+    if (ever_inside_) s.settling_time_s = first_inside_s_ - first_estimate_s_;
+    // Inside until the end from the output step after the last excursion, counted from the
+    // first estimate; never, if it was outside the band at the end.
+    if (!ever_outside_) {
+      s.stays_in_band_after_s = 0.0;
+    } else if (last_outside_s_ < s.duration_s - out_step_s_ * 0.5) {
+      s.stays_in_band_after_s = last_outside_s_ + out_step_s_ - first_estimate_s_;
+    }
   }
   s.estimate_availability = fresh_after_start_ > 0
                                 ? static_cast<double>(valid_after_start_) / static_cast<double>(fresh_after_start_)

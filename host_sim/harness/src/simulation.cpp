@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <ostream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -133,9 +135,16 @@ road::RoadProfile build_road(const scenario::Scenario& s, const observer::Vehicl
       profile = road::make_iso8608_profile(set);
       break;
     }
-    case scenario::RoadSpec::Kind::kCsv:
+    case scenario::RoadSpec::Kind::kCsv: {
+      // A folder opens as a stream and fails on the first read with a message about a filebuf.
+      std::error_code ec;
+      if (std::filesystem::is_directory(s.road.csv_path, ec)) {
+        throw road::ProfileError(scenario_field_prefix(s, "road.path") + s.road.csv_path +
+                                 ": is a folder, not a road profile file");
+      }
       profile = road::read_profile_csv(s.road.csv_path);
       break;
+    }
     case scenario::RoadSpec::Kind::kFlat:
       profile = road::make_flat_profile(-rear_m - 20.0, travel_m + rear_m + 40.0);
       break;
@@ -173,7 +182,8 @@ Vec8 convergence_band(const scenario::SensorSpec& sensors) {
 }
 
 RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Estimator& estimator,
-              const Progress& progress) {
+              const RunOptions& options) {
+  const Progress& progress = options.progress;
   const auto wall_start = std::chrono::steady_clock::now();
   const road::RoadProfile profile = build_road(s, p);
   auto plant = plant::make_plant(plant::parse_plant_kind(s.plant), p);
@@ -212,7 +222,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   sum.metrics_start_s = s.metrics_start_s;
   sum.noise_band = convergence_band(s.sensors);
   for (int i = 0; i < kWheelCount; ++i) sum.static_load_N[i] = reference.static_load_N(i);
-  result.rows.reserve(static_cast<std::size_t>(steps / output_every + 2));
+  if (options.keep_rows) result.rows.reserve(static_cast<std::size_t>(steps / output_every + 2));
 
   // Scored on the estimator's fresh estimates, one every report period (Scorer ignores the rest).
   Scorer scorer(sum.noise_band, s.metrics_start_s, dt * static_cast<double>(estimator.report_every_steps()));
@@ -294,7 +304,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       r.ltr_est = est.loads.vehicle_ltr;
       r.semitrailer_heave_m = truth.semitrailer_heave_m;
       r.semitrailer_roll_rad = truth.semitrailer_roll_rad;
-      result.rows.push_back(r);
+      if (options.on_row) options.on_row(r);
+      if (options.keep_rows) result.rows.push_back(r);
     }
     if (k == steps) break;
 
@@ -339,17 +350,16 @@ void write_file_atomically(const std::string& path, const std::string& content) 
   }
 }
 
-void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows) {
-  static const char* kQ[8] = {"q1_m", "q2_m", "q3_m", "q4_m", "q5_m", "q6_m", "z_m", "theta_rad"};
-  static const char* kQd[8] = {"q1d_mps", "q2d_mps", "q3d_mps", "q4d_mps", "q5d_mps", "q6d_mps", "zd_mps", "thetad_radps"};
-  fmt::memory_buffer b;
+namespace {
+
+void format_timeseries_header(fmt::memory_buffer& b) {
   fmt::format_to(std::back_inserter(b), "t_s,speed_mps,lateral_accel_mps2");
   for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",road{}_m", i);
-  for (const char* n : kQ) fmt::format_to(std::back_inserter(b), ",true_{}", n);
-  for (const char* n : kQ) fmt::format_to(std::back_inserter(b), ",meas_{}", n);
-  for (const char* n : kQ) fmt::format_to(std::back_inserter(b), ",est_{}", n);
-  for (const char* n : kQd) fmt::format_to(std::back_inserter(b), ",true_{}", n);
-  for (const char* n : kQd) fmt::format_to(std::back_inserter(b), ",est_{}", n);
+  for (const char* n : kStateNames) fmt::format_to(std::back_inserter(b), ",true_{}", n);
+  for (const char* n : kStateNames) fmt::format_to(std::back_inserter(b), ",meas_{}", n);
+  for (const char* n : kStateNames) fmt::format_to(std::back_inserter(b), ",est_{}", n);
+  for (const char* n : kRateNames) fmt::format_to(std::back_inserter(b), ",true_{}", n);
+  for (const char* n : kRateNames) fmt::format_to(std::back_inserter(b), ",est_{}", n);
   for (const char* kind : {"true", "est"})
     for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",{}_wheel{}_disp_m", kind, i);
   for (const char* kind : {"true", "est", "direct"})
@@ -357,32 +367,53 @@ void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows)
   for (const char* kind : {"true", "est"})
     for (int j = 1; j <= 3; ++j) fmt::format_to(std::back_inserter(b), ",{}_ltr_axle{}", kind, j);
   fmt::format_to(std::back_inserter(b), ",true_ltr,est_ltr,true_semitrailer_heave_m,true_semitrailer_roll_rad\n");
-  for (const Row& r : rows) {
-    fmt::format_to(std::back_inserter(b), "{:.4f},{:.4f},{:.5f}", r.t_s, r.speed_mps, r.lateral_accel_mps2);
-    const auto put = [&b](double v) { fmt::format_to(std::back_inserter(b), ",{:.6g}", v); };
-    // A flagged estimate is "not available": an empty cell, never a made-up number.
-    const auto est = [&](double v) {
-      if (r.est_valid) put(v);
-      else b.push_back(',');
-    };
-    for (int i = 0; i < 6; ++i) put(r.road_m[i]);
-    for (const Vec8* v : {&r.q_true, &r.y_meas}) for (int i = 0; i < 8; ++i) put((*v)[i]);
-    for (int i = 0; i < 8; ++i) est(r.q_est[i]);
-    for (int i = 0; i < 8; ++i) put(r.qd_true[i]);
-    for (int i = 0; i < 8; ++i) est(r.qd_est[i]);
-    for (int i = 0; i < 6; ++i) put(r.wheel_disp_true_m[i]);
-    for (int i = 0; i < 6; ++i) est(r.wheel_disp_est_m[i]);
-    for (int i = 0; i < 6; ++i) put(r.load_true_N[i]);
-    for (int i = 0; i < 6; ++i) est(r.load_est_N[i]);
-    for (int i = 0; i < 6; ++i) put(r.load_direct_N[i]);
-    for (int j = 0; j < 3; ++j) put(r.axle_ltr_true[j]);
-    for (int j = 0; j < 3; ++j) est(r.axle_ltr_est[j]);
-    put(r.ltr_true);
-    est(r.ltr_est);
-    put(r.semitrailer_heave_m);
-    put(r.semitrailer_roll_rad);
-    b.push_back('\n');
-  }
+}
+
+void format_timeseries_row(fmt::memory_buffer& b, const Row& r) {
+  fmt::format_to(std::back_inserter(b), "{:.4f},{:.4f},{:.5f}", r.t_s, r.speed_mps, r.lateral_accel_mps2);
+  const auto put = [&b](double v) { fmt::format_to(std::back_inserter(b), ",{:.6g}", v); };
+  // A flagged estimate is "not available": an empty cell, never a made-up number.
+  const auto est = [&](double v) {
+    if (r.est_valid) put(v);
+    else b.push_back(',');
+  };
+  for (int i = 0; i < 6; ++i) put(r.road_m[i]);
+  for (const Vec8* v : {&r.q_true, &r.y_meas}) for (int i = 0; i < 8; ++i) put((*v)[i]);
+  for (int i = 0; i < 8; ++i) est(r.q_est[i]);
+  for (int i = 0; i < 8; ++i) put(r.qd_true[i]);
+  for (int i = 0; i < 8; ++i) est(r.qd_est[i]);
+  for (int i = 0; i < 6; ++i) put(r.wheel_disp_true_m[i]);
+  for (int i = 0; i < 6; ++i) est(r.wheel_disp_est_m[i]);
+  for (int i = 0; i < 6; ++i) put(r.load_true_N[i]);
+  for (int i = 0; i < 6; ++i) est(r.load_est_N[i]);
+  for (int i = 0; i < 6; ++i) put(r.load_direct_N[i]);
+  for (int j = 0; j < 3; ++j) put(r.axle_ltr_true[j]);
+  for (int j = 0; j < 3; ++j) est(r.axle_ltr_est[j]);
+  put(r.ltr_true);
+  est(r.ltr_est);
+  put(r.semitrailer_heave_m);
+  put(r.semitrailer_roll_rad);
+  b.push_back('\n');
+}
+
+}  // namespace
+
+void write_timeseries_csv_header(std::ostream& out) {
+  fmt::memory_buffer b;
+  format_timeseries_header(b);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+void write_timeseries_csv_row(std::ostream& out, const Row& r) {
+  fmt::memory_buffer b;
+  format_timeseries_row(b, r);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows) {
+  fmt::memory_buffer b;
+  format_timeseries_header(b);
+  for (const Row& r : rows) format_timeseries_row(b, r);
   write_file_atomically(path, std::string(b.data(), b.size()));
 }
 
@@ -397,6 +428,12 @@ std::string summary_to_json(const Summary& s) {
   const bool scored = s.scored_samples > 0;
   const auto err_arr = [&](const auto& a) { return scored ? arr(a) : nlohmann::json(nullptr); };
   const auto err = [&](double x) { return scored ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  const auto maybe = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
+  const auto names = [](const auto& a) {
+    nlohmann::json v = nlohmann::json::array();
+    for (const char* n : a) v.push_back(n);
+    return v;
+  };
   j["scenario"] = s.scenario;
   j["plant"] = s.plant;
   j["estimator"] = s.estimator;
@@ -404,6 +441,11 @@ std::string summary_to_json(const Summary& s) {
   j["observer_rate_hz"] = s.observer_rate_hz;
   j["plant_rate_hz"] = s.plant_rate_hz;
   j["metrics_start_s"] = s.metrics_start_s;
+  // The order of the per-wheel, per-axle and 8-element arrays below, with the units.
+  j["wheel_names"] = names(kWheelNames);
+  j["axle_names"] = names(kAxleNames);
+  j["state_names"] = names(kStateNames);
+  j["rate_names"] = names(kRateNames);
   j["static_load_N"] = arr(s.static_load_N);
   j["wheel_load_rms_error_N"] = err_arr(s.wheel_load_rms_error_N);
   j["wheel_load_rms_error_pct"] = err_arr(s.wheel_load_rms_error_pct);
@@ -413,8 +455,9 @@ std::string summary_to_json(const Summary& s) {
   j["ltr_rms_error"] = err(s.ltr_rms_error);
   j["ltr_max_abs_error"] = err(s.ltr_max_abs_error);
   j["ltr_true_max_abs"] = s.ltr_true_max_abs;
-  j["convergence_time_s"] = s.convergence_time_s;
-  j["first_estimate_s"] = s.first_estimate_s;
+  j["settling_time_s"] = maybe(s.settling_time_s);
+  j["stays_in_band_after_s"] = maybe(s.stays_in_band_after_s);
+  j["first_estimate_s"] = maybe(s.first_estimate_s);
   j["estimate_availability"] = s.estimate_availability;
   j["scored_samples"] = s.scored_samples;
   j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],
@@ -429,5 +472,46 @@ std::string summary_to_json(const Summary& s) {
 }
 
 void write_summary_json(const std::string& path, const Summary& s) { write_file_atomically(path, summary_to_json(s)); }
+
+std::string scenario_field_prefix(const scenario::Scenario& s, const std::string& field) {
+  return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + field + ": ";
+}
+
+std::string config_problem_message(const scenario::Scenario& s, const std::string& problem) {
+  // The firmware's field (the first word of config_problem()'s message) -> the scenario field
+  // ecu_config_for() set it from. The timeouts are the firmware's defaults and fail only
+  // against a tick the observer rate set.
+  struct Origin {
+    const char* firmware_field;
+    const char* scenario_field;
+  };
+  static const Origin kOrigins[] = {
+      {"tick_us", "observer.rate_hz"},
+      {"deflection_timeout_us", "observer.rate_hz"},
+      {"road_timeout_us", "observer.rate_hz"},
+      {"lateral_timeout_us", "observer.rate_hz"},
+      {"speed_timeout_us", "observer.rate_hz"},
+      {"bandwidth_hz", "observer.bandwidth_hz"},
+      {"damping x bandwidth", "observer.damping"},
+      {"damping", "observer.damping"},
+      // the band is max(3 sigma, quantum) of the channel: both were 0
+      {"deflection_band_m", "sensors.deflection"},
+      {"heave_band_m", "sensors.heave"},
+      {"roll_band_rad", "sensors.roll"},
+      {"a start_offset", "observer.initial_deflection_error_m"},
+  };
+  std::string field;
+  for (const Origin& o : kOrigins) {
+    if (problem.rfind(o.firmware_field, 0) == 0) {
+      field = o.scenario_field;
+      break;
+    }
+  }
+  const std::string what = "the firmware cannot run with it: " + problem;
+  if (field.empty()) return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + what;
+  std::string context;
+  if (field != "observer.rate_hz") context = fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz);
+  return scenario_field_prefix(s, field) + what + context;
+}
 
 }  // namespace wheelload::harness

@@ -28,7 +28,7 @@ class Fields {
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     const std::string field = key.empty() ? path_ : (path_.empty() ? key : path_ + "." + key);
-    throw ScenarioError(source_ + ": field '" + (field.empty() ? "(top level)" : field) + "': " + what);
+    throw ScenarioError(source_ + ": " + (field.empty() ? "(top level)" : field) + ": " + what);
   }
 
   bool has(const std::string& key) const { return j_.contains(key); }
@@ -146,7 +146,7 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
     } else if (sp.has("profile")) {
       const json& prof = sp.raw("profile");
       const std::string path = sp.child_path("profile");
-      if (!prof.is_array() || prof.empty()) throw ScenarioError(source + ": field '" + path + "': expected a non-empty array");
+      if (!prof.is_array() || prof.empty()) throw ScenarioError(source + ": " + path + ": expected a non-empty array");
       s.speed.clear();
       for (std::size_t k = 0; k < prof.size(); ++k) {
         Fields pt(prof[k], path + "[" + std::to_string(k) + "]", source);
@@ -198,7 +198,7 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
     if (r.has("events")) {
       const json& ev = r.raw("events");
       const std::string path = r.child_path("events");
-      if (!ev.is_array()) throw ScenarioError(source + ": field '" + path + "': expected an array");
+      if (!ev.is_array()) throw ScenarioError(source + ": " + path + ": expected an array");
       for (std::size_t k = 0; k < ev.size(); ++k) s.road.events.push_back(read_event(Fields(ev[k], path + "[" + std::to_string(k) + "]", source)));
     }
     r.finish();
@@ -292,15 +292,36 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
 }
 
 Scenario load_scenario_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  // An ifstream opens a folder and fails only on the first read, with a message about a
+  // filebuf ("basic_filebuf::underflow"): say what it is instead.
+  if (fs::is_directory(path, ec)) throw ScenarioError(path + ": is a folder, not a scenario file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open the scenario file");
   std::ostringstream buf;
   buf << in.rdbuf();
-  const std::string dir = std::filesystem::path(path).parent_path().string();
-  return parse_scenario(buf.str(), path, dir);
+  if (in.bad()) throw ScenarioError(path + ": read error");
+  const std::string dir = fs::path(path).parent_path().string();
+  Scenario s = parse_scenario(buf.str(), path, dir);
+  s.source = path;
+  // The rule is "relative to the scenario file's folder" (it always was for files written by
+  // hand); scenario.json files written by wheelload-sim before it wrote file-relative paths hold
+  // a path relative to the working directory of that run. Keep those working, with a warning.
+  if (s.road.kind == RoadSpec::Kind::kCsv && !dir.empty()) {
+    const json root = json::parse(buf.str(), nullptr, false, true);
+    const std::string written = root.at("road").at("path").get<std::string>();
+    if (fs::path(written).is_relative() && !fs::exists(s.road.csv_path, ec) && fs::is_regular_file(written, ec)) {
+      s.load_warnings.push_back(path + ": road.path: '" + written + "' is not there relative to the scenario file (" +
+                                s.road.csv_path + "); using it relative to the working directory, as before; write "
+                                "paths relative to the scenario file's folder");
+      s.road.csv_path = written;
+    }
+  }
+  return s;
 }
 
-std::string scenario_to_json(const Scenario& s) {
+std::string scenario_to_json(const Scenario& s, const std::string& written_to_dir) {
   json j;
   j["name"] = s.name;
   j["duration_s"] = s.duration_s;
@@ -318,7 +339,23 @@ std::string scenario_to_json(const Scenario& s) {
   json road = {{"type", road_kinds[static_cast<int>(s.road.kind)]},
                {"class", std::string(1, static_cast<char>('A' + static_cast<int>(s.road.road_class)))},
                {"seed", s.road.seed}};
-  if (!s.road.csv_path.empty()) road["path"] = s.road.csv_path;
+  if (!s.road.csv_path.empty()) {
+    // Written so that it resolves from the written file, whatever the working directory of the
+    // next run: relative to its folder, or absolute.
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::path written = fs::absolute(s.road.csv_path, ec);
+    if (ec) written = s.road.csv_path;
+    if (!ec && !written_to_dir.empty()) {
+      // Links resolved on both sides, so that ".." in the relative path (resolved physically by
+      // the next run) leads to the same file.
+      const fs::path abs = fs::weakly_canonical(written, ec);
+      const fs::path dir = ec ? fs::path() : fs::weakly_canonical(fs::absolute(written_to_dir, ec), ec);
+      const fs::path rel = ec ? fs::path() : abs.lexically_relative(dir);
+      if (!rel.empty()) written = rel;
+    }
+    road["path"] = written.generic_string();
+  }
   json events = json::array();
   for (const auto& e : s.road.events) {
     static const char* ek[] = {"bump", "pothole", "step"};

@@ -79,6 +79,10 @@ class AtomicOutputFile {
 /// true_q1_m..true_theta_rad, true_q1d_mps..true_thetad_radps (the measured coordinates' true
 /// values and rates), direct_load1_N..6 (the eq. 5 baseline on the raw measured q).
 void write_truth_csv(const std::string& path, const std::vector<Row>& rows);
+/// truth.csv piece by piece, for a stream the caller makes atomic (AtomicOutputFile): the
+/// header line, then one line per row (the same text write_truth_csv writes).
+void write_truth_csv_header(std::ostream& out);
+void write_truth_csv_row(std::ostream& out, const Row& r);
 
 /// One row of truth.csv, read back.
 struct TruthRow {

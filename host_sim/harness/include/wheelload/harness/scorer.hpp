@@ -36,6 +36,7 @@ Estimate estimate_from_report(const EcuReport& r, bool fresh);
 /// - a fresh estimate after the start counts towards estimate_availability (valid / fresh);
 /// - a fresh, valid estimate sets first_estimate_s (the first one, from t = 0 on) and is checked
 ///   against the convergence band: any |truth.q_i - est.q_i| > noise_band_i is an excursion;
+///   the first one with none sets the settling time;
 /// - a fresh, valid estimate after the start is scored: it enters scored_samples, the wheel-load,
 ///   direct (eq. 5), axle- and vehicle-LTR, state and rate errors (estimate minus truth, for the
 ///   states truth minus estimate) and ltr_true_max_abs;
@@ -62,13 +63,17 @@ class Scorer {
   /// Writes the scores into `s`: wheel_load_rms_error_N / _pct, wheel_load_max_abs_error_N,
   /// direct_load_rms_error_pct, axle_ltr_rms_error, ltr_rms_error, ltr_max_abs_error,
   /// ltr_true_max_abs, state_rms_error, rate_rms_error, chattering_rms, chattering_rms_true,
-  /// first_estimate_s, convergence_time_s, estimate_availability and scored_samples. Reads
-  /// s.static_load_N (the % errors) and s.duration_s (an excursion within half an output step of
-  /// the end means "not converged"): set both first. Leaves every other field as it is. With no
-  /// scored instant the error statistics are 0 (summary_to_json writes them as null).
-  /// convergence_time_s: -1 without any valid estimate or when the last excursion is at the end;
-  /// 0 without an excursion; else from the first estimate to the output step after the last
-  /// excursion. estimate_availability: 0 without a fresh estimate after the start.
+  /// first_estimate_s, settling_time_s, stays_in_band_after_s, estimate_availability and
+  /// scored_samples. Reads s.static_load_N (the % errors) and s.duration_s (an excursion within
+  /// half an output step of the end means "not inside until the end"): set both first. Leaves
+  /// every other field as it is. With no scored instant the error statistics are 0
+  /// (summary_to_json writes them as null).
+  /// first_estimate_s: empty without any valid estimate.
+  /// settling_time_s: from the first estimate to the first valid estimate without an excursion
+  /// (0 if the first has none); empty if every valid estimate has one.
+  /// stays_in_band_after_s: empty without any valid estimate or when the last excursion is at
+  /// the end; 0 without an excursion; else from the first estimate to the output step after the
+  /// last excursion. estimate_availability: 0 without a fresh estimate after the start.
   void finish(Summary& s) const;
 
  private:
@@ -100,8 +105,8 @@ class Scorer {
   double metrics_start_s_, out_step_s_;
   RunningRms load_err_[6], direct_err_[6], axle_ltr_err_[3], ltr_err_, q_err_[8], qd_err_[8];
   HighPassRms chatter_est_, chatter_true_;
-  double first_estimate_s_ = 0.0, last_outside_s_ = 0.0, ltr_true_max_abs_ = 0.0;
-  bool ever_outside_ = false, have_estimate_ = false;
+  double first_estimate_s_ = 0.0, first_inside_s_ = 0.0, last_outside_s_ = 0.0, ltr_true_max_abs_ = 0.0;
+  bool ever_outside_ = false, have_estimate_ = false, ever_inside_ = false;
   long long fresh_ = 0, fresh_after_start_ = 0, valid_after_start_ = 0, scored_samples_ = 0;
 };
 

@@ -4,7 +4,9 @@
 /// against the truth. The outputs are `timeseries.csv` and `summary.json` (docs/outputs.md).
 #include <array>
 #include <functional>
+#include <iosfwd>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -124,8 +126,16 @@ struct Summary {
   double ltr_rms_error = 0.0;
   double ltr_max_abs_error = 0.0;
   double ltr_true_max_abs = 0.0;
-  double convergence_time_s = 0.0;  ///< from the first estimate; -1 if |x~1| never stays inside its band
-  double first_estimate_s = 0.0;    ///< when the estimator first gave valid loads
+  /// Settling time: from the first estimate to the first fresh estimate with every |x~1_i|
+  /// inside its noise band (0 when the first estimate already is); empty if that never happens.
+  /// How long the initial error takes to die out: the figure a reader means by "convergence".
+  std::optional<double> settling_time_s;
+  /// The strict criterion: from the first estimate to the output step after the last excursion
+  /// of any |x~1_i| outside its band, i.e. the time from which the estimate stays inside until
+  /// the end of the run; empty if it is outside at the end (or there was no estimate). One
+  /// excursion late in a run (a bump, a lane change) moves it there.
+  std::optional<double> stays_in_band_after_s;
+  std::optional<double> first_estimate_s;  ///< when the estimator first gave valid loads; empty: never
   double estimate_availability = 1.0;  ///< share of scored instants with valid loads
   long long scored_samples = 0;        ///< instants that entered the error statistics
   Vec8 noise_band = Vec8::Zero();   ///< the band each |x~1_i| must stay under
@@ -143,18 +153,44 @@ struct Summary {
   long long observer_steps = 0;
 };
 
+/// The names of the wheels in the order of every per-wheel array (Summary, summary.json's
+/// `wheel_names`, the 1..6 of timeseries.csv's columns): the seed's order.
+inline constexpr std::array<const char*, 6> kWheelNames = {"front_left", "front_right", "rear_left",
+                                                           "rear_right", "trailer_left", "trailer_right"};
+/// The axles in the order of the per-axle arrays (summary.json's `axle_names`).
+inline constexpr std::array<const char*, 3> kAxleNames = {"front", "rear", "trailer"};
+/// The measured coordinates with their units, in the order of the 8-element state arrays
+/// (state_rms_error, convergence_band; summary.json's `state_names`), as in timeseries.csv.
+inline constexpr std::array<const char*, 8> kStateNames = {"q1_m", "q2_m", "q3_m", "q4_m",
+                                                           "q5_m", "q6_m", "z_m",  "theta_rad"};
+/// Their rates with units, in the order of the 8-element rate arrays (rate_rms_error,
+/// chattering_rms, chattering_rms_true; summary.json's `rate_names`).
+inline constexpr std::array<const char*, 8> kRateNames = {"q1d_mps", "q2d_mps", "q3d_mps", "q4d_mps",
+                                                          "q5d_mps", "q6d_mps", "zd_mps",  "thetad_radps"};
+
 struct RunResult {
   Summary summary;
-  std::vector<Row> rows;  ///< decimated to the scenario's output rate
+  /// Every output row (decimated to the scenario's output rate) only when the caller asked with
+  /// RunOptions::keep_rows; empty otherwise. A 3600 s run at 200 Hz is about 1 GB of rows.
+  std::vector<Row> rows;
 };
 
 /// Called about once per wall-clock second with the simulated time reached.
 using Progress = std::function<void(double t_s, double duration_s)>;
+/// Called with each output row as the run produces it, in time order.
+using RowSink = std::function<void(const Row&)>;
+
+struct RunOptions {
+  Progress progress;       ///< optional
+  RowSink on_row;          ///< optional: streams the rows (wheelload-sim writes them to the CSVs)
+  bool keep_rows = false;  ///< also keep every row in RunResult::rows (tests that compare rows)
+};
 
 /// Runs the scenario against the estimator. Throws scenario::ScenarioError or
-/// road::ProfileError for bad inputs (before any output is produced).
+/// road::ProfileError for bad inputs (before any row is produced), std::runtime_error when the
+/// plant's state stops being finite, and whatever on_row throws (the run stops there).
 RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Estimator& estimator,
-              const Progress& progress = {});
+              const RunOptions& options = {});
 
 /// The bands that define convergence: max(3 sigma_actual, quantum, floor) per coordinate,
 /// floor 0.1 mm / 0.1 mrad so that a noise-free run has a meaningful band.
@@ -166,8 +202,23 @@ Vec8 observer_boundary_layer(const scenario::SensorSpec& sensors);
 /// Writes timeseries.csv / summary.json atomically: a temporary file in the same folder is
 /// renamed over the target only once it is complete. Throws std::runtime_error on failure.
 void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows);
+/// timeseries.csv piece by piece, for a stream the caller makes atomic (AtomicOutputFile): the
+/// header line, then one line per row (the same text write_timeseries_csv writes).
+void write_timeseries_csv_header(std::ostream& out);
+void write_timeseries_csv_row(std::ostream& out, const Row& r);
 void write_summary_json(const std::string& path, const Summary& s);
+/// summary.json's text (docs/outputs.md). A statistic that was not measured (no scored
+/// estimate, no estimate at all, never settled) is null, never a made-up number.
 std::string summary_to_json(const Summary& s);
+
+/// "FILE: FIELD: " for an error about scenario field `field` ("observer.bandwidth_hz") of `s`,
+/// FILE being the file it was read from (Scenario::source) or "scenario 'NAME'" for a built-in.
+std::string scenario_field_prefix(const scenario::Scenario& s, const std::string& field);
+/// The message for a configuration the firmware refuses (app::config_problem() said `problem`)
+/// when it was built from `s` by ecu_config_for(): names the scenario field that set the
+/// firmware's field, where one did ("s.json: observer.bandwidth_hz: the firmware cannot run
+/// with it: bandwidth_hz not in ...").
+std::string config_problem_message(const scenario::Scenario& s, const std::string& problem);
 void write_file_atomically(const std::string& path, const std::string& content);
 
 }  // namespace wheelload::harness

@@ -12,7 +12,8 @@
 
 namespace wheelload::scenario {
 
-/// A bad scenario file or option. what() is "SOURCE: field 'a.b.c': what is wrong".
+/// A bad scenario file or option. what() is "SOURCE: a.b.c: what is wrong" (the file and the
+/// full path of the field), or "SOURCE: what is wrong" about the file as a whole.
 class ScenarioError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -69,7 +70,10 @@ struct RoadSpec {
   Kind kind = Kind::kIso8608;
   road::Iso8608Class road_class = road::Iso8608Class::C;
   std::uint64_t seed = 1;
-  std::string csv_path;  ///< resolved against the scenario file's folder
+  /// The CSV road file. In a scenario file a relative `road.path` is relative to that file's
+  /// folder (docs/scenarios.md); here it is that path joined to the folder as the file was named
+  /// (so relative to the working directory when the file was named relatively).
+  std::string csv_path;
   std::vector<road::RoadEvent> events;
 };
 
@@ -86,6 +90,13 @@ struct Scenario {
   ObserverSpec observer;
   double output_rate_hz = 200.0;   ///< rows of timeseries.csv per second
   double metrics_start_s = 0.5;    ///< error statistics start here (after the initial transient)
+  /// Where it was read from (the file as named), empty for a built-in; for messages only, not
+  /// part of the scenario (scenario_to_json leaves it out).
+  std::string source;
+  /// What the loader had to assume, for the tools to print as warnings (e.g. a road path that
+  /// only resolves against the working directory, as scenario.json files written before the
+  /// paths were relative to the file did).
+  std::vector<std::string> load_warnings;
 };
 
 /// The built-in scenarios by name: "default" (ISO 8608 class C, 80 km/h, 30 s, double lane
@@ -94,12 +105,20 @@ std::vector<std::string> builtin_scenario_names();
 /// Throws ScenarioError for an unknown name.
 Scenario builtin_scenario(const std::string& name);
 
-/// Reads a scenario file; fields not given keep the values of `default`.
+/// Reads a scenario file; fields not given keep the values of `default`. Throws ScenarioError
+/// naming the file when it cannot be opened or is a folder, and naming the file and the field
+/// for bad content. A relative road.path is resolved against the file's folder; if nothing is
+/// there but the path names a file relative to the working directory, that one is used and a
+/// load_warnings entry says so (scenario.json files written before the rule).
 Scenario load_scenario_file(const std::string& path);
-/// Parses scenario text; `source` names it in error messages, `base_dir` resolves CSV paths.
+/// Parses scenario text; `source` names it in error messages, `base_dir` resolves CSV paths
+/// (joined in front of a relative road.path; "" leaves it as written).
 Scenario parse_scenario(const std::string& text, const std::string& source, const std::string& base_dir);
-/// The resolved scenario as JSON text (written next to the results, for reproducibility).
-std::string scenario_to_json(const Scenario& s);
+/// The resolved scenario as JSON text (written next to the results, for reproducibility): a
+/// scenario file that gives the same run wherever it is run from. `written_to_dir` is the
+/// folder the text is written into: the road CSV's path is written relative to it (as the
+/// loader resolves it); without it, absolute.
+std::string scenario_to_json(const Scenario& s, const std::string& written_to_dir = "");
 
 /// Distance travelled by the front axle (m) at time t under the speed profile, exact for the
 /// piecewise-linear profile.
