@@ -30,14 +30,16 @@ namespace cli = wheelload::cli;
 using wheelload::harness::Summary;
 constexpr const char* kTool = "wheelload-sim";
 
-// A built-in name, else a file (which must be a readable file: a folder or an unreadable one is
-// an I/O error naming it), else a usage error listing the built-in names.
+// A built-in name, else a file (which must be a readable file: a missing, folder or unreadable
+// one is an I/O error naming it), else a usage error listing the built-in names. Anything that
+// looks like a path (a '/', a .json ending) is a file.
 wheelload::scenario::Scenario resolve_scenario(const std::string& arg) {
   for (const auto& name : wheelload::scenario::builtin_scenario_names()) {
     if (arg == name) return wheelload::scenario::builtin_scenario(name);
   }
   std::error_code ec;
-  if (fs::exists(arg, ec)) {
+  const bool looks_like_path = arg.find('/') != std::string::npos || fs::path(arg).extension() == ".json";
+  if (looks_like_path || fs::exists(arg, ec)) {
     cli::require_input_file({"--scenario", arg});
     return wheelload::scenario::load_scenario_file(arg);
   }
