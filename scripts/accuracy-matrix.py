@@ -93,23 +93,35 @@ def run_sim(sim, scenario, estimator, plant=None):
         return s
 
 
+def worst_per_axle(s, key):
+    """The worse of left and right of per-wheel array `key`, front / rear / semitrailer axle,
+    found by summary.json's wheel_names (not by position)."""
+    v = dict(zip(s["wheel_names"], s[key]))
+    return [max(v[a + "_left"], v[a + "_right"]) for a in ("front", "rear", "trailer")]
+
+
 def metrics(s):
-    p = s["wheel_load_rms_error_pct"]
-    chat, chat_true = s["chattering_rms"], s["chattering_rms_true"]
+    # by name: the order of the arrays is summary.json's wheel_names / rate_names
+    chat, chat_true = dict(zip(s["rate_names"], s["chattering_rms"])), dict(zip(s["rate_names"], s["chattering_rms_true"]))
+    rate_err = dict(zip(s["rate_names"], s["rate_rms_error"]))
+    defl = ["q{}d_mps".format(i) for i in range(1, 7)]
     return {
-        "axle": [max(p[0:2]), max(p[2:4]), max(p[4:6])],
+        "axle": worst_per_axle(s, "wheel_load_rms_error_pct"),
         "ltr_rms": s["ltr_rms_error"],
         "ltr_max": s["ltr_max_abs_error"],
         "ltr_true_max": s["ltr_true_max_abs"],
-        "conv": s["convergence_time_s"],
+        # The strict criterion (inside the band until the end), as the tables' text defines
+        # "convergence"; None: never. settling_time_s is the time the initial error takes.
+        "conv": s["stays_in_band_after_s"],
+        "settling": s["settling_time_s"],
         "first": s["first_estimate_s"],
-        "chat_defl_mmps": 1e3 * sum(chat[0:6]) / 6,
-        "chat_heave_mmps": 1e3 * chat[6],
-        "chat_roll_mradps": 1e3 * chat[7],
-        "chat_true_defl_mmps": 1e3 * sum(chat_true[0:6]) / 6,
-        "chat_true_heave_mmps": 1e3 * chat_true[6],
-        "chat_true_roll_mradps": 1e3 * chat_true[7],
-        "rate_defl_mmps": 1e3 * sum(s["rate_rms_error"][0:6]) / 6,
+        "chat_defl_mmps": 1e3 * sum(chat[n] for n in defl) / 6,
+        "chat_heave_mmps": 1e3 * chat["zd_mps"],
+        "chat_roll_mradps": 1e3 * chat["thetad_radps"],
+        "chat_true_defl_mmps": 1e3 * sum(chat_true[n] for n in defl) / 6,
+        "chat_true_heave_mmps": 1e3 * chat_true["zd_mps"],
+        "chat_true_roll_mradps": 1e3 * chat_true["thetad_radps"],
+        "rate_defl_mmps": 1e3 * sum(rate_err[n] for n in defl) / 6,
         "estimator_name": s["estimator"],
         "wall_s": s["wall_time_s"],
         "lift_pct": 100.0 * s.get("lift_share", 0.0),
@@ -125,7 +137,11 @@ def fmt_cell(m):
 
 
 def fmt_conv(m):
-    return "n.r." if m["conv"] < 0 else "{:.3f}".format(m["conv"])
+    return "n.r." if m["conv"] is None else "{:.3f}".format(m["conv"])
+
+
+def fmt_first(m):
+    return "none" if m["first"] is None else "{:.3f}".format(m["first"])
 
 
 def fmt_true_ltr(m):
@@ -275,7 +291,7 @@ def main():
         for man in MANOEUVRES:
             e = r("10dof", cls, SUBSET_SPEED, "realistic", man[0], "ecu")
             o = r("10dof", cls, SUBSET_SPEED, "realistic", man[0], "smo-sat")
-            L.append("| {} | {} | {} | {} | {:.3f} | {} |".format(cls, man[0], fmt_cell(e), fmt_cell(o), e["first"], fmt_conv(e)))
+            L.append("| {} | {} | {} | {} | {} | {} |".format(cls, man[0], fmt_cell(e), fmt_cell(o), fmt_first(e), fmt_conv(e)))
     L.append("")
     L.append("Over all {} cells of the {} km/h column the firmware path's worst-wheel RMS error differs from the"
              " double-precision observer's by at most {:.2f} percentage points, its LTR RMS by at most {:.4f}.".format(
@@ -364,8 +380,8 @@ def main():
             worst = [max(c["axle"][a] for c in cs) for a in range(3)]
             ratio = [median([c["axle"][a] / max(o["axle"][a], 1e-9) for c, o in zip(cs, ref)]) for a in range(3)]
             ltr_ratio = median([c["ltr_rms"] / max(o["ltr_rms"], 1e-9) for c, o in zip(cs, ref)])
-            fast = sum(1 for c in cs if 0 <= c["conv"] <= 0.1)
-            convs = sorted(c["conv"] if c["conv"] >= 0 else float("inf") for c in cs)
+            fast = sum(1 for c in cs if c["conv"] is not None and c["conv"] <= 0.1)
+            convs = sorted(c["conv"] if c["conv"] is not None else float("inf") for c in cs)
             conv_med = convs[len(convs) // 2]
             cost = costs.get(cost_name[est])
             B.append("| {} | {} | ({}) | {:.4f} ({:.4f}) | {:.3f} ({:.3f}) | {} | {:.2f} | {} ({} / {}) | {} | {} |".format(

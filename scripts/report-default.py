@@ -29,6 +29,13 @@ VARIANTS = [
     ("8-dof observer on the 8-dof plant, sensor noise off", {"plant": "8dof", "sensors": {"noise": False}}, "observer"),
 ]
 
+def worst_per_axle(s, key):
+    """The worse of left and right of per-wheel array `key`, front / rear / semitrailer axle,
+    found by summary.json's wheel_names (not by position)."""
+    v = dict(zip(s["wheel_names"], s[key]))
+    return [max(v[a + "_left"], v[a + "_right"]) for a in ("front", "rear", "trailer")]
+
+
 def run(overrides, estimator):
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "s.json")
@@ -41,15 +48,16 @@ def run(overrides, estimator):
 rows = []
 for label, ov, estimator in VARIANTS:
     s = run(ov, estimator)
-    pct = s["wheel_load_rms_error_pct"]
-    direct = s["direct_load_rms_error_pct"]
-    conv = s["convergence_time_s"]
-    rows.append("| {} | {} | {:.2f} / {:.2f} / {:.2f} | {:.2f} / {:.2f} / {:.2f} | {:.4f} | {:.3f} | {} |".format(
-        label, s["estimator"], max(pct[0:2]), max(pct[2:4]), max(pct[4:6]),
-        max(direct[0:2]), max(direct[2:4]), max(direct[4:6]),
+    pct = worst_per_axle(s, "wheel_load_rms_error_pct")
+    direct = worst_per_axle(s, "direct_load_rms_error_pct")
+    # null: never (no estimate, never inside the band, outside at the end)
+    settling, stays, first = s["settling_time_s"], s["stays_in_band_after_s"], s["first_estimate_s"]
+    rows.append("| {} | {} | {:.2f} / {:.2f} / {:.2f} | {:.2f} / {:.2f} / {:.2f} | {:.4f} | {:.3f} | {} | {} |".format(
+        label, s["estimator"], *pct, *direct,
         s["ltr_rms_error"], s["ltr_max_abs_error"],
-        ("not reached" if conv < 0 else "{:.3f} s".format(conv)) +
-        (" (first estimate at {:.2f} s)".format(s["first_estimate_s"]) if s["first_estimate_s"] > 0 else "")))
+        ("not reached" if settling is None else "{:.3f} s".format(settling)) +
+        ("" if first is None or first == 0 else " (first estimate at {:.2f} s)".format(first)),
+        "never" if stays is None else "{:.3f} s".format(stays)))
 
 cpu = ""
 try:
@@ -65,14 +73,17 @@ section = [
     "sensor noise on, observer started 10 mm / 5 mrad off; statistics after 0.5 s. Load errors are",
     "RMS in % of each wheel's static load, the worse of left and right, front / rear / semitrailer axle.",
     "",
-    "Convergence is counted from the first estimate: the firmware gives none until the road under",
-    "every axle is known (0.44 s at 80 km/h, docs/firmware.md); it then starts 10 mm off.",
+    "Settling time: from the first estimate until every |x~1| is inside its noise band (the initial",
+    "error gone; summary.json `settling_time_s`). The firmware gives no estimate until the road under",
+    "every axle is known (0.44 s at 80 km/h, docs/firmware.md); it then starts 10 mm off. \"Inside to",
+    "the end\" is the strict criterion: from the first estimate to the time after which every |x~1|",
+    "stays inside until the end of the run (`stays_in_band_after_s`); one late excursion moves it there.",
     "",
-    "| variant | estimator | load RMS error % (F / R / T) | direct eq. 5 on raw q % (F / R / T) | LTR RMS | LTR max | convergence |",
-    "|---|---|---|---|---|---|---|",
+    "| variant | estimator | load RMS error % (F / R / T) | direct eq. 5 on raw q % (F / R / T) | LTR RMS | LTR max | settling time | inside to the end from |",
+    "|---|---|---|---|---|---|---|---|",
 ] + rows + [
     "",
-    "Targets (issue 2): load RMS <= 2 % (goal 1 %), whole-vehicle LTR RMS <= 0.02, convergence <= 0.1 s.",
+    "Targets (issue 2): load RMS <= 2 % (goal 1 %), whole-vehicle LTR RMS <= 0.02, convergence (settling time) <= 0.1 s.",
     "Machine: {} ({}), {}.".format(cpu or platform.processor(), platform.machine(), platform.python_version() and "figures from wheelload-sim"),
     "<!-- END default-scenario -->",
 ]

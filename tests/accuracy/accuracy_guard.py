@@ -27,6 +27,13 @@ if block_start < 0:
     sys.exit("FAIL: {} has no accuracy-matrix block (run scripts/accuracy-matrix.py)".format(doc))
 text = text[block_start:text.find("<!-- END accuracy-matrix -->")]
 
+
+def worst_per_axle(s, key):
+    """The worse of left and right of per-wheel array `key`, front / rear / semitrailer axle,
+    found by summary.json's wheel_names (not by position)."""
+    v = dict(zip(s["wheel_names"], s[key]))
+    return [max(v[a + "_left"], v[a + "_right"]) for a in ("front", "rear", "trailer")]
+
 failures = []
 with tempfile.TemporaryDirectory(prefix="wl-guard-") as work:
     for cell in guard["cells"]:
@@ -43,8 +50,7 @@ with tempfile.TemporaryDirectory(prefix="wl-guard-") as work:
             json.dump(scenario, f)
         subprocess.run([sim, "--scenario", path, "--out", out, "--quiet", "--estimator", cell["estimator"]], check=True)
         s = json.load(open(os.path.join(out, "summary.json")))
-        p = s["wheel_load_rms_error_pct"]
-        measured = [max(p[0:2]), max(p[2:4]), max(p[4:6]), s["ltr_rms_error"]]
+        measured = worst_per_axle(s, "wheel_load_rms_error_pct") + [s["ltr_rms_error"]]
         names = ["front load RMS %", "rear load RMS %", "semitrailer load RMS %", "LTR RMS"]
         for name, doc_v, got, absolute in zip(names, documented, measured,
                                               [margin["load_pct_abs"]] * 3 + [margin["ltr_abs"]]):
