@@ -199,7 +199,9 @@ TEST(Plant, TheHarnessStartsTheDefaultScenarioWithEveryWheelOnTheRoad) {
   s.duration_s = 0.05;
   const wo::VehicleParams params = wo::reference_vehicle();
   auto estimator = wh::make_observer_estimator(s, params);
-  const wh::RunResult r = wh::run(s, params, *estimator);
+  wh::RunOptions keep;
+  keep.keep_rows = true;
+  const wh::RunResult r = wh::run(s, params, *estimator, keep);
   ASSERT_FALSE(r.rows.empty());
   const wh::Row& first = r.rows.front();
   ASSERT_EQ(first.t_s, 0.0);

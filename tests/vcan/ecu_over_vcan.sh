@@ -38,9 +38,9 @@ d = sys.argv[1]
 a = json.load(open(d + "/over-can/summary.json"))
 b = json.load(open(d + "/in-process/summary.json"))
 print("over CAN  :", ["%.3f" % x for x in a["wheel_load_rms_error_pct"]], "LTR %.4f" % a["ltr_rms_error"],
-      "conv %.3f" % a["convergence_time_s"], "first %.3f" % a["first_estimate_s"])
+      "settling %.3f" % a["settling_time_s"], "first %.3f" % a["first_estimate_s"])
 print("in process:", ["%.3f" % x for x in b["wheel_load_rms_error_pct"]], "LTR %.4f" % b["ltr_rms_error"],
-      "conv %.3f" % b["convergence_time_s"], "first %.3f" % b["first_estimate_s"])
+      "settling %.3f" % b["settling_time_s"], "first %.3f" % b["first_estimate_s"])
 assert a["estimator"] == "ecu-over-can", a["estimator"]
 assert a["estimate_availability"] > 0.999, a["estimate_availability"]
 print("scored samples: over CAN %d, in process %d" % (a["scored_samples"], b["scored_samples"]))
