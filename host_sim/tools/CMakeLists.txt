@@ -9,7 +9,7 @@ set_target_properties(wheelload-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_
 # wheelload-dbc: the DBC and the docs' frame table, generated from the protocol table.
 add_executable(wheelload-dbc wheelload_dbc.cpp)
 if(TARGET wheelload::protocol)
-  target_link_libraries(wheelload-dbc PRIVATE wheelload::protocol)
+  target_link_libraries(wheelload-dbc PRIVATE wheelload_host_io wheelload::protocol)
 else()
   target_include_directories(wheelload-dbc PRIVATE ${PROJECT_SOURCE_DIR}/firmware/protocol/include)
 endif()
@@ -52,9 +52,17 @@ endif()
 # application through the log backend, its answers out as a candump -l log (docs/replay.md).
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(wheelload-replay wheelload_replay.cpp)
-target_link_libraries(wheelload-replay PRIVATE wheelload_host_cli wheelload_harness wheelload::app wheelload_hal_candump_log
+target_link_libraries(wheelload-replay PRIVATE wheelload_host_cli wheelload_harness_setup wheelload_scoring wheelload::app
+  wheelload_hal_candump_log
   wheelload_scenario CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 wheelload_warnings(wheelload-replay)
 set_target_properties(wheelload-replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # wheelload-sim --record writes its log with the same backend.
 target_link_libraries(wheelload-sim PRIVATE wheelload_hal_candump_log)
+
+# The replay is a bench tool: it must not carry the plant simulator (issue: one knot of harness
+# headers once linked it in). No symbol of wheelload::plant nor the harness's run() may be in it
+# (the road model comes with the scenario library, which validates road files).
+add_test(NAME replay_links_no_plant
+  COMMAND sh -c "! nm -C \"$1\" | grep -E 'wheelload::plant::|wheelload::harness::run\\(' | head -3 | grep ." _ $<TARGET_FILE:wheelload-replay>)
+set_tests_properties(replay_links_no_plant PROPERTIES LABELS replay TIMEOUT 60)

@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "wheelload/common/atomic_file.hpp"
 #include "wheelload/cli/files.hpp"
 #include "wheelload/cli/tool.hpp"
 #include "wheelload/protocol/j1939.hpp"
@@ -397,8 +398,8 @@ Kind resolve_kind(Kind asked, const std::string& option, const fs::path& path) {
   return asked;
 }
 
-/// Replaces `path` by `text` without ever leaving it half-written: a temporary file in the same
-/// folder (so that the rename stays on one file system), then rename.
+/// Replaces `path` by `text` without ever leaving it half-written (wheelload/common/atomic_file.hpp),
+/// after refusing a folder or a path whose folder does not exist.
 void write_atomically(const fs::path& path, const std::string& text) {
   // A path ending in '/' names a folder even when it does not exist (yet).
   const std::string spelled = path.string();
@@ -406,23 +407,10 @@ void write_atomically(const fs::path& path, const std::string& text) {
   const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw cli::IoError(fmt::format("cannot create {}: no folder {}", spelled, dir.string()));
-  const fs::path tmp = dir / fmt::format(".{}.tmp.{}", path.filename().string(), static_cast<long>(::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw cli::IoError(fmt::format("cannot create {}: {}", tmp.string(), std::strerror(errno)));
-    f << text;
-    f.flush();
-    if (!f) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw cli::IoError(fmt::format("cannot write {}", tmp.string()));
-    }
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw cli::IoError(fmt::format("cannot rename {} to {}: {}", tmp.string(), spelled, ec.message()));
+  try {
+    wheelload::common::write_file_atomically(spelled, text);  // the one atomic writer of the tools
+  } catch (const std::runtime_error& e) {
+    throw cli::IoError(e.what());
   }
 }
 

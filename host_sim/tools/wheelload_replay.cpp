@@ -30,10 +30,12 @@
 #include "wheelload/hal/candump_log/candump_log_reader.hpp"
 #include "wheelload/hal/candump_log/candump_log_writer.hpp"
 #include "wheelload/hal/candump_log/replay_can_bus.hpp"
+#include "wheelload/common/atomic_file.hpp"
 #include "wheelload/harness/bus_frames.hpp"
-#include "wheelload/harness/record_bus.hpp"
 #include "wheelload/harness/scorer.hpp"
-#include "wheelload/harness/simulation.hpp"
+#include "wheelload/harness/setup.hpp"
+#include "wheelload/harness/summary_json.hpp"
+#include "wheelload/harness/truth_csv.hpp"
 #include "wheelload/scenario/scenario.hpp"
 
 namespace {
@@ -258,10 +260,10 @@ int main(int argc, char** argv) {
     cl::ReplayOptions popt;
     popt.interface_filter = iface_filter;
     cl::ReplayCanBus replay(reader, popt);
-    std::unique_ptr<harness::AtomicOutputFile> out_file, csv_file;
+    std::unique_ptr<wheelload::common::AtomicOutputFile> out_file, csv_file;
     try {
-      out_file = std::make_unique<harness::AtomicOutputFile>(out_path);
-      if (!csv_path.empty()) csv_file = std::make_unique<harness::AtomicOutputFile>(csv_path);
+      out_file = std::make_unique<wheelload::common::AtomicOutputFile>(out_path);
+      if (!csv_path.empty()) csv_file = std::make_unique<wheelload::common::AtomicOutputFile>(csv_path);
     } catch (const std::runtime_error& e) {
       throw cli::IoError(e.what());
     }
@@ -546,7 +548,7 @@ int main(int argc, char** argv) {
     out_file->commit();
     if (csv_file) csv_file->commit();
     if (summary && !summary_path.empty()) harness::write_summary_json(summary_path, *summary);
-    if (!stats_path.empty()) harness::write_file_atomically(stats_path, j.dump(2) + "\n");
+    if (!stats_path.empty()) wheelload::common::write_file_atomically(stats_path, j.dump(2) + "\n");
 
     if (!quiet) {
       fmt::print("wheelload-replay: {} -> {}\n", in_path, out_path);

@@ -193,12 +193,12 @@ int main(int argc, char** argv) {
     // only when it is complete: a failed run leaves the previous results as they were.
     const auto open_partial = [](const fs::path& p) {
       try {
-        return std::make_unique<wheelload::harness::AtomicOutputFile>(p.string());
+        return std::make_unique<wheelload::common::AtomicOutputFile>(p.string());
       } catch (const std::exception& e) {
         throw cli::IoError(e.what());
       }
     };
-    const auto commit = [](wheelload::harness::AtomicOutputFile& f) {
+    const auto commit = [](wheelload::common::AtomicOutputFile& f) {
       try {
         f.commit();
       } catch (const std::exception& e) {
@@ -207,14 +207,14 @@ int main(int argc, char** argv) {
     };
     const auto write_atomically = [](const fs::path& p, const std::string& text) {
       try {
-        wheelload::harness::write_file_atomically(p.string(), text);
+        wheelload::common::write_file_atomically(p.string(), text);
       } catch (const std::exception& e) {
         throw cli::IoError(e.what());
       }
     };
     auto timeseries = open_partial(out / "timeseries.csv");
     wheelload::harness::write_timeseries_csv_header(timeseries->stream());
-    std::unique_ptr<wheelload::harness::AtomicOutputFile> record_file, truth_file;  // --record
+    std::unique_ptr<wheelload::common::AtomicOutputFile> record_file, truth_file;  // --record
     std::unique_ptr<wheelload::hal::candump_log::CandumpLogWriter> recorder;
     if (!record_dir.empty()) {
       record_file = open_partial(rec / "bus.log");

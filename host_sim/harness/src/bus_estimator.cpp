@@ -156,30 +156,6 @@ class RemoteEcuEstimator final : public Estimator {
 
 }  // namespace
 
-app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
-  app::EcuConfig c = app::default_ecu_config();
-  c.tick_us = static_cast<std::uint32_t>(std::llround(1e6 / s.observer.rate_hz));
-  const Vec8 band = observer_boundary_layer(s.sensors);
-  c.deflection_band_m = static_cast<float>(band[0]);
-  c.heave_band_m = static_cast<float>(band[6]);
-  c.roll_band_rad = static_cast<float>(band[7]);
-  c.bandwidth_hz = static_cast<float>(s.observer.bandwidth_hz);
-  c.damping = static_cast<float>(s.observer.damping);
-  c.switching = s.observer.switching == "sign" ? observer::SwitchFunction::kSign : observer::SwitchFunction::kSaturation;
-  c.start_offset_deflection_m = static_cast<float>(s.observer.initial_deflection_error_m);
-  c.start_offset_heave_m = static_cast<float>(s.observer.initial_heave_error_m);
-  c.start_offset_roll_rad = static_cast<float>(s.observer.initial_roll_error_rad);
-  c.preview_distance_m = static_cast<float>(kPreviewDistance_m);
-  // Ideal sensors (noise off: only the 0.05 mm quantum) on a smooth road hold one value for more
-  // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
-  // the check is for real sensors, off for ideal ones.
-  if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
-  if (const char* problem = app::config_problem(c)) {
-    throw scenario::ScenarioError(config_problem_message(s, problem));
-  }
-  return c;
-}
-
 std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p,
                                                         hal::CanBus* sensor_frame_sink) {
   return std::make_unique<InProcessEcuEstimator>(s, p, sensor_frame_sink);

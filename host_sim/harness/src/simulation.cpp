@@ -160,27 +160,6 @@ std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, 
   return std::make_unique<ObserverEstimator<1>>(s, p);
 }
 
-Vec8 observer_boundary_layer(const scenario::SensorSpec& sensors) {
-  Vec8 b;
-  const auto band = [](const scenario::ChannelNoise& c) { return std::max(3.0 * c.sigma, c.quantum); };
-  for (int i = 0; i < kWheelCount; ++i) b[i] = band(sensors.deflection_m);
-  b[6] = band(sensors.heave_m);
-  b[7] = band(sensors.roll_rad);
-  return b;
-}
-
-Vec8 convergence_band(const scenario::SensorSpec& sensors) {
-  const double scale = sensors.noise_on ? sensors.noise_scale : 0.0;
-  const auto band = [scale](const scenario::ChannelNoise& c, double floor) {
-    return std::max({3.0 * scale * c.sigma, c.quantum, floor});
-  };
-  Vec8 b;
-  for (int i = 0; i < kWheelCount; ++i) b[i] = band(sensors.deflection_m, 1e-4);
-  b[6] = band(sensors.heave_m, 1e-4);
-  b[7] = band(sensors.roll_rad, 1e-4);
-  return b;
-}
-
 RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Estimator& estimator,
               const RunOptions& options) {
   const Progress& progress = options.progress;
@@ -331,28 +310,6 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
 }
 
 // ---------------------------------------------------------------- outputs
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot create the file");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error(tmp.string() + ": write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path + ": cannot move the finished file into place: " + ec.message());
-  }
-}
-
 namespace {
 
 void format_timeseries_header(fmt::memory_buffer& b) {
@@ -418,103 +375,6 @@ void write_timeseries_csv(const std::string& path, const std::vector<Row>& rows)
   format_timeseries_header(b);
   for (const Row& r : rows) format_timeseries_row(b, r);
   write_file_atomically(path, std::string(b.data(), b.size()));
-}
-
-std::string summary_to_json(const Summary& s) {
-  nlohmann::ordered_json j;
-  const auto arr = [](const auto& a) {
-    nlohmann::json v = nlohmann::json::array();
-    for (double x : a) v.push_back(x);
-    return v;
-  };
-  // With no estimate scored, an error statistic is not a measurement: null, never a made-up 0.
-  const bool scored = s.scored_samples > 0;
-  const auto err_arr = [&](const auto& a) { return scored ? arr(a) : nlohmann::json(nullptr); };
-  const auto err = [&](double x) { return scored ? nlohmann::json(x) : nlohmann::json(nullptr); };
-  const auto maybe = [](const std::optional<double>& x) { return x ? nlohmann::json(*x) : nlohmann::json(nullptr); };
-  const auto names = [](const auto& a) {
-    nlohmann::json v = nlohmann::json::array();
-    for (const char* n : a) v.push_back(n);
-    return v;
-  };
-  j["scenario"] = s.scenario;
-  j["plant"] = s.plant;
-  j["estimator"] = s.estimator;
-  j["duration_s"] = s.duration_s;
-  j["observer_rate_hz"] = s.observer_rate_hz;
-  j["plant_rate_hz"] = s.plant_rate_hz;
-  j["metrics_start_s"] = s.metrics_start_s;
-  // The order of the per-wheel, per-axle and 8-element arrays below, with the units.
-  j["wheel_names"] = names(kWheelNames);
-  j["axle_names"] = names(kAxleNames);
-  j["state_names"] = names(kStateNames);
-  j["rate_names"] = names(kRateNames);
-  j["static_load_N"] = arr(s.static_load_N);
-  j["wheel_load_rms_error_N"] = err_arr(s.wheel_load_rms_error_N);
-  j["wheel_load_rms_error_pct"] = err_arr(s.wheel_load_rms_error_pct);
-  j["wheel_load_max_abs_error_N"] = err_arr(s.wheel_load_max_abs_error_N);
-  j["direct_load_rms_error_pct"] = err_arr(s.direct_load_rms_error_pct);
-  j["axle_ltr_rms_error"] = err_arr(s.axle_ltr_rms_error);
-  j["ltr_rms_error"] = err(s.ltr_rms_error);
-  j["ltr_max_abs_error"] = err(s.ltr_max_abs_error);
-  j["ltr_true_max_abs"] = s.ltr_true_max_abs;
-  j["settling_time_s"] = maybe(s.settling_time_s);
-  j["stays_in_band_after_s"] = maybe(s.stays_in_band_after_s);
-  j["first_estimate_s"] = maybe(s.first_estimate_s);
-  j["estimate_availability"] = s.estimate_availability;
-  j["scored_samples"] = s.scored_samples;
-  j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],
-                                                    s.noise_band[4], s.noise_band[5], s.noise_band[6], s.noise_band[7]});
-  j["state_rms_error"] = err_arr(s.state_rms_error);
-  j["rate_rms_error"] = err_arr(s.rate_rms_error);
-  j["chattering_rms"] = arr(s.chattering_rms);
-  j["chattering_rms_true"] = arr(s.chattering_rms_true);
-  j["observer_steps"] = s.observer_steps;
-  j["wall_time_s"] = s.wall_time_s;
-  return j.dump(2) + "\n";
-}
-
-void write_summary_json(const std::string& path, const Summary& s) { write_file_atomically(path, summary_to_json(s)); }
-
-std::string scenario_field_prefix(const scenario::Scenario& s, const std::string& field) {
-  return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + field + ": ";
-}
-
-std::string config_problem_message(const scenario::Scenario& s, const std::string& problem) {
-  // The firmware's field (the first word of config_problem()'s message) -> the scenario field
-  // ecu_config_for() set it from. The timeouts are the firmware's defaults and fail only
-  // against a tick the observer rate set.
-  struct Origin {
-    const char* firmware_field;
-    const char* scenario_field;
-  };
-  static const Origin kOrigins[] = {
-      {"tick_us", "observer.rate_hz"},
-      {"deflection_timeout_us", "observer.rate_hz"},
-      {"road_timeout_us", "observer.rate_hz"},
-      {"lateral_timeout_us", "observer.rate_hz"},
-      {"speed_timeout_us", "observer.rate_hz"},
-      {"bandwidth_hz", "observer.bandwidth_hz"},
-      {"damping x bandwidth", "observer.damping"},
-      {"damping", "observer.damping"},
-      // the band is max(3 sigma, quantum) of the channel: both were 0
-      {"deflection_band_m", "sensors.deflection"},
-      {"heave_band_m", "sensors.heave"},
-      {"roll_band_rad", "sensors.roll"},
-      {"a start_offset", "observer.initial_deflection_error_m"},
-  };
-  std::string field;
-  for (const Origin& o : kOrigins) {
-    if (problem.rfind(o.firmware_field, 0) == 0) {
-      field = o.scenario_field;
-      break;
-    }
-  }
-  const std::string what = "the firmware cannot run with it: " + problem;
-  if (field.empty()) return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + what;
-  std::string context;
-  if (field != "observer.rate_hz") context = fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz);
-  return scenario_field_prefix(s, field) + what + context;
 }
 
 }  // namespace wheelload::harness

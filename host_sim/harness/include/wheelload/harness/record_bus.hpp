@@ -1,26 +1,20 @@
 #pragma once
 /// Recording what the simulated truck puts on the bus (wheelload-sim --record, docs/replay.md):
 /// a CanBus decorator that copies every sensor frame the bus accepted to a sink (normally a
-/// hal::candump_log::CandumpLogWriter) stamped with the simulated time, and the truth file the
-/// replay scores against.
+/// hal::candump_log::CandumpLogWriter) stamped with the simulated time. The recorded files'
+/// conventions and the truth file are in truth_csv.hpp (the replay reads them without the plant).
 #include <array>
 #include <cstdint>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "wheelload/common/atomic_file.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/harness/simulation.hpp"
+#include "wheelload/harness/truth_csv.hpp"
 
 namespace wheelload::harness {
-
-/// The epoch of recorded logs: simulated time 0 is written as 1700000000.000000 s since the
-/// Unix epoch (2023-11-14 22:13:20 UTC), so a recorded log looks like any candump -l log and
-/// its timestamps minus 1700000000 are the simulated time.
-inline constexpr std::uint64_t kRecordEpochUs = 1700000000ull * 1000000ull;
-
-/// The interface name written on every recorded line (canplayer maps it: vcan0=vcan0, can0=vcan0).
-inline constexpr const char* kRecordInterface = "vcan0";
 
 struct RecordingCounters {
   std::uint64_t frames_recorded = 0;  ///< frames the inner bus accepted and the sink took
@@ -52,51 +46,6 @@ class RecordingCanBus final : public hal::CanBus {
   RecordingCounters counters_;
 };
 
-/// An output file written as "<path>.partial" and renamed to <path> by commit(), so <path> is
-/// either the previous version or complete; without commit() (an exception, an early return) the
-/// destructor removes the partial file. For outputs streamed while a run goes on (bus.log).
-class AtomicOutputFile {
- public:
-  /// Throws std::runtime_error when the file cannot be created.
-  explicit AtomicOutputFile(std::string path);
-  ~AtomicOutputFile();
-  AtomicOutputFile(const AtomicOutputFile&) = delete;
-  AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
-  std::ostream& stream() { return out_; }
-  /// Flushes, closes and renames into place. Throws std::runtime_error on a write or rename error.
-  void commit();
-
- private:
-  std::string path_, partial_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
-
-/// Writes truth.csv (atomically, like timeseries.csv) from harness::run's rows: one row per
-/// row of timeseries.csv (the scenario's output rate, at instants with a fresh estimate), every
-/// value in the shortest text that reads back to the same double, so a replay scores exactly as
-/// the simulation did. Columns: t_s, true_load1_N..6, true_ltr_axle1..3, true_ltr,
-/// true_q1_m..true_theta_rad, true_q1d_mps..true_thetad_radps (the measured coordinates' true
-/// values and rates), direct_load1_N..6 (the eq. 5 baseline on the raw measured q).
-void write_truth_csv(const std::string& path, const std::vector<Row>& rows);
-/// truth.csv piece by piece, for a stream the caller makes atomic (AtomicOutputFile): the
-/// header line, then one line per row (the same text write_truth_csv writes).
-void write_truth_csv_header(std::ostream& out);
-void write_truth_csv_row(std::ostream& out, const Row& r);
-
-/// One row of truth.csv, read back.
-struct TruthRow {
-  double t_s = 0.0;
-  std::array<double, 6> load_N{};
-  std::array<double, 3> axle_ltr{};
-  double ltr = 0.0;
-  Vec8 q = Vec8::Zero();
-  Vec8 qd = Vec8::Zero();
-  std::array<double, 6> direct_load_N{};
-};
-
-/// Reads truth.csv. Throws std::runtime_error naming the file and line on a bad header, a short
-/// row or a value that is not a number.
-std::vector<TruthRow> read_truth_csv(const std::string& path);
+using common::AtomicOutputFile;
 
 }  // namespace wheelload::harness

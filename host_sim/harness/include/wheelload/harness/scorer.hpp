@@ -8,7 +8,7 @@
 #include <deque>
 
 #include "wheelload/harness/bus_frames.hpp"
-#include "wheelload/harness/simulation.hpp"
+#include "wheelload/harness/types.hpp"
 
 namespace wheelload::harness {
 

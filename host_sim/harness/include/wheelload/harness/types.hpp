@@ -1,0 +1,140 @@
+#pragma once
+/// The harness's shared types, light enough for every part to include: what the sensors deliver
+/// (SensorSample), what an estimator answers (Estimate, Estimator), one row of timeseries.csv
+/// (Row) and the scores of a run (Summary, the keys of summary.json). No plant, no scenario, no
+/// firmware application here: the scoring library (wheelload_scoring) needs only these.
+#include <array>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "wheelload/observer/load_estimator.hpp"
+
+namespace wheelload::harness {
+
+using Vec8 = Eigen::Matrix<double, 8, 1>;
+using observer::WheelVector;
+
+/// What the vehicle's sensors deliver at one sample instant.
+struct SensorSample {
+  double t_s = 0.0;
+  Vec8 y = Vec8::Zero();                       ///< measured q = [q1..q6, z, theta] (m, m, rad)
+  /// Semitrailer heave (m) and roll (rad), measured with the heave/roll sensor specification;
+  /// only the remedy observer (observer.model = "10dof") uses them.
+  double semitrailer_heave_m = 0.0;
+  double semitrailer_roll_rad = 0.0;
+  WheelVector<double> road_m = WheelVector<double>::Zero();  ///< road elevation under each wheel
+  /// Road rate: a central difference over one observer period, which a previewed road allows
+  /// (the profile ahead of each axle is known before the axle reaches it).
+  WheelVector<double> road_rate_mps = WheelVector<double>::Zero();
+  double lateral_accel_mps2 = 0.0;             ///< measured
+  double speed_mps = 0.0;
+  /// Road elevation at the preview sensor, kPreviewDistance_m ahead of the front axle.
+  double preview_left_m = 0.0;
+  double preview_right_m = 0.0;
+  long long step = 0;                          ///< observer period index (t = step / rate)
+};
+
+/// Where the simulated road-profile sensor looks: ahead of the front axle (the firmware's
+/// EcuConfig::preview_distance_m default).
+inline constexpr double kPreviewDistance_m = 2.0;
+
+/// What an estimator reports for one instant.
+struct Estimate {
+  bool fresh = true;   ///< a new estimate for this instant (a bus ECU reports only every output period)
+  bool valid = true;   ///< loads are available (the firmware flags them when an input is missing)
+  Vec8 q = Vec8::Zero();
+  Vec8 qd = Vec8::Zero();
+  observer::LoadEstimate<double> loads;
+};
+
+/// The thing under test. Each tick the harness asks for the estimate valid at the sample's
+/// time (built from samples up to the previous tick: at most one period of latency), then
+/// hands it the new sample.
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  virtual std::string name() const = 0;
+  /// Called once with the first sample, before any estimate is asked for.
+  virtual void start(const SensorSample& first) = 0;
+  virtual Estimate estimate(const SensorSample& now) = 0;
+  virtual void update(const SensorSample& now, double dt_s) = 0;
+  /// How many observer periods lie between two fresh estimates (a bus ECU reports every 10 ms).
+  virtual int report_every_steps() const { return 1; }
+};
+
+/// One row of timeseries.csv.
+struct Row {
+  bool est_valid;  ///< false: the estimator flagged its estimate (written as empty cells)
+  double t_s, speed_mps, lateral_accel_mps2;
+  WheelVector<double> road_m;
+  Vec8 q_true, q_est, qd_true, qd_est, y_meas;
+  WheelVector<double> wheel_disp_true_m, wheel_disp_est_m;
+  WheelVector<double> load_true_N, load_est_N, load_direct_N;
+  std::array<double, 3> axle_ltr_true, axle_ltr_est;
+  double ltr_true, ltr_est;
+  double semitrailer_heave_m, semitrailer_roll_rad;
+};
+
+/// Scores of one run (the keys of summary.json).
+struct Summary {
+  std::string scenario;
+  std::string plant;
+  std::string estimator;
+  double duration_s = 0.0;
+  double observer_rate_hz = 0.0;
+  double plant_rate_hz = 0.0;
+  double metrics_start_s = 0.0;
+  std::array<double, 6> static_load_N{};
+  std::array<double, 6> wheel_load_rms_error_N{};
+  std::array<double, 6> wheel_load_rms_error_pct{};
+  std::array<double, 6> wheel_load_max_abs_error_N{};
+  std::array<double, 6> direct_load_rms_error_pct{};  ///< baseline: eq. (5) on the raw measured q
+  std::array<double, 3> axle_ltr_rms_error{};
+  double ltr_rms_error = 0.0;
+  double ltr_max_abs_error = 0.0;
+  double ltr_true_max_abs = 0.0;
+  /// Settling time: from the first estimate to the first fresh estimate with every |x~1_i|
+  /// inside its noise band (0 when the first estimate already is); empty if that never happens.
+  /// How long the initial error takes to die out: the figure a reader means by "convergence".
+  std::optional<double> settling_time_s;
+  /// The strict criterion: from the first estimate to the output step after the last excursion
+  /// of any |x~1_i| outside its band, i.e. the time from which the estimate stays inside until
+  /// the end of the run; empty if it is outside at the end (or there was no estimate). One
+  /// excursion late in a run (a bump, a lane change) moves it there.
+  std::optional<double> stays_in_band_after_s;
+  std::optional<double> first_estimate_s;  ///< when the estimator first gave valid loads; empty: never
+  double estimate_availability = 1.0;  ///< share of scored instants with valid loads
+  long long scored_samples = 0;        ///< instants that entered the error statistics
+  Vec8 noise_band = Vec8::Zero();   ///< the band each |x~1_i| must stay under
+  std::array<double, 8> state_rms_error{};  ///< x~1 RMS per coordinate after metrics_start_s
+  std::array<double, 8> rate_rms_error{};   ///< x~2 RMS per coordinate after metrics_start_s
+  /// Chattering: RMS per velocity coordinate of the high-frequency part of the estimated q',
+  /// i.e. q'^(t) minus its centred moving average over 20 ms (2 k + 1 fresh estimates with
+  /// k = round(10 ms / report period), at least 1), over the scored instants after
+  /// metrics_start_s (the window restarts after a flagged estimate). Units of q' (m/s, rad/s).
+  std::array<double, 8> chattering_rms{};
+  /// The same measure on the true q' at the same instants: what the road itself puts into that
+  /// band, the floor an estimate that tracks perfectly would show.
+  std::array<double, 8> chattering_rms_true{};
+  double wall_time_s = 0.0;
+  long long observer_steps = 0;
+};
+
+/// The names of the wheels in the order of every per-wheel array (Summary, summary.json's
+/// `wheel_names`, the 1..6 of timeseries.csv's columns): the seed's order.
+inline constexpr std::array<const char*, 6> kWheelNames = {"front_left", "front_right", "rear_left",
+                                                           "rear_right", "trailer_left", "trailer_right"};
+/// The axles in the order of the per-axle arrays (summary.json's `axle_names`).
+inline constexpr std::array<const char*, 3> kAxleNames = {"front", "rear", "trailer"};
+/// The measured coordinates with their units, in the order of the 8-element state arrays
+/// (state_rms_error, convergence_band; summary.json's `state_names`), as in timeseries.csv.
+inline constexpr std::array<const char*, 8> kStateNames = {"q1_m", "q2_m", "q3_m", "q4_m",
+                                                           "q5_m", "q6_m", "z_m",  "theta_rad"};
+/// Their rates with units, in the order of the 8-element rate arrays (rate_rms_error,
+/// chattering_rms, chattering_rms_true; summary.json's `rate_names`).
+inline constexpr std::array<const char*, 8> kRateNames = {"q1d_mps", "q2d_mps", "q3d_mps", "q4d_mps",
+                                                          "q5d_mps", "q6d_mps", "zd_mps",  "thetad_radps"};
+
+}  // namespace wheelload::harness

@@ -1,0 +1,98 @@
+#include "wheelload/harness/setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace wheelload::harness {
+
+using observer::kWheelCount;
+
+Vec8 observer_boundary_layer(const scenario::SensorSpec& sensors) {
+  Vec8 b;
+  const auto band = [](const scenario::ChannelNoise& c) { return std::max(3.0 * c.sigma, c.quantum); };
+  for (int i = 0; i < kWheelCount; ++i) b[i] = band(sensors.deflection_m);
+  b[6] = band(sensors.heave_m);
+  b[7] = band(sensors.roll_rad);
+  return b;
+}
+
+Vec8 convergence_band(const scenario::SensorSpec& sensors) {
+  const double scale = sensors.noise_on ? sensors.noise_scale : 0.0;
+  const auto band = [scale](const scenario::ChannelNoise& c, double floor) {
+    return std::max({3.0 * scale * c.sigma, c.quantum, floor});
+  };
+  Vec8 b;
+  for (int i = 0; i < kWheelCount; ++i) b[i] = band(sensors.deflection_m, 1e-4);
+  b[6] = band(sensors.heave_m, 1e-4);
+  b[7] = band(sensors.roll_rad, 1e-4);
+  return b;
+}
+
+app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
+  app::EcuConfig c = app::default_ecu_config();
+  c.tick_us = static_cast<std::uint32_t>(std::llround(1e6 / s.observer.rate_hz));
+  const Vec8 band = observer_boundary_layer(s.sensors);
+  c.deflection_band_m = static_cast<float>(band[0]);
+  c.heave_band_m = static_cast<float>(band[6]);
+  c.roll_band_rad = static_cast<float>(band[7]);
+  c.bandwidth_hz = static_cast<float>(s.observer.bandwidth_hz);
+  c.damping = static_cast<float>(s.observer.damping);
+  c.switching = s.observer.switching == "sign" ? observer::SwitchFunction::kSign : observer::SwitchFunction::kSaturation;
+  c.start_offset_deflection_m = static_cast<float>(s.observer.initial_deflection_error_m);
+  c.start_offset_heave_m = static_cast<float>(s.observer.initial_heave_error_m);
+  c.start_offset_roll_rad = static_cast<float>(s.observer.initial_roll_error_rad);
+  c.preview_distance_m = static_cast<float>(kPreviewDistance_m);
+  // Ideal sensors (noise off: only the 0.05 mm quantum) on a smooth road hold one value for more
+  // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
+  // the check is for real sensors, off for ideal ones.
+  if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
+  if (const char* problem = app::config_problem(c)) {
+    throw scenario::ScenarioError(config_problem_message(s, problem));
+  }
+  return c;
+}
+
+std::string scenario_field_prefix(const scenario::Scenario& s, const std::string& field) {
+  return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + field + ": ";
+}
+
+std::string config_problem_message(const scenario::Scenario& s, const std::string& problem) {
+  // The firmware's field (the first word of config_problem()'s message) -> the scenario field
+  // ecu_config_for() set it from. The timeouts are the firmware's defaults and fail only
+  // against a tick the observer rate set.
+  struct Origin {
+    const char* firmware_field;
+    const char* scenario_field;
+  };
+  static const Origin kOrigins[] = {
+      {"tick_us", "observer.rate_hz"},
+      {"deflection_timeout_us", "observer.rate_hz"},
+      {"road_timeout_us", "observer.rate_hz"},
+      {"lateral_timeout_us", "observer.rate_hz"},
+      {"speed_timeout_us", "observer.rate_hz"},
+      {"bandwidth_hz", "observer.bandwidth_hz"},
+      {"damping x bandwidth", "observer.damping"},
+      {"damping", "observer.damping"},
+      // the band is max(3 sigma, quantum) of the channel: both were 0
+      {"deflection_band_m", "sensors.deflection"},
+      {"heave_band_m", "sensors.heave"},
+      {"roll_band_rad", "sensors.roll"},
+      {"a start_offset", "observer.initial_deflection_error_m"},
+  };
+  std::string field;
+  for (const Origin& o : kOrigins) {
+    if (problem.rfind(o.firmware_field, 0) == 0) {
+      field = o.scenario_field;
+      break;
+    }
+  }
+  const std::string what = "the firmware cannot run with it: " + problem;
+  if (field.empty()) return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + what;
+  std::string context;
+  if (field != "observer.rate_hz") context = fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz);
+  return scenario_field_prefix(s, field) + what + context;
+}
+
+}  // namespace wheelload::harness
