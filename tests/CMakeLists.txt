@@ -53,7 +53,7 @@ foreach(src ${WHEELLOAD_UNIT_TESTS})
 endforeach()
 
 # tests/target is built by the MCU cross builds only (top-level CMakeLists.txt).
-foreach(extra layering cli vcan protocol accuracy replay fuzz)
+foreach(extra layering cli vcan protocol accuracy replay fuzz contract)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${extra}/CMakeLists.txt)
     add_subdirectory(${extra})
   endif()

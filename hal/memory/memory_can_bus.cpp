@@ -44,7 +44,10 @@ MemoryCanBus::MemoryCanBus(std::size_t node_count, std::size_t rx_queue_depth,
 
 CanStatus MemoryCanBus::send_from(std::size_t from, const CanFrame& frame) {
   Node& sender = *nodes_[from];
-  if (frame.dlc > 8) {
+  // A frame no controller could put on the wire (SocketCAN, the MCU controllers and the candump
+  // writer refuse the same ones): delivering it would let a test pass that fails on a real bus.
+  const std::uint32_t id_limit = frame.extended ? 0x1FFFFFFFu : 0x7FFu;
+  if (frame.dlc > 8 || frame.id > id_limit) {
     ++sender.counters_.sends_refused;
     return CanStatus::kError;
   }

@@ -220,12 +220,20 @@ TEST(MemoryCanBus, SendHookCanRefuseAFrame) {
   EXPECT_EQ(drain_ids(hub.node(0)), std::vector<std::uint32_t>{8});
 }
 
-TEST(MemoryCanBus, RefusesAnInvalidDlc) {
+// That an invalid frame (dlc > 8, id out of range) is refused with kError and delivers nothing is
+// part of the CanBus contract (tests/contract); here: that it is counted as a refused send.
+TEST(MemoryCanBus, CountsInvalidFramesAsRefusedSends) {
   MemoryCanBus hub(2);
   hal::CanFrame f = frame(1);
   f.dlc = 9;
   EXPECT_EQ(hub.node(0).send(f), hal::CanStatus::kError);
-  EXPECT_TRUE(drain_ids(hub.node(1)).empty());
+  hal::CanFrame standard = frame(0x800);
+  standard.extended = false;
+  EXPECT_EQ(hub.node(0).send(standard), hal::CanStatus::kError);
+  EXPECT_EQ(hub.node(0).send(frame(0x20000000u)), hal::CanStatus::kError);
+  EXPECT_EQ(hub.node(0).counters().sends_refused, 3u);
+  EXPECT_EQ(hub.node(0).counters().frames_sent, 0u);
+  EXPECT_EQ(hub.node(1).counters().frames_delivered, 0u);
 }
 
 TEST(MemoryCanBus, ResetCountersKeepsTheQueues) {

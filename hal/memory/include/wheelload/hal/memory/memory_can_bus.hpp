@@ -39,7 +39,7 @@ struct FaultDecision {
 /// Per-node counters since construction (or reset_counters()).
 struct MemoryNodeCounters {
   std::uint64_t frames_sent = 0;       ///< send() calls that returned kOk
-  std::uint64_t sends_refused = 0;     ///< send() calls the send hook refused
+  std::uint64_t sends_refused = 0;     ///< send() calls refused: invalid frames and the send hook
   std::uint64_t frames_delivered = 0;  ///< frames put into this node's receive queue
   std::uint64_t frames_received = 0;   ///< frames taken out by receive()
   std::uint64_t dropped_frames = 0;    ///< frames lost because this node's queue was full
@@ -63,7 +63,9 @@ class MemoryCanBus {
 
     /// Delivers `frame` to the other nodes (see the class comment); frame.timestamp_us is
     /// ignored (each delivery is stamped with hub time). Returns kOk, or what the send hook
-    /// returned when it refused the frame. A frame with dlc > 8 is refused with kError.
+    /// returned when it refused the frame. An invalid frame (dlc > 8, standard id > 0x7FF,
+    /// extended id > 0x1FFFFFFF) is refused with kError, delivers nothing and counts in
+    /// sends_refused. Error frames are delivered as sent (a test may inject them this way).
     CanStatus send(const CanFrame& frame) override;
     /// Takes the oldest frame of this node's queue (kOk) or returns kEmpty.
     CanStatus receive(CanFrame& out) override;
