@@ -42,7 +42,8 @@ struct CanBusCapabilities {
   /// sender does not get its own frames back (a single bus in loopback mode cannot).
   Capability separate_endpoints;
   /// Frames with different ids arrive in send order (a controller with several TX mailboxes
-  /// sends the pending ones lowest id first, as arbitration does).
+  /// sends the pending ones lowest id first, as arbitration does). Unsupported, the other
+  /// checks accept any arrival order that keeps the order of each id.
   Capability order_across_ids;
   /// The receive stamp is the backend's, whatever timestamp_us the sent frame carried.
   Capability restamps_sent_frames;
@@ -160,42 +161,63 @@ inline bool same_frame(const hal::CanFrame& a, const hal::CanFrame& b) {
   return true;
 }
 
+/// The frames of one id and format keep their order on every bus; frames of different ids only
+/// where the fixture says so (order_across_ids).
+inline bool same_stream(const hal::CanFrame& a, const hal::CanFrame& b) {
+  return a.id == b.id && a.error == b.error && (a.error || a.extended == b.extended);
+}
+
 /// Sends `frames` in chunks of max_batch; after each chunk deliver() and receive the chunk back,
-/// frame by frame in order, unchanged, then nothing more. `what` names the frames in messages.
-/// Receive stamps must lie within the bus clock's window and not go back.
+/// unchanged, then nothing more: in send order, or, where order_across_ids is not supported, in
+/// any order that keeps the order of each id. Receive stamps must lie within the bus clock's
+/// window and not go back. `changed_message` says what a changed frame means.
 inline CheckResult exchange(CanBusFixture& fx, const hal::CanFrame* frames, std::size_t count,
                             const char* changed_message) {
   const CanBusCapabilities& caps = fx.capabilities();
-  const std::size_t batch = caps.max_batch == 0 ? 1 : caps.max_batch;
+  const bool ordered = caps.order_across_ids.supported;
+  constexpr std::size_t kMaxUnorderedChunk = 32;  // the matching below keeps a flag per frame
+  std::size_t batch = caps.max_batch == 0 ? 1 : caps.max_batch;
+  if (!ordered && batch > kMaxUnorderedChunk) batch = kMaxUnorderedChunk;
   std::uint64_t last_stamp_us = 0;
   bool have_stamp = false;
   for (std::size_t first = 0; first < count; first += batch) {
     const std::size_t n = count - first < batch ? count - first : batch;
+    const hal::CanFrame* chunk = frames + first;
     const std::uint64_t before_us = fx.now_us();
     for (std::size_t i = 0; i < n; ++i) {
-      const hal::CanStatus s = fx.sender().send(frames[first + i]);
-      if (s != hal::CanStatus::kOk) {
-        return fail_frames("send() refused a valid frame", frames[first + i], hal::CanFrame{}, s);
-      }
+      const hal::CanStatus s = fx.sender().send(chunk[i]);
+      if (s != hal::CanStatus::kOk) return fail_frames("send() refused a valid frame", chunk[i], hal::CanFrame{}, s);
     }
     fx.deliver();
+    bool matched[kMaxUnorderedChunk] = {};
     for (std::size_t i = 0; i < n; ++i) {
       hal::CanFrame got;
       const hal::CanStatus r = fx.receive_sent(got);
-      if (r != hal::CanStatus::kOk) {
-        return fail_frames("a frame that was sent did not arrive", frames[first + i], hal::CanFrame{}, r);
+      // The frame expected next: in order, the i-th; otherwise the first not yet received.
+      std::size_t next = i;
+      if (!ordered) {
+        next = 0;
+        while (next < n && matched[next]) ++next;
       }
-      if (!same_frame(frames[first + i], got)) {
-        return fail_frames(changed_message, frames[first + i], got);
+      if (r != hal::CanStatus::kOk) {
+        return fail_frames("a frame that was sent did not arrive", chunk[next], hal::CanFrame{}, r);
+      }
+      if (ordered) {
+        if (!same_frame(chunk[i], got)) return fail_frames(changed_message, chunk[i], got);
+      } else {
+        // The first unmatched frame of its id must be this one.
+        std::size_t k = 0;
+        while (k < n && (matched[k] || !same_stream(chunk[k], got))) ++k;
+        if (k == n || !same_frame(chunk[k], got)) return fail_frames(changed_message, chunk[k == n ? next : k], got);
+        matched[k] = true;
       }
       const std::uint64_t after_us = fx.now_us();
       if (got.timestamp_us + caps.stamp_slack_us < before_us ||
           got.timestamp_us > after_us + caps.stamp_slack_us) {
-        return fail_frames("the receive stamp is not on the bus clock between send and receive",
-                           frames[first + i], got);
+        return fail_frames("the receive stamp is not on the bus clock between send and receive", chunk[next], got);
       }
       if (have_stamp && got.timestamp_us < last_stamp_us) {
-        return fail_frames("receive stamps went back", frames[first + i], got);
+        return fail_frames("receive stamps went back", chunk[next], got);
       }
       last_stamp_us = got.timestamp_us;
       have_stamp = true;

@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "can_bus_contract.hpp"
 #include "contract_report.hpp"
@@ -205,4 +206,57 @@ TEST(CanBusContract, EveryCheckHasAUniqueIdentifierName) {
     EXPECT_NE(std::string(contract::kCanBusContract[i].what), "");
     for (std::size_t j = 0; j < i; ++j) EXPECT_NE(name, contract::kCanBusContract[j].name);
   }
+}
+
+namespace {
+
+// Hands out what the memory bus delivered in reverse order, per deliver().
+class ReversingFixture final : public contract::CanBusFixture {
+ public:
+  class Receiver final : public hal::CanBus {
+   public:
+    hal::CanStatus send(const hal::CanFrame&) override { return hal::CanStatus::kError; }
+    hal::CanStatus receive(hal::CanFrame& out) override {
+      if (frames.empty()) return hal::CanStatus::kEmpty;
+      out = frames.back();
+      frames.pop_back();
+      return hal::CanStatus::kOk;
+    }
+    std::vector<hal::CanFrame> frames;
+  };
+
+  explicit ReversingFixture(bool order_across_ids) : caps_(inner_.capabilities()) {
+    caps_.order_across_ids = {order_across_ids, "reverses"};
+  }
+  void reset() override {
+    inner_.reset();
+    rx_.frames.clear();
+  }
+  hal::CanBus& sender() override { return inner_.sender(); }
+  hal::CanBus& receiver() override { return rx_; }
+  void deliver() override {
+    inner_.deliver();
+    hal::CanFrame f;
+    // receive() pops from the back: the frame sent last comes out first.
+    while (inner_.receiver().receive(f) == hal::CanStatus::kOk) rx_.frames.push_back(f);
+  }
+  std::uint64_t now_us() override { return inner_.now_us(); }
+  const contract::CanBusCapabilities& capabilities() const override { return caps_; }
+
+ private:
+  MemoryFixture inner_;
+  contract::CanBusCapabilities caps_;
+  Receiver rx_;
+};
+
+}  // namespace
+
+TEST(CanBusContract, CatchesReorderingAndAcceptsItAcrossIdsOnlyWhereDeclared) {
+  ReversingFixture strict(true);
+  EXPECT_EQ(run_named(strict, "standard_ids").outcome, contract::Outcome::kFail);
+  EXPECT_STREQ(run_named(strict, "same_id_in_order").message, "frames of one id did not arrive in send order");
+  ReversingFixture arbitrated(false);
+  EXPECT_EQ(run_named(arbitrated, "standard_ids").outcome, contract::Outcome::kPass);
+  EXPECT_EQ(run_named(arbitrated, "order_across_ids").outcome, contract::Outcome::kSkip);
+  EXPECT_STREQ(run_named(arbitrated, "same_id_in_order").message, "frames of one id did not arrive in send order");
 }

@@ -65,3 +65,8 @@ wheelload_selftest_image(ecu_selftest float ecu_selftest.cpp)
 if(WHEELLOAD_MCU_TARGET STREQUAL "m7")
   wheelload_selftest_image(ecu_selftest_double double ecu_selftest.cpp)
 endif()
+
+# The hal::CanBus contract (tests/contract/can_bus_contract.hpp, the same checks the host
+# backends and SocketCAN run) on CanControllerBus and TxQueueCanBus over the loopback controller.
+wheelload_add_mcu_image(NAME can_bus_contract_selftest SOURCES can_bus_contract_selftest.cpp)
+target_include_directories(can_bus_contract_selftest PRIVATE ${PROJECT_SOURCE_DIR}/tests/contract)
