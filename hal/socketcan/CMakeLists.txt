@@ -14,5 +14,7 @@ wheelload_warnings(wheelload_hal_socketcan)
 # CAN): wheelload-socketcan-check vcan0
 add_executable(wheelload-socketcan-check tools/can_echo_check.cpp)
 target_link_libraries(wheelload-socketcan-check PRIVATE wheelload_hal_socketcan)
+# It runs the shared CanBus contract first (a header-only, freestanding check suite).
+target_include_directories(wheelload-socketcan-check PRIVATE ${PROJECT_SOURCE_DIR}/tests/contract)
 wheelload_warnings(wheelload-socketcan-check)
 set_target_properties(wheelload-socketcan-check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

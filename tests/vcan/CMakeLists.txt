@@ -116,3 +116,14 @@ if(TARGET wheelload-ecu AND TARGET wheelload-sim)
       OUT ${CMAKE_BINARY_DIR}/vcan-out/ecu-${case})
   endforeach()
 endif()
+
+# The shared hal::CanBus contract (tests/contract/can_bus_contract.hpp) on two SocketCanBus on
+# vcan0, then wheelload-socketcan-check's own SocketCAN checks (stamps on both clocks, error
+# frames from the kernel, CAN FD frames kept out, open errors, the interface going down and,
+# last, being deleted: kClosed).
+if(TARGET wheelload-socketcan-check)
+  wheelload_add_vcan_test(NAME vcan_socketcan_contract
+    COMMAND $<TARGET_FILE:wheelload-socketcan-check> --down-test --remove-test vcan0
+    TIMEOUT 300
+    PROPERTIES SKIP_RETURN_CODE 77)
+endif()

@@ -7,7 +7,9 @@
 //                                                  only: runs `ip link delete dev IFNAME`)
 //   wheelload-socketcan-check --open IFNAME        only opens IFNAME; prints why it cannot
 //
-// The checks: frames sent on one SocketCanBus arrive on a second one with the same id, flags
+// First the shared hal::CanBus contract (tests/contract/can_bus_contract.hpp, the checks every
+// backend runs) on two SocketCanBus on IFNAME; then the SocketCAN-specific checks:
+// frames sent on one SocketCanBus arrive on a second one with the same id, flags
 // and data, stamped between send and receive on CLOCK_MONOTONIC (and on the wall clock with
 // SocketCanTimestamps::kRealtime); the sender does not get its own frames back; an error frame
 // arrives with error=true; a CAN FD frame never arrives; the open errors say what to do.
@@ -25,9 +27,13 @@
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "can_bus_contract.hpp"
+#include "contract_report.hpp"
 
 #include "wheelload/hal/socketcan/monotonic_clock.hpp"
 #include "wheelload/hal/socketcan/socketcan_bus.hpp"
@@ -285,6 +291,55 @@ void echo_checks(const std::string& ifname) {
                                        " error frames, 0 errors");
 }
 
+// The contract's loopback pair: two sockets on the interface, fresh ones for every check (a new
+// socket sees only frames sent after it was bound, so nothing leaks from one check into the next).
+class SocketCanFixture final : public wheelload::contract::CanBusFixture {
+ public:
+  explicit SocketCanFixture(std::string ifname) : ifname_(std::move(ifname)) {
+    caps_.max_batch = 16;
+    // kMonotonic stamps move the kernel's realtime stamp onto CLOCK_MONOTONIC by reading both
+    // clocks one after the other (as the echo checks below allow too).
+    caps_.stamp_slack_us = 2000;
+    caps_.why_never_full =
+        "vcan hands every frame to its receivers at once: the TX queue never fills (kFull needs a "
+        "real controller with a busy bus)";
+  }
+  void reset() override {
+    rx_.reset();
+    tx_.reset();
+    tx_ = std::make_unique<sc::SocketCanBus>(ifname_);
+    rx_ = std::make_unique<sc::SocketCanBus>(ifname_);
+  }
+  hal::CanBus& sender() override { return *tx_; }
+  hal::CanBus& receiver() override { return *rx_; }
+  void deliver() override {}  // the kernel delivers: receive_sent() waits for the frames
+  hal::CanStatus receive_sent(hal::CanFrame& out) override { return receive_within(*rx_, out, 3000000); }
+  std::uint64_t now_us() override { return sc::monotonic_now_us(); }
+  const wheelload::contract::CanBusCapabilities& capabilities() const override { return caps_; }
+
+ private:
+  std::string ifname_;
+  wheelload::contract::CanBusCapabilities caps_;
+  std::unique_ptr<sc::SocketCanBus> tx_;
+  std::unique_ptr<sc::SocketCanBus> rx_;
+};
+
+void contract_checks(const std::string& ifname) {
+  namespace contract = wheelload::contract;
+  SocketCanFixture fixture(ifname);
+  for (const contract::ContractCheck& c : contract::kCanBusContract) {
+    const contract::CheckResult r = contract::run_check(c, fixture);
+    const std::string name = std::string("contract ") + c.name;
+    if (r.outcome == contract::Outcome::kSkip) {
+      std::printf("skip - %s: %s\n", name.c_str(), r.message);
+    } else {
+      check(r.outcome == contract::Outcome::kPass,
+            name + (r.outcome == contract::Outcome::kPass ? std::string(": ") + c.what
+                                                          : ": " + contract::describe_result(r)));
+    }
+  }
+}
+
 void down_checks(const std::string& ifname) {
   sc::SocketCanBus tx(ifname);
   sc::SocketCanBus rx(ifname);
@@ -376,6 +431,7 @@ int main(int argc, char** argv) {
   check_open_error("lo", "'lo' is not a CAN interface");
   check_open_error("a-name-longer-than-15", "is not a valid network interface name");
   try {
+    contract_checks(ifname);
     echo_checks(ifname);
     if (down_test) down_checks(ifname);
     if (remove_test) remove_checks(ifname);
