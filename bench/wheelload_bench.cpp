@@ -27,7 +27,7 @@
 #include "wheelload/baselines/baselines.hpp"
 #include "wheelload/baselines/ekf.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
-#include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/sensor_nodes.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
@@ -230,30 +230,11 @@ BENCHMARK(ObserverStepFloatSign)->Name("ObserverStep/float/sign");
 BENCHMARK(ObserverStepDoubleSign)->Name("ObserverStep/double/sign");
 
 // ---------------------------------------------------------------- the firmware tick
-// One sample's frames as the vehicle's sensor nodes send them (harness/src/bus_estimator.cpp):
-// CCVS every 100 ms, VDC2 every 10 ms, the road preview, WL_SUSPENSION_A and _B every period.
-std::vector<std::vector<hal::CanFrame>> sample_frames() {
-  std::vector<std::vector<hal::CanFrame>> all;
-  const double nan = std::nan("");
-  for (const auto& s : samples()) {
-    std::vector<hal::CanFrame> f;
-    if (s.step % 100 == 0) {
-      const double v[1] = {s.speed_mps * 3.6};
-      f.push_back(harness::make_frame(protocol::kMsgCcvs, v));
-    }
-    if (s.step % 10 == 0) {
-      const double v[4] = {nan, nan, s.lateral_accel_mps2, nan};
-      f.push_back(harness::make_frame(protocol::kMsgVdc2, v));
-    }
-    // The road preview carries its SampleCounter as the sensor node sends it (modulo 250).
-    const double road[3] = {s.preview_left_m, s.preview_right_m, static_cast<double>(s.step % 250)};
-    f.push_back(harness::make_frame(protocol::kMsgRoadPreview, road));
-    const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
-    const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
-    f.push_back(harness::make_frame(protocol::kMsgSuspensionA, a));
-    f.push_back(harness::make_frame(protocol::kMsgSuspensionB, b));
-    all.push_back(f);
-  }
+// One sample's frames as the truck's sensor nodes send them (harness/sensor_nodes.hpp; the
+// recording is a 1 kHz scenario: the default options).
+std::vector<harness::SensorFrames> sample_frames() {
+  std::vector<harness::SensorFrames> all;
+  for (const auto& s : samples()) all.push_back(harness::sensor_frames(s));
   return all;
 }
 

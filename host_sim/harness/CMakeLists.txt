@@ -1,6 +1,7 @@
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_library(wheelload_harness STATIC src/simulation.cpp src/scorer.cpp src/bus_frames.cpp src/bus_estimator.cpp src/record_bus.cpp)
+add_library(wheelload_harness STATIC src/simulation.cpp src/scorer.cpp src/bus_frames.cpp src/bus_estimator.cpp src/record_bus.cpp
+  src/sensor_nodes.cpp)
 target_include_directories(wheelload_harness PUBLIC include)
 target_link_libraries(wheelload_harness PUBLIC wheelload_scenario wheelload_plant wheelload::observer wheelload::app
   wheelload::host_common

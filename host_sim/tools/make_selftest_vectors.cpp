@@ -19,9 +19,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
-#include <initializer_list>
 #include <iostream>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -32,7 +30,7 @@
 
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
-#include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/sensor_nodes.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
@@ -44,7 +42,6 @@ namespace {
 using namespace wheelload;
 using protocol::MessageId;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The header packs a frame's message index into the low 5 bits of a byte and the ticks since the
 // previous frame into the top 3 (see the header's own comment).
 constexpr unsigned kMessageBits = 5;
@@ -119,22 +116,15 @@ class Recorder final : public harness::Estimator {
   std::uint64_t start_us() const { return start_us_; }
 
  private:
-  // The frames of one sample, in the order of the harness's sensor nodes
-  // (host_sim/harness/src/bus_estimator.cpp, send_sample): speed every 100 ms, lateral
-  // acceleration every 10 ms, then road preview and the two suspension frames every period.
-  // Signals not set here are sent as not available; a SampleCounter signal, where the table has
-  // one, carries the sample index modulo 250 as the sensor nodes send it.
+  // The frames of one sample as the truck's sensor nodes send them (harness/sensor_nodes.hpp),
+  // recorded in their bus order.
   void send_sample(const harness::SensorSample& s, long long tick) {
-    const auto put = [&](MessageId id, std::initializer_list<double> first_values) {
-      const protocol::MessageDef& m = protocol::kMessages[id];
-      double v[16];
-      for (double& x : v) x = kNaN;
-      int k = 0;
-      for (double x : first_values) v[k++] = x;
-      for (int j = 0; j < m.signal_count; ++j) {
-        if (std::string(m.signals[j].name) == "SampleCounter") v[j] = static_cast<double>(s.step % 250);
-      }
-      const hal::CanFrame f = harness::make_frame(id, v);
+    harness::SensorNodeOptions o;
+    o.steps_per_10ms = steps_10ms_;
+    const harness::SensorFrames sent = harness::sensor_frames(s, o);
+    for (std::size_t i = 0; i < sent.size(); ++i) {
+      const hal::CanFrame& f = sent.frame[i];
+      const protocol::MessageDef& m = protocol::kMessages[sent.message[i]];
       // The self-test rebuilds the identifier from the table: it must be the default one.
       if (f.id != protocol::make_j1939_id(m.priority, m.pgn, m.default_source) || !f.extended || f.dlc != m.dlc) {
         throw std::runtime_error("sensor frame not from its table defaults");
@@ -142,15 +132,10 @@ class Recorder final : public harness::Estimator {
       if (hub_.node(kHarness).send(f) != hal::CanStatus::kOk) throw std::runtime_error("in-memory bus refused a frame");
       SensorFrame r;
       r.tick = tick;
-      r.message = id;
+      r.message = sent.message[i];
       std::copy(f.data, f.data + 8, r.data.begin());
       frames_.push_back(r);
-    };
-    if (s.step % (10 * steps_10ms_) == 0) put(protocol::kMsgCcvs, {s.speed_mps * 3.6});
-    if (s.step % steps_10ms_ == 0) put(protocol::kMsgVdc2, {kNaN, kNaN, s.lateral_accel_mps2});
-    put(protocol::kMsgRoadPreview, {s.preview_left_m, s.preview_right_m});
-    put(protocol::kMsgSuspensionA, {s.y[0], s.y[1], s.y[2], s.y[3]});
-    put(protocol::kMsgSuspensionB, {s.y[4], s.y[5], s.y[6], s.y[7]});
+    }
   }
 
   static constexpr std::size_t kHarness = 0, kEcu = 1;

@@ -79,14 +79,20 @@ wheelload_add_fuzzer(NAME scenario MAX_LEN 4096
   INCLUDES ${src}/host_sim/scenario/include ${src}/host_sim/road/include ${src}/host_sim/common/include
   LIBS nlohmann_json::nlohmann_json)
 
+# The truck's sensor nodes (harness/sensor_nodes.hpp) that drive the application targets; its
+# SensorSample (harness/simulation.hpp) brings the scenario and road headers along.
+set(harness_sensor_sources ${src}/host_sim/harness/src/bus_frames.cpp ${src}/host_sim/harness/src/sensor_nodes.cpp)
+set(harness_sensor_includes ${src}/host_sim/harness/include ${src}/host_sim/scenario/include ${src}/host_sim/road/include
+    ${src}/host_sim/common/include)
+
 # The firmware application (EcuApp<float>, header-only) over the in-memory bus.
 wheelload_add_fuzzer(NAME app MAX_LEN 4096
-  SOURCES ${src}/hal/memory/memory_can_bus.cpp ${src}/host_sim/harness/src/bus_frames.cpp
-  INCLUDES ${src}/hal/memory/include ${src}/host_sim/harness/include
+  SOURCES ${src}/hal/memory/memory_can_bus.cpp ${harness_sensor_sources}
+  INCLUDES ${src}/hal/memory/include ${harness_sensor_includes}
   LIBS wheelload::app)
 
 # The firmware application built with an arbitrary EcuConfig, fed a healthy truck's traffic.
 wheelload_add_fuzzer(NAME config MAX_LEN 128
-  SOURCES ${src}/hal/memory/memory_can_bus.cpp ${src}/host_sim/harness/src/bus_frames.cpp
-  INCLUDES ${src}/hal/memory/include ${src}/host_sim/harness/include
+  SOURCES ${src}/hal/memory/memory_can_bus.cpp ${harness_sensor_sources}
+  INCLUDES ${src}/hal/memory/include ${harness_sensor_includes}
   LIBS wheelload::app)

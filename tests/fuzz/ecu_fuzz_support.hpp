@@ -7,7 +7,7 @@
 
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
-#include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/sensor_nodes.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 
 namespace wheelload::fuzz {
@@ -34,30 +34,20 @@ struct Background {
 };
 
 inline void send_background(MemoryCanBus::Node& tx, const Background& bg, long long k) {
-  const double nan = std::nan("");
   const double t = static_cast<double>(k) * 1e-3;
   const double a = bg.amplitude_m * std::sin(2.0 * 3.14159265358979 * 1.7 * t);
-  if (k % 100 == 0) {
-    const double v[1] = {bg.speed_kmh};
-    tx.send(wh::make_frame(wp::kMsgCcvs, v));
-  }
-  if (k % 10 == 0) {
-    const double v[4] = {nan, nan, 20.0 * a, nan};
-    tx.send(wh::make_frame(wp::kMsgVdc2, v));
-  }
-  if (bg.per_wheel) {
-    const double ra[4] = {a, -a, 0.5 * a, -0.5 * a};
-    const double rb[3] = {0.25 * a, -0.25 * a, static_cast<double>(k % 250)};
-    tx.send(wh::make_frame(wp::kMsgRoadWheelA, ra));
-    tx.send(wh::make_frame(wp::kMsgRoadWheelB, rb));
-  } else {
-    const double road[3] = {a, -a, static_cast<double>(k % 250)};
-    tx.send(wh::make_frame(wp::kMsgRoadPreview, road));
-  }
-  const double qa[4] = {0.3 * a, -0.3 * a, 0.2 * a, -0.2 * a};
-  const double qb[4] = {0.1 * a, -0.1 * a, 0.05 * a, 0.01 * a};
-  tx.send(wh::make_frame(wp::kMsgSuspensionA, qa));
-  tx.send(wh::make_frame(wp::kMsgSuspensionB, qb));
+  wh::SensorSample s;  // a 1 kHz truck: one sample per call
+  s.step = k;
+  s.t_s = t;
+  s.speed_mps = bg.speed_kmh / 3.6;
+  s.lateral_accel_mps2 = 20.0 * a;
+  s.preview_left_m = a;
+  s.preview_right_m = -a;
+  s.road_m << a, -a, 0.5 * a, -0.5 * a, 0.25 * a, -0.25 * a;
+  s.y << 0.3 * a, -0.3 * a, 0.2 * a, -0.2 * a, 0.1 * a, -0.1 * a, 0.05 * a, 0.01 * a;
+  wh::SensorNodeOptions o;
+  o.road = bg.per_wheel ? wh::RoadFrames::kPerWheel : wh::RoadFrames::kPreview;
+  for (const CanFrame& f : wh::sensor_frames(s, o)) tx.send(f);
 }
 
 /// A frame the ECU sent is a well-formed table output from wheelload's address, every signal valid,

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes the fuzzers' seed corpora (tests/fuzz/corpus/<name>/) from real outputs.
 
 Origins (docs/robustness.md):
@@ -13,11 +13,17 @@ Origins (docs/robustness.md):
   config               EcuConfig layouts: the defaults, accepted variants, one refused
                        configuration per kind of problem
 
+The message order of the protocol table (MessageId, which the fuzz targets' selector bytes index)
+is read from the generated DBC (firmware/protocol/wheelload.dbc: wheelload-dbc writes its
+messages in table order) with canmatrix, so it is not typed here a second time; hence Debian's
+/usr/bin/python3 with python3-canmatrix.
+
 Deterministic: the same inputs give the same files. Usage:
   tests/fuzz/make_seeds.py [--timeseries build/out/timeseries.csv] [--scenario-json build/out/scenario.json]
 """
 import argparse
 import csv
+import logging
 import os
 import re
 import shutil
@@ -26,11 +32,6 @@ import struct
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 DATA = os.path.join(ROOT, "tests", "replay", "data")
-
-# The protocol table's message order (protocol_table.hpp, MessageId) by PGN.
-TABLE_PGNS = [0xFF10, 0xFF11, 0xFEF1, 0xF009, 0xFF12, 0xFF13, 0xFF14, 0xFF20, 0xFF21, 0xFF22,
-              0xFF23, 0xFF24, 0xFF25, 0xFF26, 0xFEEA, 0xFF2F]
-
 
 def read_log(name):
     frames = []
@@ -47,6 +48,30 @@ def read_log(name):
 def pgn_of(can_id):
     pgn = (can_id >> 8) & 0x3FFFF
     return pgn & 0x3FF00 if ((pgn >> 8) & 0xFF) < 240 else pgn
+
+
+def read_table_pgns():
+    """The protocol table's message order (protocol_table.hpp, MessageId) as PGNs, from the DBC
+    generated from that table; SystemExit with a one-line reason when it cannot be read."""
+    dbc = os.path.join(ROOT, "firmware", "protocol", "wheelload.dbc")
+    # canmatrix names, on import, every optional format it cannot load (xls, ldf, ...): noise here.
+    logging.getLogger("canmatrix").setLevel(logging.ERROR)
+    try:
+        import canmatrix.formats
+    except ImportError:
+        raise SystemExit("make_seeds.py: canmatrix is missing. Run with Debian's /usr/bin/python3 after "
+                         "apt-get install -y python3-canmatrix")
+    try:
+        matrix = canmatrix.formats.loadp_flat(dbc)
+    except Exception as e:  # OSError, or whatever canmatrix's parser hits
+        raise SystemExit("make_seeds.py: %s: cannot read it as a DBC: %s" % (dbc, e))
+    pgns = [pgn_of(frame.arbitration_id.id) for frame in (matrix.frames if matrix else [])]
+    if not pgns or len(set(pgns)) != len(pgns):
+        raise SystemExit("make_seeds.py: %s: no messages, or two with one PGN" % dbc)
+    return pgns
+
+
+TABLE_PGNS = read_table_pgns()
 
 
 def fresh_dir(name):

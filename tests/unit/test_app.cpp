@@ -14,6 +14,7 @@
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
 #include "wheelload/harness/scorer.hpp"
+#include "wheelload/harness/sensor_nodes.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/scenario/scenario.hpp"
 
@@ -47,22 +48,14 @@ class EcuOnBus : public ::testing::Test {
   void tick_once(bool send_deflection = true) {
     const std::uint64_t t_us = k_ * 1000ull;
     hub_.set_time_us(t_us);
-    auto& tx = hub_.node(0);
-    if (k_ % 100 == 0) {
-      const double v[1] = {kSpeed_mps * 3.6};
-      tx.send(wh::make_frame(wp::kMsgCcvs, v));
-    }
-    if (k_ % 10 == 0) {
-      const double v[4] = {kNaN, kNaN, lateral_mps2_, kNaN};
-      tx.send(wh::make_frame(wp::kMsgVdc2, v));
-    }
-    const double road[3] = {0.0, 0.0, kNaN};  // no sample counter: outputs phased by tick count
-    tx.send(wh::make_frame(wp::kMsgRoadPreview, road));
-    if (send_deflection) {
-      const double a[4] = {0, 0, 0, 0}, b[4] = {0, 0, 0, 0};
-      tx.send(wh::make_frame(wp::kMsgSuspensionA, a));
-      tx.send(wh::make_frame(wp::kMsgSuspensionB, b));
-    }
+    wh::SensorSample s;  // flat road, static suspension
+    s.step = k_;
+    s.speed_mps = kSpeed_mps;
+    s.lateral_accel_mps2 = lateral_mps2_;
+    wh::SensorNodeOptions o;
+    o.sample_counter = false;  // no sample counter: outputs phased by tick count
+    o.suspension = send_deflection;
+    for (const CanFrame& f : wh::sensor_frames(s, o)) hub_.node(0).send(f);
     app_.tick(t_us);
     CanFrame f;
     while (hub_.node(0).receive(f) == CanStatus::kOk) {
@@ -298,11 +291,12 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
     const int counter = (3 + n) % 250;
     const std::uint64_t t_us = static_cast<std::uint64_t>(7 + n) * 1000;
     hub.set_time_us(t_us);
-    if (n % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}));
-    if (n % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}));
-    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, double(counter)}));
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0, 0, 0, 0}));
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{0, 0, 0, 0}));
+    wh::SensorSample s;  // at 80 km/h on a flat road
+    s.step = n;
+    s.speed_mps = kSpeed_mps;
+    wh::SensorNodeOptions o;
+    o.sample_counter_phase = 3;
+    for (const CanFrame& f : wh::sensor_frames(s, o)) hub.node(0).send(f);
     app.tick(t_us);
     CanFrame f;
     wh::EcuReport r;
@@ -332,13 +326,14 @@ struct StuckBench {
     for (int i = 0; i < ms; ++i, ++k) {
       const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000;
       hub.set_time_us(t_us);
-      if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{speed_kmh}));
-      if (k % 10 == 0) hub.node(0).send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, 0.0, kNaN}));
-      hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}));
+      wh::SensorSample s;  // on a flat road
+      s.step = k;
+      s.speed_mps = speed_kmh / 3.6;
       // `wiggle`: one bit (10 um) up and down on every coordinate, as any real sensor's noise does
-      const double q = deflection_m + (wiggle && (k % 2 == 1) ? 1e-5 : 0.0);
-      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}));
-      hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}));
+      s.y.setConstant(deflection_m + (wiggle && (k % 2 == 1) ? 1e-5 : 0.0));
+      wh::SensorNodeOptions o;
+      o.sample_counter = false;
+      for (const CanFrame& f : wh::sensor_frames(s, o)) hub.node(0).send(f);
       app.tick(t_us);
       CanFrame f;
       while (hub.node(0).receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report);
@@ -419,11 +414,14 @@ TEST(EcuConfigCheck, AnAppGivenAnUnusableConfigurationRunsButNeverPutsLoadsOnThe
   for (int k = 0; k < 2000; ++k) {
     const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000;
     hub.set_time_us(t_us);
-    if (k % 100 == 0) hub.node(0).send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{80.0}));
-    hub.node(0).send(wh::make_frame(wp::kMsgRoadPreview, std::array<double, 3>{0.0, 0.0, kNaN}));
-    const double q = (k % 2) * 1e-5;
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{q, q, q, q}));
-    hub.node(0).send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{q, q, q, q}));
+    wh::SensorSample s;  // at 80 km/h on a flat road, the sensors' noise a bit up and down
+    s.step = k;
+    s.speed_mps = kSpeed_mps;
+    s.y.setConstant((k % 2) * 1e-5);
+    wh::SensorNodeOptions o;
+    o.lateral = false;  // (no VDC2)
+    o.sample_counter = false;
+    for (const CanFrame& f : wh::sensor_frames(s, o)) hub.node(0).send(f);
     app.tick(t_us);
     CanFrame f;
     while (hub.node(0).receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, r);
@@ -457,18 +455,11 @@ class DrivenEcu final : public wh::Estimator {
     const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
     hub_.set_time_us(t_us);
     auto& tx = hub_.node(0);
-    if (now.step % 100 == 0) tx.send(wh::make_frame(wp::kMsgCcvs, std::array<double, 1>{now.speed_mps * 3.6}));
-    if (now.step % 10 == 0) {
-      tx.send(wh::make_frame(wp::kMsgVdc2, std::array<double, 4>{kNaN, kNaN, now.lateral_accel_mps2, kNaN}));
-    }
-    tx.send(wh::make_frame(wp::kMsgRoadPreview,
-                           std::array<double, 3>{now.preview_left_m, now.preview_right_m, double(now.step % 250)}));
-    wh::Vec8 y = now.y;
-    if (fault_.alter) fault_.alter(now.t_s, y);
-    if (!(fault_.silent && fault_.silent(now.t_s))) {
-      tx.send(wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{y[0], y[1], y[2], y[3]}));
-      tx.send(wh::make_frame(wp::kMsgSuspensionB, std::array<double, 4>{y[4], y[5], y[6], y[7]}));
-    }
+    wh::SensorSample s = now;
+    if (fault_.alter) fault_.alter(now.t_s, s.y);
+    wh::SensorNodeOptions o;
+    o.suspension = !(fault_.silent && fault_.silent(now.t_s));
+    for (const CanFrame& f : wh::sensor_frames(s, o)) tx.send(f);
     app_.tick(t_us);
     const long before = report_.load_frames;
     CanFrame f;

@@ -28,6 +28,7 @@
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
 #include "wheelload/harness/scorer.hpp"
+#include "wheelload/harness/sensor_nodes.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 #include "wheelload/protocol/codec.hpp"
@@ -150,24 +151,13 @@ class FaultyBusEcu final : public wh::Estimator {
     return c;
   }
 
-  // The vehicle's sensor nodes, as harness::make_inprocess_ecu_estimator sends them: speed every
-  // 100 ms, lateral acceleration every 10 ms, then the road preview and both suspension frames
-  // (WL_SUSPENSION_B last) every period.
+  // The vehicle's sensor nodes (harness/sensor_nodes.hpp), as harness::make_inprocess_ecu_estimator
+  // sends them: speed every 100 ms, lateral acceleration every 10 ms, then the road preview and
+  // both suspension frames (WL_SUSPENSION_B last) every period.
   void send_sample(MemoryCanBus::Node& tx, const wh::SensorSample& s) const {
-    if (s.step % (10 * steps_10ms_) == 0) {
-      const double v[1] = {s.speed_mps * 3.6};
-      tx.send(wh::make_frame(wp::kMsgCcvs, v));
-    }
-    if (s.step % steps_10ms_ == 0) {
-      const double v[4] = {kNaN, kNaN, s.lateral_accel_mps2, kNaN};
-      tx.send(wh::make_frame(wp::kMsgVdc2, v));
-    }
-    const double road[3] = {s.preview_left_m, s.preview_right_m, static_cast<double>(s.step % 250)};
-    tx.send(wh::make_frame(wp::kMsgRoadPreview, road));
-    const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
-    const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
-    tx.send(wh::make_frame(wp::kMsgSuspensionA, a));
-    tx.send(wh::make_frame(wp::kMsgSuspensionB, b));
+    wh::SensorNodeOptions o;
+    o.steps_per_10ms = steps_10ms_;
+    for (const CanFrame& f : wh::sensor_frames(s, o)) tx.send(f);
   }
 
   // Other ECUs' traffic (engine, transmission, brakes, diagnostics): PGNs wheelload does not use.
@@ -1034,10 +1024,18 @@ TEST(AllowList, ASecondConfiguredSensorAddressIsAcceptedAndAnUnlistedOneIgnoredA
   f.extra_sensor_frames = [&stranger_frames](long long k, MemoryCanBus::Node& tx) {
     const double t = static_cast<double>(k) * 1e-3;
     if (!in_window(t)) return;
-    const double v[4] = {0.05, 0.05, 0.05, 0.05};
-    tx.send(wh::make_frame(wp::kMsgSuspensionA, v, kStranger));
-    tx.send(wh::make_frame(wp::kMsgSuspensionB, v, kStranger));
-    stranger_frames += 2;
+    // a suspension sensor node at the stranger's address: only WL_SUSPENSION_A and _B
+    wh::SensorSample claim;
+    claim.step = k;
+    claim.y.setConstant(0.05);
+    wh::SensorNodeOptions o;
+    o.speed = o.lateral = false;
+    o.road = wh::RoadFrames::kNone;
+    o.source = kStranger;
+    for (const CanFrame& fr : wh::sensor_frames(claim, o)) {
+      tx.send(fr);
+      ++stranger_frames;
+    }
   };
   const auto run = run_with(f);
   // THEN the second node's frames are used as the first node's would be (the estimate is that of

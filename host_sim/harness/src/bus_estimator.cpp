@@ -2,7 +2,6 @@
 // (the demo), or in another process over SocketCAN (wheelload-sim --can).
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -11,38 +10,25 @@
 #include "wheelload/harness/bus_frames.hpp"
 #include "wheelload/harness/record_bus.hpp"
 #include "wheelload/harness/scorer.hpp"
+#include "wheelload/harness/sensor_nodes.hpp"
 #include "wheelload/harness/simulation.hpp"
 
 namespace wheelload::harness {
 namespace {
 
 using protocol::MessageId;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Sends one sample as the vehicle's sensor nodes would, in an order that puts the frame that
-// completes a sample (WL_SUSPENSION_B) last, for a sensor-synchronous ECU.
+// Sends one sample's frames (sensor_nodes.hpp: WL_SUSPENSION_B, which completes a sample for a
+// sensor-synchronous ECU, last).
 void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10ms) {
-  const auto put = [&](MessageId id, SignalValues v) {
-    const hal::CanFrame f = make_frame(id, v);
+  SensorNodeOptions o;
+  o.steps_per_10ms = steps_per_10ms;
+  for (const hal::CanFrame& f : sensor_frames(s, o)) {
     // A full transmit queue (vcan's default is 10 frames) empties as soon as the receivers run:
     // yield to them (a sleep would cost a whole timer tick on a slow or single-CPU machine).
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(2);
     while (bus.send(f) == hal::CanStatus::kFull && std::chrono::steady_clock::now() < give_up) std::this_thread::yield();
-  };
-  if (s.step % (10 * steps_per_10ms) == 0) {
-    const double v[1] = {s.speed_mps * 3.6};
-    put(protocol::kMsgCcvs, v);
   }
-  if (s.step % steps_per_10ms == 0) {
-    const double v[4] = {kNaN, kNaN, s.lateral_accel_mps2, kNaN};
-    put(protocol::kMsgVdc2, v);
-  }
-  const double road[3] = {s.preview_left_m, s.preview_right_m, static_cast<double>(s.step % 250)};
-  put(protocol::kMsgRoadPreview, road);
-  const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
-  const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
-  put(protocol::kMsgSuspensionA, a);
-  put(protocol::kMsgSuspensionB, b);
 }
 
 long long steps_per_10ms(const scenario::Scenario& s) {

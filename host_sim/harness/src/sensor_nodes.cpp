@@ -1,0 +1,59 @@
+#include "wheelload/harness/sensor_nodes.hpp"
+
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "wheelload/harness/bus_frames.hpp"
+
+namespace wheelload::harness {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// SampleCounter range (protocol_table.hpp, WL_SAMPLE_COUNTER): 0..249.
+constexpr long long kCounterModulo = 250;
+}  // namespace
+
+SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
+  if (o.steps_per_10ms < 1) {
+    throw std::invalid_argument("sensor_frames: steps_per_10ms is " + std::to_string(o.steps_per_10ms) + ", must be >= 1");
+  }
+  if (o.source < -1 || o.source > 253) {
+    throw std::invalid_argument("sensor_frames: source address " + std::to_string(o.source) + " is not -1 (default) or 0..253");
+  }
+  SensorFrames out;
+  const auto put = [&](protocol::MessageId id, SignalValues v) {
+    out.frame[out.count] = make_frame(id, v, o.source);
+    out.message[out.count] = id;
+    ++out.count;
+  };
+  const long long n = (s.step + o.sample_counter_phase) % kCounterModulo;
+  const double counter = o.sample_counter ? static_cast<double>(n < 0 ? n + kCounterModulo : n) : kNaN;
+
+  if (o.speed && s.step % (10 * o.steps_per_10ms) == 0) {
+    const double v[1] = {s.speed_mps * 3.6};
+    put(protocol::kMsgCcvs, v);
+  }
+  if (o.lateral && s.step % o.steps_per_10ms == 0) {
+    const double v[4] = {kNaN, kNaN, s.lateral_accel_mps2, kNaN};
+    put(protocol::kMsgVdc2, v);
+  }
+  if (o.road == RoadFrames::kPreview) {
+    const double v[3] = {s.preview_left_m, s.preview_right_m, counter};
+    put(protocol::kMsgRoadPreview, v);
+  } else if (o.road == RoadFrames::kPerWheel) {
+    const double a[4] = {s.road_m[0], s.road_m[1], s.road_m[2], s.road_m[3]};
+    const double b[3] = {s.road_m[4], s.road_m[5], counter};
+    put(protocol::kMsgRoadWheelA, a);
+    put(protocol::kMsgRoadWheelB, b);
+  }
+  if (o.suspension) {
+    const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
+    const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
+    put(protocol::kMsgSuspensionA, a);
+    put(protocol::kMsgSuspensionB, b);
+  }
+  return out;
+}
+
+}  // namespace wheelload::harness

@@ -1,0 +1,265 @@
+// The simulated truck's sensor nodes (harness::sensor_frames): what a consumer decoding the bus
+// through the protocol table reads back, how often each message goes out, in what order, and
+// what the options change.
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "wheelload/harness/sensor_nodes.hpp"
+#include "wheelload/protocol/codec.hpp"
+
+namespace {
+
+namespace wh = wheelload::harness;
+namespace wp = wheelload::protocol;
+using wheelload::hal::CanFrame;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A moving truck's sample, every value distinct and inside its signal's range.
+wh::SensorSample moving_truck(long long step) {
+  wh::SensorSample s;
+  s.step = step;
+  s.t_s = static_cast<double>(step) * 1e-3;
+  s.speed_mps = 23.4;
+  s.lateral_accel_mps2 = -1.75;
+  s.preview_left_m = 0.0123;
+  s.preview_right_m = -0.0067;
+  s.road_m << 0.011, -0.012, 0.013, -0.014, 0.015, -0.016;
+  s.y << 0.021, -0.022, 0.023, -0.024, 0.025, -0.026, 0.0031, -0.0042;
+  return s;
+}
+
+// What a consumer reads from one frame: its table message and each signal decoded.
+struct Read {
+  wp::MessageId id = wp::kMessageCount;
+  int source = -1;
+  std::map<std::string, wp::Decoded<double>> signal;
+};
+Read read(const CanFrame& f) {
+  Read r;
+  r.id = wp::find_message(wp::pgn_of(f.id));
+  r.source = wp::source_of(f.id);
+  if (r.id == wp::kMessageCount) return r;
+  const wp::MessageDef& m = wp::kMessages[r.id];
+  for (int k = 0; k < m.signal_count; ++k) r.signal.emplace(m.signals[k].name, wp::decode_signal<double>(m.signals[k], f.data));
+  return r;
+}
+
+// The signal's value, which must be valid.
+double value(const Read& r, const std::string& name) {
+  const auto it = r.signal.find(name);
+  if (it == r.signal.end()) throw std::runtime_error("no signal " + name);
+  EXPECT_EQ(it->second.status, wp::SignalStatus::kValid) << name;
+  return it->second.value;
+}
+double quantum(wp::MessageId id, const std::string& name) {
+  const wp::MessageDef& m = wp::kMessages[id];
+  for (int k = 0; k < m.signal_count; ++k) {
+    if (name == m.signals[k].name) return m.signals[k].scale;
+  }
+  throw std::runtime_error("no signal " + name);
+}
+
+TEST(SensorNodes, TheFramesOfOneSampleDecodeBackToItsValuesWithinAQuantum) {
+  // GIVEN a sample at a step where every message is due (step 0)
+  const wh::SensorSample s = moving_truck(0);
+  // WHEN the nodes send it
+  const wh::SensorFrames frames = wh::sensor_frames(s);
+  // THEN a consumer decoding through the protocol table reads the sample back, each frame
+  // extended, of its table length and from its message's default address
+  std::map<wp::MessageId, Read> got;
+  for (const CanFrame& f : frames) {
+    const Read r = read(f);
+    ASSERT_NE(r.id, wp::kMessageCount);
+    EXPECT_TRUE(f.extended);
+    EXPECT_EQ(f.dlc, wp::kMessages[r.id].dlc);
+    EXPECT_EQ(r.source, wp::kMessages[r.id].default_source) << wp::kMessages[r.id].name;
+    got[r.id] = r;
+  }
+  ASSERT_EQ(got.size(), 5u);
+  const auto near = [&](wp::MessageId id, const char* name, double expected) {
+    EXPECT_NEAR(value(got.at(id), name), expected, 0.5 * quantum(id, name) + 1e-12) << name;
+  };
+  near(wp::kMsgCcvs, "WheelBasedVehicleSpeed", s.speed_mps * 3.6);  // km/h on the bus
+  near(wp::kMsgVdc2, "LateralAcceleration", s.lateral_accel_mps2);
+  near(wp::kMsgRoadPreview, "RoadLeftAhead", s.preview_left_m);
+  near(wp::kMsgRoadPreview, "RoadRightAhead", s.preview_right_m);
+  const char* const a[] = {"Q1_FrontLeftDeflection", "Q2_FrontRightDeflection", "Q3_RearLeftDeflection",
+                           "Q4_RearRightDeflection"};
+  const char* const b[] = {"Q5_TrailerLeftDeflection", "Q6_TrailerRightDeflection", "Z_TractorHeave", "Theta_TractorRoll"};
+  for (int i = 0; i < 4; ++i) {
+    near(wp::kMsgSuspensionA, a[i], s.y[i]);
+    near(wp::kMsgSuspensionB, b[i], s.y[4 + i]);
+  }
+  // AND what the nodes do not measure goes out as not available
+  for (const char* unused : {"SteeringWheelAngle", "YawRate", "LongitudinalAcceleration"}) {
+    EXPECT_EQ(got.at(wp::kMsgVdc2).signal.at(unused).status, wp::SignalStatus::kNotAvailable) << unused;
+  }
+}
+
+TEST(SensorNodes, OverOneSecondEachMessageGoesOutAtItsTablePeriod) {
+  // GIVEN observers at 1 kHz and at 500 Hz (10 and 5 steps per 10 ms)
+  for (const long long steps_per_10ms : {10LL, 5LL}) {
+    wh::SensorNodeOptions o;
+    o.steps_per_10ms = steps_per_10ms;
+    const long long steps_per_s = 100 * steps_per_10ms;
+    const double step_ms = 1000.0 / static_cast<double>(steps_per_s);
+    // WHEN the nodes send one second of samples, from a step that is not a period boundary
+    std::map<wp::MessageId, std::vector<long long>> sent_at;
+    for (long long k = 3; k < 3 + steps_per_s; ++k) {
+      for (const CanFrame& f : wh::sensor_frames(moving_truck(k), o)) sent_at[read(f).id].push_back(k);
+    }
+    // THEN CCVS and VDC2 went out 1000 / period_ms times, evenly spaced by their table periods
+    for (const wp::MessageId id : {wp::kMsgCcvs, wp::kMsgVdc2}) {
+      const wp::MessageDef& m = wp::kMessages[id];
+      const auto& at = sent_at[id];
+      EXPECT_EQ(static_cast<long long>(at.size()), 1000 / m.period_ms) << m.name << " at " << steps_per_10ms;
+      for (std::size_t i = 1; i < at.size(); ++i) {
+        EXPECT_DOUBLE_EQ(static_cast<double>(at[i] - at[i - 1]) * step_ms, m.period_ms) << m.name;
+      }
+    }
+    // AND the road and suspension frames once a sample (their 1 ms table period is a 1 kHz
+    // truck's sample period)
+    for (const wp::MessageId id : {wp::kMsgRoadPreview, wp::kMsgSuspensionA, wp::kMsgSuspensionB}) {
+      EXPECT_EQ(static_cast<long long>(sent_at[id].size()), steps_per_s) << wp::kMessages[id].name;
+    }
+    EXPECT_EQ(sent_at.size(), 5u);  // and nothing else
+  }
+}
+
+TEST(SensorNodes, TheSuspensionFrameThatCompletesASampleComesLast) {
+  // GIVEN each combination of due messages and both road modes
+  for (const wh::RoadFrames road : {wh::RoadFrames::kPreview, wh::RoadFrames::kPerWheel}) {
+    wh::SensorNodeOptions o;
+    o.road = road;
+    for (long long k = 0; k < 200; ++k) {
+      // WHEN the nodes send a sample
+      std::vector<wp::MessageId> order;
+      for (const CanFrame& f : wh::sensor_frames(moving_truck(k), o)) order.push_back(read(f).id);
+      // THEN the speed and lateral frames (when due) come first, the road frames next and
+      // WL_SUSPENSION_A, WL_SUSPENSION_B last
+      std::vector<wp::MessageId> expected;
+      if (k % 100 == 0) expected.push_back(wp::kMsgCcvs);
+      if (k % 10 == 0) expected.push_back(wp::kMsgVdc2);
+      if (road == wh::RoadFrames::kPreview) {
+        expected.push_back(wp::kMsgRoadPreview);
+      } else {
+        expected.push_back(wp::kMsgRoadWheelA);
+        expected.push_back(wp::kMsgRoadWheelB);
+      }
+      expected.push_back(wp::kMsgSuspensionA);
+      expected.push_back(wp::kMsgSuspensionB);
+      ASSERT_EQ(order, expected) << "step " << k;
+    }
+  }
+}
+
+// The SampleCounter of the road frame of step k (-1: not available).
+int counter_of(const wh::SensorFrames& frames) {
+  for (const CanFrame& f : frames) {
+    const Read r = read(f);
+    const auto it = r.signal.find("SampleCounter");
+    if (it == r.signal.end()) continue;
+    return it->second.status == wp::SignalStatus::kValid ? static_cast<int>(it->second.value) : -1;
+  }
+  ADD_FAILURE() << "no SampleCounter";
+  return -2;
+}
+
+TEST(SensorNodes, TheSampleCounterRollsOverAt250InEitherRoadMode) {
+  for (const wh::RoadFrames road : {wh::RoadFrames::kPreview, wh::RoadFrames::kPerWheel}) {
+    wh::SensorNodeOptions o;
+    o.road = road;
+    // GIVEN steps across two wraps WHEN sent THEN the counter is the step modulo 250
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(0), o)), 0);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(249), o)), 249);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(250), o)), 0);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(251), o)), 1);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(1234567), o)), 1234567 % 250);
+    // AND a node whose counter started elsewhere carries its phase
+    o.sample_counter_phase = 3;
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(0), o)), 3);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(247), o)), 0);
+    // AND a node without a counter sends it as not available
+    o.sample_counter = false;
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(10), o)), -1);
+  }
+}
+
+TEST(SensorNodes, TheBenchRoadCarriesTheRoadUnderEachWheel) {
+  wh::SensorNodeOptions o;
+  o.road = wh::RoadFrames::kPerWheel;
+  const wh::SensorSample s = moving_truck(7);
+  const char* const names[] = {"U1_RoadFrontLeft", "U2_RoadFrontRight", "U3_RoadRearLeft",
+                               "U4_RoadRearRight", "U5_RoadTrailerLeft", "U6_RoadTrailerRight"};
+  int seen = 0;
+  for (const CanFrame& f : wh::sensor_frames(s, o)) {
+    const Read r = read(f);
+    EXPECT_NE(r.id, wp::kMsgRoadPreview);
+    for (int i = 0; i < 6; ++i) {
+      if (r.signal.count(names[i]) == 0) continue;
+      EXPECT_NEAR(value(r, names[i]), s.road_m[i], 0.5 * quantum(r.id, names[i]) + 1e-12) << names[i];
+      ++seen;
+    }
+  }
+  EXPECT_EQ(seen, 6);
+}
+
+TEST(SensorNodes, OptionsChooseTheMessagesAndTheSourceAddress) {
+  // GIVEN a sample at a step where everything is due
+  const wh::SensorSample s = moving_truck(0);
+  // WHEN only the suspension node sends, from another address THEN only its two frames go out, from it
+  wh::SensorNodeOptions o;
+  o.speed = o.lateral = false;
+  o.road = wh::RoadFrames::kNone;
+  o.source = 0x77;
+  const wh::SensorFrames only = wh::sensor_frames(s, o);
+  ASSERT_EQ(only.size(), 2u);
+  EXPECT_EQ(only.message[0], wp::kMsgSuspensionA);
+  EXPECT_EQ(only.message[1], wp::kMsgSuspensionB);
+  for (const CanFrame& f : only) EXPECT_EQ(wp::source_of(f.id), 0x77);
+  // AND without the suspension frames the rest still go out
+  wh::SensorNodeOptions silent;
+  silent.suspension = false;
+  for (const CanFrame& f : wh::sensor_frames(s, silent)) {
+    const wp::MessageId id = read(f).id;
+    EXPECT_NE(id, wp::kMsgSuspensionA);
+    EXPECT_NE(id, wp::kMsgSuspensionB);
+  }
+  EXPECT_EQ(wh::sensor_frames(s, silent).size(), 3u);
+}
+
+TEST(SensorNodes, AValueTheSensorsDoNotHaveGoesOutAsNotAvailable) {
+  wh::SensorSample s = moving_truck(0);
+  s.y[6] = kNaN;
+  s.lateral_accel_mps2 = kNaN;
+  for (const CanFrame& f : wh::sensor_frames(s)) {
+    const Read r = read(f);
+    if (r.id == wp::kMsgSuspensionB) {
+      EXPECT_EQ(r.signal.at("Z_TractorHeave").status, wp::SignalStatus::kNotAvailable);
+      EXPECT_EQ(r.signal.at("Theta_TractorRoll").status, wp::SignalStatus::kValid);
+    }
+    if (r.id == wp::kMsgVdc2) {
+      EXPECT_EQ(r.signal.at("LateralAcceleration").status, wp::SignalStatus::kNotAvailable);
+    }
+  }
+}
+
+TEST(SensorNodes, UnusableOptionsAreRefused) {
+  wh::SensorNodeOptions o;
+  o.steps_per_10ms = 0;
+  EXPECT_THROW(wh::sensor_frames(moving_truck(0), o), std::invalid_argument);
+  o = {};
+  o.source = 254;  // the J1939 null address cannot send data
+  EXPECT_THROW(wh::sensor_frames(moving_truck(0), o), std::invalid_argument);
+  o.source = -2;
+  EXPECT_THROW(wh::sensor_frames(moving_truck(0), o), std::invalid_argument);
+}
+
+}  // namespace
