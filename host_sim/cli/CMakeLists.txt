@@ -16,3 +16,9 @@ add_library(wheelload::host_cli ALIAS wheelload_host_cli)
 target_include_directories(wheelload_host_cli PUBLIC include)
 target_link_libraries(wheelload_host_cli PUBLIC CLI11::CLI11 wheelload::host_common PRIVATE fmt::fmt)
 wheelload_warnings(wheelload_host_cli)
+
+# The firmware-running tools' shared options and counters JSON (wheelload/cli/ecu_options.hpp).
+find_package(nlohmann_json 3 REQUIRED)
+add_library(wheelload_ecu_cli STATIC src/ecu_options.cpp)
+target_link_libraries(wheelload_ecu_cli PUBLIC wheelload_host_cli wheelload::app nlohmann_json::nlohmann_json)
+wheelload_warnings(wheelload_ecu_cli)

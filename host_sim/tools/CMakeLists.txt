@@ -52,7 +52,7 @@ endif()
 # application through the log backend, its answers out as a candump -l log (docs/replay.md).
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(wheelload-replay wheelload_replay.cpp)
-target_link_libraries(wheelload-replay PRIVATE wheelload_host_cli wheelload_harness_setup wheelload_scoring wheelload::app
+target_link_libraries(wheelload-replay PRIVATE wheelload_ecu_cli wheelload_harness_setup wheelload_scoring wheelload::app
   wheelload_hal_candump_log
   wheelload_scenario CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 wheelload_warnings(wheelload-replay)

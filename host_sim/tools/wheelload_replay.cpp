@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wheelload/app/ecu_app.hpp"
+#include "wheelload/cli/ecu_options.hpp"
 #include "wheelload/cli/files.hpp"
 #include "wheelload/cli/numbers.hpp"
 #include "wheelload/cli/tool.hpp"
@@ -160,8 +161,8 @@ int main(int argc, char** argv) {
   CLI::App app_cli{"wheelload-replay: replay a candump -l log into the wheel-load firmware and log its answers"};
   std::string in_path, out_path, csv_path, truth_path, summary_path, stats_path, scenario_arg, iface_filter, out_iface;
   bool realtime = false, strict = false, quiet = false;
-  double rate_hz = 0.0, start_offset_mm = 0.0, metrics_start_s = 0.0, stuck_timeout_ms = 0.0;
-  std::string road_mode;
+  double metrics_start_s = 0.0;
+  cli::EcuOptions ecu_options;
   app_cli.add_option("--in", in_path, "the input log (candump -l format; - for standard input, read once as a stream)")->required();
   app_cli.add_option("--out", out_path, "the output log: every frame the firmware sent, candump -l format")->required();
   app_cli.add_option("--csv", csv_path, "also write the firmware's outputs decoded, one row per fast-frame set");
@@ -170,23 +171,12 @@ int main(int argc, char** argv) {
   app_cli.add_option("--summary", summary_path, "with --truth: write the scores as wheelload-sim's summary.json")
       ->needs(truth_opt);
   app_cli.add_flag("--realtime", realtime, "pace the replay by the log's timestamps (default: as fast as possible)");
-  app_cli.add_flag("--strict", strict, "stop at the first malformed line (exit status 2; no output is kept)");
+  app_cli.add_flag("--strict", strict, "stop at the first malformed line (exit status 3; no output is kept)");
   app_cli.add_option("--scenario", scenario_arg,
                  "configure the firmware as wheelload-sim does for this scenario (name or .json, e.g. the "
                  "scenario.json of --record) and score with its metrics start and bands; default: the "
                  "firmware's own defaults, as wheelload-ecu runs");
-  auto* rate_opt = app_cli.add_option("--rate-hz", rate_hz, "observer rate (default 1000, or the scenario's)")
-                       ->check(cli::Real(50.0, 10000.0));
-  auto* offset_opt = app_cli.add_option("--start-offset-mm", start_offset_mm,
-                                    "test hook: start the observer this far from the first measurement, as "
-                                    "wheelload-ecu's option")
-                         ->check(cli::Real(-1000.0, 1000.0));
-  app_cli.add_option("--road", road_mode, "preview (default) or wheel: the firmware's road mode")
-      ->check(CLI::IsMember({"preview", "wheel"}));
-  auto* stuck_opt = app_cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
-                 "flag a measured coordinate frozen this long while moving (default 100; 0: off, for logs of ideal, "
-                 "noiseless sensors)")
-      ->check(cli::Real(0.0, 60000.0));
+  ecu_options.add_to(app_cli, "1000, or the scenario's");
   auto* metrics_opt = app_cli.add_option("--metrics-start", metrics_start_s,
                                      "with --truth: scores start at this time (s; default: the scenario's, 0.5)")
                           ->check(cli::Real(0.0, 1e6));
@@ -216,17 +206,8 @@ int main(int argc, char** argv) {
     if (!scenario_arg.empty()) scen = resolve_scenario(scenario_arg);
     wheelload::app::EcuConfig cfg = scen ? harness::ecu_config_for(*scen) : wheelload::app::default_ecu_config();
     double observer_rate_hz = scen ? scen->observer.rate_hz : 1000.0;
-    if (rate_opt->count() > 0) observer_rate_hz = rate_hz;
-    cfg.tick_us = static_cast<std::uint32_t>(std::llround(1e6 / observer_rate_hz));
-    if (offset_opt->count() > 0) {
-      cfg.start_offset_deflection_m = static_cast<float>(start_offset_mm * 1e-3);
-      cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
-      cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
-    }
-    if (!road_mode.empty()) {
-      cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
-    }
-    if (stuck_opt->count() > 0) cfg.stuck_timeout_us = static_cast<std::uint32_t>(std::llround(stuck_timeout_ms * 1e3));
+    ecu_options.apply(cfg);  // each option given overrides the scenario's (or the default) value
+    if (ecu_options.rate_given()) observer_rate_hz = ecu_options.rate_hz();
     cfg.sync_to_sensor = true;  // one step per completed sensor sample
     if (const char* problem = wheelload::app::config_problem(cfg)) {
       throw cli::UsageError(std::string("the firmware cannot run with these options: ") + problem);
@@ -454,7 +435,7 @@ int main(int argc, char** argv) {
                    "wheelload-replay: warning: the log's sensor samples come every {:.3f} ms ({:.1f} Hz) but the "
                    "firmware runs at {:.1f} Hz ({}): its observer steps with the wrong period\n",
                    1e-3 * static_cast<double>(log_period_us), 1e6 / static_cast<double>(log_period_us),
-                   observer_rate_hz, rate_opt->count() > 0 ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
+                   observer_rate_hz, ecu_options.rate_given() ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
       }
     }
 
@@ -526,24 +507,7 @@ int main(int argc, char** argv) {
     j["truth_rows"] = truth.size();
     j["scored_outputs"] = scorer ? scorer->fresh_estimates() : 0;
     j["outputs_without_truth"] = unmatched_truth;
-    nlohmann::ordered_json e;
-    e["frames_received"] = ec.frames_received;
-    e["frames_ignored"] = ec.frames_ignored;
-    e["rejected_total"] = ec.rejected_total();
-    e["rejected_format"] = ec.rejected_format;
-    e["rejected_dlc"] = ec.rejected_dlc;
-    e["rejected_source"] = ec.rejected_source;
-    e["rejected_value"] = ec.rejected_value;
-    e["receive_budget_hits"] = ec.receive_budget_hits;
-    e["missed_periods"] = ec.missed_periods;
-    e["stuck_detections"] = ec.stuck_detections;
-    e["stale_frames"] = ec.stale_frames;
-    e["observer_steps"] = ec.observer_steps;
-    e["observer_restarts"] = ec.observer_restarts;
-    e["frames_sent"] = ec.frames_sent;
-    e["send_failures"] = ec.send_failures;
-    e["converged"] = app->converged();
-    j["ecu"] = e;
+    j["ecu"] = cli::ecu_counters_json(ec, app->converged());
     // Everything is complete: now the outputs replace what was there.
     out_file->commit();
     if (csv_file) csv_file->commit();

@@ -5,7 +5,6 @@
 #include <signal.h>
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -13,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "wheelload/app/ecu_app.hpp"
+#include "wheelload/cli/ecu_options.hpp"
 #include "wheelload/cli/files.hpp"
+#include "wheelload/common/atomic_file.hpp"
 #include "wheelload/cli/numbers.hpp"
 #include "wheelload/cli/tool.hpp"
 #include "wheelload/hal/socketcan/monotonic_clock.hpp"
@@ -27,40 +28,14 @@ constexpr const char* kTool = "wheelload-ecu";
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-// Written to a temporary name and renamed, so a reader never sees half a file. Returns false
-// (and says why) when the file cannot be written.
+// Written atomically (wheelload/common/atomic_file.hpp), so a reader never sees half a file.
+// Returns false (and says why) when the file cannot be written.
 bool write_stats(const std::string& path, const wheelload::app::EcuCounters& c, bool converged) {
-  nlohmann::ordered_json j;
-  j["frames_received"] = c.frames_received;
-  j["frames_ignored"] = c.frames_ignored;
-  j["rejected_total"] = c.rejected_total();
-  j["rejected_format"] = c.rejected_format;
-  j["rejected_dlc"] = c.rejected_dlc;
-  j["rejected_source"] = c.rejected_source;
-  j["rejected_value"] = c.rejected_value;
-  j["receive_budget_hits"] = c.receive_budget_hits;
-  j["missed_periods"] = c.missed_periods;
-  j["stuck_detections"] = c.stuck_detections;
-  j["stale_frames"] = c.stale_frames;
-  j["observer_steps"] = c.observer_steps;
-  j["observer_restarts"] = c.observer_restarts;
-  j["frames_sent"] = c.frames_sent;
-  j["send_failures"] = c.send_failures;
-  j["converged"] = converged;
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    o << j.dump(2) << "\n";
-    o.flush();
-    if (!o) {
-      std::cerr << kTool << ": --stats-json " << path << ": cannot write " << tmp << "\n";
-      std::remove(tmp.c_str());
-      return false;
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::cerr << kTool << ": --stats-json " << path << ": cannot move the file into place\n";
-    std::remove(tmp.c_str());
+  const nlohmann::ordered_json j = cli::ecu_counters_json(c, converged);
+  try {
+    wheelload::common::write_file_atomically(path, j.dump(2) + "\n");
+  } catch (const std::runtime_error& e) {
+    std::cerr << kTool << ": --stats-json: " << e.what() << "\n";
     return false;
   }
   return true;
@@ -72,11 +47,9 @@ int main(int argc, char** argv) {
   CLI::App app_cli{"wheelload-ecu: the wheel-load observer firmware on a SocketCAN interface"};
   std::string iface;
   std::string tick_mode = "timer";
-  std::string road_mode = "preview";
-  double rate_hz = 1000.0;
+  cli::EcuOptions ecu_options;  // --rate-hz, --start-offset-mm, --road, --stuck-timeout-ms
   double duration_s = 0.0;
   double idle_exit_s = 0.0;
-  double start_offset_mm = 0.0;
   std::string stats_path;
   app_cli.add_option("--can", iface, "CAN interface (can0, vcan0)")->required();
   app_cli.add_option("--tick", tick_mode,
@@ -84,25 +57,13 @@ int main(int argc, char** argv) {
                  "(lockstep with a simulator or a replay), with a timer fallback when samples stop")
       ->check(CLI::IsMember({"timer", "sensor"}))
       ->capture_default_str();
-  app_cli.add_option("--road", road_mode, "preview: road sensor ahead of the front axle; wheel: per-wheel road (bench)")
-      ->check(CLI::IsMember({"preview", "wheel"}))
-      ->capture_default_str();
-  app_cli.add_option("--rate-hz", rate_hz, "observer rate")->check(cli::Real(50.0, 10000.0))->capture_default_str();
+  ecu_options.add_to(app_cli);
   // At most about 115 days, so that the microsecond arithmetic below stays exact.
   app_cli.add_option("--duration", duration_s, "stop after this many seconds (0: run until Ctrl-C)")
       ->check(cli::Real(0.0, 1e7));
   app_cli.add_option("--exit-when-idle", idle_exit_s, "stop once no frame has arrived for this many seconds (0: never)")
       ->check(cli::Real(0.0, 1e7));
-  app_cli.add_option("--start-offset-mm", start_offset_mm,
-                 "test hook: start the observer this far from the first measurement (deflections and heave, "
-                 "half as many mrad of roll), as the accuracy scenarios do")
-      ->check(cli::Real(-1000.0, 1000.0));
   app_cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
-  double stuck_timeout_ms = 100.0;
-  app_cli.add_option("--stuck-timeout-ms", stuck_timeout_ms,
-                 "flag a measured coordinate frozen this long while moving (0: off, for ideal noiseless sensors)")
-      ->check(cli::Real(0.0, 60000.0))
-      ->capture_default_str();
   cli::add_standard_options(app_cli, kTool);
   if (const auto rc = cli::parse(app_cli, kTool, argc, argv)) return *rc;
   if (!stats_path.empty()) {
@@ -114,13 +75,8 @@ int main(int argc, char** argv) {
   }
 
   wheelload::app::EcuConfig cfg = wheelload::app::default_ecu_config();
-  cfg.tick_us = static_cast<std::uint32_t>(1e6 / rate_hz + 0.5);
-  cfg.road_mode = road_mode == "wheel" ? wheelload::app::RoadMode::kPerWheel : wheelload::app::RoadMode::kPreview;
+  ecu_options.apply(cfg);
   cfg.sync_to_sensor = tick_mode == "sensor";
-  cfg.stuck_timeout_us = static_cast<std::uint32_t>(stuck_timeout_ms * 1e3 + 0.5);
-  cfg.start_offset_deflection_m = static_cast<float>(start_offset_mm * 1e-3);
-  cfg.start_offset_heave_m = static_cast<float>(start_offset_mm * 1e-3);
-  cfg.start_offset_roll_rad = static_cast<float>(start_offset_mm * 0.5e-3);
 
   if (const char* problem = wheelload::app::config_problem(cfg)) {
     return cli::fail(kTool, cli::Exit::kUsage, std::string("the firmware cannot run with these options: ") + problem);
@@ -138,8 +94,8 @@ int main(int argc, char** argv) {
   sa.sa_handler = on_signal;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  std::cerr << "wheelload-ecu: running on " << iface << " at " << rate_hz << " Hz (" << tick_mode << " tick, "
-            << road_mode << " road); Ctrl-C stops\n";
+  std::cerr << "wheelload-ecu: running on " << iface << " at " << 1e6 / cfg.tick_us << " Hz (" << tick_mode << " tick, "
+            << (cfg.road_mode == wheelload::app::RoadMode::kPerWheel ? "wheel" : "preview") << " road); Ctrl-C stops\n";
 
   using wheelload::hal::socketcan::monotonic_now_us;
   const std::uint64_t start_us = monotonic_now_us();
