@@ -24,6 +24,7 @@ set(WHEELLOAD_TEST_LIBS_hal_candump wheelload_hal_candump_log)
 set(WHEELLOAD_TEST_LIBS_protocol wheelload::protocol)
 set(WHEELLOAD_TEST_LIBS_app wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_faults wheelload::app wheelload_hal_memory wheelload_harness)
+set(WHEELLOAD_TEST_LIBS_ecu_parts wheelload::app)
 
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${WHEELLOAD_UNIT_TESTS})

@@ -1,7 +1,7 @@
 // The protocol table and its codec (firmware/protocol): table sanity (layout, ranges against the
-// J1939 reserved codes of each width, PGNs, the J1939-71 facts of the standard messages), the
-// J1939 identifier helpers, raw classification, and encode/decode round trips with not-available,
-// error and out-of-range values.
+// J1939 reserved codes of each width, PGNs, what J1939-71 specifies for the standard messages),
+// the J1939 identifier helpers, raw classification, encode/decode round trips with
+// not-available, error and out-of-range values, and the typed message views (messages.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,10 +11,13 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "wheelload/protocol/codec.hpp"
 #include "wheelload/protocol/j1939.hpp"
+#include "wheelload/protocol/messages.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
 namespace wp = wheelload::protocol;
@@ -459,4 +462,150 @@ TEST(Codec, EncodeMessageSetsUnusedBitsAndKeepsSignalsApart) {
       EXPECT_EQ(wp::extract_raw(d, s.start_bit, s.bits), wp::encode_signal(s, values[k])) << where(m, s);
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Typed views (messages.hpp)
+
+namespace {
+
+template <typename F, std::size_t... I>
+void for_each_message(F&& f, std::index_sequence<I...>) {
+  (f(std::integral_constant<wp::MessageId, static_cast<wp::MessageId>(I)>{}), ...);
+}
+/// Calls f(std::integral_constant<MessageId, id>) for every message of the table.
+template <typename F>
+void for_each_message(F&& f) {
+  for_each_message(f, std::make_index_sequence<wp::kMessageCount>{});
+}
+
+/// A value inside signal k's range, different for each signal, off the raw grid.
+double inside_value(const wp::SignalDef& s, int k) {
+  const double f = 0.13 + 0.07 * k;
+  return s.min + f * (s.max - s.min) + 0.3 * s.scale;
+}
+
+template <typename S>
+void check_every_view_round_trips() {
+  for_each_message([](auto id_constant) {
+    constexpr wp::MessageId id = decltype(id_constant)::value;
+    using View = typename wp::ViewOf<id, S>::type;
+    const wp::MessageDef& m = wp::kMessages[id];
+    SCOPED_TRACE(m.name);
+    View in;
+    for (int k = 0; k < wp::field_count<View>(); ++k) in.*View::kFields[k] = static_cast<S>(inside_value(m.signals[k], k));
+    std::uint8_t data[8];
+    wp::encode_view(in, data);
+    View out;
+    const wp::FieldMask valid = wp::decode_view(data, out);
+    EXPECT_EQ(valid, wp::every_field<View>());
+    EXPECT_TRUE(wp::all_valid(out, valid));
+    for (int k = 0; k < wp::field_count<View>(); ++k) {
+      const wp::SignalDef& sig = m.signals[k];
+      SCOPED_TRACE(sig.name);
+      // The table's quantisation: the nearest point of the signal's grid.
+      const double quantised = sig.offset + raw_of(sig, static_cast<double>(in.*View::kFields[k])) * sig.scale;
+      const double tolerance = std::is_same<S, float>::value ? 1e-6 * std::max(1.0, std::fabs(quantised)) : 1e-9;
+      EXPECT_NEAR(static_cast<double>(out.*View::kFields[k]), quantised, tolerance);
+      // Field k is signal k: the same bits decode through the table to the same value.
+      EXPECT_EQ(out.*View::kFields[k], wp::decode_signal<S>(sig, data).value);
+    }
+  });
+}
+
+}  // namespace
+
+TEST(MessageViews, EveryMessageHasAViewWithOneFieldPerSignal) {
+  for_each_message([](auto id_constant) {
+    constexpr wp::MessageId id = decltype(id_constant)::value;
+    using View = typename wp::ViewOf<id, double>::type;
+    static_assert(View::kId == id, "ViewOf maps a message to another message's view");
+    EXPECT_EQ(wp::field_count<View>(), wp::kMessages[id].signal_count)
+        << wp::kMessages[id].name << ": the view's fields and the table's signals differ in number";
+    using FloatView = typename wp::ViewOf<id, float>::type;
+    EXPECT_EQ(wp::field_count<FloatView>(), wp::kMessages[id].signal_count);
+  });
+}
+
+TEST(MessageViews, EveryViewRoundTripsToTheTablesQuantisationInDouble) { check_every_view_round_trips<double>(); }
+TEST(MessageViews, EveryViewRoundTripsToTheTablesQuantisationInFloat) { check_every_view_round_trips<float>(); }
+
+TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
+  // A field set alone (the others not available) is found in the signal of its name.
+  const auto expect_in = [](const auto& view, auto field, const char* signal_name, double value) {
+    using View = std::decay_t<decltype(view)>;
+    View v;
+    v.*field = value;
+    std::uint8_t data[8];
+    wp::encode_view(v, data, wp::field_bit(field));
+    const wp::MessageDef& m = wp::kMessages[View::kId];
+    for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      const auto d = wp::decode_signal<double>(m.signals[k], data);
+      if (std::strcmp(m.signals[k].name, signal_name) == 0) {
+        EXPECT_EQ(d.status, wp::SignalStatus::kValid) << m.name << "." << signal_name;
+        EXPECT_NEAR(d.value, value, half_step(m.signals[k])) << m.name << "." << signal_name;
+      } else {
+        EXPECT_EQ(d.status, wp::SignalStatus::kNotAvailable) << m.name << "." << m.signals[k].name;
+      }
+    }
+  };
+  expect_in(wp::SuspensionA<double>{}, &wp::SuspensionA<double>::q3_m, "Q3_RearLeftDeflection", 0.012);
+  expect_in(wp::SuspensionB<double>{}, &wp::SuspensionB<double>::heave_m, "Z_TractorHeave", -0.021);
+  expect_in(wp::SuspensionB<double>{}, &wp::SuspensionB<double>::roll_rad, "Theta_TractorRoll", 0.031);
+  expect_in(wp::Ccvs<double>{}, &wp::Ccvs<double>::speed_kmh, "WheelBasedVehicleSpeed", 80.0);
+  expect_in(wp::Vdc2<double>{}, &wp::Vdc2<double>::lateral_accel_mps2, "LateralAcceleration", 2.5);
+  expect_in(wp::RoadPreview<double>{}, &wp::RoadPreview<double>::sample_counter, "SampleCounter", 17.0);
+  expect_in(wp::RoadWheelB<double>{}, &wp::RoadWheelB<double>::u6_m, "U6_RoadTrailerRight", 0.004);
+  expect_in(wp::LoadsA<double>{}, &wp::LoadsA<double>::f2_N, "F2_FrontRightLoad", 31000.0);
+  expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::answered_sample, "AnsweredSample", 249.0);
+  expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::vehicle_ltr, "LtrVehicle", -0.25);
+  expect_in(wp::Ltr<double>{}, &wp::Ltr<double>::axle3_ltr, "LtrAxle3", 0.5);
+  expect_in(wp::RatesB<double>{}, &wp::RatesB<double>::roll_radps, "Thetad_TractorRollRate", -0.2);
+  expect_in(wp::StateB<double>{}, &wp::StateB<double>::heave_m, "Ze_TractorHeave", 0.01);
+  expect_in(wp::VehicleWeight<double>{}, &wp::VehicleWeight<double>::axle_weight_kg, "AxleWeight", 7000.0);
+  expect_in(wp::Status<double>{}, &wp::Status<double>::observer_converged, "ObserverConverged", 1.0);
+  expect_in(wp::Status<double>{}, &wp::Status<double>::deflection_plausible, "DeflectionPlausible", 1.0);
+  expect_in(wp::Status<double>{}, &wp::Status<double>::observer_restarts, "ObserverRestarts", 250.0);
+}
+
+TEST(MessageViews, DecodeReportsWhichFieldsAreValid) {
+  wp::RoadPreview<float> in{0.01f, -0.02f, 3.0f};
+  std::uint8_t data[8];
+  constexpr wp::FieldMask counter = wp::field_bit(&wp::RoadPreview<float>::sample_counter);
+  wp::encode_view(in, data, static_cast<wp::FieldMask>(wp::every_field<wp::RoadPreview<float>>() & ~counter));
+  wp::RoadPreview<float> out{1.0f, 1.0f, 1.0f};
+  const wp::FieldMask valid = wp::decode_view(data, out);
+  EXPECT_EQ(valid & counter, 0) << "a field sent as not available decodes as not valid";
+  EXPECT_FALSE(wp::all_valid(out, valid));
+  EXPECT_TRUE(wp::all_valid(out, valid, static_cast<wp::FieldMask>(~counter)));
+  EXPECT_EQ(out.sample_counter, 0.0f) << "a field not valid is left 0, not its old value";
+  EXPECT_NEAR(out.left_m, 0.01f, 1e-5f);
+  // Only the wanted fields are decoded.
+  wp::RoadPreview<float> only_left;
+  EXPECT_EQ(wp::decode_view(data, only_left, wp::field_bit(&wp::RoadPreview<float>::left_m)),
+            wp::field_bit(&wp::RoadPreview<float>::left_m));
+  EXPECT_EQ(only_left.right_m, 0.0f);
+  // A non-finite value goes out as the error code, not as a number.
+  wp::Ccvs<double> speed{std::numeric_limits<double>::quiet_NaN()};
+  wp::encode_view(speed, data);
+  EXPECT_EQ(wp::decode_signal<double>(wp::kCcvsSignals[0], data).status, wp::SignalStatus::kError);
+}
+
+TEST(MessageViews, AxleLocationNamesTheAxle) {
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(wp::axle_index_of(wp::axle_location_of(j)), j);
+    EXPECT_EQ(wp::axle_location_of(j) & 0xF, 0xF) << "low nibble 0xF: the whole axle (SPN 928)";
+  }
+  EXPECT_EQ(wp::axle_location_of(0), 0x1F);
+}
+
+TEST(Protocol, CountModuloStaysBelowTheReservedCodes) {
+  EXPECT_EQ(wp::count_modulo(16), 64256u);
+  EXPECT_EQ(wp::count_modulo(8), 251u);
+  EXPECT_EQ(wp::classify_raw(wp::count_modulo(16) - 1, 16), wp::RawState::kValid);
+  EXPECT_NE(wp::classify_raw(wp::count_modulo(16), 16), wp::RawState::kValid);
+  EXPECT_NE(wp::classify_raw(wp::count_modulo(8), 8), wp::RawState::kValid);
+  // The sample counter's last value is the top of its signal's range.
+  EXPECT_EQ(signal(message("WL_ROAD_PREVIEW"), "SampleCounter")->max, wp::kSampleCounterModulo - 1);
+  EXPECT_EQ(signal(message("WL_LOADS_B"), "AnsweredSample")->max, wp::kSampleCounterModulo - 1);
 }

@@ -5,7 +5,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "wheelload/observer/vehicle_model.hpp"
 #include "wheelload/protocol/codec.hpp"
+#include "wheelload/protocol/messages.hpp"
 
 namespace wheelload::harness {
 
@@ -28,79 +30,119 @@ hal::CanFrame make_frame(MessageId id, SignalValues values, int source) {
 }
 
 namespace {
-double value_or_nan(const SignalDef& s, const std::uint8_t* data, bool& all_valid) {
-  const auto d = decode_signal<double>(s, data);
-  if (d.status != SignalStatus::kValid) {
-    all_valid = false;
-    return std::numeric_limits<double>::quiet_NaN();
+// A view of frame `f`, every field not valid (not available, error, out of range) set to NaN;
+// `all_valid` says whether every field was valid.
+template <class View>
+View decode_or_nan(const hal::CanFrame& f, bool& all_valid) {
+  View v;
+  const FieldMask valid = decode_view(f.data, v);
+  for (int k = 0; k < field_count<View>(); ++k) {
+    if ((valid & (1u << k)) == 0) v.*View::kFields[k] = std::numeric_limits<double>::quiet_NaN();
   }
-  return d.value;
+  all_valid = protocol::all_valid(v, valid);
+  return v;
 }
 // A status field or axle number as an integer; `na` when the field was not available (a NaN
 // must not reach an integer conversion: that is undefined behaviour).
 long integer_or(double v, long na) { return std::isfinite(v) ? static_cast<long>(v) : na; }
+int flag_or(double v) { return static_cast<int>(integer_or(v, -1)); }
+
+using Layout = observer::VehicleModel<double, 1>;  // the order of q and qd: wheels, heave, roll
+constexpr int kHeave = Layout::heave_index(0);
+constexpr int kRoll = Layout::roll_index(0);
 }  // namespace
 
 MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
   if (!f.extended || f.remote || f.error || f.dlc != 8) return kMessageCount;
   const MessageId id = find_message(pgn_of(f.id));
   if (id == kMessageCount || kMessages[id].direction != Direction::kFromEcu) return kMessageCount;
-  const MessageDef& m = kMessages[id];
   ++r.frames;
   bool ok = true;
-  double v[16];
-  for (int k = 0; k < m.signal_count; ++k) v[k] = value_or_nan(m.signals[k], f.data, ok);
   switch (id) {
-    case kMsgLoadsA:
-      for (int i = 0; i < 4; ++i) r.load_N[i] = v[i];
+    case kMsgLoadsA: {
+      const auto v = decode_or_nan<LoadsA<double>>(f, ok);
+      r.load_N[0] = v.f1_N;
+      r.load_N[1] = v.f2_N;
+      r.load_N[2] = v.f3_N;
+      r.load_N[3] = v.f4_N;
       r.loads_valid = ok;
       break;
-    case kMsgLoadsB:
-      r.load_N[4] = v[0];
-      r.load_N[5] = v[1];
-      r.vehicle_ltr = v[2];
-      r.loads_valid = r.loads_valid && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
-      r.answered_sample = std::isfinite(v[3]) ? static_cast<int>(v[3]) : -1;
+    }
+    case kMsgLoadsB: {
+      const auto v = decode_or_nan<LoadsB<double>>(f, ok);
+      r.load_N[4] = v.f5_N;
+      r.load_N[5] = v.f6_N;
+      r.vehicle_ltr = v.vehicle_ltr;
+      r.loads_valid = r.loads_valid && std::isfinite(v.f5_N) && std::isfinite(v.f6_N) && std::isfinite(v.vehicle_ltr);
+      r.answered_sample = std::isfinite(v.answered_sample) ? static_cast<int>(v.answered_sample) : -1;
       ++r.load_frames;
       break;
-    case kMsgLtr:
-      for (int j = 0; j < 3; ++j) r.axle_ltr[j] = v[j];
-      break;
-    case kMsgRatesA:
-      for (int i = 0; i < 4; ++i) r.qd[i] = v[i];
-      break;
-    case kMsgRatesB:
-      for (int i = 0; i < 4; ++i) r.qd[4 + i] = v[i];
-      break;
-    case kMsgStateA:
-      for (int i = 0; i < 4; ++i) r.q[i] = v[i];
-      r.state_valid = ok;
-      break;
-    case kMsgStateB:
-      for (int i = 0; i < 4; ++i) r.q[4 + i] = v[i];
-      r.state_valid = r.state_valid && ok;
-      break;
-    case kMsgVehicleWeight: {
-      const long axle = (integer_or(v[0], 0) >> 4) - 1;
-      if (axle >= 0 && axle < 3) r.axle_weight_kg[axle] = v[1];
+    }
+    case kMsgLtr: {
+      const auto v = decode_or_nan<Ltr<double>>(f, ok);
+      r.axle_ltr[0] = v.axle1_ltr;
+      r.axle_ltr[1] = v.axle2_ltr;
+      r.axle_ltr[2] = v.axle3_ltr;
       break;
     }
-    case kMsgStatus:
+    case kMsgRatesA: {
+      const auto v = decode_or_nan<RatesA<double>>(f, ok);
+      r.qd[0] = v.q1_mps;
+      r.qd[1] = v.q2_mps;
+      r.qd[2] = v.q3_mps;
+      r.qd[3] = v.q4_mps;
+      break;
+    }
+    case kMsgRatesB: {
+      const auto v = decode_or_nan<RatesB<double>>(f, ok);
+      r.qd[4] = v.q5_mps;
+      r.qd[5] = v.q6_mps;
+      r.qd[kHeave] = v.heave_mps;
+      r.qd[kRoll] = v.roll_radps;
+      break;
+    }
+    case kMsgStateA: {
+      const auto v = decode_or_nan<StateA<double>>(f, ok);
+      r.q[0] = v.q1_m;
+      r.q[1] = v.q2_m;
+      r.q[2] = v.q3_m;
+      r.q[3] = v.q4_m;
+      r.state_valid = ok;
+      break;
+    }
+    case kMsgStateB: {
+      const auto v = decode_or_nan<StateB<double>>(f, ok);
+      r.q[4] = v.q5_m;
+      r.q[5] = v.q6_m;
+      r.q[kHeave] = v.heave_m;
+      r.q[kRoll] = v.roll_rad;
+      r.state_valid = r.state_valid && ok;
+      break;
+    }
+    case kMsgVehicleWeight: {
+      const auto v = decode_or_nan<VehicleWeight<double>>(f, ok);
+      const long axle = axle_index_of(static_cast<int>(integer_or(v.axle_location, 0)));
+      if (axle >= 0 && axle < 3) r.axle_weight_kg[axle] = v.axle_weight_kg;
+      break;
+    }
+    case kMsgStatus: {
+      const auto v = decode_or_nan<Status<double>>(f, ok);
       r.have_status = true;
-      r.converged = static_cast<int>(integer_or(v[0], -1));
-      r.deflection_fresh = static_cast<int>(integer_or(v[1], -1));
-      r.speed_fresh = static_cast<int>(integer_or(v[2], -1));
-      r.lateral_fresh = static_cast<int>(integer_or(v[3], -1));
-      r.road_fresh = static_cast<int>(integer_or(v[4], -1));
-      r.status_loads_valid = static_cast<int>(integer_or(v[5], -1));
-      r.road_mode = static_cast<int>(integer_or(v[6], -1));
-      r.deflection_plausible = static_cast<int>(integer_or(v[7], -1));
-      r.rejected_frames = integer_or(v[8], -1);
-      r.missed_periods = integer_or(v[9], -1);
-      r.sequence = integer_or(v[10], -1);
-      r.restarts = integer_or(v[11], -1);
+      r.converged = flag_or(v.observer_converged);
+      r.deflection_fresh = flag_or(v.deflection_fresh);
+      r.speed_fresh = flag_or(v.speed_fresh);
+      r.lateral_fresh = flag_or(v.lateral_accel_fresh);
+      r.road_fresh = flag_or(v.road_fresh);
+      r.status_loads_valid = flag_or(v.loads_valid);
+      r.road_mode = flag_or(v.road_mode);
+      r.deflection_plausible = flag_or(v.deflection_plausible);
+      r.rejected_frames = integer_or(v.rejected_frames, -1);
+      r.missed_periods = integer_or(v.missed_periods, -1);
+      r.sequence = integer_or(v.sequence_counter, -1);
+      r.restarts = integer_or(v.observer_restarts, -1);
       ++r.status_frames;
       break;
+    }
     default:
       break;
   }

@@ -44,12 +44,15 @@ constexpr RawState classify_raw(std::uint32_t raw, std::uint8_t bits) {
   return RawState::kValid;
 }
 
-/// The largest valid raw value of a field of `bits` width.
 /// All ones in a field of `bits` (1..32).
 constexpr std::uint32_t all_ones(std::uint8_t bits) { return bits >= 32 ? 0xFFFFFFFFu : ((1u << bits) - 1u); }
+/// The largest valid raw value of a field of `bits` width.
 constexpr std::uint32_t max_valid_raw(std::uint8_t bits) {
   return bits == 16 ? 0xFAFFu : (bits == 8 ? 0xFAu : (bits == 2 ? 1u : all_ones(bits)));
 }
+/// The modulo a wrapping count sent in a field of `bits` width is taken by, so that it never
+/// reaches the reserved, error or not-available codes (64256 for 16 bits, 251 for 8 bits).
+constexpr std::uint32_t count_modulo(std::uint8_t bits) { return max_valid_raw(bits) + 1u; }
 /// The protocol table only uses 2-, 8- and 16-bit fields, which have J1939 codes for these.
 constexpr std::uint32_t not_available_raw(std::uint8_t bits) { return all_ones(bits); }
 constexpr std::uint32_t error_raw(std::uint8_t bits) {

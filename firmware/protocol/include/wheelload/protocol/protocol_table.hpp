@@ -1,7 +1,9 @@
 #pragma once
 /// The protocol table: every frame and signal wheelload reads or writes, the single source of
 /// truth from which the codec works and wheelload.dbc is generated (tools/wheelload-dbc; a test
-/// checks the committed DBC is current). docs/protocol.md explains each choice.
+/// checks the committed DBC is current; docs/protocol-frames.md is generated from it the same
+/// way). The comments here explain each choice; protocol/messages.hpp gives every message a
+/// typed view with named, unit-carrying fields, so no caller indexes signals by number.
 ///
 /// All multi-byte signals are little-endian (Intel), start_bit counts from bit 0 of byte 0.
 #include <cstdint>
@@ -9,6 +11,11 @@
 #include "wheelload/protocol/j1939.hpp"
 
 namespace wheelload::protocol {
+
+/// The road frames' rolling SampleCounter counts 0..kSampleCounterModulo-1 and wraps: a
+/// multiple of every fast output period in ticks (1, 2, 5, 10 ms at 1 kHz), so a
+/// sensor-synchronous ECU can send its outputs in phase with it (app/output_encoder.hpp).
+inline constexpr int kSampleCounterModulo = 250;
 
 enum class Direction : std::uint8_t { kToEcu, kFromEcu };
 
@@ -37,7 +44,7 @@ struct MessageDef {
   const char* comment;
 };
 
-/// Default source addresses (configurable in the firmware; docs/protocol.md).
+/// Default source addresses (configurable in the firmware: EcuConfig::allowed_sources).
 inline constexpr std::uint8_t kSaEngine = 0x00;           ///< sends CCVS
 inline constexpr std::uint8_t kSaBrakes = 0x0B;           ///< brake system controller: VDC2
 inline constexpr std::uint8_t kSaSuspensionSensors = 0x2F;
@@ -78,7 +85,7 @@ inline constexpr SignalDef kVdc2Signals[] = {
 // sensor-synchronous ECU put its output frames in phase with the samples and say which sample
 // an estimate answers (WL_LOADS_B echoes it): latency and lockstep checks on a bench.
 #define WL_SAMPLE_COUNTER(start) \
-  SignalDef { "SampleCounter", start, 8, 1, 0, 0, 249, "", "rolling sample counter, modulo 250" }
+  SignalDef { "SampleCounter", start, 8, 1, 0, 0, kSampleCounterModulo - 1, "", "rolling sample counter, modulo 250" }
 inline constexpr SignalDef kRoadPreviewSignals[] = {
     WL_ROAD("RoadLeftAhead", 0, "road elevation of the left wheel path at the preview point"),
     WL_ROAD("RoadRightAhead", 16, "road elevation of the right wheel path at the preview point"),
@@ -108,7 +115,7 @@ inline constexpr SignalDef kLoadsBSignals[] = {
     WL_LOAD("F5_TrailerLeftLoad", 0),
     WL_LOAD("F6_TrailerRightLoad", 16),
     WL_LTR("LtrVehicle", 32, "whole-vehicle load transfer ratio (F_right - F_left) / sum"),
-    SignalDef{"AnsweredSample", 48, 8, 1, 0, 0, 249, "", "SampleCounter of the sample these loads are for (n/a: none)"},
+    SignalDef{"AnsweredSample", 48, 8, 1, 0, 0, kSampleCounterModulo - 1, "", "SampleCounter of the sample these loads are for (n/a: none)"},
 };
 inline constexpr SignalDef kLtrSignals[] = {
     WL_LTR("LtrAxle1", 0, "tractor front axle LTR"),
@@ -159,10 +166,10 @@ inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"LoadsValid", 10, 2, 1, 0, 0, 1, "", "1 = load frames carry valid values"},
     SignalDef{"RoadMode", 12, 2, 1, 0, 0, 1, "", "0 = preview sensor, 1 = per-wheel (bench)"},
     SignalDef{"DeflectionPlausible", 14, 2, 1, 0, 0, 1, "", "0 = a measured coordinate frozen while moving (stuck sensor)"},
-    SignalDef{"RejectedFrames", 16, 16, 1, 0, 0, 64255, "", "count of frames rejected, modulo 64256 (J1939 reserves 0xFB00-0xFFFF)"},
-    SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, 64255, "", "count of missed tick periods, modulo 64256"},
-    SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, 250, "", "increments with every status frame, modulo 251"},
-    SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, 250, "", "observer (re)starts (input gaps, non-finite state), modulo 251"},
+    SignalDef{"RejectedFrames", 16, 16, 1, 0, 0, count_modulo(16) - 1, "", "count of frames rejected, modulo 64256 (J1939 reserves 0xFB00-0xFFFF)"},
+    SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, count_modulo(16) - 1, "", "count of missed tick periods, modulo 64256"},
+    SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, count_modulo(8) - 1, "", "increments with every status frame, modulo 251"},
+    SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, count_modulo(8) - 1, "", "observer (re)starts (input gaps, non-finite state), modulo 251"},
 };
 
 #undef WL_SAMPLE_COUNTER

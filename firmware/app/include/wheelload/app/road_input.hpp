@@ -1,0 +1,86 @@
+#pragma once
+/// The road inputs of the observer at each step: the elevation and its rate under every wheel.
+/// kPerWheel (a bench): the road under each wheel as received, its rate a backward difference.
+/// kPreview: the road seen ahead of the front axle goes into the delay line (road_delay_line.hpp)
+/// at the travelled distance, and each axle reads it when it gets there; the rate is a central
+/// difference along the road times the speed.
+#include <cstdint>
+
+#include "wheelload/app/ecu_config.hpp"
+#include "wheelload/app/input_decoder.hpp"
+#include "wheelload/app/road_delay_line.hpp"
+#include "wheelload/observer/vehicle_model.hpp"
+#include "wheelload/observer/vehicle_params.hpp"
+
+namespace wheelload::app {
+
+template <typename S>
+class RoadInput {
+ public:
+  using Model = observer::VehicleModel<S, 1>;
+
+  explicit RoadInput(const observer::VehicleParams& params) {
+    for (int j = 0; j < observer::kAxleCount; ++j) axle_behind_m_[j] = static_cast<S>(-params.axle[j].x_m);
+  }
+
+  /// Fills in.road_m and in.road_rate_mps for this instant; false when the road under some axle
+  /// is unknown (an input timed out, or the delay line does not reach back to an axle yet).
+  /// `periods` is how many observer periods of dt have passed since the last step (1 unless
+  /// late, LoopSchedule): the travelled distance advances by them. `speed_fresh` is the
+  /// decoder's speed freshness at now_us.
+  bool inputs(const EcuConfig& config, InputDecoder<S>& decoder, bool speed_fresh, std::uint64_t now_us, S dt,
+              std::uint32_t periods, typename Model::Inputs& in) {
+    if (config.road_mode == RoadMode::kPerWheel) {
+      const bool ok = decoder.wheel_road_fresh(now_us);
+      for (int i = 0; i < observer::kWheelCount; ++i) {
+        const S u = decoder.wheel_road_m(i);
+        in.road_m[i] = u;
+        // A bench gives no preview: the rate is a backward difference (docs/firmware.md).
+        in.road_rate_mps[i] = have_previous_road_ ? (u - previous_road_m_[i]) / dt : S(0);
+        previous_road_m_[i] = u;
+      }
+      have_previous_road_ = ok;
+      return ok;
+    }
+    if (!speed_fresh || !decoder.preview_fresh(now_us)) {
+      road_.clear();
+      return false;
+    }
+    const S speed_mps = decoder.speed_mps();
+    // Compensated (Kahan) sum: a plain float sum drifts by 0.1 mm in 18 m at 80 km/h (the
+    // increment is rounded to the running total's ulp every tick), which moves the road under
+    // the axles against a double build (docs/targets.md, "Float against double").
+    const S increment_m = speed_mps * dt * static_cast<S>(periods) - distance_carry_m_;
+    const S distance_m = distance_m_ + increment_m;
+    distance_carry_m_ = (distance_m - distance_m_) - increment_m;
+    distance_m_ = distance_m;
+    while (distance_m_ > RoadDelayLine<S>::rebase_threshold_m()) {  // more than once only after a late tick
+      distance_m_ -= RoadDelayLine<S>::rebase_step_m();
+      road_.rebase();
+    }
+    S left_m, right_m;
+    if (decoder.take_preview(left_m, right_m)) road_.write(distance_m_ + S(config.preview_distance_m), left_m, right_m);
+    // Central difference over one bin each side: the road ahead of each axle is already known.
+    const S h = RoadDelayLine<S>::kSpacing_m;
+    for (int j = 0; j < observer::kAxleCount; ++j) {
+      const S s = distance_m_ - axle_behind_m_[j];
+      for (int side = 0; side < 2; ++side) {
+        S u, ua, ub;
+        if (!road_.read(s, side, u) || !road_.read(s + h, side, ua) || !road_.read(s - h, side, ub)) return false;
+        in.road_m[2 * j + side] = u;
+        in.road_rate_mps[2 * j + side] = speed_mps * (ua - ub) / (S(2) * h);
+      }
+    }
+    return true;
+  }
+
+ private:
+  S axle_behind_m_[observer::kAxleCount] = {};
+  S previous_road_m_[observer::kWheelCount] = {};
+  bool have_previous_road_ = false;
+  RoadDelayLine<S> road_;
+  S distance_m_ = S(0);
+  S distance_carry_m_ = S(0);  ///< what the float sum distance_m_ has not absorbed yet
+};
+
+}  // namespace wheelload::app

@@ -1,0 +1,351 @@
+#pragma once
+/// Typed views of the protocol table's messages: one struct per message with a named field,
+/// carrying its unit in its name, for every signal, in the table's order. A view is encoded and
+/// decoded through the table (codec.hpp), so the layout, the scale and the J1939 codes stay in
+/// protocol_table.hpp alone and no caller indexes signals by number.
+///
+///   SuspensionB<float> s;  std::uint16_t valid = decode_view(frame.data, s);
+///   if (all_valid(s, valid)) use(s.heave_m, s.roll_rad);
+///   LoadsA<float> out{...};  encode_view(out, frame.data, available_mask);
+///
+/// Every field is a physical value in S (float or double; flags and counters as whole numbers).
+/// A view declares kId (its MessageId) and kFields (pointers to its fields, table order); a
+/// static_assert refuses a view whose field count is not its message's signal count.
+/// Freestanding: no heap, no exceptions.
+#include <cstdint>
+
+#include "wheelload/protocol/codec.hpp"
+#include "wheelload/protocol/protocol_table.hpp"
+
+namespace wheelload::protocol {
+
+/// Bit k set: field k. Masks say which fields a frame carries (encode) or which decoded as
+/// valid (decode); a message has at most 16 signals.
+using FieldMask = std::uint16_t;
+inline constexpr FieldMask kAllFields = 0xFFFFu;
+
+/// Mask of fields first..first+count-1.
+constexpr FieldMask field_range(int first, int count) {
+  return static_cast<FieldMask>(((1u << count) - 1u) << first);
+}
+
+/// Number of fields of a view.
+template <class View>
+constexpr int field_count() {
+  return static_cast<int>(sizeof(View::kFields) / sizeof(View::kFields[0]));
+}
+
+/// Mask of every field of a view.
+template <class View>
+constexpr FieldMask every_field() {
+  return field_range(0, field_count<View>());
+}
+
+/// The mask bit of one field of a view: field_bit(&Vdc2<float>::lateral_accel_mps2).
+template <class View, typename S>
+constexpr FieldMask field_bit(S View::*field) {
+  for (int k = 0; k < field_count<View>(); ++k) {
+    if (View::kFields[k] == field) return static_cast<FieldMask>(1u << k);
+  }
+  return 0;
+}
+
+/// True when the fields of `wanted` (default: all) are valid in the decode result `valid`.
+template <class View>
+constexpr bool all_valid(const View&, FieldMask valid, FieldMask wanted = kAllFields) {
+  const FieldMask w = static_cast<FieldMask>(wanted & every_field<View>());
+  return (valid & w) == w;
+}
+
+/// Fills a frame's 8 data bytes from `view` (encode_message): fields outside `available` are
+/// sent as J1939 "not available", a non-finite or out-of-range field as the error code.
+template <class View>
+void encode_view(const View& view, std::uint8_t* data, FieldMask available = kAllFields) {
+  using S = typename View::Scalar;
+  constexpr int n = field_count<View>();
+  S values[n];
+  bool avail[n];
+  for (int k = 0; k < n; ++k) {
+    values[k] = view.*View::kFields[k];
+    avail[k] = ((available >> k) & 1u) != 0;
+  }
+  encode_message(kMessages[View::kId], values, avail, data);
+}
+
+/// Decodes the fields of `wanted` (default: all) of a frame's data into `view`; returns the mask
+/// of those that decoded as valid. A field not valid, or not wanted, is set to 0. The caller
+/// decides which fields it needs (all_valid), so a partly valid frame is never half used.
+template <class View>
+FieldMask decode_view(const std::uint8_t* data, View& view, FieldMask wanted = kAllFields) {
+  using S = typename View::Scalar;
+  const MessageDef& msg = kMessages[View::kId];
+  FieldMask valid = 0;
+  for (int k = 0; k < field_count<View>(); ++k) {
+    S& field = view.*View::kFields[k];
+    field = S(0);
+    if (((wanted >> k) & 1u) == 0) continue;
+    const Decoded<S> d = decode_signal<S>(msg.signals[k], data);
+    if (d.status != SignalStatus::kValid) continue;
+    field = d.value;
+    valid = static_cast<FieldMask>(valid | (1u << k));
+  }
+  return valid;
+}
+
+// Each view: `kId`, the fields in table order, `kFields` in the same order. The field comments
+// name the table's signal.
+#define WL_VIEW_CHECK(View) \
+  static_assert(field_count<View<float>>() == kMessages[View<float>::kId].signal_count, #View " and its message differ")
+
+/// WL_SUSPENSION_A: the tractor's measured suspension deflections (+ = rebound).
+template <typename S>
+struct SuspensionA {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgSuspensionA;
+  S q1_m = S(0);  ///< Q1_FrontLeftDeflection
+  S q2_m = S(0);  ///< Q2_FrontRightDeflection
+  S q3_m = S(0);  ///< Q3_RearLeftDeflection
+  S q4_m = S(0);  ///< Q4_RearRightDeflection
+  static constexpr S SuspensionA::*kFields[] = {&SuspensionA::q1_m, &SuspensionA::q2_m, &SuspensionA::q3_m,
+                                                &SuspensionA::q4_m};
+};
+WL_VIEW_CHECK(SuspensionA);
+
+/// WL_SUSPENSION_B: the semitrailer's deflections, the tractor's heave and roll.
+template <typename S>
+struct SuspensionB {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgSuspensionB;
+  S q5_m = S(0);      ///< Q5_TrailerLeftDeflection
+  S q6_m = S(0);      ///< Q6_TrailerRightDeflection
+  S heave_m = S(0);   ///< Z_TractorHeave, + = up
+  S roll_rad = S(0);  ///< Theta_TractorRoll, + = left side up
+  static constexpr S SuspensionB::*kFields[] = {&SuspensionB::q5_m, &SuspensionB::q6_m, &SuspensionB::heave_m,
+                                                &SuspensionB::roll_rad};
+};
+WL_VIEW_CHECK(SuspensionB);
+
+/// CCVS (J1939-71): the wheel-based vehicle speed.
+template <typename S>
+struct Ccvs {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgCcvs;
+  S speed_kmh = S(0);  ///< WheelBasedVehicleSpeed (SPN 84)
+  static constexpr S Ccvs::*kFields[] = {&Ccvs::speed_kmh};
+};
+WL_VIEW_CHECK(Ccvs);
+
+/// VDC2 (J1939-71): only the lateral acceleration is used.
+template <typename S>
+struct Vdc2 {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgVdc2;
+  S steering_wheel_angle_rad = S(0);  ///< SteeringWheelAngle (SPN 1807)
+  S yaw_rate_radps = S(0);            ///< YawRate (SPN 1808)
+  S lateral_accel_mps2 = S(0);        ///< LateralAcceleration (SPN 1809), + = left
+  S longitudinal_accel_mps2 = S(0);   ///< LongitudinalAcceleration (SPN 1810)
+  static constexpr S Vdc2::*kFields[] = {&Vdc2::steering_wheel_angle_rad, &Vdc2::yaw_rate_radps,
+                                         &Vdc2::lateral_accel_mps2, &Vdc2::longitudinal_accel_mps2};
+};
+WL_VIEW_CHECK(Vdc2);
+
+/// WL_ROAD_PREVIEW: the road elevation of both wheel paths ahead of the front axle.
+template <typename S>
+struct RoadPreview {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRoadPreview;
+  S left_m = S(0);          ///< RoadLeftAhead
+  S right_m = S(0);         ///< RoadRightAhead
+  S sample_counter = S(0);  ///< SampleCounter, 0..kSampleCounterModulo-1 (optional)
+  static constexpr S RoadPreview::*kFields[] = {&RoadPreview::left_m, &RoadPreview::right_m,
+                                                &RoadPreview::sample_counter};
+};
+WL_VIEW_CHECK(RoadPreview);
+
+/// WL_ROAD_WHEEL_A (bench): the road under each tractor wheel.
+template <typename S>
+struct RoadWheelA {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRoadWheelA;
+  S u1_m = S(0);  ///< U1_RoadFrontLeft
+  S u2_m = S(0);  ///< U2_RoadFrontRight
+  S u3_m = S(0);  ///< U3_RoadRearLeft
+  S u4_m = S(0);  ///< U4_RoadRearRight
+  static constexpr S RoadWheelA::*kFields[] = {&RoadWheelA::u1_m, &RoadWheelA::u2_m, &RoadWheelA::u3_m,
+                                               &RoadWheelA::u4_m};
+};
+WL_VIEW_CHECK(RoadWheelA);
+
+/// WL_ROAD_WHEEL_B (bench): the road under each semitrailer wheel.
+template <typename S>
+struct RoadWheelB {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRoadWheelB;
+  S u5_m = S(0);            ///< U5_RoadTrailerLeft
+  S u6_m = S(0);            ///< U6_RoadTrailerRight
+  S sample_counter = S(0);  ///< SampleCounter (optional)
+  static constexpr S RoadWheelB::*kFields[] = {&RoadWheelB::u5_m, &RoadWheelB::u6_m, &RoadWheelB::sample_counter};
+};
+WL_VIEW_CHECK(RoadWheelB);
+
+/// WL_LOADS_A: the tractor's estimated tyre loads.
+template <typename S>
+struct LoadsA {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgLoadsA;
+  S f1_N = S(0);  ///< F1_FrontLeftLoad
+  S f2_N = S(0);  ///< F2_FrontRightLoad
+  S f3_N = S(0);  ///< F3_RearLeftLoad
+  S f4_N = S(0);  ///< F4_RearRightLoad
+  static constexpr S LoadsA::*kFields[] = {&LoadsA::f1_N, &LoadsA::f2_N, &LoadsA::f3_N, &LoadsA::f4_N};
+};
+WL_VIEW_CHECK(LoadsA);
+
+/// WL_LOADS_B: the semitrailer's loads, the vehicle LTR and the sample they answer.
+template <typename S>
+struct LoadsB {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgLoadsB;
+  S f5_N = S(0);             ///< F5_TrailerLeftLoad
+  S f6_N = S(0);             ///< F6_TrailerRightLoad
+  S vehicle_ltr = S(0);      ///< LtrVehicle, (F_right - F_left) / sum
+  S answered_sample = S(0);  ///< AnsweredSample: the SampleCounter these loads are for
+  static constexpr S LoadsB::*kFields[] = {&LoadsB::f5_N, &LoadsB::f6_N, &LoadsB::vehicle_ltr,
+                                           &LoadsB::answered_sample};
+};
+WL_VIEW_CHECK(LoadsB);
+
+/// WL_LTR: the load transfer ratio of each axle and of the vehicle.
+template <typename S>
+struct Ltr {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgLtr;
+  S axle1_ltr = S(0);    ///< LtrAxle1 (tractor front)
+  S axle2_ltr = S(0);    ///< LtrAxle2 (tractor rear)
+  S axle3_ltr = S(0);    ///< LtrAxle3 (semitrailer)
+  S vehicle_ltr = S(0);  ///< LtrVehicleCopy
+  static constexpr S Ltr::*kFields[] = {&Ltr::axle1_ltr, &Ltr::axle2_ltr, &Ltr::axle3_ltr, &Ltr::vehicle_ltr};
+};
+WL_VIEW_CHECK(Ltr);
+
+/// WL_RATES_A (diagnostic): the estimated deflection rates of the tractor's wheels.
+template <typename S>
+struct RatesA {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRatesA;
+  S q1_mps = S(0);  ///< Q1d_FrontLeftRate
+  S q2_mps = S(0);  ///< Q2d_FrontRightRate
+  S q3_mps = S(0);  ///< Q3d_RearLeftRate
+  S q4_mps = S(0);  ///< Q4d_RearRightRate
+  static constexpr S RatesA::*kFields[] = {&RatesA::q1_mps, &RatesA::q2_mps, &RatesA::q3_mps, &RatesA::q4_mps};
+};
+WL_VIEW_CHECK(RatesA);
+
+/// WL_RATES_B (diagnostic): the semitrailer's deflection rates, the tractor's heave and roll rates.
+template <typename S>
+struct RatesB {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRatesB;
+  S q5_mps = S(0);      ///< Q5d_TrailerLeftRate
+  S q6_mps = S(0);      ///< Q6d_TrailerRightRate
+  S heave_mps = S(0);   ///< Zd_TractorHeaveRate
+  S roll_radps = S(0);  ///< Thetad_TractorRollRate
+  static constexpr S RatesB::*kFields[] = {&RatesB::q5_mps, &RatesB::q6_mps, &RatesB::heave_mps,
+                                           &RatesB::roll_radps};
+};
+WL_VIEW_CHECK(RatesB);
+
+/// WL_STATE_A (diagnostic): the estimated deflections of the tractor's wheels.
+template <typename S>
+struct StateA {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgStateA;
+  S q1_m = S(0);  ///< Q1e_FrontLeftDeflection
+  S q2_m = S(0);  ///< Q2e_FrontRightDeflection
+  S q3_m = S(0);  ///< Q3e_RearLeftDeflection
+  S q4_m = S(0);  ///< Q4e_RearRightDeflection
+  static constexpr S StateA::*kFields[] = {&StateA::q1_m, &StateA::q2_m, &StateA::q3_m, &StateA::q4_m};
+};
+WL_VIEW_CHECK(StateA);
+
+/// WL_STATE_B (diagnostic): the semitrailer's estimated deflections, the tractor's heave and roll.
+template <typename S>
+struct StateB {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgStateB;
+  S q5_m = S(0);      ///< Q5e_TrailerLeftDeflection
+  S q6_m = S(0);      ///< Q6e_TrailerRightDeflection
+  S heave_m = S(0);   ///< Ze_TractorHeave
+  S roll_rad = S(0);  ///< Thetae_TractorRoll
+  static constexpr S StateB::*kFields[] = {&StateB::q5_m, &StateB::q6_m, &StateB::heave_m, &StateB::roll_rad};
+};
+WL_VIEW_CHECK(StateB);
+
+/// VW (J1939-71 Vehicle Weight), one frame per axle.
+template <typename S>
+struct VehicleWeight {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgVehicleWeight;
+  S axle_location = S(0);      ///< AxleLocation (SPN 928): axle number (1-based) * 16 + 0xF
+  S axle_weight_kg = S(0);     ///< AxleWeight (SPN 582)
+  S trailer_weight_kg = S(0);  ///< TrailerWeight (SPN 180)
+  S cargo_weight_kg = S(0);    ///< CargoWeight (SPN 181)
+  static constexpr S VehicleWeight::*kFields[] = {&VehicleWeight::axle_location, &VehicleWeight::axle_weight_kg,
+                                                  &VehicleWeight::trailer_weight_kg, &VehicleWeight::cargo_weight_kg};
+};
+WL_VIEW_CHECK(VehicleWeight);
+
+/// The J1939 AxleLocation value of axle `axle_index` (0 = front) weighed as a whole axle.
+constexpr int axle_location_of(int axle_index) { return (axle_index + 1) * 16 + 0xF; }
+/// The axle index (0 = front) an AxleLocation value names; -1 for none.
+constexpr int axle_index_of(int axle_location) { return (axle_location >> 4) - 1; }
+
+/// WL_STATUS: the health of the estimate. Flags are 0 or 1; the counts wrap below the J1939
+/// reserved codes of their width (count_modulo).
+template <typename S>
+struct Status {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgStatus;
+  S observer_converged = S(0);    ///< ObserverConverged
+  S deflection_fresh = S(0);      ///< DeflectionFresh
+  S speed_fresh = S(0);           ///< SpeedFresh
+  S lateral_accel_fresh = S(0);   ///< LateralAccelFresh
+  S road_fresh = S(0);            ///< RoadFresh
+  S loads_valid = S(0);           ///< LoadsValid
+  S road_mode = S(0);             ///< RoadMode: 0 = preview sensor, 1 = per-wheel (bench)
+  S deflection_plausible = S(0);  ///< DeflectionPlausible
+  S rejected_frames = S(0);       ///< RejectedFrames, modulo count_modulo(16)
+  S missed_periods = S(0);        ///< MissedPeriods, modulo count_modulo(16)
+  S sequence_counter = S(0);      ///< SequenceCounter, modulo count_modulo(8)
+  S observer_restarts = S(0);     ///< ObserverRestarts, modulo count_modulo(8)
+  static constexpr S Status::*kFields[] = {
+      &Status::observer_converged, &Status::deflection_fresh, &Status::speed_fresh,
+      &Status::lateral_accel_fresh, &Status::road_fresh, &Status::loads_valid,
+      &Status::road_mode, &Status::deflection_plausible, &Status::rejected_frames,
+      &Status::missed_periods, &Status::sequence_counter, &Status::observer_restarts};
+};
+WL_VIEW_CHECK(Status);
+
+#undef WL_VIEW_CHECK
+
+/// The view of message `Id` (ViewOf<kMsgLtr, float>::type is Ltr<float>).
+template <MessageId Id, typename S>
+struct ViewOf;
+template <typename S> struct ViewOf<kMsgSuspensionA, S> { using type = SuspensionA<S>; };
+template <typename S> struct ViewOf<kMsgSuspensionB, S> { using type = SuspensionB<S>; };
+template <typename S> struct ViewOf<kMsgCcvs, S> { using type = Ccvs<S>; };
+template <typename S> struct ViewOf<kMsgVdc2, S> { using type = Vdc2<S>; };
+template <typename S> struct ViewOf<kMsgRoadPreview, S> { using type = RoadPreview<S>; };
+template <typename S> struct ViewOf<kMsgRoadWheelA, S> { using type = RoadWheelA<S>; };
+template <typename S> struct ViewOf<kMsgRoadWheelB, S> { using type = RoadWheelB<S>; };
+template <typename S> struct ViewOf<kMsgLoadsA, S> { using type = LoadsA<S>; };
+template <typename S> struct ViewOf<kMsgLoadsB, S> { using type = LoadsB<S>; };
+template <typename S> struct ViewOf<kMsgLtr, S> { using type = Ltr<S>; };
+template <typename S> struct ViewOf<kMsgRatesA, S> { using type = RatesA<S>; };
+template <typename S> struct ViewOf<kMsgRatesB, S> { using type = RatesB<S>; };
+template <typename S> struct ViewOf<kMsgStateA, S> { using type = StateA<S>; };
+template <typename S> struct ViewOf<kMsgStateB, S> { using type = StateB<S>; };
+template <typename S> struct ViewOf<kMsgVehicleWeight, S> { using type = VehicleWeight<S>; };
+template <typename S> struct ViewOf<kMsgStatus, S> { using type = Status<S>; };
+
+}  // namespace wheelload::protocol

@@ -1,0 +1,200 @@
+// The parts EcuApp is composed of (firmware/app): the health word, the loop schedule, the
+// sample-counter periods, the stuck-sensor check, the input decoder's filtering, and that the
+// status frame carries the same health bits EcuApp reports.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "wheelload/app/ecu_app.hpp"
+#include "wheelload/app/input_decoder.hpp"
+#include "wheelload/app/input_health.hpp"
+#include "wheelload/app/loop_schedule.hpp"
+#include "wheelload/observer/vehicle_params.hpp"
+#include "wheelload/protocol/messages.hpp"
+
+namespace wa = wheelload::app;
+namespace wh = wheelload::hal;
+namespace wp = wheelload::protocol;
+
+namespace {
+
+/// A bus that hands out queued frames and keeps what is sent.
+class QueueBus : public wh::CanBus {
+ public:
+  wh::CanStatus send(const wh::CanFrame& f) override {
+    sent.push_back(f);
+    return wh::CanStatus::kOk;
+  }
+  wh::CanStatus receive(wh::CanFrame& out) override {
+    if (inbox.empty()) return wh::CanStatus::kEmpty;
+    out = inbox.front();
+    inbox.pop_front();
+    return wh::CanStatus::kOk;
+  }
+  std::deque<wh::CanFrame> inbox;
+  std::vector<wh::CanFrame> sent;
+};
+
+template <class View>
+wh::CanFrame frame_of(const View& v, std::uint8_t source = wp::kMessages[View::kId].default_source) {
+  const wp::MessageDef& m = wp::kMessages[View::kId];
+  wh::CanFrame f;
+  f.id = wp::make_j1939_id(m.priority, m.pgn, source);
+  f.extended = true;
+  f.dlc = m.dlc;
+  wp::encode_view(v, f.data);
+  return f;
+}
+
+}  // namespace
+
+TEST(InputHealth, NamedBitsShareOneWord) {
+  wa::InputHealth h;
+  EXPECT_TRUE(h.deflection_plausible()) << "nothing has been found frozen before the first step";
+  EXPECT_FALSE(h.deflection_fresh() || h.speed_fresh() || h.lateral_fresh() || h.road_fresh() || h.loads_valid() ||
+               h.converged());
+  h.set(wa::InputHealth::kRoadFresh, true);
+  h.set(wa::InputHealth::kConverged, true);
+  EXPECT_TRUE(h.road_fresh());
+  EXPECT_TRUE(h.converged());
+  EXPECT_EQ(h.word, wa::InputHealth::kRoadFresh | wa::InputHealth::kConverged | wa::InputHealth::kDeflectionPlausible);
+  h.set(wa::InputHealth::kDeflectionPlausible, false);
+  EXPECT_FALSE(h.deflection_plausible());
+  EXPECT_TRUE(h.road_fresh()) << "clearing one bit leaves the others";
+}
+
+TEST(InputHealth, FreshMeansReceivedWithinTheTimeout) {
+  EXPECT_FALSE(wa::fresh(wa::kNever, 1000, 5000));
+  EXPECT_TRUE(wa::fresh(4000, 1000, 5000));
+  EXPECT_FALSE(wa::fresh(3999, 1000, 5000));
+}
+
+TEST(StuckDetector, AValueFrozenWhileMovingIsFoundAfterTheTimeout) {
+  wa::StuckDetector<float, 8> d;
+  for (int i = 0; i < 8; ++i) d.note(i, 0.01f * static_cast<float>(i), 0);
+  EXPECT_TRUE(d.plausible(50000, true, 100000));
+  EXPECT_FALSE(d.plausible(100001, true, 100000));
+  // A change restarts that coordinate's clock; the others are still frozen.
+  d.note(3, 0.5f, 100002);
+  EXPECT_FALSE(d.plausible(100003, true, 100000));
+}
+
+TEST(StuckDetector, StandingStillAFrozenValueIsNormal) {
+  wa::StuckDetector<float, 8> d;
+  for (int i = 0; i < 8; ++i) d.note(i, 0.0f, 0);
+  EXPECT_TRUE(d.plausible(500000, false, 100000));
+  // The clock restarted at the stop: the first metres after it do not count the stop.
+  EXPECT_TRUE(d.plausible(550000, true, 100000));
+  EXPECT_FALSE(d.plausible(600001, true, 100000));
+}
+
+TEST(LoopSchedule, CountsThePeriodsReallyElapsed) {
+  wa::LoopSchedule s;
+  std::uint32_t missed = 0;
+  EXPECT_EQ(s.periods_since_last_step(1000000, 1000, missed), 1u) << "the first step is one period";
+  EXPECT_EQ(s.periods_since_last_step(1001100, 1000, missed), 1u) << "jitter counts nothing";
+  EXPECT_EQ(missed, 0u);
+  EXPECT_EQ(s.periods_since_last_step(1004000, 1000, missed), 3u) << "a late step counts every period lost";
+  EXPECT_EQ(missed, 2u);
+  missed = 0;
+  EXPECT_EQ(s.periods_since_last_step(1004100, 1000, missed), 0u) << "a second step in the same period";
+  EXPECT_EQ(s.periods_since_last_step(500, 1000, missed), 1u) << "a clock that went back starts over";
+  EXPECT_EQ(s.periods_since_last_step(500 + 5000000, 1000, missed), wa::LoopSchedule::kMaxPeriodsPerStep);
+}
+
+TEST(LoopSchedule, TheSampleCounterGivesThePeriodsAcrossItsWrap) {
+  std::uint32_t periods = 1, missed = 0;
+  wa::periods_from_sample_counter(1, wp::kSampleCounterModulo - 2, periods, missed);
+  EXPECT_EQ(periods, 3u) << "248 -> 1 is three samples";
+  EXPECT_EQ(missed, 2u);
+  periods = 1;
+  missed = 0;
+  wa::periods_from_sample_counter(100, 10, periods, missed);
+  EXPECT_EQ(periods, 1u) << "90 samples in one period: not trusted";
+  EXPECT_EQ(missed, 0u);
+  wa::periods_from_sample_counter(-1, 10, periods, missed);
+  EXPECT_EQ(periods, 1u) << "no counter: the clock's periods stay";
+}
+
+TEST(InputDecoder, DecodesTheTypedSampleAndCountsWhatItRefuses) {
+  const wa::EcuConfig config = wa::default_ecu_config();
+  wa::InputDecoder<float> dec(config);
+  wa::EcuCounters c;
+  dec.handle(frame_of(wp::SuspensionA<double>{0.01, 0.02, 0.03, 0.04}), 1000, c);
+  EXPECT_FALSE(dec.sample_ready());
+  dec.handle(frame_of(wp::SuspensionB<double>{0.05, 0.06, -0.07, 0.08}), 1000, c);
+  EXPECT_TRUE(dec.sample_ready());
+  EXPECT_NEAR(dec.measured()[wa::InputDecoder<float>::kHeave], -0.07f, 1e-5f);
+  EXPECT_NEAR(dec.measured()[wa::InputDecoder<float>::kRoll], 0.08f, 1e-5f);
+  EXPECT_NEAR(dec.measured()[5], 0.06f, 1e-5f);
+  EXPECT_TRUE(dec.deflection_fresh(1000 + config.deflection_timeout_us));
+  EXPECT_FALSE(dec.deflection_fresh(1001 + config.deflection_timeout_us));
+
+  dec.handle(frame_of(wp::Ccvs<double>{72.0}), 2000, c);
+  EXPECT_NEAR(dec.speed_mps(), 20.0f, 1e-3f);
+  // A frame from a source not on the allow-list, and one with a value out of range.
+  dec.handle(frame_of(wp::Ccvs<double>{36.0}, 0x77), 2000, c);
+  EXPECT_EQ(c.rejected_source, 1u);
+  wh::CanFrame bad = frame_of(wp::SuspensionA<double>{0.01, 0.02, 0.03, 0.04});
+  wp::insert_raw(bad.data, 16, 16, wp::error_raw(16));
+  dec.handle(bad, 3000, c);
+  EXPECT_EQ(c.rejected_value, 1u);
+  EXPECT_NEAR(dec.measured()[1], 0.02f, 1e-5f) << "a rejected frame changes no value";
+  EXPECT_NEAR(dec.speed_mps(), 20.0f, 1e-3f);
+  EXPECT_EQ(c.frames_received, 5u);
+
+  dec.begin_step();
+  EXPECT_FALSE(dec.sample_ready());
+}
+
+TEST(InputDecoder, ARepeatedRoadSampleIsStale) {
+  const wa::EcuConfig config = wa::default_ecu_config();
+  wa::InputDecoder<float> dec(config);
+  wa::EcuCounters c;
+  dec.handle(frame_of(wp::RoadPreview<double>{0.01, 0.02, 7.0}), 1000, c);
+  EXPECT_EQ(dec.pending_counter(), 7);
+  float l = 0, r = 0;
+  EXPECT_TRUE(dec.take_preview(l, r));
+  EXPECT_FALSE(dec.take_preview(l, r)) << "a sample is handed over once";
+  dec.handle(frame_of(wp::RoadPreview<double>{0.05, 0.05, 7.0}), 2000, c);
+  EXPECT_EQ(c.stale_frames, 1u);
+  EXPECT_FALSE(dec.take_preview(l, r));
+  dec.handle(frame_of(wp::RoadPreview<double>{0.05, 0.05, 8.0}), 3000, c);
+  EXPECT_TRUE(dec.take_preview(l, r));
+  EXPECT_NEAR(l, 0.05f, 1e-5f);
+}
+
+TEST(EcuApp, TheStatusFrameCarriesTheHealthBits) {
+  QueueBus bus;
+  wa::EcuApp<float> app(wa::default_ecu_config(), wheelload::observer::reference_vehicle(), bus);
+  // Deflections and speed, no road: not valid, and the status frame says why.
+  for (std::uint64_t t = 0; t < 120000; t += 1000) {
+    bus.inbox.push_back(frame_of(wp::SuspensionA<double>{0.001 * static_cast<double>(t % 7), 0, 0, 0}));
+    bus.inbox.push_back(frame_of(wp::SuspensionB<double>{0, 0.001 * static_cast<double>(t % 5), 0, 0}));
+    if (t % 100000 == 0) bus.inbox.push_back(frame_of(wp::Ccvs<double>{10.0}));
+    app.tick(t);
+  }
+  const wa::InputHealth h = app.health();
+  EXPECT_TRUE(h.deflection_fresh());
+  EXPECT_TRUE(h.speed_fresh());
+  EXPECT_FALSE(h.road_fresh());
+  EXPECT_FALSE(h.loads_valid());
+  EXPECT_EQ(app.loads_valid(), h.loads_valid());
+  EXPECT_EQ(app.deflection_plausible(), h.deflection_plausible());
+  const wh::CanFrame* status = nullptr;
+  for (const wh::CanFrame& f : bus.sent) {
+    if (wp::pgn_of(f.id) == wp::kMessages[wp::kMsgStatus].pgn) status = &f;
+  }
+  ASSERT_NE(status, nullptr);
+  wp::Status<float> s;
+  ASSERT_TRUE(wp::all_valid(s, wp::decode_view(status->data, s)));
+  EXPECT_EQ(s.deflection_fresh, h.deflection_fresh() ? 1.0f : 0.0f);
+  EXPECT_EQ(s.speed_fresh, h.speed_fresh() ? 1.0f : 0.0f);
+  EXPECT_EQ(s.lateral_accel_fresh, h.lateral_fresh() ? 1.0f : 0.0f);
+  EXPECT_EQ(s.road_fresh, h.road_fresh() ? 1.0f : 0.0f);
+  EXPECT_EQ(s.loads_valid, h.loads_valid() ? 1.0f : 0.0f);
+  EXPECT_EQ(s.deflection_plausible, h.deflection_plausible() ? 1.0f : 0.0f);
+  EXPECT_EQ(s.observer_converged, h.converged() ? 1.0f : 0.0f);
+}
