@@ -50,7 +50,8 @@ using Model = typename App::Model;
 
 /// A load frame may differ from the host's by at most this share of the static wheel load.
 constexpr float kMaxLoadErrorPct = 0.1f;
-/// Repetitions of the observer step for its instruction count (facts.md: time many, divide).
+/// Repetitions of the observer step for its instruction count: one step is too short to count
+/// alone against the timer read around it, so time many and divide.
 constexpr std::uint32_t kStepRepetitions = 5000;
 /// Frames the software TX queue holds: the largest burst (11 frames every 100 ms) plus margin.
 constexpr std::size_t kTxQueueDepth = 16;

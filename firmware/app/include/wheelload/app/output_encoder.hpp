@@ -136,12 +136,19 @@ class OutputEncoder {
 
   template <class View>
   void send(const View& v, protocol::FieldMask available, EcuCounters& counters) {
+    S values[protocol::field_count<View>()];
+    bool avail[protocol::field_count<View>()];
+    protocol::view_values(v, available, values, avail);
+    send_values(View::kId, values, avail, counters);
+  }
+  // One copy of the frame assembly for every message (not one per view: flash on the MCU).
+  void send_values(protocol::MessageId id, const S* values, const bool* available, EcuCounters& counters) {
     hal::CanFrame f;
-    const protocol::MessageDef& msg = protocol::kMessages[View::kId];
+    const protocol::MessageDef& msg = protocol::kMessages[id];
     f.id = protocol::make_j1939_id(msg.priority, msg.pgn, config_.own_source);
     f.extended = true;
     f.dlc = msg.dlc;
-    protocol::encode_view(v, f.data, available);
+    protocol::encode_message(msg, values, available, f.data);
     if (bus_.send(f) == hal::CanStatus::kOk) ++counters.frames_sent;
     else ++counters.send_failures;
   }

@@ -57,19 +57,41 @@ constexpr bool all_valid(const View&, FieldMask valid, FieldMask wanted = kAllFi
   return (valid & w) == w;
 }
 
+/// The fields of `view` as values in table order, with `available` as flags: what
+/// encode_message takes.
+template <class View>
+void view_values(const View& view, FieldMask available, typename View::Scalar* values, bool* avail) {
+  for (int k = 0; k < field_count<View>(); ++k) {
+    values[k] = view.*View::kFields[k];
+    avail[k] = ((available >> k) & 1u) != 0;
+  }
+}
+
 /// Fills a frame's 8 data bytes from `view` (encode_message): fields outside `available` are
 /// sent as J1939 "not available", a non-finite or out-of-range field as the error code.
 template <class View>
 void encode_view(const View& view, std::uint8_t* data, FieldMask available = kAllFields) {
-  using S = typename View::Scalar;
-  constexpr int n = field_count<View>();
-  S values[n];
-  bool avail[n];
-  for (int k = 0; k < n; ++k) {
-    values[k] = view.*View::kFields[k];
-    avail[k] = ((available >> k) & 1u) != 0;
-  }
+  typename View::Scalar values[field_count<View>()];
+  bool avail[field_count<View>()];
+  view_values(view, available, values, avail);
   encode_message(kMessages[View::kId], values, avail, data);
+}
+
+/// Decodes the signals of `wanted` of message `msg` into values[0..signal_count-1] (0 where not
+/// valid or not wanted); returns the mask of the valid ones. decode_view's work, shared by all
+/// views of one scalar type.
+template <typename S>
+FieldMask decode_fields(const MessageDef& msg, const std::uint8_t* data, FieldMask wanted, S* values) {
+  FieldMask valid = 0;
+  for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
+    values[k] = S(0);
+    if (((wanted >> k) & 1u) == 0) continue;
+    const Decoded<S> d = decode_signal<S>(msg.signals[k], data);
+    if (d.status != SignalStatus::kValid) continue;
+    values[k] = d.value;
+    valid = static_cast<FieldMask>(valid | (1u << k));
+  }
+  return valid;
 }
 
 /// Decodes the fields of `wanted` (default: all) of a frame's data into `view`; returns the mask
@@ -77,18 +99,9 @@ void encode_view(const View& view, std::uint8_t* data, FieldMask available = kAl
 /// decides which fields it needs (all_valid), so a partly valid frame is never half used.
 template <class View>
 FieldMask decode_view(const std::uint8_t* data, View& view, FieldMask wanted = kAllFields) {
-  using S = typename View::Scalar;
-  const MessageDef& msg = kMessages[View::kId];
-  FieldMask valid = 0;
-  for (int k = 0; k < field_count<View>(); ++k) {
-    S& field = view.*View::kFields[k];
-    field = S(0);
-    if (((wanted >> k) & 1u) == 0) continue;
-    const Decoded<S> d = decode_signal<S>(msg.signals[k], data);
-    if (d.status != SignalStatus::kValid) continue;
-    field = d.value;
-    valid = static_cast<FieldMask>(valid | (1u << k));
-  }
+  typename View::Scalar values[field_count<View>()];
+  const FieldMask valid = decode_fields(kMessages[View::kId], data, wanted, values);
+  for (int k = 0; k < field_count<View>(); ++k) view.*View::kFields[k] = values[k];
   return valid;
 }
 
