@@ -243,18 +243,20 @@ class InputDecoder {
     return false;
   }
 
-  const EcuConfig& config_;
+  // Most aligned members first (Eigen's 16-byte vector, then 8-byte times): less padding on a
+  // 32-bit MCU.
   Vector y_ = Vector::Zero();
   std::uint64_t susp_a_rx_ = kNever, susp_b_rx_ = kNever, speed_rx_ = kNever, lateral_rx_ = kNever;
   std::uint64_t preview_rx_ = kNever, road_a_rx_ = kNever, road_b_rx_ = kNever;
-  bool got_a_since_step_ = false, got_b_since_step_ = false;
+  StuckDetector<S, kMeasuredCount> stuck_;
+  S wheel_road_m_[observer::kWheelCount] = {};
   S speed_mps_ = S(0), lateral_accel_mps2_ = S(0);
   S preview_left_m_ = S(0), preview_right_m_ = S(0);
-  bool preview_pending_ = false;
+  const EcuConfig& config_;
   std::int16_t pending_counter_ = -1;
   std::int16_t road_counter_ = -1;  ///< the newest road frame's sample counter (-1: none yet)
-  S wheel_road_m_[observer::kWheelCount] = {};
-  StuckDetector<S, kMeasuredCount> stuck_;
+  bool got_a_since_step_ = false, got_b_since_step_ = false;
+  bool preview_pending_ = false;
 };
 
 }  // namespace wheelload::app

@@ -80,8 +80,8 @@ class StuckDetector {
   }
 
  private:
-  S last_[kCount] = {};
   std::uint64_t changed_us_[kCount];
+  S last_[kCount] = {};
 };
 
 }  // namespace wheelload::app

@@ -55,9 +55,9 @@ class LoopSchedule {
   }
 
  private:
-  bool have_stepped_ = false;
   std::uint64_t schedule_us_ = 0;  ///< when this step was due on the schedule
   std::int32_t phase_weight_ = 1;  ///< steps averaged into the schedule's phase (up to 64)
+  bool have_stepped_ = false;
 };
 
 /// In the sensor-synchronous loop the sensor's clock is the step's: with a sample counter in
