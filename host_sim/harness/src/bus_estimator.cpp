@@ -93,7 +93,7 @@ class RemoteEcuEstimator final : public Estimator {
       if (st == hal::CanStatus::kOk) {
         const MessageId id = absorb_ecu_frame(f, report_);
         // Only the answer to this very sample ends the wait (an older one may still be queued).
-        if (output_due && id == protocol::kMsgLoadsB && report_.answered_sample == static_cast<int>(now.step % 250) &&
+        if (output_due && id == protocol::kMsgLoadsB && report_.answered_sample == static_cast<int>(now.step % protocol::kSampleCounterModulo) &&
             got_rest_of_burst())
           break;
         continue;
@@ -105,7 +105,7 @@ class RemoteEcuEstimator final : public Estimator {
       }
       std::this_thread::yield();
     }
-    const bool answered = report_.load_frames != before && report_.answered_sample == static_cast<int>(now.step % 250);
+    const bool answered = report_.load_frames != before && report_.answered_sample == static_cast<int>(now.step % protocol::kSampleCounterModulo);
     return estimate_from_report(report_, answered);
   }
   void update(const SensorSample&, double) override {}

@@ -10,8 +10,8 @@ namespace wheelload::harness {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// SampleCounter range (protocol_table.hpp, WL_SAMPLE_COUNTER): 0..249.
-constexpr long long kCounterModulo = 250;
+// SampleCounter range: 0 .. kSampleCounterModulo - 1 (protocol_table.hpp).
+constexpr long long kCounterModulo = protocol::kSampleCounterModulo;  // the table's one definition
 }  // namespace
 
 SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
