@@ -24,7 +24,7 @@ add_executable(protocol_encode_samples encode_samples.cpp)
 target_link_libraries(protocol_encode_samples PRIVATE wheelload::protocol wheelload::host_common)
 wheelload_warnings(protocol_encode_samples)
 
-# canmatrix (python3-canmatrix) is packaged for Debian's interpreter only (facts.md section 4):
+# canmatrix (python3-canmatrix) is packaged for Debian's interpreter only, /usr/bin/python3 (the python3 first on PATH here may be another one):
 # not the python3 on PATH.
 set(WHEELLOAD_DEBIAN_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3, which has python3-canmatrix")
 set(samples ${CMAKE_CURRENT_BINARY_DIR}/samples)

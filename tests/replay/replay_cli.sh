@@ -24,7 +24,7 @@
 #   version         --version and --help, with the exit-status scheme
 set -uo pipefail
 case_name="$1"; sim="$2"; replay="$3"; src="$4"; out="$5"
-py=/usr/bin/python3   # Debian's interpreter, which has python3-canmatrix (facts.md section 4)
+py=/usr/bin/python3   # Debian's interpreter, which has python3-canmatrix (not the python3 first on PATH)
 dbc="$src/firmware/protocol/wheelload.dbc"
 decode="$src/tests/protocol/dbc_decode.py"
 data="$src/tests/replay/data"
