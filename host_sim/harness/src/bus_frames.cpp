@@ -13,16 +13,22 @@ namespace wheelload::harness {
 
 using namespace wheelload::protocol;
 
+hal::CanFrame frame_header(MessageId id, int source) {
+  const MessageDef& m = kMessages[id];
+  hal::CanFrame f;
+  f.id = make_j1939_id(m.priority, m.pgn, static_cast<std::uint8_t>(source < 0 ? m.default_source : source));
+  f.extended = true;
+  f.dlc = m.dlc;
+  return f;
+}
+
 hal::CanFrame make_frame(MessageId id, SignalValues values, int source) {
   const MessageDef& m = kMessages[id];
   if (values.size < static_cast<std::size_t>(m.signal_count)) {
     throw std::invalid_argument(std::string("make_frame: ") + m.name + " has " + std::to_string(m.signal_count) +
                                 " signals, " + std::to_string(values.size) + " values given");
   }
-  hal::CanFrame f;
-  f.id = make_j1939_id(m.priority, m.pgn, static_cast<std::uint8_t>(source < 0 ? m.default_source : source));
-  f.extended = true;
-  f.dlc = m.dlc;
+  hal::CanFrame f = frame_header(id, source);
   bool avail[16];
   for (int k = 0; k < m.signal_count; ++k) avail[k] = std::isfinite(values.data[k]);
   encode_message(m, values.data, avail, f.data);

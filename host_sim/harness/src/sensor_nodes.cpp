@@ -3,6 +3,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "wheelload/harness/bus_frames.hpp"
 
@@ -22,36 +23,34 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
     throw std::invalid_argument("sensor_frames: source address " + std::to_string(o.source) + " is not -1 (default) or 0..253");
   }
   SensorFrames out;
-  const auto put = [&](protocol::MessageId id, SignalValues v) {
-    out.frame[out.count] = make_frame(id, v, o.source);
-    out.message[out.count] = id;
+  const auto put = [&](const auto& view) {
+    out.frame[out.count] = make_frame(view, o.source);
+    out.message[out.count] = std::decay_t<decltype(view)>::kId;
     ++out.count;
   };
   const long long n = (s.step + o.sample_counter_phase) % kCounterModulo;
   const double counter = o.sample_counter ? static_cast<double>(n < 0 ? n + kCounterModulo : n) : kNaN;
 
   if (o.speed && s.step % (10 * o.steps_per_10ms) == 0) {
-    const double v[1] = {s.speed_mps * 3.6};
-    put(protocol::kMsgCcvs, v);
+    protocol::Ccvs<double> v;
+    v.speed_kmh = s.speed_mps * 3.6;
+    put(v);
   }
   if (o.lateral && s.step % o.steps_per_10ms == 0) {
-    const double v[4] = {kNaN, kNaN, s.lateral_accel_mps2, kNaN};
-    put(protocol::kMsgVdc2, v);
+    protocol::Vdc2<double> v;  // only the lateral acceleration: the rest not available
+    v.steering_wheel_angle_rad = v.yaw_rate_radps = v.longitudinal_accel_mps2 = kNaN;
+    v.lateral_accel_mps2 = s.lateral_accel_mps2;
+    put(v);
   }
   if (o.road == RoadFrames::kPreview) {
-    const double v[3] = {s.preview_left_m, s.preview_right_m, counter};
-    put(protocol::kMsgRoadPreview, v);
+    put(protocol::RoadPreview<double>{s.preview_left_m, s.preview_right_m, counter});
   } else if (o.road == RoadFrames::kPerWheel) {
-    const double a[4] = {s.road_m[0], s.road_m[1], s.road_m[2], s.road_m[3]};
-    const double b[3] = {s.road_m[4], s.road_m[5], counter};
-    put(protocol::kMsgRoadWheelA, a);
-    put(protocol::kMsgRoadWheelB, b);
+    put(protocol::RoadWheelA<double>{s.road_m[0], s.road_m[1], s.road_m[2], s.road_m[3]});
+    put(protocol::RoadWheelB<double>{s.road_m[4], s.road_m[5], counter});
   }
   if (o.suspension) {
-    const double a[4] = {s.y[0], s.y[1], s.y[2], s.y[3]};
-    const double b[4] = {s.y[4], s.y[5], s.y[6], s.y[7]};
-    put(protocol::kMsgSuspensionA, a);
-    put(protocol::kMsgSuspensionB, b);
+    put(protocol::SuspensionA<double>{s.y[0], s.y[1], s.y[2], s.y[3]});
+    put(protocol::SuspensionB<double>{s.y[4], s.y[5], s.y[6], s.y[7]});
   }
   return out;
 }

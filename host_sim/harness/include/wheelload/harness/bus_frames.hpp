@@ -3,10 +3,12 @@
 /// and the decoding of what the wheelload ECU sends back. Uses the same protocol table and
 /// codec as the firmware (firmware/protocol).
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
 #include "wheelload/hal/can_bus.hpp"
+#include "wheelload/protocol/messages.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
 namespace wheelload::harness {
@@ -27,6 +29,26 @@ struct SignalValues {
 /// `source` is given. Throws std::invalid_argument when `values` holds fewer values than the
 /// message has signals (a shorter array used to be read past its end).
 hal::CanFrame make_frame(protocol::MessageId id, SignalValues values, int source = -1);
+
+/// An extended frame of message `id` with the table's priority, PGN and DLC, from its default
+/// source address unless `source` (0..253) is given; data all zero.
+hal::CanFrame frame_header(protocol::MessageId id, int source = -1);
+
+/// A frame carrying a typed message view (protocol/messages.hpp): its named fields go into
+/// their signals through the table; a non-finite field is sent as "not available". What the
+/// truck's sensor nodes use (sensor_nodes.hpp), so no caller orders values by hand.
+template <class View>
+hal::CanFrame make_frame(const View& view, int source = -1) {
+  hal::CanFrame f = frame_header(View::kId, source);
+  protocol::FieldMask available = 0;
+  for (int k = 0; k < protocol::field_count<View>(); ++k) {
+    if (std::isfinite(static_cast<double>(view.*View::kFields[k]))) {
+      available = static_cast<protocol::FieldMask>(available | (1u << k));
+    }
+  }
+  protocol::encode_view(view, f.data, available);
+  return f;
+}
 
 /// What the ECU last reported, decoded from its frames.
 struct EcuReport {
