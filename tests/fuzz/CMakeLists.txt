@@ -57,13 +57,13 @@ endfunction()
 wheelload_add_fuzzer(NAME codec MAX_LEN 128
   SOURCES ${src}/host_sim/harness/src/bus_frames.cpp
   INCLUDES ${src}/host_sim/harness/include
-  LIBS wheelload::protocol wheelload::hal)
+  LIBS wheelload::protocol wheelload::observer wheelload::hal)
 
 # One candump -l line, and a whole log through CandumpLogReader and ReplayCanBus.
 wheelload_add_fuzzer(NAME candump MAX_LEN 1024
   SOURCES ${src}/hal/candump_log/candump_line.cpp ${src}/hal/candump_log/candump_log_reader.cpp
           ${src}/hal/candump_log/replay_can_bus.cpp
-  INCLUDES ${src}/hal/candump_log/include
+  INCLUDES ${src}/hal/candump_log/include ${src}/host_sim/common/include
   LIBS wheelload::hal)
 
 # read_profile_csv (the road library).

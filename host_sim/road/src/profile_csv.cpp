@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "road_internal.hpp"
+#include "wheelload/common/text.hpp"
 #include "wheelload/road/road_profile.hpp"
 
 namespace wheelload::road {
@@ -72,7 +73,8 @@ class CsvContext {
   /// Whole-field number: from_chars is locale-independent and reports how much it consumed,
   /// so "1.5abc" or "1,5" is an error rather than a silent 1.5 (as with atof).
   double parse_number(std::size_t line, const char* column, std::string_view text) const {
-    const std::string quoted = "'" + std::string(text) + "'";
+    // Cut and escaped: a field of a corrupt file may be megabytes of binary.
+    const std::string quoted = "'" + common::printable_excerpt(text) + "'";
     const std::string where = std::string("column '") + column + "': ";
     if (text.empty()) fail(line, where + "empty value");
     std::string_view digits = text;
