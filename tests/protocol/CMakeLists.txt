@@ -60,8 +60,11 @@ add_test(NAME protocol_wheelload_dbc_cli
 
 set_tests_properties(protocol_dbc_current protocol_docs_current protocol_encode_samples
   protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown protocol_dbc_decode_strict_fails_on_unknown
-  protocol_dbc_decode_malformed protocol_wheelload_dbc_cli
+  protocol_dbc_decode_malformed
   PROPERTIES LABELS protocol TIMEOUT 60)
+# A shell script that starts wheelload-dbc itself: a command-line test (label cli), which the
+# aarch64 cross build does not run (scripts/build-aarch64.sh: no binfmt_misc in containers).
+set_tests_properties(protocol_wheelload_dbc_cli PROPERTIES LABELS cli TIMEOUT 60)
 set_tests_properties(protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_unknown
   protocol_dbc_decode_strict_fails_on_unknown PROPERTIES FIXTURES_REQUIRED protocol_samples)
 # It starts Python some 36 times (about 15 s): slow.
