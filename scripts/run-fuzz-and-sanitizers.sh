@@ -43,7 +43,7 @@ for t in json.load(sys.stdin).get("tests", []):
             names.add(os.path.basename(word))
 print("\n".join(sorted(names)))' "$asan_dir")
 needed+=$'\n'$(grep -E '^test_' <<< "$available" || true)
-needed+=$'\n'"wheelload-sim wheelload-replay wheelload-dbc wheelload-selftest-vectors protocol_encode_samples"
+needed+=$'\n'"wheelload-sim wheelload-replay wheelload-dbc wheelload-selftest-vectors wheelload-bench protocol_encode_samples"
 targets=()
 for t in $(tr ' ' '\n' <<< "$needed" | sort -u); do
   if grep -qx "$t" <<< "$available"; then targets+=("$t"); fi

@@ -12,3 +12,7 @@ if(TARGET wheelload-ecu)
   add_test(NAME cli_ecu_options COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/ecu_cli.sh $<TARGET_FILE:wheelload-ecu>)
   set_tests_properties(cli_ecu_options PROPERTIES LABELS cli TIMEOUT 60)
 endif()
+# The streaming test measures peak RSS, which means nothing under ASan's shadow memory.
+if(WHEELLOAD_SANITIZE)
+  set_tests_properties(cli_sim_streams-timeseries PROPERTIES ENVIRONMENT WHEELLOAD_SANITIZED=1)
+endif()

@@ -251,7 +251,10 @@ PY
     # does not grow with the duration (a 600 s run held 180 MB of rows)
     "$sim" --duration 0.5 --out "$work/out" --quiet || fail "first run failed"
     cp "$work/out/timeseries.csv" "$work/old.csv"
-    "$sim" --duration 300 --out "$work/out" --quiet & pid=$!
+    # Under ASan + UBSan (WHEELLOAD_SANITIZED, set by tests/cli/CMakeLists.txt) the run is 10x
+    # slower and the allocator's shadow and quarantine make RSS meaningless: a shorter run, no RSS.
+    long_s=300; [ -n "${WHEELLOAD_SANITIZED:-}" ] && long_s=60
+    "$sim" --duration $long_s --out "$work/out" --quiet & pid=$!
     grew=0
     for _ in $(seq 1 200); do
       sleep 0.05
@@ -267,8 +270,8 @@ PY
     wait $pid || fail "long run failed"
     [ $grew -eq 1 ] || fail "no timeseries.csv.partial growing during the run"
     [ -e "$work/out/timeseries.csv.partial" ] && fail "partial file left after a good run"
-    [ "$(tail -n +2 "$work/out/timeseries.csv" | wc -l)" -eq 30001 ] || fail "rows: $(wc -l < "$work/out/timeseries.csv")"
-    if [ -x /usr/bin/time ]; then
+    [ "$(tail -n +2 "$work/out/timeseries.csv" | wc -l)" -eq $((long_s * 100 + 1)) ] || fail "rows: $(wc -l < "$work/out/timeseries.csv")"
+    if [ -x /usr/bin/time ] && [ -z "${WHEELLOAD_SANITIZED:-}" ]; then
       /usr/bin/time -f '%M' -o "$work/rss" "$sim" --duration 300 --out "$work/out2" --quiet || fail "measured run failed"
       rss_kb=$(tail -1 "$work/rss")
       [ "$rss_kb" -lt 60000 ] || fail "peak RSS of a 300 s run is $rss_kb kB (rows held in memory?)"
