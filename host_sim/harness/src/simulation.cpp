@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -17,6 +18,8 @@
 #include "wheelload/common/rng.hpp"
 #include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/truck_sensors.hpp"
+#include "wheelload/observer/pitch_estimator.hpp"
+#include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/plant/plant.hpp"
 #include "wheelload/plant/truck_plant.hpp"
@@ -96,6 +99,71 @@ class ObserverEstimator final : public Estimator {
   Model model_;
   observer::SlidingModeObserver<Model> smo_;
   scenario::ObserverSpec spec_;
+};
+
+// ---------------------------------------------------------------- the in-process pitch estimators
+// The estimators on the model with pitch (observer/pitch_estimator.hpp) fed the truck's own
+// sensor set directly (no frames): the EKF ("pitch-ekf") or the sliding-mode form ("pitch-smo").
+class PitchEstimatorAdapter final : public Estimator {
+  using Est = observer::PitchEstimator<double>;
+
+ public:
+  PitchEstimatorAdapter(const scenario::Scenario& s, const observer::VehicleParams& p)
+      : est_(p, {}, {}, tuning(s)), smo_(s.observer.model == "pitch-smo") {
+    if (!est_.design_ok()) throw std::runtime_error("pitch estimator: the Riccati design did not converge");
+  }
+
+  std::string name() const override { return smo_ ? "pitch-smo" : "pitch-ekf"; }
+  void start(const SensorSample&) override { est_.reset(); }
+
+  Estimate estimate(const SensorSample&) override {
+    Estimate e;
+    e.loads = est_.loads();
+    return e;
+  }
+
+  void update(const SensorSample& now, double) override {
+    Est::Input u;
+    for (int i = 0; i < kWheelCount; ++i) {
+      u[i] = now.group_road_m[i];
+      u[6 + i] = now.group_road_rate_mps[i];
+    }
+    u[12] = now.lateral_accel_mps2;
+    // The IMU's x specific force is the path's plus g times the body's pitch (nose down tilts it).
+    u[13] = now.truck.tractor_imu.accel_x_mps2 + 9.80665 * est_.state()[observer::pitch_coord::kTractorPitch];
+    est_.predict(u);
+    ++tick_;
+    if (!now.has_truck || tick_ % 10 != 0) return;
+    Est::Meas y = Est::Meas::Zero(), w;
+    double rh[observer::kRideHeightCount];
+    for (int i = 0; i < observer::kRideHeightCount; ++i) rh[i] = now.truck.ride_height_m[i];
+    est_.lump_ride_heights(rh, y);
+    y[observer::pitch_meas::kTractorRollRate] = now.truck.tractor_imu.roll_rate_radps;
+    y[observer::pitch_meas::kTractorPitchRate] = now.truck.tractor_imu.pitch_rate_radps;
+    y[observer::pitch_meas::kTractorVertical] = now.truck.tractor_imu.accel_z_mps2 - 9.80665;
+    y[observer::pitch_meas::kTrailerRollRate] = now.truck.semitrailer_imu.roll_rate_radps;
+    y[observer::pitch_meas::kTrailerPitchRate] = now.truck.semitrailer_imu.pitch_rate_radps;
+    y[observer::pitch_meas::kTrailerVertical] = now.truck.semitrailer_imu.accel_z_mps2 - 9.80665;
+    est_.correct(Est::kRideHeights, y, w);
+    est_.correct(Est::kTractorImu, y, w);
+    if (now.truck.has_semitrailer_imu) est_.correct(Est::kTrailerImu, y, w);
+  }
+
+ private:
+  static observer::PitchEstimatorTuning tuning(const scenario::Scenario& s) {
+    observer::PitchEstimatorTuning t;
+    t.tick_s = 1.0 / s.observer.rate_hz;
+    t.semitrailer_imu = s.sensors.truck.semitrailer_imu;
+    t.correction = s.observer.model == "pitch-smo" ? observer::PitchCorrection::kSlidingMode : observer::PitchCorrection::kKalman;
+    if (const char* e = std::getenv("WL_TUNE")) {  // prototype hook: "heave angle wheel"
+      std::sscanf(e, "%lf %lf %lf", &t.body_heave_psd, &t.body_angle_psd, &t.wheel_psd);
+    }
+    return t;
+  }
+
+  Est est_;
+  bool smo_;
+  long long tick_ = 0;
 };
 
 // ---------------------------------------------------------------- sensors
@@ -304,6 +372,7 @@ observer::VehicleParams plant_parameters(const scenario::Scenario& s, const obse
 
 std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, const observer::VehicleParams& p) {
   if (s.observer.model == "10dof") return std::make_unique<ObserverEstimator<2>>(s, p);
+  if (s.observer.model == "pitch-ekf" || s.observer.model == "pitch-smo") return std::make_unique<PitchEstimatorAdapter>(s, p);
   return std::make_unique<ObserverEstimator<1>>(s, p);
 }
 
@@ -394,6 +463,23 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     sample.road_m = in.road_m;
     sample.road_rate_mps = (inputs_at(t + 0.5 * dt).road_m - inputs_at(t - 0.5 * dt).road_m) / dt;
     sample.speed_mps = scenario::speed_mps(s.speed, t);
+    {
+      // The road under each lumped wheel station as the mean of its real axles' (diagnostic, for
+      // the in-process pitch estimators; the firmware forms it from the preview sensor).
+      const observer::TruckSensorGeometry geo;
+      const double xd = scenario::distance_m(s.speed, t), v = scenario::speed_mps(s.speed, t);
+      sample.group_road_m.setZero();
+      sample.group_road_rate_mps.setZero();
+      for (int a = 0; a < observer::kRealAxleCount; ++a) {
+        const int j = observer::group_of_real_axle(geo, a);
+        const road::TrackSample r = profile.at(xd + p.axle[j].x_m + geo.axle_offset_m[a]);
+        const double n = geo.axles_in_group[j];
+        sample.group_road_m[2 * j] += r.left_m / n;
+        sample.group_road_m[2 * j + 1] += r.right_m / n;
+        sample.group_road_rate_mps[2 * j] += r.left_slope * v / n;
+        sample.group_road_rate_mps[2 * j + 1] += r.right_slope * v / n;
+      }
+    }
     if (truck_sensors && truth_now.has_truck) {
       sample.truck = truck_sensors->update(t, truth_now.truck, truck_kinematics(sample, in.lateral_accel_mps2, p.axle[0].x_m - p.axle[1].x_m));
       sample.has_truck = true;

@@ -255,7 +255,7 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
     ob.bandwidth_hz = o.number("bandwidth_hz", ob.bandwidth_hz, 0.1, 1000.0);
     ob.damping = o.number("damping", ob.damping, 0.05, 10.0);
     ob.switching = o.text("switching", ob.switching, {"saturation", "sign"});
-    ob.model = o.text("model", ob.model, {"8dof", "10dof"});
+    ob.model = o.text("model", ob.model, {"8dof", "10dof", "pitch-ekf", "pitch-smo"});
     ob.initial_deflection_error_m = o.number("initial_deflection_error_m", ob.initial_deflection_error_m, -0.2, 0.2);
     ob.initial_heave_error_m = o.number("initial_heave_error_m", ob.initial_heave_error_m, -0.2, 0.2);
     ob.initial_roll_error_rad = o.number("initial_roll_error_rad", ob.initial_roll_error_rad, -0.2, 0.2);

@@ -9,6 +9,8 @@ namespace wheelload::observer {
 template <typename S>
 struct LoadEstimate {
   WheelVector<S> load_N = WheelVector<S>::Zero();  ///< F_ni, >= 0, seed's wheel order
+  /// One-sigma error band of each wheel's load (N, >= 0); 0 = no band reported.
+  WheelVector<S> load_sigma_N = WheelVector<S>::Zero();
   S axle_ltr[kAxleCount] = {S(0), S(0), S(0)};
   S vehicle_ltr = S(0);
 };

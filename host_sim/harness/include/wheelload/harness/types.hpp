@@ -30,6 +30,10 @@ struct SensorSample {
   /// (the profile ahead of each axle is known before the axle reaches it).
   WheelVector<double> road_rate_mps = WheelVector<double>::Zero();
   double lateral_accel_mps2 = 0.0;             ///< measured
+  /// The road under each lumped wheel station as the mean over its group's real axles, and its
+  /// rate (the truck plant's road; the in-process pitch estimators take it).
+  WheelVector<double> group_road_m = WheelVector<double>::Zero();
+  WheelVector<double> group_road_rate_mps = WheelVector<double>::Zero();
   double speed_mps = 0.0;
   /// Road elevation at the preview sensor, kPreviewDistance_m ahead of the front axle.
   double preview_left_m = 0.0;

@@ -1,0 +1,506 @@
+#pragma once
+/// Wheel-load estimators on the model with pitch (generated/pitch_model.hpp) from the sensors a
+/// truck has (docs/sensors.md): twelve ride heights, the tractor IMU's roll and pitch rates and
+/// vertical specific force, optionally the semitrailer IMU's; the road under each wheel and the
+/// path's lateral and longitudinal specific force as inputs. docs/model.md section 14.
+///
+/// State x = [q; q'] (24) of the model with pitch. The model is linear with constant
+/// coefficients, so its discrete form x+ = Phi x + Gamma u over one tick and the measurement
+/// y = C x + D u are formed once, at construction, and the steady-state gain K of the Kalman
+/// filter for measurements every `update_ticks` ticks is found there by iterating the Riccati
+/// recursion: an extended Kalman filter of this model would linearise to the same matrices at
+/// every state, so the steady-state filter is that EKF at a fraction of its cost. The
+/// covariance it converges to also gives the one-sigma band of each load and the innovation
+/// covariance S the integrity monitor (integrity_monitor.hpp) whitens the innovations with.
+///
+/// Two corrections are selectable (PitchCorrection):
+///  - kKalman: x += K (y - C x - D u), the steady-state EKF;
+///  - kSlidingMode: the seed's observer carried to a partly measured state, Walcott and Zak's
+///    form x^' = f(x^, u) + L sw(y - C x^): the same injection directions L = K, but each
+///    innovation passes the seed's switching function with its boundary layer set at
+///    `boundary_sigmas` innovation sigmas (sat, or the seed's pure sign): linear, so identical to
+///    the Kalman filter, inside the layer; a bounded injection outside it.
+///
+/// Delayed measurements: a ride-height or IMU reading describes the truck `latency` ticks ago;
+/// the estimator keeps the measurement it predicted at each of the last ticks and corrects the
+/// present with Phi^d K (the delayed-state form, exact for a linear model when the latency is at
+/// most the update period).
+///
+/// Contract: fixed-size storage only; no heap, no exceptions, no clock (time is the tick count
+/// the caller steps); never returns a non-finite estimate (a step that would make one restarts
+/// the state and says so).
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "wheelload/observer/generated/pitch_model.hpp"
+#include "wheelload/observer/load_estimator.hpp"
+#include "wheelload/observer/sliding_mode_observer.hpp"
+#include "wheelload/observer/truck_sensor_geometry.hpp"
+
+namespace wheelload::observer {
+
+/// The measurement vector of the truck's sensor set, as the estimator sees it.
+namespace pitch_meas {
+inline constexpr int kExtension0 = 0;    ///< 0..5: each lumped wheel station's suspension extension (m)
+inline constexpr int kTractorRollRate = 6;   ///< rad/s, + left side up
+inline constexpr int kTractorPitchRate = 7;  ///< rad/s, + nose down
+inline constexpr int kTractorVertical = 8;   ///< vertical specific force minus g (m/s^2)
+inline constexpr int kTrailerRollRate = 9;
+inline constexpr int kTrailerPitchRate = 10;
+inline constexpr int kTrailerVertical = 11;
+inline constexpr int kCount = 12;
+/// The two groups that arrive (and are corrected with) separately.
+inline constexpr int kRideHeightFirst = 0, kRideHeightCount = 6;
+inline constexpr int kTractorImuFirst = 6, kTractorImuCount = 3;
+inline constexpr int kTrailerImuFirst = 9, kTrailerImuCount = 3;
+}  // namespace pitch_meas
+
+/// Index of the model's coordinates (generated/pitch_model.hpp).
+namespace pitch_coord {
+inline constexpr int kTractorHeave = 0, kTractorRoll = 1, kTractorPitch = 2;
+inline constexpr int kTrailerHeave = 3, kTrailerRoll = 4, kTrailerPitch = 5;
+inline constexpr int kWheel0 = 6;
+}  // namespace pitch_coord
+
+enum class PitchCorrection : std::uint8_t { kKalman, kSlidingMode };
+
+/// Tuning and the sensors' noise. Process noise: white accelerations on the coordinates (what
+/// the linear model leaves out: progressive springs, bump/rebound damping, the road's error).
+struct PitchEstimatorTuning {
+  double tick_s = 1e-3;               ///< prediction step
+  std::uint16_t update_ticks = 10;    ///< ticks between two measurement sets (100 Hz sensors)
+  std::uint16_t ride_height_latency_ticks = 10;
+  std::uint16_t imu_latency_ticks = 5;
+  bool semitrailer_imu = true;        ///< the optional semitrailer IMU is fitted and used
+  // Measurement noise (one sigma).
+  double ride_height_sigma_m = 3e-4;  ///< each of the 12 sensors
+  double gyro_sigma_radps = 1.75e-3;
+  double accel_sigma_mps2 = 0.02;
+  // Process noise: acceleration spectral densities, (m/s^2)^2 / Hz and (rad/s^2)^2 / Hz.
+  double body_heave_psd = 0.5;
+  double body_angle_psd = 0.05;
+  double wheel_psd = 400.0;
+  /// Predict with the progressive springs and bump/rebound dampers of VehicleParams on top of
+  /// the linear model (the gain stays the linear model's: a constant-gain extended filter).
+  bool nonlinear_suspension = true;
+  PitchCorrection correction = PitchCorrection::kKalman;
+  SwitchFunction switching = SwitchFunction::kSaturation;
+  double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
+  std::uint16_t riccati_iterations = 3000;  ///< upper bound; stops earlier once converged
+};
+
+template <typename S>
+class PitchEstimator {
+ public:
+  static constexpr int kDof = generated::kPitchDof;
+  static constexpr int kStates = 2 * kDof;
+  static constexpr int kInputs = generated::kPitchInputs;
+  static constexpr int kMeas = pitch_meas::kCount;
+  static constexpr int kMaxLatencyTicks = 16;
+  static constexpr int kHistory = kMaxLatencyTicks + 1;
+  using State = Eigen::Matrix<S, kStates, 1>;
+  using Input = Eigen::Matrix<S, kInputs, 1>;
+  using Meas = Eigen::Matrix<S, kMeas, 1>;
+  using StateMatrix = Eigen::Matrix<S, kStates, kStates>;
+
+  /// Design happens here (a few hundred thousand multiply-adds per Riccati iteration set; a
+  /// fraction of a second on a Cortex-M4F at start-up). design_ok() says whether the Riccati
+  /// recursion converged to a finite gain; if not, the estimator never reports valid loads.
+  PitchEstimator(const VehicleParams& vp, const generated::PitchExtraParams& extra, const TruckSensorGeometry& geo,
+                 const PitchEstimatorTuning& tuning)
+      : tuning_(tuning), geo_(geo) {
+    design(vp, extra);
+    reset();
+  }
+
+  /// Starts from the static equilibrium (q = q' = 0), forgetting the measurement history.
+  void reset() {
+    x_.setZero();
+    for (int k = 0; k < kHistory; ++k) history_[k].setZero();
+    head_ = 0;
+    filled_ = 0;
+  }
+
+  /// One prediction tick with the inputs u (road, road rate, lateral and longitudinal specific
+  /// force). Returns false (state untouched) on a non-finite input.
+  bool predict(const Input& u) {
+    if (!u.allFinite()) return false;
+    State next = phi_ * x_ + gamma_ * u;
+    if (tuning_.nonlinear_suspension) next += gamma_susp_ * suspension_nonlinearity_N();
+    if (!next.allFinite()) {
+      reset();
+      ++resets_;
+      return false;
+    }
+    x_ = next;
+    u_ = u;
+    head_ = (head_ + 1) % kHistory;
+    history_[head_] = c_ * x_ + d_ * u_;  // what the sensors should read now
+    if (filled_ < kHistory) ++filled_;
+    return true;
+  }
+
+  /// The measurement groups, each arriving in its own frames and corrected on its own.
+  enum Group : std::uint8_t { kRideHeights = 0, kTractorImu = 1, kTrailerImu = 2 };
+  static constexpr int group_first(int g) {
+    return g == kRideHeights ? pitch_meas::kRideHeightFirst
+                             : (g == kTractorImu ? pitch_meas::kTractorImuFirst : pitch_meas::kTrailerImuFirst);
+  }
+  static constexpr int group_count(int g) {
+    return g == kRideHeights ? pitch_meas::kRideHeightCount
+                             : (g == kTractorImu ? pitch_meas::kTractorImuCount : pitch_meas::kTrailerImuCount);
+  }
+
+  /// Corrects with one group's measurements in y (the group's entries; the others are not
+  /// read), which describe the truck the group's latency ago. Writes the group's whitened
+  /// innovation (unit variance per entry while the model holds) into whitened and returns true;
+  /// false (nothing changed) when a value is not finite, the group is not used (the semitrailer
+  /// IMU when not fitted) or the history does not reach back that far yet.
+  bool correct(Group group, const Meas& y, Meas& whitened) {
+    const int first = group_first(group), count = group_count(group);
+    const int latency = group == kRideHeights ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
+    if (!design_ok_ || latency >= filled_ || (group == kTrailerImu && !tuning_.semitrailer_imu)) return false;
+    for (int i = first; i < first + count; ++i)
+      if (!std::isfinite(y[i])) return false;
+    const int idx = (head_ + kHistory - latency) % kHistory;
+    Meas nu = Meas::Zero();
+    for (int i = first; i < first + count; ++i) nu[i] = y[i] - history_[idx][i];
+    State dx = State::Zero();
+    for (int i = first; i < first + count; ++i) {
+      const S injected = tuning_.correction == PitchCorrection::kSlidingMode ? switched(nu[i], boundary_[i]) : nu[i];
+      dx += gain_.col(i) * injected;
+    }
+    x_ += dx;
+    // The stored predictions later corrections compare with do not include this correction:
+    // shift them by its effect now (first order; exact when the latency is one update period).
+    const Meas dy = c_ * dx;
+    for (int k = 0; k < kHistory; ++k) history_[k] += dy;
+    whiten(nu, first, count, whitened);
+    if (!x_.allFinite()) {
+      reset();
+      ++resets_;
+      return false;
+    }
+    return true;
+  }
+
+  /// Loads and LTRs of the present state under the inputs of the last tick, with each wheel's
+  /// one-sigma band from the filter's covariance (load_sigma_N; the caller adds what the
+  /// covariance cannot know, such as parameter uncertainty).
+  LoadEstimate<S> loads() const {
+    LoadEstimate<S> out;
+    S left = S(0), right = S(0);
+    for (int i = 0; i < kWheelCount; ++i) {
+      S f = load_static_N_[i] + load_x_.row(i).dot(x_) + load_u_.row(i).dot(u_);
+      if (!(f > S(0))) f = S(0);  // a lifted wheel carries nothing; the linear model would go negative
+      out.load_N[i] = f;
+      out.load_sigma_N[i] = load_sigma_N_[i];
+      (side_sign(i) > 0 ? left : right) += f;
+    }
+    for (int j = 0; j < kAxleCount; ++j) out.axle_ltr[j] = load_transfer_ratio(out.load_N[2 * j], out.load_N[2 * j + 1]);
+    out.vehicle_ltr = load_transfer_ratio(left, right);
+    return out;
+  }
+
+  /// The lumped measurement of the twelve ride heights (real axles front to back, left before
+  /// right): each group's mean extension per side, its left-right difference carried from the
+  /// springs' spacing out to the track (the model's stations sit at the track). Writes y[0..6).
+  void lump_ride_heights(const S (&ride_height_m)[kRideHeightCount], Meas& y) const {
+    S sum[kWheelCount] = {S(0), S(0), S(0), S(0), S(0), S(0)};
+    for (int a = 0; a < kRealAxleCount; ++a) {
+      const int j = group_of_real_axle(geo_, a);
+      sum[2 * j] += ride_height_m[2 * a];
+      sum[2 * j + 1] += ride_height_m[2 * a + 1];
+    }
+    for (int j = 0; j < kAxleCount; ++j) {
+      const S n = S(geo_.axles_in_group[j]);
+      const S mean = (sum[2 * j] + sum[2 * j + 1]) / (S(2) * n);
+      const S half_diff = (sum[2 * j] - sum[2 * j + 1]) / (S(2) * n);
+      y[2 * j] = mean + track_over_spring_[j] * half_diff;
+      y[2 * j + 1] = mean - track_over_spring_[j] * half_diff;
+    }
+  }
+
+  const State& state() const { return x_; }
+  bool design_ok() const { return design_ok_; }
+  int riccati_iterations_used() const { return riccati_used_; }
+  std::uint32_t resets() const { return resets_; }
+  const PitchEstimatorTuning& tuning() const { return tuning_; }
+  /// The steady-state innovation sigma of each measurement (before an update).
+  S innovation_sigma(int i) const { return innovation_sigma_[i]; }
+  /// The static tyre load of each lumped wheel station (the model's statics).
+  S static_load_N(int i) const { return load_static_N_[i]; }
+
+ private:
+  // What the progressive springs and the asymmetric dampers add to the linear model's
+  // suspension force at each station (N, compression positive), from the state's extension.
+  WheelVector<S> suspension_nonlinearity_N() const {
+    WheelVector<S> df;
+    for (int i = 0; i < kWheelCount; ++i) {
+      const S c = -(c_.row(i).dot(x_));          // compression
+      const S cd = -(ext_rate_.row(i).dot(x_));  // compression rate
+      S spring = ks_[i] * c;
+      if (cp_[i] > S(0)) {
+        const S c_lim = S(-0.5) * cp_[i];
+        if (c >= c_lim) {
+          spring = ks_[i] * (c + c * c / (S(2) * cp_[i]));
+        } else {
+          spring = ks_[i] * (c_lim + c_lim * c_lim / (S(2) * cp_[i])) + S(0.5) * ks_[i] * (c - c_lim);
+        }
+      }
+      const S damper = ((cd > S(0) ? cc_[i] : cr_[i]) - cm_[i]) * cd;
+      df[i] = (spring - ks_[i] * c) + damper;
+    }
+    return df;
+  }
+
+  S switched(S e, S phi) const {
+    if (tuning_.switching == SwitchFunction::kSign || !(phi > S(0))) {
+      return (e > S(0)) ? phi : ((e < S(0)) ? -phi : S(0));
+    }
+    return e > phi ? phi : (e < -phi ? -phi : e);
+  }
+
+  void whiten(const Meas& nu, int first, int count, Meas& out) const {
+    // Forward substitution with the group's Cholesky factor (stored in chol_, lower).
+    for (int i = first; i < first + count; ++i) {
+      S s = nu[i];
+      for (int k = first; k < i; ++k) s -= chol_(i, k) * out[k];
+      out[i] = s / chol_(i, i);
+    }
+  }
+
+  void design(const VehicleParams& vp, const generated::PitchExtraParams& extra) {
+    using DM = Eigen::Matrix<S, kDof, kDof>;
+    const generated::PitchModelParams<S> p = generated::make_pitch_params<S>(vp, extra);
+    const DM m = generated::pitch_mass_matrix(p);
+    DM kq, kd;
+    const generated::PitchVector<S> zero = generated::PitchVector<S>::Zero();
+    generated::PitchInput<S> u0 = generated::PitchInput<S>::Zero();
+    generated::pitch_force_jacobians(p, zero, zero, u0, kq, kd);
+    // M is diagonal (generated/pitch_model.hpp); invert it entry by entry.
+    DM minv = DM::Zero();
+    for (int i = 0; i < kDof; ++i) minv(i, i) = S(1) / m(i, i);
+    Eigen::Matrix<S, kDof, kInputs> bq;
+    for (int k = 0; k < kInputs; ++k) {
+      generated::PitchInput<S> u = generated::PitchInput<S>::Zero();
+      u[k] = S(1);
+      bq.col(k) = generated::pitch_forces(p, zero, zero, u);
+    }
+    StateMatrix a = StateMatrix::Zero();
+    a.template block<kDof, kDof>(0, kDof).setIdentity();
+    a.template block<kDof, kDof>(kDof, 0) = minv * kq;
+    a.template block<kDof, kDof>(kDof, kDof) = minv * kd;
+    Eigen::Matrix<S, kStates, kInputs> b = Eigen::Matrix<S, kStates, kInputs>::Zero();
+    b.template block<kDof, kInputs>(kDof, 0) = minv * bq;
+
+    // Zero-order hold over one tick, Taylor series to the fourth power (|A dt| is about 0.2 for
+    // the wheel-hop modes at 1 kHz: a truncation error of some 1e-6).
+    const S dt = S(tuning_.tick_s);
+    const StateMatrix ad = a * dt;
+    const StateMatrix ad2 = ad * ad, ad3 = ad2 * ad, ad4 = ad3 * ad;
+    const StateMatrix eye = StateMatrix::Identity();
+    phi_ = eye + ad + ad2 / S(2) + ad3 / S(6) + ad4 / S(24);
+    gamma_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * b;
+
+    // Measurements.
+    c_.setZero();
+    d_.setZero();
+    const S xg[kAxleCount] = {p.axle0_x_m, p.axle1_x_m, p.axle2_x_m};
+    const S tr[kAxleCount] = {p.axle0_half_track_m, p.axle1_half_track_m, p.axle2_half_track_m};
+    for (int j = 0; j < kAxleCount; ++j) {
+      const int body = j == 2 ? 1 : 0;
+      const S xcg = body == 0 ? p.tractor_cg_x_m : p.semitrailer_cg_x_m;
+      track_over_spring_[j] = tr[j] / S(geo_.spring_half_spacing_m[j]);
+      for (int side = 0; side < 2; ++side) {
+        const int i = 2 * j + side;
+        const S y = side == 0 ? tr[j] : -tr[j];
+        // Extension = body point at the station (heave, roll y, pitch -(x - x_cg)) - wheel.
+        c_(i, 3 * body + 0) = S(1);
+        c_(i, 3 * body + 1) = y;
+        c_(i, 3 * body + 2) = -(xg[j] - xcg);
+        c_(i, pitch_coord::kWheel0 + i) = S(-1);
+      }
+    }
+    c_(pitch_meas::kTractorRollRate, kDof + pitch_coord::kTractorRoll) = S(1);
+    c_(pitch_meas::kTractorPitchRate, kDof + pitch_coord::kTractorPitch) = S(1);
+    c_(pitch_meas::kTrailerRollRate, kDof + pitch_coord::kTrailerRoll) = S(1);
+    c_(pitch_meas::kTrailerPitchRate, kDof + pitch_coord::kTrailerPitch) = S(1);
+    // Vertical acceleration at an IMU: heave'' - (x_imu - x_cg) pitch'' (a point on the
+    // centreline: roll moves it vertically only to second order), from the model's rows of A, B.
+    const auto vertical_row = [&](int meas, int body, S x_imu) {
+      const S xcg = body == 0 ? p.tractor_cg_x_m : p.semitrailer_cg_x_m;
+      const S lever = -(x_imu - xcg);
+      c_.row(meas) = a.row(kDof + 3 * body) + lever * a.row(kDof + 3 * body + 2);
+      d_.row(meas) = b.row(kDof + 3 * body) + lever * b.row(kDof + 3 * body + 2);
+    };
+    vertical_row(pitch_meas::kTractorVertical, 0, S(geo_.tractor_imu_x_m));
+    vertical_row(pitch_meas::kTrailerVertical, 1, S(geo_.semitrailer_imu_x_m));
+
+    // The suspension nonlinearity enters as a force pair along each station's extension: on the
+    // coordinates through the extension's gradient (body +, wheel -), held over the tick.
+    ext_rate_.setZero();
+    Eigen::Matrix<S, kStates, kWheelCount> bs = Eigen::Matrix<S, kStates, kWheelCount>::Zero();
+    for (int i = 0; i < kWheelCount; ++i) {
+      const AxleParams& ap = vp.axle[axle_of(i)];
+      ks_[i] = S(ap.spring_rate_N_per_m);
+      cp_[i] = S(ap.spring_progression_m);
+      cc_[i] = S(ap.damper_compression_Ns_per_m);
+      cr_[i] = S(ap.damper_rebound_Ns_per_m);
+      cm_[i] = S(0.5) * (cc_[i] + cr_[i]);  // what the generated model's damper is
+      ext_rate_.row(i).template segment<kDof>(kDof) = c_.row(i).template segment<kDof>(0);
+      bs.col(i).template segment<kDof>(kDof) = minv * c_.row(i).template segment<kDof>(0).transpose();
+    }
+    gamma_susp_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * bs;
+
+    // Loads: F = F_static + J_x x + J_u u (linear model).
+    const generated::PitchLoads<S> f0 = generated::pitch_tyre_loads(p, zero, zero, u0);
+    load_static_N_ = f0;
+    load_x_ = generated::pitch_tyre_load_jacobian(p, zero, zero, u0);
+    for (int k = 0; k < kInputs; ++k) {
+      generated::PitchInput<S> u = generated::PitchInput<S>::Zero();
+      u[k] = S(1);
+      load_u_.col(k) = generated::pitch_tyre_loads(p, zero, zero, u) - f0;
+    }
+
+    riccati();
+  }
+
+  void riccati() {
+    // Noise.
+    Meas r_diag;
+    const S rh = S(tuning_.ride_height_sigma_m);
+    for (int j = 0; j < kAxleCount; ++j) {
+      // Each lumped extension is the mean of 2 n sensors' combination: its variance is
+      // (1 + (t/s)^2) / (2 n) sigma^2 (mean and scaled half-difference are independent).
+      const S n = S(geo_.axles_in_group[j]);
+      const S v = rh * rh * (S(1) + track_over_spring_[j] * track_over_spring_[j]) / (S(2) * n);
+      r_diag[2 * j] = v;
+      r_diag[2 * j + 1] = v;
+    }
+    const S g = S(tuning_.gyro_sigma_radps), acc = S(tuning_.accel_sigma_mps2);
+    r_diag[6] = g * g;
+    r_diag[7] = g * g;
+    r_diag[8] = acc * acc;
+    r_diag[9] = g * g;
+    r_diag[10] = g * g;
+    r_diag[11] = acc * acc;
+    Eigen::Matrix<S, kMeas, kMeas> r = r_diag.asDiagonal();
+    // The measurement covariances of the two (or three) groups are independent; the
+    // off-diagonal cross terms R between lumped stations of one group are dropped (small).
+    const int m_used = tuning_.semitrailer_imu ? kMeas : pitch_meas::kTrailerImuFirst;
+
+    StateMatrix qd = StateMatrix::Zero();
+    const S dt = S(tuning_.tick_s);
+    for (int i = 0; i < kDof; ++i) {
+      S psd;
+      if (i >= pitch_coord::kWheel0) psd = S(tuning_.wheel_psd);
+      else if (i == pitch_coord::kTractorHeave || i == pitch_coord::kTrailerHeave) psd = S(tuning_.body_heave_psd);
+      else psd = S(tuning_.body_angle_psd);
+      // White acceleration of density psd over dt: velocity variance psd dt, position psd dt^3/3.
+      qd(kDof + i, kDof + i) = psd * dt;
+      qd(i, i) = psd * dt * dt * dt / S(3);
+      qd(i, kDof + i) = qd(kDof + i, i) = psd * dt * dt / S(2);
+    }
+    // Over one update period.
+    StateMatrix phin = StateMatrix::Identity(), qn = StateMatrix::Zero();
+    for (int k = 0; k < tuning_.update_ticks; ++k) {
+      qn = phi_ * qn * phi_.transpose() + qd;
+      phin = phi_ * phin;
+    }
+    Eigen::Matrix<S, kMeas, kStates> h = c_;
+    for (int i = m_used; i < kMeas; ++i) h.row(i).setZero();
+    for (int i = m_used; i < kMeas; ++i) r(i, i) = S(1);
+
+    StateMatrix p = qn * S(10), pminus = qn;
+    Eigen::Matrix<S, kStates, kMeas> k_gain = Eigen::Matrix<S, kStates, kMeas>::Zero();
+    Eigen::Matrix<S, kMeas, kMeas> s_cov = r;
+    design_ok_ = false;
+    riccati_used_ = 0;
+    for (int it = 0; it < tuning_.riccati_iterations; ++it) {
+      const StateMatrix pm = phin * p * phin.transpose() + qn;  // before an update
+      s_cov = h * pm * h.transpose() + r;
+      const Eigen::LLT<Eigen::Matrix<S, kMeas, kMeas>> llt(s_cov);
+      if (llt.info() != Eigen::Success) return;
+      const Eigen::Matrix<S, kStates, kMeas> pht = pm * h.transpose();
+      const Eigen::Matrix<S, kStates, kMeas> k_new = llt.solve(pht.transpose()).transpose();
+      const StateMatrix ikh = StateMatrix::Identity() - k_new * h;
+      StateMatrix pp = ikh * pm * ikh.transpose() + k_new * r * k_new.transpose();  // Joseph form
+      p = S(0.5) * (pp + pp.transpose());
+      const S change = (k_new - k_gain).cwiseAbs().maxCoeff();
+      const S scale = k_new.cwiseAbs().maxCoeff();
+      k_gain = k_new;
+      pminus = pm;
+      riccati_used_ = it + 1;
+      if (!k_gain.allFinite()) return;
+      if (it > 20 && change <= S(1e-7) * scale) break;
+    }
+    for (int i = m_used; i < kMeas; ++i) k_gain.col(i).setZero();
+    gain_ = k_gain;
+    s_cov_ = s_cov;
+    // Cholesky factor of each group's block of S, for whitening.
+    chol_.setZero();
+    const int firsts[3] = {pitch_meas::kRideHeightFirst, pitch_meas::kTractorImuFirst, pitch_meas::kTrailerImuFirst};
+    const int counts[3] = {pitch_meas::kRideHeightCount, pitch_meas::kTractorImuCount, pitch_meas::kTrailerImuCount};
+    for (int gidx = 0; gidx < 3; ++gidx) {
+      const int f = firsts[gidx], n = counts[gidx];
+      for (int i = f; i < f + n; ++i) {
+        for (int j = f; j <= i; ++j) {
+          S sum = s_cov_(i, j);
+          for (int k = f; k < j; ++k) sum -= chol_(i, k) * chol_(j, k);
+          if (i == j) {
+            chol_(i, i) = sum > S(0) ? std::sqrt(sum) : S(1);
+          } else {
+            chol_(i, j) = sum / chol_(j, j);
+          }
+        }
+      }
+    }
+    for (int i = 0; i < kMeas; ++i) {
+      innovation_sigma_[i] = std::sqrt(s_cov_(i, i));
+      boundary_[i] = S(tuning_.boundary_sigmas) * innovation_sigma_[i];
+    }
+    // A delayed group corrects the present with Phi^latency K (the delayed-state form).
+    StateMatrix prop = StateMatrix::Identity();
+    for (int k = 0; k < tuning_.ride_height_latency_ticks; ++k) prop = phi_ * prop;
+    for (int i = 0; i < pitch_meas::kRideHeightCount; ++i) gain_.col(i) = prop * gain_.col(i);
+    prop.setIdentity();
+    for (int k = 0; k < tuning_.imu_latency_ticks; ++k) prop = phi_ * prop;
+    for (int i = pitch_meas::kTractorImuFirst; i < kMeas; ++i) gain_.col(i) = prop * gain_.col(i);
+    // Load sigma from the covariance before an update (the larger of the period's two ends).
+    for (int i = 0; i < kWheelCount; ++i) {
+      const S v = load_x_.row(i) * pminus * load_x_.row(i).transpose();
+      load_sigma_N_[i] = v > S(0) ? std::sqrt(v) : S(0);
+    }
+    design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
+  }
+
+  PitchEstimatorTuning tuning_;
+  TruckSensorGeometry geo_;
+  StateMatrix phi_;
+  Eigen::Matrix<S, kStates, kInputs> gamma_;
+  Eigen::Matrix<S, kStates, kWheelCount> gamma_susp_;
+  Eigen::Matrix<S, kWheelCount, kStates> ext_rate_;
+  S ks_[kWheelCount] = {}, cp_[kWheelCount] = {}, cc_[kWheelCount] = {}, cr_[kWheelCount] = {}, cm_[kWheelCount] = {};
+  Eigen::Matrix<S, kMeas, kStates> c_;
+  Eigen::Matrix<S, kMeas, kInputs> d_;
+  Eigen::Matrix<S, kStates, kMeas> gain_;
+  Eigen::Matrix<S, kMeas, kMeas> s_cov_, chol_;
+  Eigen::Matrix<S, kWheelCount, kStates> load_x_;
+  Eigen::Matrix<S, kWheelCount, kInputs> load_u_;
+  WheelVector<S> load_static_N_, load_sigma_N_;
+  Meas innovation_sigma_, boundary_;
+  S track_over_spring_[kAxleCount] = {S(1), S(1), S(1)};
+  State x_;
+  Input u_ = Input::Zero();
+  Meas history_[kHistory];
+  int head_ = 0, filled_ = 0;
+  bool design_ok_ = false;
+  int riccati_used_ = 0;
+  std::uint32_t resets_ = 0;
+};
+
+}  // namespace wheelload::observer
