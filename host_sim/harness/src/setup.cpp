@@ -44,6 +44,20 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   c.start_offset_heave_m = static_cast<float>(s.observer.initial_heave_error_m);
   c.start_offset_roll_rad = static_cast<float>(s.observer.initial_roll_error_rad);
   c.preview_distance_m = static_cast<float>(kPreviewDistance_m);
+  const std::string& est = s.observer.ecu_estimator;
+  if (est == "pitch-smo") c.estimator = app::EstimatorKind::kPitchSlidingMode;
+  else if (est == "seed-8dof" || (est == "auto" && s.plant != "truck")) c.estimator = app::EstimatorKind::kSeed8Dof;
+  else c.estimator = app::EstimatorKind::kPitchKalman;
+  // The pitch estimators are designed for the truck sensor set's noise (a floor of the quantum
+  // for ideal sensors, so the filter never trusts a reading beyond its resolution).
+  const auto sigma = [&](const scenario::TruckChannelSpec& ch) {
+    const double sg = s.sensors.noise_on ? s.sensors.noise_scale * ch.sigma : 0.0;
+    return static_cast<float>(std::max(sg, ch.quantum / std::sqrt(12.0)));
+  };
+  c.ride_height_sigma_m = sigma(s.sensors.truck.ride_height_m);
+  c.gyro_sigma_radps = sigma(s.sensors.truck.angular_rate_radps);
+  c.accel_sigma_mps2 = sigma(s.sensors.truck.specific_force_mps2);
+  c.semitrailer_imu = s.sensors.truck.semitrailer_imu;
   // Ideal sensors (noise off: only the 0.05 mm quantum) on a smooth road hold one value for more
   // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
   // the check is for real sensors, off for ideal ones.

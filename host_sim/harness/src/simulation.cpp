@@ -155,9 +155,10 @@ class PitchEstimatorAdapter final : public Estimator {
     t.tick_s = 1.0 / s.observer.rate_hz;
     t.semitrailer_imu = s.sensors.truck.semitrailer_imu;
     t.correction = s.observer.model == "pitch-smo" ? observer::PitchCorrection::kSlidingMode : observer::PitchCorrection::kKalman;
-    if (const char* e = std::getenv("WL_TUNE")) {  // prototype hook: "heave angle wheel"
-      std::sscanf(e, "%lf %lf %lf", &t.body_heave_psd, &t.body_angle_psd, &t.wheel_psd);
-    }
+    // The firmware's defaults (EcuConfig): the same filter in double.
+    t.body_heave_psd = 1e-3;
+    t.body_angle_psd = 1e-4;
+    t.wheel_psd = 0.1;
     return t;
   }
 

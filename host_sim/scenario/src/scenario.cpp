@@ -256,6 +256,7 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
     ob.damping = o.number("damping", ob.damping, 0.05, 10.0);
     ob.switching = o.text("switching", ob.switching, {"saturation", "sign"});
     ob.model = o.text("model", ob.model, {"8dof", "10dof", "pitch-ekf", "pitch-smo"});
+    ob.ecu_estimator = o.text("ecu_estimator", ob.ecu_estimator, {"auto", "pitch-ekf", "pitch-smo", "seed-8dof"});
     ob.initial_deflection_error_m = o.number("initial_deflection_error_m", ob.initial_deflection_error_m, -0.2, 0.2);
     ob.initial_heave_error_m = o.number("initial_heave_error_m", ob.initial_heave_error_m, -0.2, 0.2);
     ob.initial_roll_error_rad = o.number("initial_roll_error_rad", ob.initial_roll_error_rad, -0.2, 0.2);

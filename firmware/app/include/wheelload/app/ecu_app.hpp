@@ -37,6 +37,8 @@
 #include "wheelload/app/road_input.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/convergence_monitor.hpp"
+#include "wheelload/observer/integrity_monitor.hpp"
+#include "wheelload/observer/pitch_estimator.hpp"
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 
@@ -48,20 +50,29 @@ class EcuApp {
   using Model = observer::VehicleModel<S, 1>;
   using Vector = typename Model::Vector;
   using Observer = observer::SlidingModeObserver<Model>;
+  using Pitch = observer::PitchEstimator<S>;
 
   /// Runs on `config` if config_problem() accepts it, else on fallback_config(config) with the
   /// loads never valid (config_error() says why). Keeps a reference to `bus`.
-  EcuApp(const EcuConfig& config, const observer::VehicleParams& params, hal::CanBus& bus)
-      : config_error_(config_problem(config)),
+  EcuApp(const EcuConfig& config, const observer::VehicleParams& params, hal::CanBus& bus,
+         const observer::TruckSensorGeometry& geometry = {}, const observer::generated::PitchExtraParams& extra = {})
+      : config_error_(config_problem(config) != nullptr ? config_problem(config) : observer::geometry_problem(geometry)),
         config_(config_error_ ? fallback_config(config) : config),
         model_(params),
         observer_(model_, gains(config_)),
         convergence_(observer_.gains().boundary_layer, config_.converged_dwell_steps,
                      S(config_.converged_lost_band_factor), config_.converged_lost_steps),
+        pitch_(params, extra, geometry, pitch_tuning(config_)),
+        integrity_(integrity_window(config_), S(config_.integrity_limit), integrity_lost(config_)),
         bus_(bus),
         decoder_(config_),
-        road_(params),
-        encoder_(config_, bus, S(params.gravity_mps2)) {}
+        road_(params, config_.estimator == EstimatorKind::kSeed8Dof ? nullptr : &geometry),
+        encoder_(config_, bus, S(params.gravity_mps2)) {
+    const observer::StaticLoads st = observer::static_loads(params);
+    for (int i = 0; i < observer::kWheelCount; ++i) static_N_[i] = S(st.wheel_N[i]);
+    if (config_error_ == nullptr && config_.estimator != EstimatorKind::kSeed8Dof && !pitch_.design_ok())
+      config_error_ = "the pitch estimator's Riccati design did not converge for these parameters";
+  }
 
   EcuApp(const EcuApp&) = delete;  // the parts keep references to config_
   EcuApp& operator=(const EcuApp&) = delete;
@@ -97,46 +108,26 @@ class EcuApp {
     decoder_.begin_step();
     const S dt = static_cast<S>(config_.tick_us) * S(1e-6);
 
-    health_.set(InputHealth::kDeflectionFresh, decoder_.deflection_fresh(now_us));
-    health_.set(InputHealth::kSpeedFresh, decoder_.speed_fresh(now_us));
-    health_.set(InputHealth::kLateralFresh, decoder_.lateral_fresh(now_us));
-    health_.set(InputHealth::kDeflectionPlausible, deflections_plausible(now_us));
-
-    typename Model::Inputs in;
-    health_.set(InputHealth::kRoadFresh,
-                road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, periods, in));
-    // Without a fresh lateral acceleration the model runs without it (it only drives the
-    // prediction; the loads come from the measured positions) and the status frame says so.
-    in.lateral_accel_mps2 = health_.lateral_fresh() ? decoder_.lateral_accel_mps2() : S(0);
-
-    if (!health_.deflection_fresh() || !health_.road_fresh() || !health_.deflection_plausible() ||
-        config_error_ != nullptr) {
-      // The estimate cannot follow the vehicle: stop, flag, and restart from the measurement when
-      // the inputs return (an observer coasting on its model alone drifts, and one fed a frozen
-      // sensor is silently wrong).
-      running_ = false;
-      health_.set(InputHealth::kLoadsValid, false);
+    if (config_.estimator == EstimatorKind::kSeed8Dof) {
+      step_seed(now_us, dt, periods);
     } else {
-      if (!running_) start_observer();
-      loads_ = observer::estimate_loads(model_, observer_.x1(), observer_.x2(), in);
-      health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite());
-      const observer::StepStatus st = observer_.step(decoder_.measured(), in, dt);
-      ++counters_.observer_steps;
-      if (st == observer::StepStatus::kOk) convergence_.update(observer_.innovation());
-      if (st == observer::StepStatus::kReset) {
-        ++counters_.observer_restarts;
-        convergence_.restart();
-      }
-      if (st == observer::StepStatus::kRejectedInput) ++counters_.observer_rejected_steps;
+      step_pitch(now_us, dt, periods);
     }
     health_.set(InputHealth::kConverged, converged());
-    encoder_.send_due({loads_, observer_.x1(), observer_.x2(), running_, health_, sample_counter_, counters_}, counters_);
+    encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_}, counters_);
   }
 
   /// The ObserverConverged flag: the estimate has converged from its start-up error since the
   /// last (re)start and its innovations have not since stayed far outside their bands
   /// (EcuConfig::converged_dwell_steps); false while the observer is stopped.
-  bool converged() const { return running_ && convergence_.converged(); }
+  bool converged() const {
+    if (config_.estimator == EstimatorKind::kSeed8Dof) return running_ && convergence_.converged();
+    return running_ && integrity_.consistent();
+  }
+  /// The integrity monitor's verdict: the model explains the sensors (observer/integrity_monitor.hpp).
+  bool model_consistent() const { return running_ && integrity_.consistent(); }
+  const observer::IntegrityMonitor<S>& integrity() const { return integrity_; }
+  const Pitch& pitch_estimator() const { return pitch_; }
   /// The health word of the last step: the bits the status frame sends.
   InputHealth health() const { return health_; }
   bool loads_valid() const { return health_.loads_valid(); }
@@ -160,6 +151,189 @@ class EcuApp {
     band[Model::roll_index(0)] = S(c.roll_band_rad);
     return observer::tune_gains<S, Model::kDof>(band, S(6.283185307179586) * S(c.bandwidth_hz), S(c.damping),
                                                 c.switching);
+  }
+
+  // The seed's 8-dof observer on WL_SUSPENSION_A/B (EstimatorKind::kSeed8Dof).
+  void step_seed(std::uint64_t now_us, S dt, std::uint32_t periods) {
+    health_.set(InputHealth::kDeflectionFresh, decoder_.deflection_fresh(now_us));
+    health_.set(InputHealth::kSpeedFresh, decoder_.speed_fresh(now_us));
+    health_.set(InputHealth::kLateralFresh, decoder_.lateral_fresh(now_us));
+    health_.set(InputHealth::kDeflectionPlausible, deflections_plausible(now_us));
+
+    typename Model::Inputs in;
+    health_.set(InputHealth::kRoadFresh,
+                road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, periods, in));
+    // Without a fresh lateral acceleration the model runs without it (it only drives the
+    // prediction; the loads come from the measured positions) and the status frame says so.
+    in.lateral_accel_mps2 = health_.lateral_fresh() ? decoder_.lateral_accel_mps2() : S(0);
+
+    if (!health_.deflection_fresh() || !health_.road_fresh() || !health_.deflection_plausible() ||
+        config_error_ != nullptr) {
+      // The estimate cannot follow the vehicle: stop, flag, and restart from the measurement when
+      // the inputs return (an observer coasting on its model alone drifts, and one fed a frozen
+      // sensor is silently wrong).
+      running_ = false;
+      health_.set(InputHealth::kLoadsValid, false);
+    } else {
+      if (!running_) start_observer();
+      loads_ = observer::estimate_loads(model_, observer_.x1(), observer_.x2(), in);
+      add_declared_sigma();
+      health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent());
+      const observer::StepStatus st = observer_.step(decoder_.measured(), in, dt);
+      ++counters_.observer_steps;
+      if (st == observer::StepStatus::kOk) {
+        convergence_.update(observer_.innovation());
+        // The integrity test on the innovations in units of each sensor's one sigma (a third of
+        // its band, docs/model.md "Gains").
+        Vector r;
+        for (int i = 0; i < Model::kDof; ++i) r[i] = S(3) * observer_.innovation()[i] / observer_.gains().boundary_layer[i];
+        integrity_.update(r, 0, Model::kDof);
+      }
+      if (st == observer::StepStatus::kReset) {
+        ++counters_.observer_restarts;
+        convergence_.restart();
+        integrity_.restart();
+      }
+      if (st == observer::StepStatus::kRejectedInput) ++counters_.observer_rejected_steps;
+    }
+  }
+
+  // The estimators on the model with pitch, from the truck's own sensors.
+  void step_pitch(std::uint64_t now_us, S dt, std::uint32_t periods) {
+    const bool trailer_ok = !config_.semitrailer_imu || decoder_.trailer_imu_fresh(now_us);
+    health_.set(InputHealth::kDeflectionFresh,
+                decoder_.ride_heights_fresh(now_us) && decoder_.tractor_imu_fresh(now_us) && trailer_ok);
+    health_.set(InputHealth::kSpeedFresh, decoder_.speed_fresh(now_us));
+    health_.set(InputHealth::kLateralFresh, decoder_.lateral_fresh(now_us));
+    health_.set(InputHealth::kDeflectionPlausible, ride_heights_plausible(now_us));
+    typename Model::Inputs in;
+    health_.set(InputHealth::kRoadFresh,
+                road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, periods, in));
+    in.lateral_accel_mps2 = health_.lateral_fresh() ? decoder_.lateral_accel_mps2() : S(0);
+    if (!health_.deflection_fresh() || !health_.road_fresh() || !health_.deflection_plausible() ||
+        config_error_ != nullptr) {
+      running_ = false;
+      health_.set(InputHealth::kLoadsValid, false);
+      return;
+    }
+    if (!running_) {
+      pitch_.reset();
+      integrity_.restart();
+      running_ = true;
+      ++counters_.observer_restarts;
+      static_cast<void>(decoder_.take_ride_heights());  // what arrived before the start is history
+      static_cast<void>(decoder_.take_tractor_imu());
+      static_cast<void>(decoder_.take_trailer_imu());
+    }
+    loads_ = pitch_.loads();
+    add_declared_sigma();
+    health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent());
+    typename Pitch::Input u;
+    for (int i = 0; i < observer::kWheelCount; ++i) {
+      u[i] = in.road_m[i];
+      u[observer::kWheelCount + i] = in.road_rate_mps[i];
+    }
+    u[12] = in.lateral_accel_mps2;
+    // The IMU's x specific force is the path's (acceleration and grade) plus g times the
+    // tractor's pitch against the road: take that out with the estimated pitch.
+    u[13] = decoder_.tractor_longitudinal_mps2() +
+            S(9.80665) * pitch_.state()[observer::pitch_coord::kTractorPitch];
+    ++counters_.observer_steps;
+    if (!pitch_.predict(u)) {
+      ++counters_.observer_rejected_steps;
+      return;
+    }
+    typename Pitch::Meas y = Pitch::Meas::Zero(), w = Pitch::Meas::Zero();
+    if (decoder_.take_ride_heights()) {
+      pitch_.lump_ride_heights(decoder_.ride_heights_m(), y);
+      if (pitch_.correct(Pitch::kRideHeights, y, w)) integrity_.update(w, Pitch::group_first(Pitch::kRideHeights), Pitch::group_count(Pitch::kRideHeights));
+    }
+    if (decoder_.take_tractor_imu()) {
+      y[observer::pitch_meas::kTractorRollRate] = decoder_.tractor_roll_rate_radps();
+      y[observer::pitch_meas::kTractorPitchRate] = decoder_.tractor_pitch_rate_radps();
+      y[observer::pitch_meas::kTractorVertical] = decoder_.tractor_vertical_mps2() - S(9.80665);
+      if (pitch_.correct(Pitch::kTractorImu, y, w)) integrity_.update(w, Pitch::group_first(Pitch::kTractorImu), Pitch::group_count(Pitch::kTractorImu));
+    }
+    if (config_.semitrailer_imu && decoder_.take_trailer_imu()) {
+      y[observer::pitch_meas::kTrailerRollRate] = decoder_.trailer_roll_rate_radps();
+      y[observer::pitch_meas::kTrailerPitchRate] = decoder_.trailer_pitch_rate_radps();
+      y[observer::pitch_meas::kTrailerVertical] = decoder_.trailer_vertical_mps2() - S(9.80665);
+      if (pitch_.correct(Pitch::kTrailerImu, y, w)) integrity_.update(w, Pitch::group_first(Pitch::kTrailerImu), Pitch::group_count(Pitch::kTrailerImu));
+    }
+    x1_.setZero();
+    x2_.setZero();
+    for (int i = 0; i < observer::kWheelCount; ++i) {
+      x1_[i] = pitch_.extension_m(i);
+      x2_[i] = pitch_.extension_rate_mps(i);
+    }
+    x1_[Model::heave_index(0)] = pitch_.state()[observer::pitch_coord::kTractorHeave];
+    x1_[Model::roll_index(0)] = pitch_.state()[observer::pitch_coord::kTractorRoll];
+    x2_[Model::heave_index(0)] = pitch_.state()[Pitch::kDof + observer::pitch_coord::kTractorHeave];
+    x2_[Model::roll_index(0)] = pitch_.state()[Pitch::kDof + observer::pitch_coord::kTractorRoll];
+    if (pitch_.resets() != pitch_resets_seen_) {
+      pitch_resets_seen_ = pitch_.resets();
+      ++counters_.observer_restarts;
+      integrity_.restart();
+    }
+  }
+
+  // What the estimator's covariance cannot know, added to each wheel's band: the declared
+  // uncertainty of the static loads and of the dynamic part; the covariance part grows with
+  // the innovations when they are larger than the design expects.
+  void add_declared_sigma() {
+    const S nis = integrity_.mean_nis();
+    const S inflate = nis > S(1) ? nis : S(1);
+    for (int i = 0; i < observer::kWheelCount; ++i) {
+      const S f_static = S(static_N_[i]);
+      const S dyn = loads_.load_N[i] - f_static;
+      const S a = S(config_.load_sigma_static_fraction) * f_static;
+      const S b = S(config_.load_sigma_dynamic_fraction) * dyn;
+      const S c = loads_.load_sigma_N[i];
+      const S v = c * c * inflate + a * a + b * b;
+      loads_.load_sigma_N[i] = v > S(0) ? std::sqrt(v) : S(0);
+    }
+  }
+
+  bool ride_heights_plausible(std::uint64_t now_us) {
+    if (config_.stuck_timeout_us == 0) return true;
+    const bool moving = health_.speed_fresh() && decoder_.speed_mps() >= S(config_.stuck_min_speed_mps);
+    const bool ok = decoder_.ride_height_stuck().plausible(now_us, moving, config_.stuck_timeout_us);
+    if (!ok && health_.deflection_plausible()) ++counters_.stuck_detections;
+    return ok;
+  }
+
+  const Vector& x1_out() const { return config_.estimator == EstimatorKind::kSeed8Dof ? observer_.x1() : x1_; }
+  const Vector& x2_out() const { return config_.estimator == EstimatorKind::kSeed8Dof ? observer_.x2() : x2_; }
+
+  static observer::PitchEstimatorTuning pitch_tuning(const EcuConfig& c) {
+    observer::PitchEstimatorTuning t;
+    t.tick_s = static_cast<double>(c.tick_us) * 1e-6;
+    t.update_ticks = static_cast<std::uint16_t>(c.sensor_period_us / c.tick_us);
+    t.ride_height_latency_ticks = static_cast<std::uint16_t>((c.ride_height_latency_us + c.tick_us / 2) / c.tick_us);
+    t.imu_latency_ticks = static_cast<std::uint16_t>((c.imu_latency_us + c.tick_us / 2) / c.tick_us);
+    t.semitrailer_imu = c.semitrailer_imu;
+    t.ride_height_sigma_m = c.ride_height_sigma_m;
+    t.gyro_sigma_radps = c.gyro_sigma_radps;
+    t.accel_sigma_mps2 = c.accel_sigma_mps2;
+    t.body_heave_psd = c.body_heave_psd;
+    t.body_angle_psd = c.body_angle_psd;
+    t.wheel_psd = c.wheel_psd;
+    t.correction = c.estimator == EstimatorKind::kPitchSlidingMode ? observer::PitchCorrection::kSlidingMode
+                                                                   : observer::PitchCorrection::kKalman;
+    t.switching = c.switching;
+    return t;
+  }
+  // The seed's observer corrects every tick, the pitch estimators every sensor period: the
+  // window and the dwell are given in sensor periods and counted in corrections.
+  static std::uint16_t integrity_window(const EcuConfig& c) {
+    const std::uint32_t per = c.estimator == EstimatorKind::kSeed8Dof ? c.sensor_period_us / c.tick_us : 1u;
+    const std::uint32_t n = c.integrity_window * per;
+    return static_cast<std::uint16_t>(n > 0xFFFFu ? 0xFFFFu : n);
+  }
+  static std::uint16_t integrity_lost(const EcuConfig& c) {
+    const std::uint32_t per = c.estimator == EstimatorKind::kSeed8Dof ? c.sensor_period_us / c.tick_us : 1u;
+    const std::uint32_t n = c.integrity_lost_corrections * per;
+    return static_cast<std::uint16_t>(n > 0xFFFFu ? 0xFFFFu : n);
   }
 
   // False while some measured coordinate has been frozen for longer than stuck_timeout_us with
@@ -188,6 +362,11 @@ class EcuApp {
   Model model_;
   Observer observer_;
   observer::ConvergenceMonitor<S, Model::kDof> convergence_;
+  Pitch pitch_;
+  observer::IntegrityMonitor<S> integrity_;
+  Vector x1_ = Vector::Zero(), x2_ = Vector::Zero();  ///< the pitch estimators' state in the seed's coordinates
+  S static_N_[observer::kWheelCount] = {};  ///< each wheel's static load (the band's reference)
+  std::uint32_t pitch_resets_seen_ = 0;
   hal::CanBus& bus_;
   InputDecoder<S> decoder_;
   RoadInput<S> road_;

@@ -15,7 +15,15 @@ enum class RoadMode : std::uint8_t {
   kPerWheel,  ///< WL_ROAD_WHEEL_A/B: the road under each wheel (a bench with a known road)
 };
 
+/// Which estimator the application runs (docs/model.md section 14, docs/firmware.md).
+enum class EstimatorKind : std::uint8_t {
+  kPitchKalman,       ///< default: the steady-state EKF on the model with pitch, the truck's sensors
+  kPitchSlidingMode,  ///< the seed's sliding-mode correction on the same model and sensors
+  kSeed8Dof,          ///< the seed's observer and model (WL_SUSPENSION_A/B with a measured heave)
+};
+
 struct EcuConfig {
+  EstimatorKind estimator = EstimatorKind::kPitchKalman;
   std::uint32_t tick_us = 1000;              ///< observer period
   std::uint16_t max_frames_per_receive = 48;
   bool sync_to_sensor = false;
@@ -58,6 +66,34 @@ struct EcuConfig {
   float start_offset_deflection_m = 0.0f;
   float start_offset_heave_m = 0.0f;
   float start_offset_roll_rad = 0.0f;
+
+  // ---- the pitch estimators (estimator kPitchKalman / kPitchSlidingMode)
+  /// The truck sensor frames: a group (the three ride-height frames; ARI and ACCS; the
+  /// semitrailer IMU) older than its timeout stops the estimate like a missing deflection.
+  std::uint32_t ride_height_timeout_us = 50000;
+  std::uint32_t imu_timeout_us = 50000;
+  bool semitrailer_imu = true;  ///< the optional semitrailer IMU is fitted and required
+  /// How old a reading is when its frame arrives (the sensor's filter and message delay).
+  std::uint32_t ride_height_latency_us = 10000;
+  std::uint32_t imu_latency_us = 5000;
+  std::uint32_t sensor_period_us = 10000;  ///< period of the truck sensor frames
+  /// The sensors' one-sigma noise the filter is designed for (docs/sensors.md).
+  float ride_height_sigma_m = 3e-4f;
+  float gyro_sigma_radps = 1.75e-3f;
+  float accel_sigma_mps2 = 0.02f;
+  /// Process noise: white acceleration densities on body heave, body angles, wheel stations.
+  float body_heave_psd = 1e-3f;
+  float body_angle_psd = 1e-4f;
+  float wheel_psd = 0.1f;
+  /// Integrity (observer/integrity_monitor.hpp): LoadsValid needs the windowed mean of the
+  /// whitened innovations squared below integrity_limit (1 while the model holds).
+  std::uint16_t integrity_window = 20;          ///< sensor periods (0.2 s at 100 Hz)
+  float integrity_limit = 25.0f;
+  std::uint16_t integrity_lost_corrections = 10;
+  /// The one-sigma load band adds to the filter's own covariance what it cannot know: the
+  /// declared uncertainty of the static loads (the vehicle description) and of the dynamic part.
+  float load_sigma_static_fraction = 0.015f;
+  float load_sigma_dynamic_fraction = 0.2f;
 };
 
 /// The configuration with every input accepting its table default source address.
@@ -108,6 +144,26 @@ inline const char* config_problem(const EcuConfig& c) {
     return "converged_lost_band_factor not in [1, 100]";
   if (!finite(c.start_offset_deflection_m) || !finite(c.start_offset_heave_m) || !finite(c.start_offset_roll_rad))
     return "a start_offset is not finite";
+  if (c.estimator != EstimatorKind::kPitchKalman && c.estimator != EstimatorKind::kPitchSlidingMode &&
+      c.estimator != EstimatorKind::kSeed8Dof)
+    return "estimator not one of pitch-ekf, pitch-smo, seed-8dof";
+  if (c.ride_height_timeout_us < c.tick_us || c.imu_timeout_us < c.tick_us) return "a truck sensor timeout shorter than one tick";
+  if (c.sensor_period_us < c.tick_us || c.sensor_period_us % c.tick_us != 0 || c.sensor_period_us / c.tick_us > 100)
+    return "sensor_period_us not a whole multiple (1..100) of tick_us";
+  if (c.ride_height_latency_us > 16 * c.tick_us || c.imu_latency_us > 16 * c.tick_us)
+    return "a sensor latency above 16 ticks (the estimator's measurement history)";
+  if (!finite(c.ride_height_sigma_m) || c.ride_height_sigma_m <= 0.0f || !finite(c.gyro_sigma_radps) ||
+      c.gyro_sigma_radps <= 0.0f || !finite(c.accel_sigma_mps2) || c.accel_sigma_mps2 <= 0.0f)
+    return "a sensor sigma not positive";
+  if (!finite(c.body_heave_psd) || c.body_heave_psd <= 0.0f || !finite(c.body_angle_psd) || c.body_angle_psd <= 0.0f ||
+      !finite(c.wheel_psd) || c.wheel_psd <= 0.0f)
+    return "a process noise density not positive";
+  if (c.integrity_window == 0 || c.integrity_lost_corrections == 0) return "integrity_window or integrity_lost_corrections is 0";
+  if (!finite(c.integrity_limit) || c.integrity_limit <= 1.0f || c.integrity_limit > 1000.0f)
+    return "integrity_limit not in (1, 1000]";
+  if (!finite(c.load_sigma_static_fraction) || c.load_sigma_static_fraction < 0.0f || c.load_sigma_static_fraction > 1.0f ||
+      !finite(c.load_sigma_dynamic_fraction) || c.load_sigma_dynamic_fraction < 0.0f || c.load_sigma_dynamic_fraction > 1.0f)
+    return "a load_sigma fraction not in [0, 1]";
   return nullptr;
 }
 
@@ -117,6 +173,7 @@ inline EcuConfig fallback_config(const EcuConfig& c) {
   EcuConfig d = default_ecu_config();
   d.own_source = c.own_source;
   d.road_mode = c.road_mode;
+  d.estimator = c.estimator == EstimatorKind::kSeed8Dof ? EstimatorKind::kSeed8Dof : EstimatorKind::kPitchKalman;
   return d;
 }
 

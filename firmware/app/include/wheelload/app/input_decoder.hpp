@@ -11,6 +11,7 @@
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_health.hpp"
 #include "wheelload/hal/can_bus.hpp"
+#include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/messages.hpp"
@@ -120,6 +121,7 @@ class InputDecoder {
           preview_right_m_ = v.right_m;
           preview_rx_ = now_us;
           preview_pending_ = true;
+          got_road_since_step_ = true;
           take_counter(counter);
         }
         break;
@@ -147,21 +149,82 @@ class InputDecoder {
           wheel_road_m_[4] = v.u5_m;
           wheel_road_m_[5] = v.u6_m;
           road_b_rx_ = now_us;
+          got_road_since_step_ = true;
           take_counter(counter);
         }
         break;
       }
-      case protocol::kMsgAri:
-      case protocol::kMsgAccs:
+      case protocol::kMsgRideHeightA: {
+        protocol::RideHeightA<S> v;
+        if (usable(v, protocol::decode_view(f.data, v), protocol::kAllFields, counters)) {
+          set_ride_height(0, v.steer_left_m, now_us);
+          set_ride_height(1, v.steer_right_m, now_us);
+          set_ride_height(2, v.drive1_left_m, now_us);
+          set_ride_height(3, v.drive1_right_m, now_us);
+          arrived(kRideA, now_us);
+        }
+        break;
+      }
+      case protocol::kMsgRideHeightB: {
+        protocol::RideHeightB<S> v;
+        if (usable(v, protocol::decode_view(f.data, v), protocol::kAllFields, counters)) {
+          set_ride_height(4, v.drive2_left_m, now_us);
+          set_ride_height(5, v.drive2_right_m, now_us);
+          set_ride_height(6, v.trailer1_left_m, now_us);
+          set_ride_height(7, v.trailer1_right_m, now_us);
+          arrived(kRideB, now_us);
+        }
+        break;
+      }
+      case protocol::kMsgRideHeightC: {
+        protocol::RideHeightC<S> v;
+        if (usable(v, protocol::decode_view(f.data, v), protocol::kAllFields, counters)) {
+          set_ride_height(8, v.trailer2_left_m, now_us);
+          set_ride_height(9, v.trailer2_right_m, now_us);
+          set_ride_height(10, v.trailer3_left_m, now_us);
+          set_ride_height(11, v.trailer3_right_m, now_us);
+          arrived(kRideC, now_us);
+        }
+        break;
+      }
+      case protocol::kMsgAri: {
+        protocol::Ari<S> v;
+        constexpr protocol::FieldMask wanted = protocol::field_bit(&protocol::Ari<S>::pitch_rate_degps) |
+                                               protocol::field_bit(&protocol::Ari<S>::roll_rate_degps);
+        if (usable(v, protocol::decode_view(f.data, v, wanted), wanted, counters)) {
+          tractor_roll_rate_radps_ = v.roll_rate_degps * kRadPerDeg;
+          tractor_pitch_rate_radps_ = v.pitch_rate_degps * kRadPerDeg;
+          arrived(kAri, now_us);
+        }
+        break;
+      }
+      case protocol::kMsgAccs: {
+        protocol::Accs<S> v;
+        constexpr protocol::FieldMask wanted = protocol::field_bit(&protocol::Accs<S>::longitudinal_mps2) |
+                                               protocol::field_bit(&protocol::Accs<S>::vertical_mps2);
+        if (usable(v, protocol::decode_view(f.data, v, wanted), wanted, counters)) {
+          tractor_longitudinal_mps2_ = v.longitudinal_mps2;
+          tractor_vertical_mps2_ = v.vertical_mps2;
+          arrived(kAccs, now_us);
+        }
+        break;
+      }
+      case protocol::kMsgSemitrailerImu: {
+        protocol::SemitrailerImu<S> v;
+        constexpr protocol::FieldMask wanted = protocol::field_bit(&protocol::SemitrailerImu<S>::roll_rate_degps) |
+                                               protocol::field_bit(&protocol::SemitrailerImu<S>::pitch_rate_degps) |
+                                               protocol::field_bit(&protocol::SemitrailerImu<S>::vertical_mps2);
+        if (usable(v, protocol::decode_view(f.data, v, wanted), wanted, counters)) {
+          trailer_roll_rate_radps_ = v.roll_rate_degps * kRadPerDeg;
+          trailer_pitch_rate_radps_ = v.pitch_rate_degps * kRadPerDeg;
+          trailer_vertical_mps2_ = v.vertical_mps2;
+          arrived(kTrailerImu, now_us);
+        }
+        break;
+      }
       case protocol::kMsgSsi:
-      case protocol::kMsgRideHeightA:
-      case protocol::kMsgRideHeightB:
-      case protocol::kMsgRideHeightC:
-      case protocol::kMsgSemitrailerImu:
-        // The truck's own sensor set (issue 13): table messages, checked for format, source
-        // and DLC like every input, but the seed observer measures none of them yet (issue
-        // 14 will), so they count where known but unused frames belong, with other traffic,
-        // never as rejected.
+        // The slope sensor's attitude includes the road's grade and cross-slope, which no
+        // estimator state carries: checked like every input, not used.
         ++counters.frames_ignored;
         break;
       default:
@@ -170,13 +233,18 @@ class InputDecoder {
     }
   }
 
-  /// Both suspension frames arrived since the last begin_step().
-  bool sample_ready() const { return got_a_since_step_ && got_b_since_step_; }
+  /// Both suspension frames arrived since the last begin_step() (the seed's 8-dof estimator);
+  /// for the pitch estimators, whose 100 Hz sensors cannot pace a 1 kHz loop, the road frame
+  /// that completes a road sample (the preview frame, or WL_ROAD_WHEEL_B on a bench).
+  bool sample_ready() const {
+    if (config_.estimator != EstimatorKind::kSeed8Dof) return got_road_since_step_;
+    return got_a_since_step_ && got_b_since_step_;
+  }
   /// The sample counter of the newest road frame since the last begin_step() (-1: none).
   std::int16_t pending_counter() const { return pending_counter_; }
   /// A step takes the sample: sample_ready() and pending_counter() start over.
   void begin_step() {
-    got_a_since_step_ = got_b_since_step_ = false;
+    got_a_since_step_ = got_b_since_step_ = got_road_since_step_ = false;
     pending_counter_ = -1;
   }
 
@@ -208,6 +276,28 @@ class InputDecoder {
   }
   S wheel_road_m(int wheel) const { return wheel_road_m_[wheel]; }
 
+  /// The truck's own sensor set (docs/sensors.md), newest values. Groups: the three ride-height
+  /// frames, the tractor IMU (ARI and ACCS), the semitrailer IMU.
+  enum TruckFrame : std::uint8_t { kRideA = 0, kRideB, kRideC, kAri, kAccs, kTrailerImu, kTruckFrameCount };
+  /// Every frame of the group arrived since the group was last taken: hands it over once.
+  bool take_ride_heights() { return take_group(kRideA, kRideC); }
+  bool take_tractor_imu() { return take_group(kAri, kAccs); }
+  bool take_trailer_imu() { return take_group(kTrailerImu, kTrailerImu); }
+  bool ride_heights_fresh(std::uint64_t now_us) const { return group_fresh(kRideA, kRideC, now_us); }
+  bool tractor_imu_fresh(std::uint64_t now_us) const { return group_fresh(kAri, kAccs, now_us); }
+  bool trailer_imu_fresh(std::uint64_t now_us) const { return group_fresh(kTrailerImu, kTrailerImu, now_us); }
+  /// The 12 ride heights (m, + = rebound), real axles front to back, left before right.
+  const S (&ride_heights_m() const)[observer::kRideHeightCount] { return ride_height_m_; }
+  S tractor_roll_rate_radps() const { return tractor_roll_rate_radps_; }
+  S tractor_pitch_rate_radps() const { return tractor_pitch_rate_radps_; }
+  S tractor_vertical_mps2() const { return tractor_vertical_mps2_; }  ///< specific force, +g at rest
+  S tractor_longitudinal_mps2() const { return tractor_longitudinal_mps2_; }
+  S trailer_roll_rate_radps() const { return trailer_roll_rate_radps_; }
+  S trailer_pitch_rate_radps() const { return trailer_pitch_rate_radps_; }
+  S trailer_vertical_mps2() const { return trailer_vertical_mps2_; }
+  /// The frozen-sensor clocks of the ride heights.
+  StuckDetector<S, observer::kRideHeightCount>& ride_height_stuck() { return ride_stuck_; }
+
   /// The frozen-sensor clocks of the measured coordinates (input_health.hpp).
   StuckDetector<S, kMeasuredCount>& stuck() { return stuck_; }
 
@@ -218,6 +308,30 @@ class InputDecoder {
     if (protocol::all_valid(v, valid, wanted)) return true;
     ++counters.rejected_value;
     return false;
+  }
+
+  static constexpr S kRadPerDeg = S(0.017453292519943295);
+
+  void set_ride_height(int i, S value, std::uint64_t now_us) {
+    ride_height_m_[i] = value;
+    ride_stuck_.note(i, value, now_us);
+  }
+  void arrived(int frame, std::uint64_t now_us) {
+    truck_rx_[frame] = now_us;
+    truck_pending_[frame] = true;
+  }
+  bool take_group(int first, int last) {
+    for (int k = first; k <= last; ++k)
+      if (!truck_pending_[k]) return false;
+    for (int k = first; k <= last; ++k) truck_pending_[k] = false;
+    return true;
+  }
+  bool group_fresh(int first, int last, std::uint64_t now_us) const {
+    for (int k = first; k <= last; ++k) {
+      const std::uint32_t timeout = k <= kRideC ? config_.ride_height_timeout_us : config_.imu_timeout_us;
+      if (!fresh(truck_rx_[k], timeout, now_us)) return false;
+    }
+    return true;
   }
 
   void set_measured(int i, S value, std::uint64_t now_us) {
@@ -262,13 +376,20 @@ class InputDecoder {
   std::uint64_t susp_a_rx_ = kNever, susp_b_rx_ = kNever, speed_rx_ = kNever, lateral_rx_ = kNever;
   std::uint64_t preview_rx_ = kNever, road_a_rx_ = kNever, road_b_rx_ = kNever;
   StuckDetector<S, kMeasuredCount> stuck_;
+  std::uint64_t truck_rx_[kTruckFrameCount] = {kNever, kNever, kNever, kNever, kNever, kNever};
+  StuckDetector<S, observer::kRideHeightCount> ride_stuck_;
+  S ride_height_m_[observer::kRideHeightCount] = {};
+  S tractor_roll_rate_radps_ = S(0), tractor_pitch_rate_radps_ = S(0), tractor_vertical_mps2_ = S(9.80665);
+  S tractor_longitudinal_mps2_ = S(0);
+  S trailer_roll_rate_radps_ = S(0), trailer_pitch_rate_radps_ = S(0), trailer_vertical_mps2_ = S(9.80665);
+  bool truck_pending_[kTruckFrameCount] = {};
   S wheel_road_m_[observer::kWheelCount] = {};
   S speed_mps_ = S(0), lateral_accel_mps2_ = S(0);
   S preview_left_m_ = S(0), preview_right_m_ = S(0);
   const EcuConfig& config_;
   std::int16_t pending_counter_ = -1;
   std::int16_t road_counter_ = -1;  ///< the newest road frame's sample counter (-1: none yet)
-  bool got_a_since_step_ = false, got_b_since_step_ = false;
+  bool got_a_since_step_ = false, got_b_since_step_ = false, got_road_since_step_ = false;
   bool preview_pending_ = false;
 };
 

@@ -9,6 +9,7 @@
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/input_decoder.hpp"
 #include "wheelload/app/road_delay_line.hpp"
+#include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 
@@ -19,8 +20,20 @@ class RoadInput {
  public:
   using Model = observer::VehicleModel<S, 1>;
 
-  explicit RoadInput(const observer::VehicleParams& params) {
+  /// With `geometry`, the preview road under each lumped wheel station is the mean of the road
+  /// under its group's real axles (what the model with pitch takes: a tandem's axles ride on
+  /// different road); without, the road at the group's centre (the seed's model).
+  explicit RoadInput(const observer::VehicleParams& params, const observer::TruckSensorGeometry* geometry = nullptr) {
     for (int j = 0; j < observer::kAxleCount; ++j) axle_behind_m_[j] = static_cast<S>(-params.axle[j].x_m);
+    if (geometry != nullptr) {
+      for (int a = 0; a < observer::kRealAxleCount; ++a) {
+        const int j = observer::group_of_real_axle(*geometry, a);
+        real_behind_m_[a] = static_cast<S>(-(params.axle[j].x_m + geometry->axle_offset_m[a]));
+        real_group_[a] = static_cast<std::uint8_t>(j);
+        real_weight_[a] = S(1) / S(geometry->axles_in_group[j]);
+      }
+      real_axles_ = true;
+    }
   }
 
   /// Fills in.road_m and in.road_rate_mps for this instant; false when the road under some axle
@@ -62,6 +75,20 @@ class RoadInput {
     if (decoder.take_preview(left_m, right_m)) road_.write(distance_m_ + S(config.preview_distance_m), left_m, right_m);
     // Central difference over one bin each side: the road ahead of each axle is already known.
     const S h = RoadDelayLine<S>::kSpacing_m;
+    if (real_axles_) {
+      for (int i = 0; i < observer::kWheelCount; ++i) in.road_m[i] = in.road_rate_mps[i] = S(0);
+      for (int a = 0; a < observer::kRealAxleCount; ++a) {
+        const S s = distance_m_ - real_behind_m_[a];
+        const int j = real_group_[a];
+        for (int side = 0; side < 2; ++side) {
+          S u, ua, ub;
+          if (!road_.read(s, side, u) || !road_.read(s + h, side, ua) || !road_.read(s - h, side, ub)) return false;
+          in.road_m[2 * j + side] += real_weight_[a] * u;
+          in.road_rate_mps[2 * j + side] += real_weight_[a] * speed_mps * (ua - ub) / (S(2) * h);
+        }
+      }
+      return true;
+    }
     for (int j = 0; j < observer::kAxleCount; ++j) {
       const S s = distance_m_ - axle_behind_m_[j];
       for (int side = 0; side < 2; ++side) {
@@ -76,6 +103,10 @@ class RoadInput {
 
  private:
   S axle_behind_m_[observer::kAxleCount] = {};
+  S real_behind_m_[observer::kRealAxleCount] = {};
+  S real_weight_[observer::kRealAxleCount] = {};
+  std::uint8_t real_group_[observer::kRealAxleCount] = {};
+  bool real_axles_ = false;
   S previous_road_m_[observer::kWheelCount] = {};
   bool have_previous_road_ = false;
   RoadDelayLine<S> road_;

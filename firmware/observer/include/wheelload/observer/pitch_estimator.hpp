@@ -224,6 +224,9 @@ class PitchEstimator {
     }
   }
 
+  /// The estimated suspension extension of lumped wheel station i (m, + = rebound) and its rate.
+  S extension_m(int i) const { return c_.row(i).dot(x_); }
+  S extension_rate_mps(int i) const { return ext_rate_.row(i).dot(x_); }
   const State& state() const { return x_; }
   bool design_ok() const { return design_ok_; }
   int riccati_iterations_used() const { return riccati_used_; }

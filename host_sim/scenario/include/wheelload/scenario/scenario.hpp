@@ -93,6 +93,10 @@ struct ObserverSpec {
   /// "8dof": the seed's model and measurements; "10dof": adds the semitrailer's heave and roll,
   /// measured (the remedy for the semitrailer's own roll, docs/results.md).
   std::string model = "8dof";
+  /// The firmware's estimator (EcuConfig::estimator) for the ECU estimators: "pitch-ekf",
+  /// "pitch-smo", "seed-8dof", or "auto": pitch-ekf on the truck plant (whose sensor set it
+  /// reads), seed-8dof on the legacy plants (which have no ride heights or IMU to read).
+  std::string ecu_estimator = "auto";
   double initial_deflection_error_m = 0.010;
   double initial_heave_error_m = 0.010;
   double initial_roll_error_rad = 0.005;
