@@ -131,7 +131,12 @@ class PitchEstimatorAdapter final : public Estimator {
     u[12] = now.lateral_accel_mps2;
     // The IMU's x specific force is the path's plus g times the body's pitch (nose down tilts it).
     u[13] = now.truck.tractor_imu.accel_x_mps2 + 9.80665 * est_.state()[observer::pitch_coord::kTractorPitch];
-    est_.predict(u);
+    observer::AxleGroupRoad<double> group_road;
+    for (int j = 0; j < observer::kAxleCount; ++j) {
+      group_road.moment_m2[j] = now.group_road_moment_m2[j];
+      group_road.moment_rate_m2ps[j] = now.group_road_moment_rate_m2ps[j];
+    }
+    est_.predict(u, group_road);
     ++tick_;
     if (!now.has_truck || tick_ % 10 != 0) return;
     Est::Meas y = Est::Meas::Zero(), w;
@@ -471,6 +476,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       const double xd = scenario::distance_m(s.speed, t), v = scenario::speed_mps(s.speed, t);
       sample.group_road_m.setZero();
       sample.group_road_rate_mps.setZero();
+      sample.group_road_moment_m2 = {};
+      sample.group_road_moment_rate_m2ps = {};
       for (int a = 0; a < observer::kRealAxleCount; ++a) {
         const int j = observer::group_of_real_axle(geo, a);
         const road::TrackSample r = profile.at(xd + p.axle[j].x_m + geo.axle_offset_m[a]);
@@ -479,6 +486,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
         sample.group_road_m[2 * j + 1] += r.right_m / n;
         sample.group_road_rate_mps[2 * j] += r.left_slope * v / n;
         sample.group_road_rate_mps[2 * j + 1] += r.right_slope * v / n;
+        sample.group_road_moment_m2[j] += geo.axle_offset_m[a] * (r.left_m + r.right_m);
+        sample.group_road_moment_rate_m2ps[j] += geo.axle_offset_m[a] * (r.left_slope + r.right_slope) * v;
       }
     }
     if (truck_sensors && truth_now.has_truck) {

@@ -83,13 +83,21 @@ struct PitchEstimatorTuning {
   double body_heave_psd = 0.5;
   double body_angle_psd = 0.05;
   double wheel_psd = 400.0;
-  /// Predict with the progressive springs and bump/rebound dampers of VehicleParams on top of
+  /// Predict with the progressive springs of VehicleParams (at their spacing) on top of
   /// the linear model (the gain stays the linear model's: a constant-gain extended filter).
   bool nonlinear_suspension = true;
   PitchCorrection correction = PitchCorrection::kKalman;
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
   std::uint16_t riccati_iterations = 3000;  ///< upper bound; stops earlier once converged
+};
+
+/// The road under each lumped group's real axles beyond its mean: sum over the group's axles
+/// and both sides of (axle offset from the group centre, m) x (road height, m), and its rate.
+template <typename S>
+struct AxleGroupRoad {
+  S moment_m2[kAxleCount] = {S(0), S(0), S(0)};
+  S moment_rate_m2ps[kAxleCount] = {S(0), S(0), S(0)};
 };
 
 template <typename S>
@@ -126,9 +134,16 @@ class PitchEstimator {
 
   /// One prediction tick with the inputs u (road, road rate, lateral and longitudinal specific
   /// force). Returns false (state untouched) on a non-finite input.
-  bool predict(const Input& u) {
+  bool predict(const Input& u, const AxleGroupRoad<S>& group_road = AxleGroupRoad<S>{}) {
     if (!u.allFinite()) return false;
     State next = phi_ * x_ + gamma_ * u;
+    Eigen::Matrix<S, 2 * kAxleCount, 1> g;
+    for (int j = 0; j < kAxleCount; ++j) {
+      g[j] = group_road.moment_m2[j];
+      g[kAxleCount + j] = group_road.moment_rate_m2ps[j];
+    }
+    if (!g.allFinite()) return false;
+    next += gamma_group_ * g;
     if (tuning_.nonlinear_suspension) next += gamma_susp_ * suspension_nonlinearity_N();
     if (!next.allFinite()) {
       reset();
@@ -240,11 +255,20 @@ class PitchEstimator {
  private:
   // What the progressive springs and the asymmetric dampers add to the linear model's
   // suspension force at each station (N, compression positive), from the state's extension.
+  // The springs sit at their spacing s, inside the stations' track t: a spring compresses by
+  // the pair's mean plus s / t of its half difference, and its force acts on the roll by the
+  // lever s, which the stations' lever t carries as s / t of the pair's half difference.
   WheelVector<S> suspension_nonlinearity_N() const {
-    WheelVector<S> df;
+    WheelVector<S> c_station, c_spring, spring_df;
+    for (int i = 0; i < kWheelCount; ++i) c_station[i] = -(c_.row(i).dot(x_));  // compression at the track
+    for (int j = 0; j < kAxleCount; ++j) {
+      const S mean = S(0.5) * (c_station[2 * j] + c_station[2 * j + 1]);
+      const S half = S(0.5) * (c_station[2 * j] - c_station[2 * j + 1]) / track_over_spring_[j];
+      c_spring[2 * j] = mean + half;
+      c_spring[2 * j + 1] = mean - half;
+    }
     for (int i = 0; i < kWheelCount; ++i) {
-      const S c = -(c_.row(i).dot(x_));          // compression
-      const S cd = -(ext_rate_.row(i).dot(x_));  // compression rate
+      const S c = c_spring[i];
       S spring = ks_[i] * c;
       if (cp_[i] > S(0)) {
         const S c_lim = S(-0.5) * cp_[i];
@@ -254,9 +278,17 @@ class PitchEstimator {
           spring = ks_[i] * (c_lim + c_lim * c_lim / (S(2) * cp_[i])) + S(0.5) * ks_[i] * (c - c_lim);
         }
       }
-      const S damper = ((cd > S(0) ? cc_[i] : cr_[i]) - cm_[i]) * cd;
-      df[i] = (spring - ks_[i] * c) + damper;
+      spring_df[i] = spring - ks_[i] * c;
     }
+    WheelVector<S> df;
+    for (int j = 0; j < kAxleCount; ++j) {
+      const S mean = S(0.5) * (spring_df[2 * j] + spring_df[2 * j + 1]);
+      const S half = S(0.5) * (spring_df[2 * j] - spring_df[2 * j + 1]) / track_over_spring_[j];
+      df[2 * j] = mean + half;
+      df[2 * j + 1] = mean - half;
+    }
+    // The dampers' bump/rebound asymmetry is left to the linear model's mean damper: predicted
+    // from the estimated compression rate it pulled the front loads' mean 1.8 % low (issue 14).
     return df;
   }
 
@@ -299,6 +331,28 @@ class PitchEstimator {
     a.template block<kDof, kDof>(kDof, kDof) = minv * kd;
     Eigen::Matrix<S, kStates, kInputs> b = Eigen::Matrix<S, kStates, kInputs>::Zero();
     b.template block<kDof, kInputs>(kDof, 0) = minv * bq;
+    // A group of n axles spread along its body resists the body's pitch about the group's
+    // centre, which the lumped station (one point) cannot: each real axle's spring and tyre in
+    // series, the axle quasi-static well below its wheel hop, k_eq = k k_t / (k + k_t) per side,
+    // gives -2 k_eq / n sum(o^2) theta (o: the axle's offset from the group centre), the damper
+    // likewise; the road's slope under the group, sum(o r), pitches the body the same way
+    // (predict's AxleGroupRoad). Groups of one axle add nothing.
+    Eigen::Matrix<S, kStates, 2 * kAxleCount> bg = Eigen::Matrix<S, kStates, 2 * kAxleCount>::Zero();
+    for (int j = 0, first = 0; j < kAxleCount; first += geo_.axles_in_group[j], ++j) {
+      const AxleParams& ap = vp.axle[j];
+      const S n = S(geo_.axles_in_group[j]);
+      const S series = S(ap.tyre_rate_N_per_m / (ap.spring_rate_N_per_m + ap.tyre_rate_N_per_m));
+      const S k_eq = S(ap.spring_rate_N_per_m) * series / n;
+      const S c_eq = S(0.5 * (ap.damper_compression_Ns_per_m + ap.damper_rebound_Ns_per_m)) * series / n;
+      S o2 = S(0);
+      for (int k = 0; k < geo_.axles_in_group[j]; ++k) o2 += S(geo_.axle_offset_m[first + k] * geo_.axle_offset_m[first + k]);
+      const int pitch = j == 2 ? pitch_coord::kTrailerPitch : pitch_coord::kTractorPitch;
+      const S inv_i = minv(pitch, pitch);
+      a(kDof + pitch, pitch) -= S(2) * k_eq * o2 * inv_i;
+      a(kDof + pitch, kDof + pitch) -= S(2) * c_eq * o2 * inv_i;
+      bg(kDof + pitch, j) = -k_eq * inv_i;
+      bg(kDof + pitch, kAxleCount + j) = -c_eq * inv_i;
+    }
 
     // Zero-order hold over one tick, Taylor series to the fourth power (|A dt| is about 0.2 for
     // the wheel-hop modes at 1 kHz: a truncation error of some 1e-6).
@@ -308,6 +362,7 @@ class PitchEstimator {
     const StateMatrix eye = StateMatrix::Identity();
     phi_ = eye + ad + ad2 / S(2) + ad3 / S(6) + ad4 / S(24);
     gamma_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * b;
+    gamma_group_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * bg;
 
     // Measurements.
     c_.setZero();
@@ -485,6 +540,7 @@ class PitchEstimator {
   TruckSensorGeometry geo_;
   StateMatrix phi_;
   Eigen::Matrix<S, kStates, kInputs> gamma_;
+  Eigen::Matrix<S, kStates, 2 * kAxleCount> gamma_group_;
   Eigen::Matrix<S, kStates, kWheelCount> gamma_susp_;
   Eigen::Matrix<S, kWheelCount, kStates> ext_rate_;
   S ks_[kWheelCount] = {}, cp_[kWheelCount] = {}, cc_[kWheelCount] = {}, cr_[kWheelCount] = {}, cm_[kWheelCount] = {};

@@ -34,6 +34,9 @@ struct SensorSample {
   /// rate (the truck plant's road; the in-process pitch estimators take it).
   WheelVector<double> group_road_m = WheelVector<double>::Zero();
   WheelVector<double> group_road_rate_mps = WheelVector<double>::Zero();
+  /// Per lumped group: sum over its real axles and both sides of the axle's offset from the
+  /// group centre times the road under it (m^2), and its rate (observer::AxleGroupRoad).
+  std::array<double, observer::kAxleCount> group_road_moment_m2{}, group_road_moment_rate_m2ps{};
   double speed_mps = 0.0;
   /// Road elevation at the preview sensor, kPreviewDistance_m ahead of the front axle.
   double preview_left_m = 0.0;
