@@ -239,7 +239,7 @@ class EcuApp {
     u[13] = decoder_.tractor_longitudinal_mps2() +
             S(9.80665) * pitch_.state()[observer::pitch_coord::kTractorPitch];
     ++counters_.observer_steps;
-    if (!pitch_.predict(u)) {
+    if (!pitch_.predict(u, road_.group_road())) {
       ++counters_.observer_rejected_steps;
       return;
     }

@@ -9,6 +9,7 @@
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/input_decoder.hpp"
 #include "wheelload/app/road_delay_line.hpp"
+#include "wheelload/observer/pitch_estimator.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
@@ -31,6 +32,7 @@ class RoadInput {
         real_behind_m_[a] = static_cast<S>(-(params.axle[j].x_m + geometry->axle_offset_m[a]));
         real_group_[a] = static_cast<std::uint8_t>(j);
         real_weight_[a] = S(1) / S(geometry->axles_in_group[j]);
+        real_offset_m_[a] = static_cast<S>(geometry->axle_offset_m[a]);
       }
       real_axles_ = true;
     }
@@ -77,14 +79,29 @@ class RoadInput {
     const S h = RoadDelayLine<S>::kSpacing_m;
     if (real_axles_) {
       for (int i = 0; i < observer::kWheelCount; ++i) in.road_m[i] = in.road_rate_mps[i] = S(0);
+      group_road_ = observer::AxleGroupRoad<S>{};
       for (int a = 0; a < observer::kRealAxleCount; ++a) {
         const S s = distance_m_ - real_behind_m_[a];
         const int j = real_group_[a];
         for (int side = 0; side < 2; ++side) {
-          S u, ua, ub;
-          if (!road_.read(s, side, u) || !road_.read(s + h, side, ua) || !road_.read(s - h, side, ub)) return false;
+          // A least-squares line through the road over the tyre's footprint (2 k + 1 samples
+          // of the delay line): its value and slope. The profile sensor's own noise (1 mm a
+          // sample) would otherwise go straight into the tyre force, and its difference
+          // quotient into the tyre damper's; a tyre envelopes the road over its contact length
+          // anyway (docs/model.md section 14).
+          S sum = S(0), moment = S(0);
+          for (int k = -kFootprintHalfBins; k <= kFootprintHalfBins; ++k) {
+            S v;
+            if (!road_.read(s + S(k) * h, side, v)) return false;
+            sum += v;
+            moment += S(k) * v;
+          }
+          const S u = sum / S(2 * kFootprintHalfBins + 1);
+          const S rate = speed_mps * moment / (kFootprintMoment * h);
           in.road_m[2 * j + side] += real_weight_[a] * u;
-          in.road_rate_mps[2 * j + side] += real_weight_[a] * speed_mps * (ua - ub) / (S(2) * h);
+          in.road_rate_mps[2 * j + side] += real_weight_[a] * rate;
+          group_road_.moment_m2[j] += real_offset_m_[a] * u;
+          group_road_.moment_rate_m2ps[j] += real_offset_m_[a] * rate;
         }
       }
       return true;
@@ -101,10 +118,19 @@ class RoadInput {
     return true;
   }
 
+  /// The road under each group's real axles beyond its mean (with a geometry, after inputs()).
+  const observer::AxleGroupRoad<S>& group_road() const { return group_road_; }
+
  private:
+  // 11 samples of 2 cm: a 20 cm footprint (a truck tyre's contact patch is 15-25 cm long; 12 cm
+  // and 34 cm windows gave 0.3 points more error on the default drive).
+  static constexpr int kFootprintHalfBins = 5;
+  static constexpr S kFootprintMoment = S(110);  // sum of k^2 over -5..5
   S axle_behind_m_[observer::kAxleCount] = {};
   S real_behind_m_[observer::kRealAxleCount] = {};
   S real_weight_[observer::kRealAxleCount] = {};
+  S real_offset_m_[observer::kRealAxleCount] = {};
+  observer::AxleGroupRoad<S> group_road_;
   std::uint8_t real_group_[observer::kRealAxleCount] = {};
   bool real_axles_ = false;
   S previous_road_m_[observer::kWheelCount] = {};
