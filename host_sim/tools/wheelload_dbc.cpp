@@ -143,8 +143,9 @@ long spn_of(const char* comment) {
   return res.ec == std::errc() && res.ptr != p ? spn : -1;
 }
 
-/// J1939 reserved codes of a field of this width, as the codec classifies them.
-bool has_j1939_codes(std::uint8_t bits) { return bits == 2 || bits == 8 || bits == 16; }
+/// J1939 reserved codes of a field of this width, as the codec classifies them (10 bits: the
+/// protocol's own carry-over of the 8-bit codes, j1939.hpp).
+bool has_j1939_codes(std::uint8_t bits) { return bits == 2 || bits == 8 || bits == 10 || bits == 16; }
 
 void check_table() {
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
@@ -286,6 +287,7 @@ std::string placement(const wp::SignalDef& s) {
 std::string codes_text(std::uint8_t bits) {
   if (!has_j1939_codes(bits)) return "none";
   if (bits == 16) return "n/a 0xFF00-0xFFFF, error 0xFE00-0xFEFF";
+  if (bits == 10) return "n/a 0x3FF, error 0x3FE";
   if (bits == 8) return "n/a 0xFF, error 0xFE";
   return "n/a 3, error 2";
 }
@@ -320,7 +322,8 @@ std::string make_markdown() {
   line("Raw values outside a signal's range decode as out of range. J1939 codes: 16-bit fields");
   line("0x0000-0xFAFF valid, 0xFB00-0xFDFF reserved, 0xFE00-0xFEFF error, 0xFF00-0xFFFF not");
   line("available; 8-bit 0xFB-0xFD reserved, 0xFE error, 0xFF not available; 2-bit 2 error,");
-  line("3 not available.");
+  line("3 not available. 10-bit fields (WL_LOAD_SIGMA), this protocol's own choice, as J1939");
+  line("defines no codes for that width: 0x3FD reserved, 0x3FE error, 0x3FF not available.");
   line("");
   line("## Messages");
   line("");

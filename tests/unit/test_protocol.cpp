@@ -199,6 +199,53 @@ TEST(ProtocolTable, StandardMessagesFollowJ1939_71) {
   }
 }
 
+TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
+  // GIVEN the issue-14 band frame THEN: appended after every earlier message (their ids kept),
+  // PGN 0xFF27, priority 3, from the ECU every 10 ms like the load frames; six 10-bit bands of
+  // 50 N per bit in bits 0..59, wheel order, 0..51,000 N; ModelConsistent a 2-bit state at 60.
+  EXPECT_EQ(wp::kMsgLoadSigma, wp::kMsgSemitrailerImu + 1);
+  EXPECT_EQ(wp::kMsgLoadSigma + 1, wp::kMessageCount);
+  const wp::MessageDef& m = wp::kMessages[wp::kMsgLoadSigma];
+  EXPECT_STREQ(m.name, "WL_LOAD_SIGMA");
+  EXPECT_EQ(m.pgn, 0xFF27u);
+  EXPECT_EQ(m.priority, 3);
+  EXPECT_EQ(m.default_source, wp::kSaWheelload);
+  EXPECT_EQ(m.direction, wp::Direction::kFromEcu);
+  EXPECT_EQ(m.period_ms, message("WL_LOADS_A").period_ms);
+  EXPECT_EQ(m.period_ms, 10);
+  ASSERT_EQ(m.signal_count, 7);
+  const char* names[] = {"F1_FrontLeftLoadSigma",  "F2_FrontRightLoadSigma",  "F3_RearLeftLoadSigma",
+                         "F4_RearRightLoadSigma", "F5_TrailerLeftLoadSigma", "F6_TrailerRightLoadSigma"};
+  for (int i = 0; i < 6; ++i) {
+    const wp::SignalDef& s = m.signals[i];
+    SCOPED_TRACE(names[i]);
+    EXPECT_STREQ(s.name, names[i]);
+    EXPECT_EQ(s.start_bit, 10 * i);
+    EXPECT_EQ(s.bits, 10);
+    EXPECT_EQ(s.scale, 50.0);
+    EXPECT_EQ(s.offset, 0.0);
+    EXPECT_EQ(s.min, 0.0);
+    EXPECT_EQ(s.max, 51000.0);
+    EXPECT_STREQ(s.unit, "N");
+  }
+  const wp::SignalDef* mc = signal(m, "ModelConsistent");
+  ASSERT_NE(mc, nullptr);
+  EXPECT_EQ(mc->start_bit, 60);
+  EXPECT_EQ(mc->bits, 2);
+  EXPECT_EQ(mc->max, 1.0);
+  // Bits 62-63 are reserved: sent as ones.
+  const double v[] = {100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 1.0};
+  std::uint8_t d[8];
+  wp::encode_message(m, v, nullptr, d);
+  EXPECT_EQ(d[7] >> 6, 0x3);
+  // 51,000 N is the largest valid raw value of 10 bits (1020): above it the reserved codes.
+  std::uint8_t top[8];
+  const double tops[] = {51000.0, 51000.0, 51000.0, 51000.0, 51000.0, 51000.0, 0.0};
+  wp::encode_message(m, tops, nullptr, top);
+  EXPECT_EQ(wp::extract_raw(top, 0, 10), 1020u);
+  EXPECT_EQ(wp::extract_raw(top, 60, 2), 0u);
+}
+
 // ---------------------------------------------------------------------------------------------
 // J1939 identifiers and raw codes
 
@@ -250,7 +297,13 @@ TEST(J1939, RawClassificationByWidth) {
   EXPECT_EQ(wp::classify_raw(1, 2), RawState::kValid);
   EXPECT_EQ(wp::classify_raw(2, 2), RawState::kError);
   EXPECT_EQ(wp::classify_raw(3, 2), RawState::kNotAvailable);
-  for (std::uint8_t bits : {std::uint8_t{2}, std::uint8_t{8}, std::uint8_t{16}}) {
+  // 10 bits (WL_LOAD_SIGMA): the 8-bit pattern, all ones not available.
+  EXPECT_EQ(wp::classify_raw(0x000, 10), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0x3FC, 10), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0x3FD, 10), RawState::kReserved);
+  EXPECT_EQ(wp::classify_raw(0x3FE, 10), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(0x3FF, 10), RawState::kNotAvailable);
+  for (std::uint8_t bits : {std::uint8_t{2}, std::uint8_t{8}, std::uint8_t{10}, std::uint8_t{16}}) {
     EXPECT_EQ(wp::classify_raw(wp::not_available_raw(bits), bits), RawState::kNotAvailable) << int(bits);
     EXPECT_EQ(wp::classify_raw(wp::error_raw(bits), bits), RawState::kError) << int(bits);
     EXPECT_EQ(wp::classify_raw(wp::max_valid_raw(bits), bits), RawState::kValid) << int(bits);
@@ -566,6 +619,10 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
   expect_in(wp::Status<double>{}, &wp::Status<double>::observer_converged, "ObserverConverged", 1.0);
   expect_in(wp::Status<double>{}, &wp::Status<double>::deflection_plausible, "DeflectionPlausible", 1.0);
   expect_in(wp::Status<double>{}, &wp::Status<double>::observer_restarts, "ObserverRestarts", 250.0);
+  expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::f1_sigma_N, "F1_FrontLeftLoadSigma", 1200.0);
+  expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::f4_sigma_N, "F4_RearRightLoadSigma", 2350.0);
+  expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::f6_sigma_N, "F6_TrailerRightLoadSigma", 50950.0);
+  expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::model_consistent, "ModelConsistent", 0.0);
 }
 
 TEST(MessageViews, DecodeReportsWhichFieldsAreValid) {

@@ -432,6 +432,25 @@ struct SemitrailerImu {
 };
 WL_VIEW_CHECK(SemitrailerImu);
 
+/// WL_LOAD_SIGMA: the one-sigma error band of each estimated wheel load (N, seed's wheel order)
+/// and the integrity monitor's verdict (1 = the model explains the sensors).
+template <typename S>
+struct LoadSigma {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgLoadSigma;
+  S f1_sigma_N = S(0);          ///< F1_FrontLeftLoadSigma
+  S f2_sigma_N = S(0);          ///< F2_FrontRightLoadSigma
+  S f3_sigma_N = S(0);          ///< F3_RearLeftLoadSigma
+  S f4_sigma_N = S(0);          ///< F4_RearRightLoadSigma
+  S f5_sigma_N = S(0);          ///< F5_TrailerLeftLoadSigma
+  S f6_sigma_N = S(0);          ///< F6_TrailerRightLoadSigma
+  S model_consistent = S(0);    ///< ModelConsistent: 0 or 1
+  static constexpr S LoadSigma::*kFields[] = {&LoadSigma::f1_sigma_N, &LoadSigma::f2_sigma_N, &LoadSigma::f3_sigma_N,
+                                              &LoadSigma::f4_sigma_N, &LoadSigma::f5_sigma_N, &LoadSigma::f6_sigma_N,
+                                              &LoadSigma::model_consistent};
+};
+WL_VIEW_CHECK(LoadSigma);
+
 #undef WL_VIEW_CHECK
 
 /// The view of message `Id` (ViewOf<kMsgLtr, float>::type is Ltr<float>).
@@ -460,5 +479,6 @@ template <typename S> struct ViewOf<kMsgRideHeightA, S> { using type = RideHeigh
 template <typename S> struct ViewOf<kMsgRideHeightB, S> { using type = RideHeightB<S>; };
 template <typename S> struct ViewOf<kMsgRideHeightC, S> { using type = RideHeightC<S>; };
 template <typename S> struct ViewOf<kMsgSemitrailerImu, S> { using type = SemitrailerImu<S>; };
+template <typename S> struct ViewOf<kMsgLoadSigma, S> { using type = LoadSigma<S>; };
 
 }  // namespace wheelload::protocol

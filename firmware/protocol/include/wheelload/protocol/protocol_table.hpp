@@ -242,6 +242,23 @@ inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, count_modulo(8) - 1, "", "increments with every status frame, modulo 251"},
     SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, count_modulo(8) - 1, "", "observer (re)starts (input gaps, non-finite state), modulo 251"},
 };
+// The one-sigma error band of each wheel's estimated load: the estimator's own covariance of
+// that load plus the declared uncertainty of the vehicle parameters it assumes (issue 14). Sent
+// with the load frames, and "not available" whenever they are (and when the estimator reports
+// no band). 50 N per bit in 10 bits: 0..51,000 N (raw 0..1020; 0x3FD reserved, 0x3FE error,
+// 0x3FF not available, j1939.hpp), 0.14 % of a front wheel's static load per bit; the ECU sends a wider
+// band as the range's top (saturated, app/output_encoder.hpp). A consumer checks a load against
+// its band as |F - F_true| <= 2 sigma (the +-2 sigma band covers 95 % of a Gaussian error).
+#define WL_LOAD_SIGMA(name, start) \
+  SignalDef { name, start, 10, 50.0, 0.0, 0.0, 51000.0, "N", "one-sigma error band of the wheel's estimated load: estimator covariance plus declared parameter uncertainty; n/a whenever the loads are, or none reported" }
+inline constexpr SignalDef kLoadSigmaSignals[] = {
+    WL_LOAD_SIGMA("F1_FrontLeftLoadSigma", 0), WL_LOAD_SIGMA("F2_FrontRightLoadSigma", 10),
+    WL_LOAD_SIGMA("F3_RearLeftLoadSigma", 20), WL_LOAD_SIGMA("F4_RearRightLoadSigma", 30),
+    WL_LOAD_SIGMA("F5_TrailerLeftLoadSigma", 40), WL_LOAD_SIGMA("F6_TrailerRightLoadSigma", 50),
+    SignalDef{"ModelConsistent", 60, 2, 1, 0, 0, 1, "",
+              "1 = the integrity monitor accepts the model's explanation of the sensors, 0 = it does not (n/a: estimator not running)"},
+};
+#undef WL_LOAD_SIGMA
 
 #undef WL_SAMPLE_COUNTER
 #undef WL_DEFLECTION
@@ -278,6 +295,7 @@ enum MessageId : std::uint8_t {
   kMsgRideHeightB,
   kMsgRideHeightC,
   kMsgSemitrailerImu,
+  kMsgLoadSigma,
   kMessageCount
 };
 
@@ -318,6 +336,10 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
            "ride height: second and third semitrailer axles"),
     WL_MSG("WL_SEMITRAILER_IMU", 0xFF18, 3, kSaSemitrailerImu, 10, Direction::kToEcu, kSemitrailerImuSignals,
            "optional semitrailer IMU: roll and pitch rate, lateral and vertical specific force"),
+    // Issue 14: the loads' error bands and the integrity monitor's verdict, with the load frames
+    // (bits 62-63 reserved, sent as ones).
+    WL_MSG("WL_LOAD_SIGMA", 0xFF27, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadSigmaSignals,
+           "one-sigma error band of each estimated wheel load, and whether the model explains the sensors; bits 62-63 reserved"),
 };
 #undef WL_MSG
 
