@@ -3,6 +3,7 @@
 /// the protocol table gives it), encoded through the table's typed views
 /// (protocol/messages.hpp) and sent from the ECU's own source address. The status frame goes
 /// out at its period and at once (rate-limited) when a health flag changes.
+#include <cmath>
 #include <cstdint>
 
 #include "wheelload/app/ecu_config.hpp"
@@ -26,7 +27,38 @@ struct OutputSnapshot {
   InputHealth health;          ///< with kConverged set as the status frame is to say it
   std::int16_t sample_counter; ///< the sample this step answers (-1: no counter)
   const EcuCounters& counters;
+  /// The integrity monitor's verdict: the model explains the sensors (WL_LOAD_SIGMA's
+  /// ModelConsistent, sent while the observer runs). Defaults to true for an estimator without
+  /// a monitor.
+  bool model_consistent = true;
 };
+
+/// WL_LOAD_SIGMA's fields for one step, and which of them go out (the rest as "not available").
+/// A wheel's band goes out only with valid loads and as a positive finite number: 0 (no band
+/// reported), a negative or a non-finite one is "not available", never a made-up band. A band
+/// wider than the signal's range saturates at its top (51,000 N: "at least this wide"), and one
+/// narrower than half a bit goes out as one bit (50 N), so that a band the estimator reports
+/// never reads as none. ModelConsistent goes out while the observer runs, valid loads or not: a
+/// consumer needs to know why LoadsValid dropped.
+template <typename S>
+protocol::FieldMask load_sigma_fields(const observer::LoadEstimate<S>& loads, bool loads_valid, bool running,
+                                      bool model_consistent, protocol::LoadSigma<S>& v) {
+  using View = protocol::LoadSigma<S>;
+  protocol::FieldMask available = 0;
+  for (int i = 0; i < observer::kWheelCount; ++i) {
+    const protocol::SignalDef& sig = protocol::kMessages[View::kId].signals[i];
+    const S top = static_cast<S>(sig.max), bit = static_cast<S>(sig.scale);
+    S sigma_N = loads.load_sigma_N[i];
+    const bool reported = loads_valid && std::isfinite(sigma_N) && sigma_N > S(0);
+    if (sigma_N > top) sigma_N = top;
+    if (sigma_N < S(0.5) * bit) sigma_N = bit;
+    v.*View::kFields[i] = reported ? sigma_N : S(0);
+    if (reported) available = static_cast<protocol::FieldMask>(available | (1u << i));
+  }
+  v.model_consistent = S(model_consistent ? 1 : 0);
+  if (running) available = static_cast<protocol::FieldMask>(available | protocol::field_bit(&View::model_consistent));
+  return available;
+}
 
 template <typename S>
 class OutputEncoder {
@@ -61,6 +93,13 @@ class OutputEncoder {
       constexpr protocol::FieldMask answered = protocol::field_bit(&protocol::LoadsB<S>::answered_sample);
       const protocol::FieldMask available =
           static_cast<protocol::FieldMask>((loads_available & ~answered) | (sample >= 0 ? answered : 0u));
+      send(v, available, counters);
+    }
+    // The bands with the loads they qualify, before WL_LTR (a bus reader that waits for
+    // WL_LOADS_B and drains the rest of the burst has them with the loads).
+    if (due(protocol::kMsgLoadSigma, sample)) {
+      protocol::LoadSigma<S> v;
+      const protocol::FieldMask available = load_sigma_fields(loads, lv, out.running, out.model_consistent, v);
       send(v, available, counters);
     }
     if (due(protocol::kMsgLtr, sample)) {

@@ -11,6 +11,10 @@ struct LoadEstimate {
   WheelVector<S> load_N = WheelVector<S>::Zero();  ///< F_ni, >= 0, seed's wheel order
   S axle_ltr[kAxleCount] = {S(0), S(0), S(0)};
   S vehicle_ltr = S(0);
+  /// One-sigma error band of each wheel's load (N, >= 0, seed's wheel order): the estimator's
+  /// covariance of that load plus the declared parameter uncertainty. 0 = no band reported (an
+  /// estimator without a covariance, e.g. the seed's sliding-mode observer).
+  WheelVector<S> load_sigma_N = WheelVector<S>::Zero();
 };
 
 /// LTR of a left/right load pair; 0 when neither wheel carries load (both lifted: undefined,
