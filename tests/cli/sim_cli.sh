@@ -70,8 +70,13 @@ for col in ["t_s", "true_q1_m", "est_q1_m", "true_q1d_mps", "est_theta_rad", "tr
             "true_ltr", "est_ltr", "true_ltr_axle2"]:
     assert col in rows[0], "timeseries.csv lacks " + col
 for r in rows:
-    for v in r.values():
-        assert math.isfinite(float(v)), r
+    for k, v in r.items():
+        if k.endswith("_sigma_N"):
+            assert v == "", (k, r)  # the in-process observer reports no load band: empty cells
+        else:
+            assert math.isfinite(float(v)), r
+assert all("est_load%d_sigma_N" % i in rows[0] for i in range(1, 7)), "timeseries.csv lacks the band columns"
+assert s["load_sigma_coverage"] is None and s["load_sigma_coverage_min"] is None, "no band, yet a coverage"
 # Loads are physical: sum of the true loads is the weight within the dynamic range.
 w = sum(float(rows[-1]["true_load%d_N" % i]) for i in range(1, 7))
 assert 0.7 * 330008 < w < 1.3 * 330008, w

@@ -113,8 +113,8 @@ class RemoteEcuEstimator final : public Estimator {
   long timeouts() const { return timeouts_; }
 
  private:
-  // WL_LOADS_B comes after WL_LOADS_A; the LTR, rate and state frames follow it in the same
-  // burst: drain briefly so the estimate is complete.
+  // WL_LOADS_B comes after WL_LOADS_A; WL_LOAD_SIGMA (the loads' bands), the LTR, rate and
+  // state frames follow it in the same burst: drain briefly so the estimate is complete.
   bool got_rest_of_burst() {
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
     int seen = 0;

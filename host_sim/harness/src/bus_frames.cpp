@@ -84,6 +84,12 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
       ++r.load_frames;
       break;
     }
+    case kMsgLoadSigma: {
+      const auto v = decode_or_nan<LoadSigma<double>>(f, ok);
+      r.load_sigma_N = {v.f1_sigma_N, v.f2_sigma_N, v.f3_sigma_N, v.f4_sigma_N, v.f5_sigma_N, v.f6_sigma_N};
+      r.model_consistent = flag_or(v.model_consistent);
+      break;
+    }
     case kMsgLtr: {
       const auto v = decode_or_nan<Ltr<double>>(f, ok);
       r.axle_ltr[0] = v.axle1_ltr;

@@ -14,7 +14,10 @@ Estimate estimate_from_report(const EcuReport& r, bool fresh) {
     e.q[i] = finite(r.q[static_cast<std::size_t>(i)]);
     e.qd[i] = finite(r.qd[static_cast<std::size_t>(i)]);
   }
-  for (int i = 0; i < 6; ++i) e.loads.load_N[i] = finite(r.load_N[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 6; ++i) {
+    e.loads.load_N[i] = finite(r.load_N[static_cast<std::size_t>(i)]);
+    e.loads.load_sigma_N[i] = finite(r.load_sigma_N[static_cast<std::size_t>(i)]);  // n/a: 0, no band
+  }
   for (int j = 0; j < 3; ++j) e.loads.axle_ltr[j] = finite(r.axle_ltr[static_cast<std::size_t>(j)]);
   e.loads.vehicle_ltr = finite(r.vehicle_ltr);
   return e;
@@ -86,6 +89,12 @@ void Scorer::add(double t, const Estimate& est, const ScoringTruth& truth) {
       const auto w = static_cast<std::size_t>(i);
       load_err_[i].add(est.loads.load_N[i] - truth.load_N[w]);
       direct_err_[i].add(truth.direct_load_N[w] - truth.load_N[w]);
+      const double sigma_N = est.loads.load_sigma_N[i];
+      if (sigma_N > 0.0) {  // 0: no band reported (NaN fails the test too)
+        ++sigma_instants_[i];
+        sigma_sum_N_[i] += sigma_N;
+        if (std::abs(est.loads.load_N[i] - truth.load_N[w]) <= 2.0 * sigma_N) ++sigma_covered_[i];
+      }
     }
     for (int j = 0; j < 3; ++j) axle_ltr_err_[j].add(est.loads.axle_ltr[j] - truth.axle_ltr[static_cast<std::size_t>(j)]);
     ltr_err_.add(est.loads.vehicle_ltr - truth.vehicle_ltr);
@@ -120,6 +129,17 @@ void Scorer::finish(Summary& s) const {
   for (std::size_t i = 0; i < 8; ++i) {
     s.state_rms_error[i] = q_err_[i].rms();
     s.rate_rms_error[i] = qd_err_[i].rms();
+  }
+  s.load_sigma_coverage_min.reset();
+  for (std::size_t i = 0; i < 6; ++i) {
+    s.load_sigma_coverage[i].reset();
+    s.load_sigma_mean_pct[i].reset();
+    if (sigma_instants_[i] == 0) continue;
+    const auto n = static_cast<double>(sigma_instants_[i]);
+    const double coverage = static_cast<double>(sigma_covered_[i]) / n;
+    s.load_sigma_coverage[i] = coverage;
+    s.load_sigma_mean_pct[i] = 100.0 * sigma_sum_N_[i] / n / s.static_load_N[i];
+    if (!s.load_sigma_coverage_min || coverage < *s.load_sigma_coverage_min) s.load_sigma_coverage_min = coverage;
   }
   s.chattering_rms = chatter_est_.rms();
   s.chattering_rms_true = chatter_true_.rms();

@@ -440,6 +440,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       r.load_true_N = truth.load_N;
       r.load_est_N = est.loads.load_N;
       r.load_direct_N = direct.load_N;
+      r.load_sigma_N = est.loads.load_sigma_N;
       r.axle_ltr_true = axle_true;
       for (int j = 0; j < 3; ++j) r.axle_ltr_est[j] = est.loads.axle_ltr[j];
       r.ltr_true = ltr_true;
@@ -486,7 +487,10 @@ void format_timeseries_header(fmt::memory_buffer& b) {
     for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",{}_load{}_N", kind, i);
   for (const char* kind : {"true", "est"})
     for (int j = 1; j <= 3; ++j) fmt::format_to(std::back_inserter(b), ",{}_ltr_axle{}", kind, j);
-  fmt::format_to(std::back_inserter(b), ",true_ltr,est_ltr,true_semitrailer_heave_m,true_semitrailer_roll_rad\n");
+  fmt::format_to(std::back_inserter(b), ",true_ltr,est_ltr,true_semitrailer_heave_m,true_semitrailer_roll_rad");
+  // Last, so that the columns before keep their places.
+  for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",est_load{}_sigma_N", i);
+  b.push_back('\n');
 }
 
 void format_timeseries_row(fmt::memory_buffer& b, const Row& r) {
@@ -513,6 +517,11 @@ void format_timeseries_row(fmt::memory_buffer& b, const Row& r) {
   est(r.ltr_est);
   put(r.semitrailer_heave_m);
   put(r.semitrailer_roll_rad);
+  // A band is a number only where one was reported (> 0) with valid loads: 0 means "none".
+  for (int i = 0; i < 6; ++i) {
+    if (r.load_sigma_N[i] > 0.0) est(r.load_sigma_N[i]);
+    else b.push_back(',');
+  }
   b.push_back('\n');
 }
 

@@ -42,6 +42,19 @@ std::string summary_to_json(const Summary& s) {
   j["wheel_load_rms_error_pct"] = err_arr(s.wheel_load_rms_error_pct);
   j["wheel_load_max_abs_error_N"] = err_arr(s.wheel_load_max_abs_error_N);
   j["direct_load_rms_error_pct"] = err_arr(s.direct_load_rms_error_pct);
+  // The reported load bands: null for a wheel without one, the whole key null when no wheel had.
+  const auto maybe_arr = [&](const std::array<std::optional<double>, 6>& a) {
+    nlohmann::json v = nlohmann::json::array();
+    bool any = false;
+    for (const auto& x : a) {
+      v.push_back(maybe(x));
+      any = any || x.has_value();
+    }
+    return any ? v : nlohmann::json(nullptr);
+  };
+  j["load_sigma_coverage"] = maybe_arr(s.load_sigma_coverage);
+  j["load_sigma_coverage_min"] = maybe(s.load_sigma_coverage_min);
+  j["load_sigma_mean_pct"] = maybe_arr(s.load_sigma_mean_pct);
   j["axle_ltr_rms_error"] = err_arr(s.axle_ltr_rms_error);
   j["ltr_rms_error"] = err(s.ltr_rms_error);
   j["ltr_max_abs_error"] = err(s.ltr_max_abs_error);

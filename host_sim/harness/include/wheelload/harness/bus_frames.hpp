@@ -60,6 +60,10 @@ struct EcuReport {
   bool loads_valid = false;      ///< the last load frames carried values (not "not available")
   bool state_valid = false;
   std::array<double, 3> axle_weight_kg{};
+  /// WL_LOAD_SIGMA: each wheel's one-sigma load band (N; NaN where the frame said "not
+  /// available") and ModelConsistent (-1: not available, or no such frame yet).
+  std::array<double, 6> load_sigma_N{};
+  int model_consistent = -1;
   // Status frame (-1 in a field the frame carried as "not available")
   bool have_status = false;
   int converged = 0, deflection_fresh = 0, speed_fresh = 0, lateral_fresh = 0, road_fresh = 0, status_loads_valid = 0;

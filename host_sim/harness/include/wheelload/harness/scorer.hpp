@@ -39,7 +39,9 @@ Estimate estimate_from_report(const EcuReport& r, bool fresh);
 ///   the first one with none sets the settling time;
 /// - a fresh, valid estimate after the start is scored: it enters scored_samples, the wheel-load,
 ///   direct (eq. 5), axle- and vehicle-LTR, state and rate errors (estimate minus truth, for the
-///   states truth minus estimate) and ltr_true_max_abs;
+///   states truth minus estimate) and ltr_true_max_abs; and, for each wheel whose reported load
+///   band est.loads.load_sigma_N is > 0 there, the band's coverage (|error| <= 2 sigma) and its
+///   mean width;
 /// - fresh estimates after the start feed the chattering measure (Summary::chattering_rms) of
 ///   est.qd and truth.qd; a fresh but flagged (not valid) one restarts its window.
 class Scorer {
@@ -63,11 +65,13 @@ class Scorer {
   /// Writes the scores into `s`: wheel_load_rms_error_N / _pct, wheel_load_max_abs_error_N,
   /// direct_load_rms_error_pct, axle_ltr_rms_error, ltr_rms_error, ltr_max_abs_error,
   /// ltr_true_max_abs, state_rms_error, rate_rms_error, chattering_rms, chattering_rms_true,
-  /// first_estimate_s, settling_time_s, stays_in_band_after_s, estimate_availability and
-  /// scored_samples. Reads s.static_load_N (the % errors) and s.duration_s (an excursion within
+  /// load_sigma_coverage, load_sigma_coverage_min, load_sigma_mean_pct, first_estimate_s,
+  /// settling_time_s, stays_in_band_after_s, estimate_availability and scored_samples. Reads s.static_load_N (the % errors) and s.duration_s (an excursion within
   /// half an output step of the end means "not inside until the end"): set both first. Leaves
   /// every other field as it is. With no scored instant the error statistics are 0
   /// (summary_to_json writes them as null).
+  /// load_sigma_coverage / _mean_pct: empty for a wheel without a scored instant with a band;
+  /// load_sigma_coverage_min: the smallest of those present, empty if none is.
   /// first_estimate_s: empty without any valid estimate.
   /// settling_time_s: from the first estimate to the first valid estimate without an excursion
   /// (0 if the first has none); empty if every valid estimate has one.
@@ -105,6 +109,10 @@ class Scorer {
   double metrics_start_s_, out_step_s_;
   RunningRms load_err_[6], direct_err_[6], axle_ltr_err_[3], ltr_err_, q_err_[8], qd_err_[8];
   HighPassRms chatter_est_, chatter_true_;
+  /// Per wheel: scored instants with a reported band, those with the error inside 2 sigma, and
+  /// the sum of the bands (N).
+  long long sigma_instants_[6] = {}, sigma_covered_[6] = {};
+  double sigma_sum_N_[6] = {};
   double first_estimate_s_ = 0.0, first_inside_s_ = 0.0, last_outside_s_ = 0.0, ltr_true_max_abs_ = 0.0;
   bool ever_outside_ = false, have_estimate_ = false, ever_inside_ = false;
   long long fresh_ = 0, fresh_after_start_ = 0, valid_after_start_ = 0, scored_samples_ = 0;

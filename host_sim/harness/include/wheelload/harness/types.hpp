@@ -77,6 +77,7 @@ struct Row {
   Vec8 q_true, q_est, qd_true, qd_est, y_meas;
   WheelVector<double> wheel_disp_true_m, wheel_disp_est_m;
   WheelVector<double> load_true_N, load_est_N, load_direct_N;
+  WheelVector<double> load_sigma_N;  ///< the estimate's one-sigma load band per wheel (0: none reported)
   std::array<double, 3> axle_ltr_true, axle_ltr_est;
   double ltr_true, ltr_est;
   double semitrailer_heave_m, semitrailer_roll_rad;
@@ -96,6 +97,13 @@ struct Summary {
   std::array<double, 6> wheel_load_rms_error_pct{};
   std::array<double, 6> wheel_load_max_abs_error_N{};
   std::array<double, 6> direct_load_rms_error_pct{};  ///< baseline: eq. (5) on the raw measured q
+  /// The reported one-sigma load bands (Estimate::loads.load_sigma_N), per wheel, over the
+  /// scored instants at which that wheel's band was reported (sigma > 0): the share of them at
+  /// which |load_est - load_true| <= 2 sigma, and the mean sigma in % of the static load. Empty
+  /// for a wheel without any such instant (an estimator that reports no band).
+  std::array<std::optional<double>, 6> load_sigma_coverage{};
+  std::array<std::optional<double>, 6> load_sigma_mean_pct{};
+  std::optional<double> load_sigma_coverage_min;  ///< the worst wheel's coverage; empty: none had a band
   std::array<double, 3> axle_ltr_rms_error{};
   double ltr_rms_error = 0.0;
   double ltr_max_abs_error = 0.0;
