@@ -114,7 +114,8 @@ class EcuApp {
       step_pitch(now_us, dt, periods);
     }
     health_.set(InputHealth::kConverged, converged());
-    encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_}, counters_);
+    encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent()},
+                      counters_);
   }
 
   /// The ObserverConverged flag: the estimate has converged from its start-up error since the

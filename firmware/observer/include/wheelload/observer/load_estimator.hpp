@@ -9,13 +9,11 @@ namespace wheelload::observer {
 template <typename S>
 struct LoadEstimate {
   WheelVector<S> load_N = WheelVector<S>::Zero();  ///< F_ni, >= 0, seed's wheel order
-  /// One-sigma error band of each wheel's load (N, >= 0); 0 = no band reported.
-  WheelVector<S> load_sigma_N = WheelVector<S>::Zero();
   S axle_ltr[kAxleCount] = {S(0), S(0), S(0)};
   S vehicle_ltr = S(0);
   /// One-sigma error band of each wheel's load (N, >= 0, seed's wheel order): the estimator's
   /// covariance of that load plus the declared parameter uncertainty. 0 = no band reported (an
-  /// estimator without a covariance, e.g. the seed's sliding-mode observer).
+  /// estimator that reports none).
   WheelVector<S> load_sigma_N = WheelVector<S>::Zero();
 };
 
