@@ -254,6 +254,14 @@ std::string header(const Recorder& r, double start_s, double duration_s, long lo
     << fmt::format("  c.start_offset_deflection_m = {};\n", f32(c.start_offset_deflection_m))
     << fmt::format("  c.start_offset_heave_m = {};\n", f32(c.start_offset_heave_m))
     << fmt::format("  c.start_offset_roll_rad = {};\n", f32(c.start_offset_roll_rad))
+    << fmt::format("  c.estimator = app::EstimatorKind::{};\n",
+                   c.estimator == app::EstimatorKind::kSeed8Dof
+                       ? "kSeed8Dof"
+                       : (c.estimator == app::EstimatorKind::kPitchSlidingMode ? "kPitchSlidingMode" : "kPitchKalman"))
+    << fmt::format("  c.semitrailer_imu = {};\n", c.semitrailer_imu ? "true" : "false")
+    << fmt::format("  c.ride_height_sigma_m = {};\n", f32(c.ride_height_sigma_m))
+    << fmt::format("  c.gyro_sigma_radps = {};\n", f32(c.gyro_sigma_radps))
+    << fmt::format("  c.accel_sigma_mps2 = {};\n", f32(c.accel_sigma_mps2))
     << "  return c;\n"
        "}\n"
        "\n"

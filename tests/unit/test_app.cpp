@@ -33,6 +33,14 @@ const double kSpeed_mps = 80.0 / 3.6;
 
 // GIVEN-part shared by the tests: a static truck at 80 km/h on a flat road, every sensor node
 // sending on time; the test may tamper with any frame through `tamper`.
+// The firmware's defaults with the seed's estimator: the tests below that drive the seed's
+// frame set (WL_SUSPENSION_A/B with a measured heave) through the application.
+wa::EcuConfig seed_config() {
+  wa::EcuConfig c = wa::default_ecu_config();
+  c.estimator = wa::EstimatorKind::kSeed8Dof;
+  return c;
+}
+
 class EcuOnBus : public ::testing::Test {
  protected:
   // Ideal sensors on a flat road send the same value for ever, which the stuck-sensor check
@@ -40,6 +48,7 @@ class EcuOnBus : public ::testing::Test {
   static wa::EcuConfig ideal_sensor_config() {
     wa::EcuConfig c = wa::default_ecu_config();
     c.stuck_timeout_us = 0;
+    c.estimator = wa::EstimatorKind::kSeed8Dof;  // these tests drive the seed's frame set
     return c;
   }
   EcuOnBus() : hub_(2, 1024), app_(ideal_sensor_config(), wo::reference_vehicle(), hub_.node(1)) {}
@@ -114,11 +123,12 @@ TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
   EXPECT_EQ(sent_[wp::kMsgLtr], 200);
   EXPECT_EQ(sent_[wp::kMsgStateB], 200);
   // (the status frame: 20 at its period, and one more at once when the road under the last axle
-  // became known and the loads valid, 0.43 s in, and one when the observer was found converged
-  // 50 steps later; none more once nothing changes)
-  EXPECT_EQ(sent_[wp::kMsgStatus], 22);
+  // became known, 0.43 s in, one when the observer was found converged 50 steps later, and one
+  // when the integrity window had filled and the loads became valid; none more once nothing
+  // changes)
+  EXPECT_EQ(sent_[wp::kMsgStatus], 23);
   EXPECT_EQ(sent_[wp::kMsgVehicleWeight], 60);  // one per axle
-  EXPECT_EQ(report_.sequence, 21);  // 0..21: 22 frames
+  EXPECT_EQ(report_.sequence, 22);  // 0..22: 23 frames
   const int status_before = sent_[wp::kMsgStatus];
   run_ms(1000);
   EXPECT_EQ(sent_[wp::kMsgStatus] - status_before, 10);
@@ -132,13 +142,16 @@ TEST_F(EcuOnBus, NoLoadsUntilTheRoadUnderEveryAxleIsKnown) {
   run_ms(static_cast<int>(fill_s * 1000.0) - 30);
   EXPECT_FALSE(report_.loads_valid);
   EXPECT_EQ(last_loads_raw_, 0xFFFFu);
-  // AND once it has, they carry values
+  // AND once it has and the integrity monitor's window (20 sensor periods, 0.2 s) has filled
+  // with innovations the model explains, they carry values
   run_ms(60);
+  EXPECT_FALSE(report_.loads_valid);
+  run_ms(220);
   EXPECT_TRUE(report_.loads_valid);
 }
 
 TEST_F(EcuOnBus, WrongDlcIsRejectedCountedAndHarmless) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   // WHEN a suspension frame arrives with 6 data bytes
   CanFrame bad = wh::make_frame(wp::kMsgSuspensionA, std::array<double, 4>{0.1, 0.1, 0.1, 0.1});
   bad.dlc = 6;
@@ -151,7 +164,7 @@ TEST_F(EcuOnBus, WrongDlcIsRejectedCountedAndHarmless) {
 }
 
 TEST_F(EcuOnBus, NotAvailableAndErrorValuesAreRejected) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   // WHEN frames carry the J1939 not-available and error codes
   const double na[4] = {0.0, 0.0, kNaN, 0.0};
   hub_.node(0).send(wh::make_frame(wp::kMsgSuspensionB, na));
@@ -167,7 +180,7 @@ TEST_F(EcuOnBus, NotAvailableAndErrorValuesAreRejected) {
 }
 
 TEST_F(EcuOnBus, ASensorFrameFromAnUnexpectedSourceIsIgnored) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   const auto before = report_.load_N;
   // WHEN another node (source 0x77) sends suspension frames claiming 50 mm deflections
   for (int i = 0; i < 50; ++i) {
@@ -181,7 +194,7 @@ TEST_F(EcuOnBus, ASensorFrameFromAnUnexpectedSourceIsIgnored) {
 }
 
 TEST_F(EcuOnBus, ASilentSensorIsFlaggedWithinItsTimeoutAndTheEstimateRecovers) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   const auto restarts = app_.counters().observer_restarts;
   // WHEN the suspension sensors go silent
   run_ms(20, false);
@@ -199,7 +212,7 @@ TEST_F(EcuOnBus, ASilentSensorIsFlaggedWithinItsTimeoutAndTheEstimateRecovers) {
 }
 
 TEST_F(EcuOnBus, AFloodOfOtherTrafficCostsBoundedWorkPerTick) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   // WHEN 600 frames of unrelated traffic arrive at once
   for (int i = 0; i < 600; ++i) {
     CanFrame other;
@@ -219,7 +232,7 @@ TEST_F(EcuOnBus, AFloodOfOtherTrafficCostsBoundedWorkPerTick) {
 }
 
 TEST_F(EcuOnBus, LateTicksAreCountedAsMissedPeriods) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   // WHEN the loop comes 3 ms late once
   k_ += 3;
   run_ms(1);
@@ -228,7 +241,7 @@ TEST_F(EcuOnBus, LateTicksAreCountedAsMissedPeriods) {
 }
 
 TEST_F(EcuOnBus, GarbageInOurPgnsNeverProducesANonFiniteEstimate) {
-  run_ms(600);
+  run_ms(800);  // road known under every axle (0.43 s), integrity window filled (0.2 s)
   // WHEN 2000 frames with our input PGNs and arbitrary bytes arrive among the real ones
   std::uint64_t x = 88172645463325252ull;
   const wp::MessageId inputs[] = {wp::kMsgSuspensionA, wp::kMsgSuspensionB, wp::kMsgVdc2, wp::kMsgCcvs, wp::kMsgRoadPreview};
@@ -284,7 +297,7 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
   // GIVEN an ECU that has been ticking for a while (its own tick count is at some arbitrary
   // phase) and sensor frames that start carrying a rolling sample counter from 3
   MemoryCanBus hub(2, 256);
-  wa::EcuApp<float> app(wa::default_ecu_config(), wo::reference_vehicle(), hub.node(1));
+  wa::EcuApp<float> app(seed_config(), wo::reference_vehicle(), hub.node(1));
   for (int k = 0; k < 7; ++k) app.tick(static_cast<std::uint64_t>(k) * 1000);
   std::vector<int> answered_at, answered;
   for (int n = 0; n < 1500; ++n) {
@@ -319,7 +332,7 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
 // every coordinate, the truck drives at `speed_kmh`, the ECU runs with its default config.
 struct StuckBench {
   MemoryCanBus hub{2, 256};
-  wa::EcuApp<float> app{wa::default_ecu_config(), wo::reference_vehicle(), hub.node(1)};
+  wa::EcuApp<float> app{seed_config(), wo::reference_vehicle(), hub.node(1)};
   wh::EcuReport report;
   long long k = 0;
   void run_ms(int ms, double speed_kmh, double deflection_m, bool wiggle = false) {
@@ -466,7 +479,7 @@ class DrivenEcu final : public wh::Estimator {
     while (tx.receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report_);
     t_s_.push_back(now.t_s);
     converged_.push_back(app_.converged());
-    running_.push_back(app_.loads_valid());
+    running_.push_back(app_.running());
     return wh::estimate_from_report(report_, report_.load_frames != before);
   }
   void update(const wh::SensorSample&, double) override {}

@@ -119,7 +119,8 @@ TEST(LoopSchedule, TheSampleCounterGivesThePeriodsAcrossItsWrap) {
 }
 
 TEST(InputDecoder, DecodesTheTypedSampleAndCountsWhatItRefuses) {
-  const wa::EcuConfig config = wa::default_ecu_config();
+  wa::EcuConfig config = wa::default_ecu_config();
+  config.estimator = wa::EstimatorKind::kSeed8Dof;  // the seed's sample: both suspension frames
   wa::InputDecoder<float> dec(config);
   wa::EcuCounters c;
   dec.handle(frame_of(wp::SuspensionA<double>{0.01, 0.02, 0.03, 0.04}), 1000, c);
@@ -167,13 +168,30 @@ TEST(InputDecoder, TheTruckSensorFramesAreAcceptedNotRejected) {
   };
   // WHEN it takes them
   for (const wh::CanFrame& f : frames) dec.handle(f, 1000, c);
-  // THEN none is rejected, each counts where known but unused input belongs, and VDC2's
-  // lateral acceleration is still used
+  // THEN none is rejected; only the slope sensor (whose attitude carries the road's grade,
+  // which no estimator state has) counts as known but unused, and VDC2's lateral
+  // acceleration is still used
   EXPECT_EQ(c.frames_received, 8u);
   EXPECT_EQ(c.rejected_total(), 0u);
-  EXPECT_EQ(c.frames_ignored, 7u);
+  EXPECT_EQ(c.frames_ignored, 1u);
   EXPECT_NEAR(dec.lateral_accel_mps2(), -1.5f, 1e-3f);
   EXPECT_TRUE(dec.lateral_fresh(1000));
+  // AND the pitch estimators' inputs carry the frames' values in SI units, each group handed
+  // over once it is complete
+  const float deg = 0.017453292f;
+  EXPECT_NEAR(dec.tractor_roll_rate_radps(), -2.0f * deg, 1e-4f);
+  EXPECT_NEAR(dec.tractor_pitch_rate_radps(), 1.5f * deg, 1e-4f);
+  EXPECT_NEAR(dec.tractor_vertical_mps2(), 9.81f, 1e-2f);
+  EXPECT_NEAR(dec.tractor_longitudinal_mps2(), 0.4f, 1e-2f);
+  EXPECT_NEAR(dec.trailer_pitch_rate_radps(), -0.5f * deg, 1e-4f);
+  EXPECT_NEAR(dec.ride_heights_m()[0], 0.01f, 1e-5f);
+  EXPECT_NEAR(dec.ride_heights_m()[11], -0.02f, 1e-5f);
+  EXPECT_TRUE(dec.ride_heights_fresh(1000));
+  EXPECT_TRUE(dec.take_ride_heights());
+  EXPECT_FALSE(dec.take_ride_heights()) << "a group is handed over once";
+  EXPECT_TRUE(dec.take_tractor_imu());
+  EXPECT_TRUE(dec.take_trailer_imu());
+  EXPECT_FALSE(dec.ride_heights_fresh(1000 + config.ride_height_timeout_us + 1));
   // AND they are known messages, checked like every input: a wrong length or a source not on
   // the allow-list is rejected (an unknown PGN would only be ignored)
   wh::CanFrame short_frame = frames[0];
@@ -182,7 +200,7 @@ TEST(InputDecoder, TheTruckSensorFramesAreAcceptedNotRejected) {
   EXPECT_EQ(c.rejected_dlc, 1u);
   dec.handle(frame_of(wp::RideHeightA<double>{0.0, 0.0, 0.0, 0.0}, 0x77), 2000, c);
   EXPECT_EQ(c.rejected_source, 1u);
-  // AND the seed's sample is untouched by them: no suspension frame, no sample
+  // AND no road frame came: the pitch estimators' sample (paced by the road) is not ready
   EXPECT_FALSE(dec.sample_ready());
 }
 
@@ -205,7 +223,9 @@ TEST(InputDecoder, ARepeatedRoadSampleIsStale) {
 
 TEST(EcuApp, TheStatusFrameCarriesTheHealthBits) {
   QueueBus bus;
-  wa::EcuApp<float> app(wa::default_ecu_config(), wheelload::observer::reference_vehicle(), bus);
+  wa::EcuConfig config = wa::default_ecu_config();
+  config.estimator = wa::EstimatorKind::kSeed8Dof;  // its deflection frames: the seed's
+  wa::EcuApp<float> app(config, wheelload::observer::reference_vehicle(), bus);
   // Deflections and speed, no road: not valid, and the status frame says why.
   for (std::uint64_t t = 0; t < 120000; t += 1000) {
     bus.inbox.push_back(frame_of(wp::SuspensionA<double>{0.001 * static_cast<double>(t % 7), 0, 0, 0}));

@@ -125,6 +125,8 @@ class EcuApp {
     if (config_.estimator == EstimatorKind::kSeed8Dof) return running_ && convergence_.converged();
     return running_ && integrity_.consistent();
   }
+  /// The estimator is running (its inputs are all there); its loads may still be flagged.
+  bool running() const { return running_; }
   /// The integrity monitor's verdict: the model explains the sensors (observer/integrity_monitor.hpp).
   bool model_consistent() const { return running_ && integrity_.consistent(); }
   const observer::IntegrityMonitor<S>& integrity() const { return integrity_; }
