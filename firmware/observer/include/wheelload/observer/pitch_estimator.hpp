@@ -29,16 +29,23 @@
 /// Contract: fixed-size storage only; no heap, no exceptions, no clock (time is the tick count
 /// the caller steps); never returns a non-finite estimate (a step that would make one restarts
 /// the state and says so).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "wheelload/observer/generated/pitch_model.hpp"
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
+
+// The design's two steps each keep their own large temporaries: not inlined into one frame.
+#if defined(__GNUC__)
+#define WHEELLOAD_NOINLINE __attribute__((noinline))
+#else
+#define WHEELLOAD_NOINLINE
+#endif
 
 namespace wheelload::observer {
 
@@ -121,6 +128,7 @@ class PitchEstimator {
                  const PitchEstimatorTuning& tuning)
       : tuning_(tuning), geo_(geo) {
     design(vp, extra);
+    riccati();
     reset();
   }
 
@@ -241,7 +249,7 @@ class PitchEstimator {
 
   /// The estimated suspension extension of lumped wheel station i (m, + = rebound) and its rate.
   S extension_m(int i) const { return c_.row(i).dot(x_); }
-  S extension_rate_mps(int i) const { return ext_rate_.row(i).dot(x_); }
+  S extension_rate_mps(int i) const { return c_.row(i).template head<kDof>().dot(x_.template tail<kDof>()); }
   const State& state() const { return x_; }
   bool design_ok() const { return design_ok_; }
   int riccati_iterations_used() const { return riccati_used_; }
@@ -308,7 +316,7 @@ class PitchEstimator {
     }
   }
 
-  void design(const VehicleParams& vp, const generated::PitchExtraParams& extra) {
+  WHEELLOAD_NOINLINE void design(const VehicleParams& vp, const generated::PitchExtraParams& extra) {
     using DM = Eigen::Matrix<S, kDof, kDof>;
     const generated::PitchModelParams<S> p = generated::make_pitch_params<S>(vp, extra);
     const DM m = generated::pitch_mass_matrix(p);
@@ -354,17 +362,7 @@ class PitchEstimator {
       bg(kDof + pitch, kAxleCount + j) = -c_eq * inv_i;
     }
 
-    // Zero-order hold over one tick, Taylor series to the fourth power (|A dt| is about 0.2 for
-    // the wheel-hop modes at 1 kHz: a truncation error of some 1e-6).
-    const S dt = S(tuning_.tick_s);
-    const StateMatrix ad = a * dt;
-    const StateMatrix ad2 = ad * ad, ad3 = ad2 * ad, ad4 = ad3 * ad;
-    const StateMatrix eye = StateMatrix::Identity();
-    phi_ = eye + ad + ad2 / S(2) + ad3 / S(6) + ad4 / S(24);
-    gamma_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * b;
-    gamma_group_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * bg;
-
-    // Measurements.
+    // Measurements (before the discretisation, which reuses storage).
     c_.setZero();
     d_.setZero();
     const S xg[kAxleCount] = {p.axle0_x_m, p.axle1_x_m, p.axle2_x_m};
@@ -400,19 +398,37 @@ class PitchEstimator {
 
     // The suspension nonlinearity enters as a force pair along each station's extension: on the
     // coordinates through the extension's gradient (body +, wheel -), held over the tick.
-    ext_rate_.setZero();
     Eigen::Matrix<S, kStates, kWheelCount> bs = Eigen::Matrix<S, kStates, kWheelCount>::Zero();
     for (int i = 0; i < kWheelCount; ++i) {
       const AxleParams& ap = vp.axle[axle_of(i)];
       ks_[i] = S(ap.spring_rate_N_per_m);
       cp_[i] = S(ap.spring_progression_m);
-      cc_[i] = S(ap.damper_compression_Ns_per_m);
-      cr_[i] = S(ap.damper_rebound_Ns_per_m);
-      cm_[i] = S(0.5) * (cc_[i] + cr_[i]);  // what the generated model's damper is
-      ext_rate_.row(i).template segment<kDof>(kDof) = c_.row(i).template segment<kDof>(0);
       bs.col(i).template segment<kDof>(kDof) = minv * c_.row(i).template segment<kDof>(0).transpose();
     }
-    gamma_susp_ = (dt * (eye + ad / S(2) + ad2 / S(6) + ad3 / S(24))) * bs;
+
+    // Zero-order hold over one tick, Taylor series to the fourth power (|A dt| is about 0.2 for
+    // the wheel-hop modes at 1 kHz: a truncation error of some 1e-6), in Horner's form with two
+    // matrices of storage (the design must fit a Cortex-M's stack; lazyProduct keeps Eigen from
+    // its heap-using blocked product): Psi = I + A dt / 2 (I + A dt / 3 (I + A dt / 4)),
+    // Phi = I + A dt Psi, Gamma = dt Psi B.
+    const S dt = S(tuning_.tick_s);
+    StateMatrix t = a * (dt / S(4));
+    t += StateMatrix::Identity();
+    phi_.noalias() = a.lazyProduct(t);
+    phi_ *= dt / S(3);
+    phi_ += StateMatrix::Identity();
+    t.noalias() = a.lazyProduct(phi_);
+    t *= dt / S(2);
+    t += StateMatrix::Identity();
+    gamma_.noalias() = t.lazyProduct(b);
+    gamma_ *= dt;
+    gamma_group_.noalias() = t.lazyProduct(bg);
+    gamma_group_ *= dt;
+    gamma_susp_.noalias() = t.lazyProduct(bs);
+    gamma_susp_ *= dt;
+    phi_.noalias() = a.lazyProduct(t);
+    phi_ *= dt;
+    phi_ += StateMatrix::Identity();
 
     // Loads: F = F_static + J_x x + J_u u (linear model).
     const generated::PitchLoads<S> f0 = generated::pitch_tyre_loads(p, zero, zero, u0);
@@ -424,82 +440,101 @@ class PitchEstimator {
       load_u_.col(k) = generated::pitch_tyre_loads(p, zero, zero, u) - f0;
     }
 
-    riccati();
   }
 
-  void riccati() {
-    // Noise.
+  // The steady-state gain for measurement sets every update_ticks ticks: the Riccati recursion
+  // run tick by tick (P <- Phi P Phi^T + Qd), with an update every update_ticks, until the
+  // gain stops changing. Storage: P, one product and the update's small matrices, so that the
+  // design fits a Cortex-M's stack (some 7 KiB in float); the price is update_ticks times more
+  // products than with Phi^n, a fraction of a second at start-up on the target.
+  WHEELLOAD_NOINLINE void riccati() {
     Meas r_diag;
     const S rh = S(tuning_.ride_height_sigma_m);
     for (int j = 0; j < kAxleCount; ++j) {
-      // Each lumped extension is the mean of 2 n sensors' combination: its variance is
-      // (1 + (t/s)^2) / (2 n) sigma^2 (mean and scaled half-difference are independent).
+      // Each lumped extension combines 2 n sensors: the mean of the group's axles and the
+      // half-difference carried out to the track, independent, so the variance is
+      // (1 + (t/s)^2) / (2 n) sigma^2 (the cross term between the group's two stations dropped).
       const S n = S(geo_.axles_in_group[j]);
       const S v = rh * rh * (S(1) + track_over_spring_[j] * track_over_spring_[j]) / (S(2) * n);
       r_diag[2 * j] = v;
       r_diag[2 * j + 1] = v;
     }
     const S g = S(tuning_.gyro_sigma_radps), acc = S(tuning_.accel_sigma_mps2);
-    r_diag[6] = g * g;
-    r_diag[7] = g * g;
-    r_diag[8] = acc * acc;
-    r_diag[9] = g * g;
-    r_diag[10] = g * g;
-    r_diag[11] = acc * acc;
-    Eigen::Matrix<S, kMeas, kMeas> r = r_diag.asDiagonal();
-    // The measurement covariances of the two (or three) groups are independent; the
-    // off-diagonal cross terms R between lumped stations of one group are dropped (small).
+    r_diag[6] = r_diag[7] = r_diag[9] = r_diag[10] = g * g;
+    r_diag[8] = r_diag[11] = acc * acc;
     const int m_used = tuning_.semitrailer_imu ? kMeas : pitch_meas::kTrailerImuFirst;
+    for (int i = m_used; i < kMeas; ++i) r_diag[i] = S(1);
 
-    StateMatrix qd = StateMatrix::Zero();
+    // White acceleration of density psd on each coordinate over one tick: velocity variance
+    // psd dt, position psd dt^3 / 3, their covariance psd dt^2 / 2.
     const S dt = S(tuning_.tick_s);
+    S psd[kDof];
     for (int i = 0; i < kDof; ++i) {
-      S psd;
-      if (i >= pitch_coord::kWheel0) psd = S(tuning_.wheel_psd);
-      else if (i == pitch_coord::kTractorHeave || i == pitch_coord::kTrailerHeave) psd = S(tuning_.body_heave_psd);
-      else psd = S(tuning_.body_angle_psd);
-      // White acceleration of density psd over dt: velocity variance psd dt, position psd dt^3/3.
-      qd(kDof + i, kDof + i) = psd * dt;
-      qd(i, i) = psd * dt * dt * dt / S(3);
-      qd(i, kDof + i) = qd(kDof + i, i) = psd * dt * dt / S(2);
+      if (i >= pitch_coord::kWheel0) psd[i] = S(tuning_.wheel_psd);
+      else if (i == pitch_coord::kTractorHeave || i == pitch_coord::kTrailerHeave) psd[i] = S(tuning_.body_heave_psd);
+      else psd[i] = S(tuning_.body_angle_psd);
     }
-    // Over one update period.
-    StateMatrix phin = StateMatrix::Identity(), qn = StateMatrix::Zero();
-    for (int k = 0; k < tuning_.update_ticks; ++k) {
-      qn = phi_ * qn * phi_.transpose() + qd;
-      phin = phi_ * phin;
-    }
-    Eigen::Matrix<S, kMeas, kStates> h = c_;
-    for (int i = m_used; i < kMeas; ++i) h.row(i).setZero();
-    for (int i = m_used; i < kMeas; ++i) r(i, i) = S(1);
+    const auto add_qd = [&](StateMatrix& p) {
+      for (int i = 0; i < kDof; ++i) {
+        p(kDof + i, kDof + i) += psd[i] * dt;
+        p(i, i) += psd[i] * dt * dt * dt / S(3);
+        p(i, kDof + i) += psd[i] * dt * dt / S(2);
+        p(kDof + i, i) += psd[i] * dt * dt / S(2);
+      }
+    };
 
-    StateMatrix p = qn * S(10), pminus = qn;
-    Eigen::Matrix<S, kStates, kMeas> k_gain = Eigen::Matrix<S, kStates, kMeas>::Zero();
-    Eigen::Matrix<S, kMeas, kMeas> s_cov = r;
+    StateMatrix p = StateMatrix::Zero(), t;
+    Eigen::Matrix<S, kStates, kMeas> pht;
+    Eigen::Matrix<S, kMeas, kMeas> s_cov, l;
+    gain_.setZero();
     design_ok_ = false;
     riccati_used_ = 0;
     for (int it = 0; it < tuning_.riccati_iterations; ++it) {
-      const StateMatrix pm = phin * p * phin.transpose() + qn;  // before an update
-      s_cov = h * pm * h.transpose() + r;
-      const Eigen::LLT<Eigen::Matrix<S, kMeas, kMeas>> llt(s_cov);
-      if (llt.info() != Eigen::Success) return;
-      const Eigen::Matrix<S, kStates, kMeas> pht = pm * h.transpose();
-      const Eigen::Matrix<S, kStates, kMeas> k_new = llt.solve(pht.transpose()).transpose();
-      const StateMatrix ikh = StateMatrix::Identity() - k_new * h;
-      StateMatrix pp = ikh * pm * ikh.transpose() + k_new * r * k_new.transpose();  // Joseph form
-      p = S(0.5) * (pp + pp.transpose());
-      const S change = (k_new - k_gain).cwiseAbs().maxCoeff();
-      const S scale = k_new.cwiseAbs().maxCoeff();
-      k_gain = k_new;
-      pminus = pm;
+      for (int k = 0; k < tuning_.update_ticks; ++k) {
+        t.noalias() = phi_.lazyProduct(p);
+        p.noalias() = t.lazyProduct(phi_.transpose());
+        add_qd(p);
+      }
+      // p is the covariance before an update: the load bands come from it (the wider end of
+      // the period), and the innovation covariance S = H P H^T + R.
+      for (int i = 0; i < kWheelCount; ++i) {
+        const S v = load_x_.row(i).dot(p.lazyProduct(load_x_.row(i).transpose()).col(0));
+        load_sigma_N_[i] = v > S(0) ? std::sqrt(v) : S(0);
+      }
+      pht.noalias() = p.lazyProduct(c_.transpose());
+      for (int i = m_used; i < kMeas; ++i) pht.col(i).setZero();
+      s_cov.noalias() = c_.lazyProduct(pht);
+      for (int i = 0; i < kMeas; ++i) {
+        for (int j = 0; j < kMeas; ++j) {
+          if (i >= m_used || j >= m_used) s_cov(i, j) = S(0);
+        }
+        s_cov(i, i) += r_diag[i];
+      }
+      if (!cholesky(s_cov, l)) return;
+      // K = P H^T S^-1, row by row: K^T = S^-1 (P H^T)^T, two triangular solves per column.
+      S change = S(0), scale = S(0);
+      for (int row = 0; row < kStates; ++row) {
+        Meas v = pht.row(row).transpose();
+        solve_lower(l, v);
+        solve_upper_transposed(l, v);
+        for (int i = 0; i < kMeas; ++i) {
+          const S d = v[i] - gain_(row, i);
+          change = std::max(change, d < S(0) ? -d : d);
+          scale = std::max(scale, v[i] < S(0) ? -v[i] : v[i]);
+          gain_(row, i) = v[i];
+        }
+      }
+      // P <- P - K (H P) = P - K (P H^T)^T, kept symmetric.
+      t.noalias() = gain_.lazyProduct(pht.transpose());
+      p -= t;
+      t = S(0.5) * (p + p.transpose());
+      p = t;
       riccati_used_ = it + 1;
-      if (!k_gain.allFinite()) return;
-      if (it > 20 && change <= S(1e-7) * scale) break;
+      if (!gain_.allFinite()) return;
+      if (it > 20 && change <= S(1e-6) * scale) break;
     }
-    for (int i = m_used; i < kMeas; ++i) k_gain.col(i).setZero();
-    gain_ = k_gain;
-    s_cov_ = s_cov;
-    // Cholesky factor of each group's block of S, for whitening.
+    for (int i = m_used; i < kMeas; ++i) gain_.col(i).setZero();
+    // Whitening: each group's block of S, factored (chol_ keeps the three diagonal blocks).
     chol_.setZero();
     const int firsts[3] = {pitch_meas::kRideHeightFirst, pitch_meas::kTractorImuFirst, pitch_meas::kTrailerImuFirst};
     const int counts[3] = {pitch_meas::kRideHeightCount, pitch_meas::kTractorImuCount, pitch_meas::kTrailerImuCount};
@@ -507,7 +542,7 @@ class PitchEstimator {
       const int f = firsts[gidx], n = counts[gidx];
       for (int i = f; i < f + n; ++i) {
         for (int j = f; j <= i; ++j) {
-          S sum = s_cov_(i, j);
+          S sum = s_cov(i, j);
           for (int k = f; k < j; ++k) sum -= chol_(i, k) * chol_(j, k);
           if (i == j) {
             chol_(i, i) = sum > S(0) ? std::sqrt(sum) : S(1);
@@ -518,22 +553,54 @@ class PitchEstimator {
       }
     }
     for (int i = 0; i < kMeas; ++i) {
-      innovation_sigma_[i] = std::sqrt(s_cov_(i, i));
+      innovation_sigma_[i] = std::sqrt(s_cov(i, i));
       boundary_[i] = S(tuning_.boundary_sigmas) * innovation_sigma_[i];
     }
     // A delayed group corrects the present with Phi^latency K (the delayed-state form).
-    StateMatrix prop = StateMatrix::Identity();
-    for (int k = 0; k < tuning_.ride_height_latency_ticks; ++k) prop = phi_ * prop;
-    for (int i = 0; i < pitch_meas::kRideHeightCount; ++i) gain_.col(i) = prop * gain_.col(i);
-    prop.setIdentity();
-    for (int k = 0; k < tuning_.imu_latency_ticks; ++k) prop = phi_ * prop;
-    for (int i = pitch_meas::kTractorImuFirst; i < kMeas; ++i) gain_.col(i) = prop * gain_.col(i);
-    // Load sigma from the covariance before an update (the larger of the period's two ends).
-    for (int i = 0; i < kWheelCount; ++i) {
-      const S v = load_x_.row(i) * pminus * load_x_.row(i).transpose();
-      load_sigma_N_[i] = v > S(0) ? std::sqrt(v) : S(0);
+    for (int grp = 0; grp < 2; ++grp) {
+      const int first = grp == 0 ? 0 : pitch_meas::kTractorImuFirst;
+      const int last = grp == 0 ? pitch_meas::kRideHeightCount : kMeas;
+      const int latency = grp == 0 ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
+      for (int k = 0; k < latency; ++k) {
+        for (int i = first; i < last; ++i) {
+          const State c = phi_.lazyProduct(gain_.col(i));
+          gain_.col(i) = c;
+        }
+      }
     }
     design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
+  }
+
+  // Cholesky factor of a symmetric positive definite matrix (lower); false when it is not.
+  static bool cholesky(const Eigen::Matrix<S, kMeas, kMeas>& a, Eigen::Matrix<S, kMeas, kMeas>& l) {
+    l.setZero();
+    for (int i = 0; i < kMeas; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        S sum = a(i, j);
+        for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
+        if (i == j) {
+          if (!(sum > S(0))) return false;
+          l(i, i) = std::sqrt(sum);
+        } else {
+          l(i, j) = sum / l(j, j);
+        }
+      }
+    }
+    return true;
+  }
+  static void solve_lower(const Eigen::Matrix<S, kMeas, kMeas>& l, Meas& v) {
+    for (int i = 0; i < kMeas; ++i) {
+      S sum = v[i];
+      for (int k = 0; k < i; ++k) sum -= l(i, k) * v[k];
+      v[i] = sum / l(i, i);
+    }
+  }
+  static void solve_upper_transposed(const Eigen::Matrix<S, kMeas, kMeas>& l, Meas& v) {
+    for (int i = kMeas - 1; i >= 0; --i) {
+      S sum = v[i];
+      for (int k = i + 1; k < kMeas; ++k) sum -= l(k, i) * v[k];
+      v[i] = sum / l(i, i);
+    }
   }
 
   PitchEstimatorTuning tuning_;
@@ -542,12 +609,11 @@ class PitchEstimator {
   Eigen::Matrix<S, kStates, kInputs> gamma_;
   Eigen::Matrix<S, kStates, 2 * kAxleCount> gamma_group_;
   Eigen::Matrix<S, kStates, kWheelCount> gamma_susp_;
-  Eigen::Matrix<S, kWheelCount, kStates> ext_rate_;
-  S ks_[kWheelCount] = {}, cp_[kWheelCount] = {}, cc_[kWheelCount] = {}, cr_[kWheelCount] = {}, cm_[kWheelCount] = {};
+  S ks_[kWheelCount] = {}, cp_[kWheelCount] = {};
   Eigen::Matrix<S, kMeas, kStates> c_;
   Eigen::Matrix<S, kMeas, kInputs> d_;
   Eigen::Matrix<S, kStates, kMeas> gain_;
-  Eigen::Matrix<S, kMeas, kMeas> s_cov_, chol_;
+  Eigen::Matrix<S, kMeas, kMeas> chol_;
   Eigen::Matrix<S, kWheelCount, kStates> load_x_;
   Eigen::Matrix<S, kWheelCount, kInputs> load_u_;
   WheelVector<S> load_static_N_, load_sigma_N_;
