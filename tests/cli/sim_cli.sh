@@ -90,7 +90,8 @@ PY
   ecu-outputs)
     # GIVEN the default estimator (the firmware behind the in-memory bus) WHEN 2 s run THEN the
     # rows come at the ECU's 100 Hz output rate, the estimate columns are empty until the road
-    # under every axle is known, then filled; and the run is deterministic.
+    # under every axle is known and the integrity monitor's window has filled, then filled; and
+    # the run is deterministic.
     "$sim" --scenario default --duration 2 --out "$work/out" --quiet || fail "run failed"
     "$sim" --scenario default --duration 2 --out "$work/again" --quiet || fail "second run failed"
     cmp -s "$work/out/timeseries.csv" "$work/again/timeseries.csv" || fail "two runs differ"
@@ -102,7 +103,8 @@ assert len(rows) == 201, len(rows)
 first = [r for r in rows if r["est_load1_N"] != ""]
 assert first, "no estimate at all"
 t0 = float(first[0]["t_s"])
-assert 0.3 < t0 < 0.6, t0                       # (7.63 m + 2 m preview) / 22.2 m/s = 0.43 s
+# (8.94 m to the last real axle + 2 m preview) / 22.2 m/s = 0.49 s, then 20 sensor periods
+assert 0.6 < t0 < 0.8, t0
 assert all(r["est_load1_N"] == "" for r in rows if float(r["t_s"]) < t0)
 assert all(r["est_load6_N"] != "" for r in rows if float(r["t_s"]) >= t0)
 s = json.load(open(d + "/summary.json"))
@@ -311,8 +313,10 @@ PY
     # the console and summary.json give the settling time (how long the initial 10 mm error takes
     # to fall inside the noise band: tens of ms) apart from the strict "inside until the end";
     # on the 10-dof plant, where the seed's observer does settle (on the truck plant its model
-    # cannot place the wheels: docs/results.md)
-    "$sim" --plant 10dof --duration 3 --out "$work/out" > "$work/stdout" 2>/dev/null || fail "run failed"
+    # cannot place the wheels: docs/results.md); the observer in-process, whose estimate is
+    # scored from its first step (the firmware holds its loads back until its integrity window
+    # has filled, by when the start-up error has long closed)
+    "$sim" --plant 10dof --estimator observer --duration 3 --out "$work/out" > "$work/stdout" 2>/dev/null || fail "run failed"
     grep -qE "settling time: every \|x~1\| inside its noise band 0\.0[0-9]+ s after the first estimate" "$work/stdout" ||
       fail "console: $(cat "$work/stdout")"
     grep -q "inside the band until the end" "$work/stdout" || fail "console: $(cat "$work/stdout")"

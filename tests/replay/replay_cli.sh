@@ -220,7 +220,9 @@ truck-frames)
   s="$work/truck.json"
   expect_stat "$s" 0 ecu rejected_total
   ignored=$(( $(json_get "$s" ecu frames_ignored) - $(json_get "$work/clean.json" ecu frames_ignored) ))
-  [ "$ignored" -eq "$added" ] || fail "$ignored more frames ignored, expected the $added truck frames"
+  # (the truck frames are the default estimator's inputs now: only SSI, one in seven, whose
+  # attitude carries the road's grade, is known but unused)
+  [ "$ignored" -eq $(( added / 7 )) ] || fail "$ignored more frames ignored, expected the $(( added / 7 )) SSI frames"
   expect_stat "$s" $(( $(json_get "$work/clean.json" frames_to_firmware) + added )) frames_to_firmware
   # The seed observer does not use them: the load and LTR frames are those of the clean log.
   grep -E '0CFF2[0-2]3A#' "$work/clean.out.log" > "$work/clean.loads"
@@ -272,10 +274,11 @@ gap = [r for r in rows if 1.0 <= float(r["t_s"]) < 1.3]
 assert len(gap) == 30 and all(r["answered_sample"] == "" for r in gap), gap[:2]
 assert all(r["loads_valid"] == "0" and r["load1_N"] == "" for r in gap if float(r["t_s"]) >= 1.025)
 assert any(r["deflection_fresh"] == "0" and r["road_fresh"] == "0" for r in gap), "no status frame shows the silence"
-# After it, the road under every axle must be known again (0.44 s at 80 km/h) before loads return.
+# After it, the road under every real axle must be known again (0.49 s at 80 km/h) and the
+# integrity window (0.2 s) filled before loads return.
 after = [r for r in rows if float(r["t_s"]) >= 1.3]
 first_valid = min(float(r["t_s"]) for r in after if r["loads_valid"] == "1")
-assert 1.7 <= first_valid <= 1.8, first_valid
+assert 1.95 <= first_valid <= 2.05, first_valid
 assert rows[-1]["loads_valid"] == "1" and rows[-1]["deflection_fresh"] == "1"
 print("gap: 30 outputs without a sample, loads n/a after 20 ms, back at %.2f s" % first_valid)
 PY

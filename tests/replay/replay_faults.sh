@@ -30,6 +30,8 @@ def fmt(t, i, cid, data): return "(%d.%06d) %s %s#%s" % (t // 1000000, t % 10000
 def write(name, out_lines): open("%s/%s.log" % (work, name), "w").write("\n".join(out_lines) + "\n")
 def pgn(cid): return (int(cid, 16) >> 8) & 0x3FFFF
 SUSP_A, SUSP_B = 0xFF10, 0xFF11
+# The default estimator's own measurements: the ride heights (10 ms frames).
+RIDE_A, RIDE_B = 0xFF15, 0xFF16
 rng = random.Random(2024)
 # 10 % of the lines lost at random, all through the log
 write("loss10", [l for l in lines if rng.random() >= 0.10])
@@ -49,18 +51,18 @@ while i + 1 < len(out):
     else:
         i += 1
 write("reordered", out)
-# WL_SUSPENSION_A stuck at its last payload from 1.0 to 1.5 s
+# WL_RIDE_HEIGHT_A stuck at its last payload from 1.0 to 1.5 s
 out = []; last = None
 for l, r in zip(lines, recs):
-    if pgn(r[2]) == SUSP_A:
+    if pgn(r[2]) == RIDE_A:
         if 1.0 <= t_s(r) < 1.5 and last is not None: l = fmt(r[0], r[1], r[2], last)
         else: last = r[3]
     out.append(l)
 write("stuck", out)
-# WL_SUSPENSION_B with one signal not available / error / reserved from 1.0 to 1.15 s
+# WL_RIDE_HEIGHT_B with one signal not available / error / reserved from 1.0 to 1.15 s
 out = []; k = 0
 for l, r in zip(lines, recs):
-    if pgn(r[2]) == SUSP_B and 1.0 <= t_s(r) < 1.15:
+    if pgn(r[2]) == RIDE_B and 1.0 <= t_s(r) < 1.15:
         d = bytearray.fromhex(r[3]); raw = [0xFF00, 0xFE01, 0xFB00][k % 3]; at = 2 * (k % 4)
         d[at], d[at + 1] = raw & 0xFF, raw >> 8; k += 1
         l = fmt(r[0], r[1], r[2], d.hex().upper())
@@ -129,7 +131,7 @@ loads_of clean
 # and the loads are valid most of the time (an input may time out where several frames in a row
 # are lost: CCVS comes every 100 ms and times out after 300 ms)
 run_replay loss10
-csv_check loss10 'sum(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5) >= 0.7 * len([r for r in rows if r["t"] >= 0.5])' \
+csv_check loss10 'sum(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75) >= 0.7 * len([r for r in rows if r["t"] >= 0.5])' \
   "loads valid less than 70 % of the time"
 [ "$(stat loss10 samples)" -lt "$(stat clean samples)" ] || fail "loss10: no sample lost"
 
@@ -150,37 +152,39 @@ run_replay duplicated
 # every repeated road line (500 in the 0.5 s) is told by its sample counter and ignored
 [ "$(stat duplicated ecu stale_frames)" -eq 500 ] || fail "duplicated: $(stat duplicated ecu stale_frames) stale road frames, expected 500"
 [ "$(stat clean ecu stale_frames)" -eq 0 ] || fail "clean: $(stat clean ecu stale_frames) stale road frames"
-csv_check duplicated 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5)' "loads flagged"
+csv_check duplicated 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75)' "loads flagged"
 
 # reordered lines: the stamps that go back are counted, nothing is rejected, the loads stay valid
 run_replay reordered
 [ "$(stat reordered out_of_order)" -gt 10 ] || fail "reordered: $(stat reordered out_of_order) out-of-order stamps"
-csv_check reordered 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5)' "loads flagged"
+csv_check reordered 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75)' "loads flagged"
 
-# a stuck sensor (1.0 to 1.5 s): valid data, accepted, but frozen while the truck moves: found
-# once after the stuck timeout (100 ms), the loads flagged and DeflectionPlausible = 0 until the
-# sensor moves again, valid again at once after it
+# a stuck ride-height sensor (1.0 to 1.5 s): valid data, accepted, but frozen while the truck
+# moves: found once after the stuck timeout (100 ms), the loads flagged and DeflectionPlausible
+# = 0 until the sensor moves again; the estimator restarts then, and its loads are valid again
+# once the integrity window (0.2 s) has filled
 run_replay stuck
 [ "$(stat stuck ecu rejected_total)" -eq 0 ] || fail "stuck: frames rejected"
 [ "$(stat stuck ecu stuck_detections)" -eq 1 ] || fail "stuck: $(stat stuck ecu stuck_detections) detections, expected 1"
-csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if 0.5 <= r["t"] < 1.1)' "loads flagged before the stuck timeout"
+csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if 0.75 <= r["t"] < 1.1)' "loads flagged before the stuck timeout"
 csv_check stuck 'all(r["loads_valid"] == "0" and r["deflection_plausible"] == "0" for r in rows if 1.12 <= r["t"] < 1.5)' \
   "loads not flagged while the sensor is frozen"
-csv_check stuck 'all(r["loads_valid"] == "1" and r["deflection_plausible"] == "1" for r in rows if r["t"] >= 1.52)' \
+csv_check stuck 'all(r["deflection_plausible"] == "1" for r in rows if r["t"] >= 1.52)' "still implausible after the sensor moves again"
+csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 1.75)' \
   "loads not back after the sensor moves again"
 
 # not available / error / reserved values: every such frame rejected and counted, the loads
-# flagged while no usable WL_SUSPENSION_B arrives, and back afterwards
+# flagged once no usable WL_RIDE_HEIGHT_B has arrived for its timeout (50 ms), and back afterwards
 run_replay notavailable
-[ "$(stat notavailable ecu rejected_value)" -eq 150 ] || fail "notavailable: $(stat notavailable ecu rejected_value) rejected values, expected 150"
+[ "$(stat notavailable ecu rejected_value)" -eq 15 ] || fail "notavailable: $(stat notavailable ecu rejected_value) rejected values, expected 15"
 csv_check notavailable 'any(r["loads_valid"] == "0" for r in rows if 1.0 <= r["t"] < 1.2)' "loads not flagged"
 csv_check notavailable 'any(r["rejected_frames"] not in ("", "0") for r in rows if r["t"] >= 1.1)' "status does not count the rejected frames"
 csv_check notavailable 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 1.8)' "loads not back"
 
 # a full-bus-load flood of other traffic: every frame ignored, the load frames exactly the clean log's
 run_replay flood
-# (the recording's own truck sensor frames are ignored too: known inputs the seed observer does
-# not use)
+# (the recording's own slope-sensor frames and the seed's suspension frames are ignored too:
+# known inputs the default estimator does not use)
 flood_ignored=$(( 4000 + $(stat clean ecu frames_ignored) ))
 [ "$(stat flood ecu frames_ignored)" -eq $flood_ignored ] || fail "flood: $(stat flood ecu frames_ignored) frames ignored, expected $flood_ignored"
 loads_of flood
@@ -189,7 +193,7 @@ cmp -s "$work/clean.loads" "$work/flood.loads" || fail "flood: the load frames d
 # a jittering logger clock: no sample lost, outputs finite, the loads valid
 run_replay jitter
 [ "$(stat jitter samples)" -eq "$(stat clean samples)" ] || fail "jitter: $(stat jitter samples) samples"
-csv_check jitter 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.5)' "loads flagged"
+csv_check jitter 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75)' "loads flagged"
 
 for n in clean loss10 burst duplicated reordered stuck notavailable flood jitter; do
   printf '%-13s samples %5s  rejected %4s  ignored %5s  out-of-order %3s  gaps %s  restarts %s  ltr RMS error %s\n' "$n" \
