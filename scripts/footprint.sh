@@ -101,7 +101,7 @@ report() {
   if compgen -G "$objdir/*.su" >/dev/null; then
     echo "  largest stack frames (-fstack-usage; bytes, static/dynamic):"
     cat "$objdir"/*.su | awk -F'\t' '{ where = $1; sub(/^[^:]*:[0-9]+:[0-9]+:/, "", where); print $2 "\t" $3 "\t" where }' |
-      sort -t$'\t' -k1,1nr | head -8 |
+      sort -t$'\t' -k1,1nr | awk 'NR <= 8' |
       while IFS=$'\t' read -r bytes kind fn; do
         printf '    %5d %-8s %s\n' "$bytes" "$kind" "$(cut -c1-110 <<<"$fn")"
       done

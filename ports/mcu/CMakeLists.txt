@@ -2,7 +2,8 @@
 # It is what the footprint figures describe (scripts/footprint.sh after every build); it builds
 # only, it never exits. Its behaviour is tested by tests/target's ecu_selftest images.
 set(WHEELLOAD_FOOTPRINT_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/footprint.sh)
-wheelload_add_mcu_image(NAME ecu_firmware SOURCES ecu_firmware.cpp LIBRARIES wheelload::app NO_TEST)
+# 16 KiB of stack: the pitch estimator's start-up design takes some 12 KiB of it once.
+wheelload_add_mcu_image(NAME ecu_firmware SOURCES ecu_firmware.cpp LIBRARIES wheelload::app NO_TEST STACK_SIZE 16384)
 add_custom_command(TARGET ecu_firmware POST_BUILD
   COMMAND ${WHEELLOAD_FOOTPRINT_SCRIPT} $<TARGET_FILE:ecu_firmware>
   VERBATIM)

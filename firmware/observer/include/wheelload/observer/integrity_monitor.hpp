@@ -14,8 +14,8 @@
 ///               `lost_corrections` corrections in a row; regained after `window` corrections
 ///               in a row below it.
 ///
-/// Each entry's r_i^2 counts at most 100 (a 10-sigma innovation), so that one wild sample moves
-/// the mean by at most 100 / window. The limit is a ratio to the expected value 1: a chi-square test at a false-alarm rate the
+/// Each entry's r_i^2 counts at most 1000 (a 32-sigma innovation), so that one wild sample moves
+/// the mean by at most 1000 / (entries x window). The limit is a ratio to the expected value 1: a chi-square test at a false-alarm rate the
 /// caller picks (docs/model.md section 14 gives the bound used and why it is wider than the pure
 /// chi-square quantile: the estimator's own model error is part of its innovations on a real
 /// truck). Fixed-size, no heap, no clock.
@@ -51,7 +51,7 @@ class IntegrityMonitor {
       S v = r[i] * r[i];
       if (!(v >= S(0)) || v > S(1e30)) return;
       // One wild sample (a spike, a bit error that passed the frame checks) must not hold the
-      // flag down for many windows: each entry counts at most kClip (10 sigma). A model that
+      // flag down for many windows: each entry counts at most kClip (a 32-sigma innovation). A model that
       // does not explain the sensors is wrong on many samples, and still lifts the mean there.
       if (v > kClip) v = kClip;
       sum += v;
@@ -74,7 +74,7 @@ class IntegrityMonitor {
   S limit() const { return limit_; }
 
  private:
-  static constexpr S kClip = S(100);
+  static constexpr S kClip = S(1000);
   S weight_, limit_;
   std::uint16_t window_, lost_;
   S mean_ = S(1);

@@ -335,10 +335,10 @@ class PitchEstimator {
     }
     StateMatrix a = StateMatrix::Zero();
     a.template block<kDof, kDof>(0, kDof).setIdentity();
-    a.template block<kDof, kDof>(kDof, 0) = minv * kq;
-    a.template block<kDof, kDof>(kDof, kDof) = minv * kd;
+    a.template block<kDof, kDof>(kDof, 0) = minv.lazyProduct(kq);
+    a.template block<kDof, kDof>(kDof, kDof) = minv.lazyProduct(kd);
     Eigen::Matrix<S, kStates, kInputs> b = Eigen::Matrix<S, kStates, kInputs>::Zero();
-    b.template block<kDof, kInputs>(kDof, 0) = minv * bq;
+    b.template block<kDof, kInputs>(kDof, 0) = minv.lazyProduct(bq);
     // A group of n axles spread along its body resists the body's pitch about the group's
     // centre, which the lumped station (one point) cannot: each real axle's spring and tyre in
     // series, the axle quasi-static well below its wheel hop, k_eq = k k_t / (k + k_t) per side,
