@@ -286,7 +286,9 @@ int main(int argc, char** argv) {
   CLI::App cli{"Writes tests/target/selftest_vectors.hpp: the self-test's recorded sensor frames and the host's "
                "double-precision load frames for them"};
   double start_s = 9.0;
-  double duration_s = 0.8;
+  // 1.3 s: the pitch estimator needs 0.49 s of road under every real axle and its 0.2 s integrity
+  // window before its first valid loads; the rest is compared.
+  double duration_s = 1.3;
   std::string out_path, check_path;
   cli.add_option("--start", start_s, "slice start in the default scenario (s)")->capture_default_str();
   cli.add_option("--duration", duration_s, "slice length (s)")->check(CLI::Range(0.05, 5.0))->capture_default_str();
