@@ -39,12 +39,15 @@ import json, sys
 d = sys.argv[1]
 a = json.load(open(d + "/over-can/summary.json"))
 b = json.load(open(d + "/in-process/summary.json"))
-print("over CAN  :", ["%.3f" % x for x in a["wheel_load_rms_error_pct"]], "LTR %.4f" % a["ltr_rms_error"],
-      "settling %.3f" % a["settling_time_s"], "first %.3f" % a["first_estimate_s"])
-print("in process:", ["%.3f" % x for x in b["wheel_load_rms_error_pct"]], "LTR %.4f" % b["ltr_rms_error"],
-      "settling %.3f" % b["settling_time_s"], "first %.3f" % b["first_estimate_s"])
+for name, r in (("over CAN  :", a), ("in process:", b)):
+    print(name, ["%.3f" % x for x in r["wheel_load_rms_error_pct"]], "LTR %.4f" % r["ltr_rms_error"],
+          "settling %s" % r["settling_time_s"], "first %.3f" % r["first_estimate_s"],
+          "availability %.4f" % r["estimate_availability"])
 assert a["estimator"] == "ecu-over-can", a["estimator"]
-assert a["estimate_availability"] > 0.999, a["estimate_availability"]
+# valid from the first estimate on, but for the start (the road under every real axle, then the
+# integrity window: 0.73 s of the 15 s, 0.23 s of it after the scoring starts), as in process
+assert a["estimate_availability"] > 0.98, a["estimate_availability"]
+assert a["estimate_availability"] >= b["estimate_availability"] - 1e-9, (a["estimate_availability"], b["estimate_availability"])
 print("scored samples: over CAN %d, in process %d" % (a["scored_samples"], b["scored_samples"]))
 # The same firmware on the same samples in lockstep: the same figures (0.2 % of the
 # figure + 0.005 points; measured: identical to the last digit).
@@ -66,9 +69,9 @@ PY
   $py "$decode" --dbc "$dbc" --log "$out/bus.log" --summary --strict > "$out/decode.txt" || fail "bus.log does not decode: $(tail -3 "$out/decode.txt")"
   grep -q "WL_LOADS_A" "$out/decode.txt" || fail "no WL_LOADS_A in the capture"
   grep -q "WL_SUSPENSION_B" "$out/decode.txt" || fail "no WL_SUSPENSION_B in the capture"
-  # the truck plant's own sensor set went over the real bus too (the ECU counts it as known but
-  # unused: rejected_total 0 above) and decodes against the DBC
-  for m in WL_RIDE_HEIGHT_A WL_RIDE_HEIGHT_C ARI ACCS SSI WL_SEMITRAILER_IMU; do
+  # the truck plant's own sensor set went over the real bus too (the default estimator's
+  # measurements: rejected_total 0 above) and decodes against the DBC, as do the bands
+  for m in WL_RIDE_HEIGHT_A WL_RIDE_HEIGHT_C ARI ACCS SSI WL_SEMITRAILER_IMU WL_LOAD_SIGMA; do
     grep -q "^$m: " "$out/decode.txt" || fail "no $m in the capture: $(cat "$out/decode.txt")"
   done
   echo "captured $frames frames; all decode against wheelload.dbc"
