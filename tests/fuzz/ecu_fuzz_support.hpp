@@ -45,6 +45,16 @@ inline void send_background(MemoryCanBus::Node& tx, const Background& bg, long l
   s.preview_right_m = -a;
   s.road_m << a, -a, 0.5 * a, -0.5 * a, 0.25 * a, -0.25 * a;
   s.y << 0.3 * a, -0.3 * a, 0.2 * a, -0.2 * a, 0.1 * a, -0.1 * a, 0.05 * a, 0.01 * a;
+  // The truck's own sensor set too (every 10 ms), so that the default pitch estimator runs.
+  s.has_truck = true;
+  for (int i = 0; i < wh::kTruckStationCount; ++i) s.truck.ride_height_m[i] = (i % 2 ? -0.2 : 0.2) * a;
+  s.truck.tractor_imu.roll_rate_radps = 2.0 * a;
+  s.truck.tractor_imu.accel_z_mps2 = 9.80665 + 50.0 * a;
+  s.truck.has_semitrailer_imu = true;
+  s.truck.semitrailer_imu.roll_rate_radps = 2.0 * a;
+  s.truck.speed_mps = s.speed_mps;
+  s.truck.preview_left_m = a;
+  s.truck.preview_right_m = -a;
   wh::SensorNodeOptions o;
   o.road = bg.per_wheel ? wh::RoadFrames::kPerWheel : wh::RoadFrames::kPreview;
   for (const CanFrame& f : wh::sensor_frames(s, o)) tx.send(f);

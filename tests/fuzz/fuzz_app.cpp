@@ -9,6 +9,7 @@
 //             bit3 with bit1: drive until the road under every axle is known before the records
 //             bit4 the bus refuses every (header[3] % 8 + 2)-th send (TX mailbox full)
 //             bit5 loopback: the ECU receives its own frames
+//             bit6 the seed's 8-dof estimator instead of the default pitch estimator
 //   header[1] background speed, km/h      header[2] background road and body motion, mm
 //   header[4..7] start time in ms (the ECU has been running for a while)
 //   record[0]  bits0-4: < 16 a table message (its PGN; priority from bits5-7), else a raw id
@@ -49,6 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* in, std::size_t size) 
   wa::EcuConfig cfg = wa::default_ecu_config();
   cfg.road_mode = (mode & 1u) ? wa::RoadMode::kPerWheel : wa::RoadMode::kPreview;
   cfg.sync_to_sensor = (mode & 4u) != 0;
+  if (mode & 64u) cfg.estimator = wa::EstimatorKind::kSeed8Dof;
   Background bg;
   bg.on = (mode & 2u) != 0;
   bg.per_wheel = cfg.road_mode == wa::RoadMode::kPerWheel;

@@ -96,7 +96,9 @@ struct PitchEstimatorTuning {
   PitchCorrection correction = PitchCorrection::kKalman;
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
-  std::uint16_t riccati_iterations = 3000;  ///< upper bound; stops earlier once converged
+  /// Upper bound on the Riccati recursion's update periods (the reference truck converges in
+  /// about 50); a design that has not converged by then is refused.
+  std::uint16_t riccati_iterations = 500;
 };
 
 /// The road under each lumped group's real axles beyond its mean: sum over the group's axles
@@ -443,10 +445,9 @@ class PitchEstimator {
   }
 
   // The steady-state gain for measurement sets every update_ticks ticks: the Riccati recursion
-  // run tick by tick (P <- Phi P Phi^T + Qd), with an update every update_ticks, until the
-  // gain stops changing. Storage: P, one product and the update's small matrices, so that the
-  // design fits a Cortex-M's stack (some 7 KiB in float); the price is update_ticks times more
-  // products than with Phi^n, a fraction of a second at start-up on the target.
+  // over whole update periods (P <- Phi^n P Phi^nT + Q_n, then the update) until the gain stops
+  // changing. Storage: four 24 x 24 matrices and the update's small ones (some 12 KiB of stack
+  // in float, below the design's own frame), so that it fits a Cortex-M's 16 KiB stack.
   WHEELLOAD_NOINLINE void riccati() {
     Meas r_diag;
     const S rh = S(tuning_.ride_height_sigma_m);
@@ -483,18 +484,25 @@ class PitchEstimator {
       }
     };
 
-    StateMatrix p = StateMatrix::Zero(), t;
+    // Over one update period: Phi^n and the process noise it accumulates, sum Phi^k Qd Phi^kT.
+    StateMatrix p = StateMatrix::Zero(), t, phin = StateMatrix::Identity(), qn = StateMatrix::Zero();
+    for (int k = 0; k < tuning_.update_ticks; ++k) {
+      t.noalias() = phi_.lazyProduct(qn);
+      qn.noalias() = t.lazyProduct(phi_.transpose());
+      add_qd(qn);
+      t.noalias() = phi_.lazyProduct(phin);
+      phin = t;
+    }
     Eigen::Matrix<S, kStates, kMeas> pht;
     Eigen::Matrix<S, kMeas, kMeas> s_cov, l;
     gain_.setZero();
     design_ok_ = false;
     riccati_used_ = 0;
+    bool converged = false;
     for (int it = 0; it < tuning_.riccati_iterations; ++it) {
-      for (int k = 0; k < tuning_.update_ticks; ++k) {
-        t.noalias() = phi_.lazyProduct(p);
-        p.noalias() = t.lazyProduct(phi_.transpose());
-        add_qd(p);
-      }
+      t.noalias() = phin.lazyProduct(p);
+      p.noalias() = t.lazyProduct(phin.transpose());
+      p += qn;
       // p is the covariance before an update: the load bands come from it (the wider end of
       // the period), and the innovation covariance S = H P H^T + R.
       for (int i = 0; i < kWheelCount; ++i) {
@@ -531,8 +539,14 @@ class PitchEstimator {
       p = t;
       riccati_used_ = it + 1;
       if (!gain_.allFinite()) return;
-      if (it > 20 && change <= S(1e-6) * scale) break;
+      if (it > 20 && change <= S(1e-6) * scale) {
+        converged = true;
+        break;
+      }
     }
+    // A gain that has not settled within the bound is not the steady state: refused (the
+    // application then reports no valid loads and says why), never used half-designed.
+    if (!converged) return;
     for (int i = m_used; i < kMeas; ++i) gain_.col(i).setZero();
     // Whitening: each group's block of S, factored (chol_ keeps the three diagonal blocks).
     chol_.setZero();
