@@ -71,7 +71,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* in, std::size_t size) 
     });
   }
   static const wo::VehicleParams params = wo::reference_vehicle();
-  wa::EcuApp<float> app(cfg, params, hub.node(kEcu));
+  // Designed once (the Riccati recursion would otherwise dominate every input's run time).
+  static const wo::PitchEstimator<float> designed(params, {}, {}, wa::EcuApp<float>::pitch_tuning(cfg));
+  wa::EcuApp<float> app(cfg, params, hub.node(kEcu), {}, {}, &designed);
   MemoryCanBus::Node& tx = hub.node(kSensors);
 
   long long k = 0;  // period index since the start

@@ -54,15 +54,21 @@ class EcuApp {
 
   /// Runs on `config` if config_problem() accepts it, else on fallback_config(config) with the
   /// loads never valid (config_error() says why). Keeps a reference to `bus`.
+  /// `designed`: a pitch estimator already designed for these parameters and geometry (a host
+  /// that builds many applications, e.g. a fuzzer, designs once); used when its tuning is the
+  /// one `config` asks for, else the application designs its own.
   EcuApp(const EcuConfig& config, const observer::VehicleParams& params, hal::CanBus& bus,
-         const observer::TruckSensorGeometry& geometry = {}, const observer::generated::PitchExtraParams& extra = {})
+         const observer::TruckSensorGeometry& geometry = {}, const observer::generated::PitchExtraParams& extra = {},
+         const observer::PitchEstimator<S>* designed = nullptr)
       : config_error_(config_problem(config) != nullptr ? config_problem(config) : observer::geometry_problem(geometry)),
         config_(config_error_ ? fallback_config(config) : config),
         model_(params),
         observer_(model_, gains(config_)),
         convergence_(observer_.gains().boundary_layer, config_.converged_dwell_steps,
                      S(config_.converged_lost_band_factor), config_.converged_lost_steps),
-        pitch_(params, extra, geometry, pitch_tuning(config_)),
+        pitch_(designed != nullptr && same_design(designed->tuning(), pitch_tuning(config_))
+                   ? *designed
+                   : Pitch(params, extra, geometry, pitch_tuning(config_))),
         integrity_(integrity_window(config_), S(config_.integrity_limit), integrity_lost(config_)),
         bus_(bus),
         decoder_(config_),
@@ -308,6 +314,19 @@ class EcuApp {
   const Vector& x1_out() const { return config_.estimator == EstimatorKind::kSeed8Dof ? observer_.x1() : x1_; }
   const Vector& x2_out() const { return config_.estimator == EstimatorKind::kSeed8Dof ? observer_.x2() : x2_; }
 
+  static bool same_design(const observer::PitchEstimatorTuning& a, const observer::PitchEstimatorTuning& b) {
+    return a.tick_s == b.tick_s && a.update_ticks == b.update_ticks &&
+           a.ride_height_latency_ticks == b.ride_height_latency_ticks && a.imu_latency_ticks == b.imu_latency_ticks &&
+           a.semitrailer_imu == b.semitrailer_imu && a.ride_height_sigma_m == b.ride_height_sigma_m &&
+           a.gyro_sigma_radps == b.gyro_sigma_radps && a.accel_sigma_mps2 == b.accel_sigma_mps2 &&
+           a.body_heave_psd == b.body_heave_psd && a.body_angle_psd == b.body_angle_psd && a.wheel_psd == b.wheel_psd &&
+           a.nonlinear_suspension == b.nonlinear_suspension && a.correction == b.correction &&
+           a.switching == b.switching && a.boundary_sigmas == b.boundary_sigmas &&
+           a.riccati_iterations == b.riccati_iterations;
+  }
+
+ public:
+  /// The pitch estimator's tuning an EcuConfig asks for.
   static observer::PitchEstimatorTuning pitch_tuning(const EcuConfig& c) {
     observer::PitchEstimatorTuning t;
     t.tick_s = static_cast<double>(c.tick_us) * 1e-6;
@@ -326,6 +345,7 @@ class EcuApp {
     t.switching = c.switching;
     return t;
   }
+ private:
   // The seed's observer corrects every tick, the pitch estimators every sensor period: the
   // window and the dwell are given in sensor periods and counted in corrections.
   static std::uint16_t integrity_window(const EcuConfig& c) {
