@@ -368,8 +368,10 @@ bool is_msg(const CanFrame& f, wp::MessageId id) { return f.extended && wp::pgn_
 // The stated re-convergence times after a fault ends (docs/robustness.md): the observer restarts
 // from the measurement (here 10 mm off, the scenario's start error: the worst case) and its
 // estimate joins the fault-free run's within kReconverge_s; when the road under the axles was
-// lost too, the loads first wait for it to be known again (road_refill_s()).
-constexpr double kReconverge_s = 0.3;
+// lost too, the loads first wait for it to be known again (road_refill_s()). 0.5 s: the start
+// error closes in some 0.1 s, and the integrity monitor then wants a whole window (200 ticks of
+// the seed's observer) of innovations the model explains before the loads are valid again.
+constexpr double kReconverge_s = 0.5;
 /// "Joined the fault-free run": every wheel's load within this fraction of its static load.
 constexpr double kAgree = 0.01;
 /// A tolerable fault may cost this much RMS error over the fault-free run (fractions of the
@@ -732,10 +734,11 @@ TEST(BusFaults, TheStuckSensorCheckDoesNotFireOnASmoothRoadAtLowSpeed) {
   for (const ws::Scenario& s : {test_scenario(), smooth}) {
     const HoldRun h = longest_hold(s);
     // THEN no coordinate holds its value for anywhere near the stuck timeout, nothing is
-    // detected and the loads stay valid once the road under the axles is known
+    // detected and the loads stay valid once the road under the axles is known (1.7 s at
+    // 20 km/h) and the integrity window that follows the start has filled
     EXPECT_LT(h.longest_hold_s, 0.1 * h.run->config.stuck_timeout_us * 1e-6);
     EXPECT_EQ(h.run->steps.back().counters.stuck_detections, 0u);
-    EXPECT_EQ(availability(*h.run, 2.0, 4.5), 1.0);
+    EXPECT_EQ(availability(*h.run, 2.5, 4.5), 1.0);
     std::cout << "[ stuck check, class " << (s.road.road_class == wheelload::road::Iso8608Class::A ? "A" : "C") << " at "
               << std::lround(s.speed.front().speed_mps * 3.6) << " km/h ] longest hold of one raw value while moving "
               << 1e3 * h.longest_hold_s << " ms\n";

@@ -207,7 +207,7 @@ TEST(PitchEstimator, FloatFollowsDoubleOnTheSameInputs) {
     }
     const auto ld = d.loads();
     const auto lf = f.loads();
-    for (int i = 0; i < 6; ++i) worst = std::max(worst, std::abs(ld.load_N[i] - lf.load_N[i]) / st.wheel_N[i]);
+    for (int i = 0; i < 6; ++i) worst = std::max(worst, std::abs(ld.load_N[i] - static_cast<double>(lf.load_N[i])) / st.wheel_N[i]);
   }
   std::cout << "[ float ] worst load difference " << worst * 100.0 << " % of static\n";
   EXPECT_LT(worst, 1e-3);  // the 0.1 % of static
