@@ -66,3 +66,17 @@ target_link_libraries(wheelload-sim PRIVATE wheelload_hal_candump_log)
 add_test(NAME replay_links_no_plant
   COMMAND sh -c "! nm -C \"$1\" | grep -E 'wheelload::plant::|wheelload::harness::run\\(' | head -3 | grep ." _ $<TARGET_FILE:wheelload-replay>)
 set_tests_properties(replay_links_no_plant PROPERTIES LABELS replay TIMEOUT 60)
+
+# wheelload-vehicle: checks vehicle description files, writes the MCU's calibration record
+# (docs/vehicles.md). ports/mcu/reference_calibration.inc is its output for vehicles/reference.json.
+add_executable(wheelload-vehicle wheelload_vehicle.cpp)
+target_link_libraries(wheelload-vehicle PRIVATE wheelload_vehicle wheelload::app wheelload_host_cli wheelload_host_io
+  CLI11::CLI11 fmt::fmt)
+wheelload_warnings(wheelload-vehicle)
+set_target_properties(wheelload-vehicle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+add_custom_target(reference-calibration
+  COMMAND wheelload-vehicle c-array vehicles/reference.json -o ports/mcu/reference_calibration.inc
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  DEPENDS wheelload-vehicle
+  COMMENT "Regenerating ports/mcu/reference_calibration.inc from vehicles/reference.json"
+  VERBATIM)

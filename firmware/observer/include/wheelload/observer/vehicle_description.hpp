@@ -28,11 +28,20 @@ struct PayloadParams {
   double pitch_inertia_kgm2 = 0.0;
 };
 
+/// Longest free text a calibration keeps (bytes, including the terminating NUL): the
+/// calibration record stores these fields at this fixed size.
+inline constexpr int kCalibrationSourceSize = 64;
+inline constexpr int kCalibrationDateSize = 32;
+
 /// What a calibration (docs/calibration.md) fits: each ride-height sensor's reading at the
 /// unladen datum, and a scale on each axle group's spring rate.
 struct RideHeightCalibration {
   double offset_m[kRideHeightCount] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   double spring_rate_scale[kAxleCount] = {1.0, 1.0, 1.0};
+  /// Who or what made it (a weighbridge log, "nominal"), NUL-terminated, printable ASCII.
+  char source[kCalibrationSourceSize] = {};
+  /// When (free text, ISO 8601 by convention), NUL-terminated, printable ASCII.
+  char date[kCalibrationDateSize] = {};
 };
 
 struct VehicleDescription {
