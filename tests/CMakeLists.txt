@@ -32,6 +32,7 @@ set(WHEELLOAD_TEST_LIBS_faults wheelload::app wheelload_hal_memory wheelload_har
 set(WHEELLOAD_TEST_LIBS_scorer wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_ecu_parts wheelload::app)
 set(WHEELLOAD_TEST_LIBS_pitch_estimator wheelload::app wheelload_hal_memory wheelload_harness)
+set(WHEELLOAD_TEST_LIBS_vehicle_file wheelload_vehicle wheelload::app wheelload_plant)
 
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${WHEELLOAD_UNIT_TESTS})
@@ -59,6 +60,10 @@ foreach(src ${WHEELLOAD_UNIT_TESTS})
   endif()
   gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
 endforeach()
+# test_vehicle_file reads vehicles/*.json from the source tree.
+if(TARGET test_vehicle_file)
+  target_compile_definitions(test_vehicle_file PRIVATE WHEELLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # The truck plant's physics tests must catch a broken sign and a broken parameter: the same
 # tests built against each mutant of the plant (host_sim/plant/CMakeLists.txt) must fail.
