@@ -16,3 +16,11 @@ endif()
 if(WHEELLOAD_SANITIZE)
   set_tests_properties(cli_sim_streams-timeseries PROPERTIES ENVIRONMENT WHEELLOAD_SANITIZED=1)
 endif()
+# wheelload-vehicle: vehicle files and the MCU's calibration record (docs/vehicles.md).
+if(TARGET wheelload-vehicle)
+  foreach(case crc-is-zlibs mcu-record-current check bad-file)
+    add_test(NAME cli_vehicle_${case}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_cli.sh $<TARGET_FILE:wheelload-vehicle> ${PROJECT_SOURCE_DIR} ${case})
+    set_tests_properties(cli_vehicle_${case} PROPERTIES LABELS cli TIMEOUT 60)
+  endforeach()
+endif()
