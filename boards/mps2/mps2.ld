@@ -38,6 +38,18 @@ SECTIONS
     . = ALIGN(4);
   } > FLASH
 
+  /* The vehicle's calibration record (wheelload/app/calibration_record.hpp), in its own section
+   * so that it can be written to its own flash page at end of line without relinking; the
+   * firmware reads it between these symbols at boot (an empty section: no record). */
+  .wl_calibration :
+  {
+    . = ALIGN(8);
+    __wl_calibration_start = .;
+    KEEP(*(.wl_calibration))
+    __wl_calibration_end = .;
+    . = ALIGN(4);
+  } > FLASH
+
   /* Unwind tables: nothing throws (-fno-exceptions), but libgcc's objects still carry them. */
   .ARM.extab : { *(.ARM.extab* .gnu.linkonce.armextab.*) } > FLASH
   .ARM.exidx :

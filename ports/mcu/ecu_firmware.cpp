@@ -8,6 +8,7 @@
 // g_bus.service_tx()), set kCoreClockHz, and call the driver's bit-timing and filter set-up
 // before the loop. Under QEMU the image idles with no traffic (no test runs it: it never exits).
 
+#include "boot_calibration.hpp"
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/hal/mcu/can_loopback.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
@@ -15,6 +16,7 @@
 #include "wheelload/hal/mcu/tx_queue_can_bus.hpp"
 
 #include <cstdint>
+#include <new>
 
 namespace {
 
@@ -39,7 +41,21 @@ wheelload::app::EcuConfig config() {
   return c;
 }
 
-wheelload::app::EcuApp<float> g_app(config(), wheelload::observer::reference_vehicle(), g_bus);
+// The vehicle comes from the calibration record, read at boot before the application is built
+// (in static storage: no heap). g_calibration_status is what the status frame will carry; a
+// debugger or the self-test reads it.
+using App = wheelload::app::EcuApp<float>;
+alignas(App) unsigned char g_app_storage[sizeof(App)];
+volatile std::uint8_t g_calibration_status = wheelload::app::kMissing;
+
+App& start_app() {
+  const wheelload::ports::mcu::BootCalibration cal = wheelload::ports::mcu::read_boot_calibration();
+  g_calibration_status = cal.status;
+  App* app = new (g_app_storage)
+      App(config(), wheelload::observer::calibrated_vehicle(cal.desc), g_bus, cal.desc.geometry, cal.desc.extra);
+  if (const char* why = wheelload::ports::mcu::calibration_refusal(cal.status)) app->refuse_loads(why);
+  return *app;
+}
 
 // Periods elapsed, counted by the SysTick interrupt; the main loop runs one tick per period and
 // EcuApp counts the periods it missed from the time it is given.
@@ -50,6 +66,7 @@ volatile std::uint32_t g_periods = 0;
 extern "C" void SysTick_Handler() noexcept { g_periods = g_periods + 1; }
 
 int main() {
+  App& app = start_app();
   reg(kSysTickCsr) = 0;
   reg(kSysTickRvr) = kCoreClockHz / 1000000u * kTickUs - 1u;
   reg(kSysTickCvr) = 0;
@@ -64,7 +81,7 @@ int main() {
     const std::uint32_t periods = g_periods;
     now_us += std::uint64_t{periods - done} * kTickUs;
     done = periods;
-    g_app.tick(now_us);
+    app.tick(now_us);
     g_bus.service_tx();
   }
 }

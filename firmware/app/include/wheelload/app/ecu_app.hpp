@@ -151,6 +151,11 @@ class EcuApp {
   bool deflection_plausible() const { return health_.deflection_plausible(); }
   /// config_problem() of the configuration given (nullptr: it is the one running).
   const char* config_error() const { return config_error_; }
+  /// Never valid loads from now on, config_error() saying `why` (a port whose calibration
+  /// record was missing or bad runs on the reference description this way; issue 15).
+  void refuse_loads(const char* why) {
+    if (config_error_ == nullptr) config_error_ = why;
+  }
 
  private:
   static typename Observer::Gains gains(const EcuConfig& c) {
