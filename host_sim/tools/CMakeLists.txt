@@ -2,7 +2,7 @@ wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 add_executable(wheelload-sim wheelload_sim.cpp)
-target_link_libraries(wheelload-sim PRIVATE wheelload_harness wheelload_baselines wheelload::app wheelload_hal_socketcan wheelload_scenario wheelload_road wheelload_host_cli CLI11::CLI11 fmt::fmt)
+target_link_libraries(wheelload-sim PRIVATE wheelload_vehicle wheelload_harness wheelload_baselines wheelload::app wheelload_hal_socketcan wheelload_scenario wheelload_road wheelload_host_cli CLI11::CLI11 fmt::fmt)
 wheelload_warnings(wheelload-sim)
 set_target_properties(wheelload-sim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -52,7 +52,7 @@ endif()
 # application through the log backend, its answers out as a candump -l log (docs/replay.md).
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(wheelload-replay wheelload_replay.cpp)
-target_link_libraries(wheelload-replay PRIVATE wheelload_ecu_cli wheelload_harness_setup wheelload_scoring wheelload::app
+target_link_libraries(wheelload-replay PRIVATE wheelload_vehicle wheelload_ecu_cli wheelload_harness_setup wheelload_scoring wheelload::app
   wheelload_hal_candump_log
   wheelload_scenario CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 wheelload_warnings(wheelload-replay)

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wheelload/app/ecu_app.hpp"
+#include "wheelload/vehicle/vehicle_file.hpp"
 #include "wheelload/cli/ecu_options.hpp"
 #include "wheelload/cli/files.hpp"
 #include "wheelload/cli/numbers.hpp"
@@ -183,6 +184,9 @@ int main(int argc, char** argv) {
   app_cli.add_option("--interface", iface_filter, "replay only the frames logged on this interface (default: all)");
   app_cli.add_option("--out-interface", out_iface, "interface name written in the output log (default: the input's first)");
   app_cli.add_option("--stats-json", stats_path, "write the counts of the run to this file");
+  std::string vehicle_path;
+  app_cli.add_option("--vehicle", vehicle_path,
+                     "vehicle description file (docs/vehicles.md) the firmware runs on; default: the reference vehicle");
   app_cli.add_flag("--quiet", quiet, "print only errors and warnings");
   cli::add_standard_options(app_cli, kTool);
   if (const auto rc = cli::parse(app_cli, kTool, argc, argv)) return *rc;
@@ -212,7 +216,14 @@ int main(int argc, char** argv) {
     if (const char* problem = wheelload::app::config_problem(cfg)) {
       throw cli::UsageError(std::string("the firmware cannot run with these options: ") + problem);
     }
-    const auto params = wheelload::observer::reference_vehicle();
+    wheelload::observer::VehicleDescription vehicle;
+    try {
+      vehicle = wheelload::vehicle::vehicle_or_reference(vehicle_path);
+    } catch (const wheelload::vehicle::VehicleFileError& e) {
+      if (e.io) throw cli::IoError(std::string("--vehicle: ") + e.what());
+      throw cli::DataError(std::string("--vehicle: ") + e.what());
+    }
+    const auto params = wheelload::observer::calibrated_vehicle(vehicle);
 
     std::vector<harness::TruthRow> truth;
     if (!truth_path.empty()) {
@@ -251,7 +262,7 @@ int main(int argc, char** argv) {
     if (csv_file) csv_file->stream() << csv_header();
     cl::CandumpLogWriter writer(out_file->stream(), out_iface);
     ReplayAppBus bus(writer);
-    auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, params, bus);
+    auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, params, bus, vehicle.geometry, vehicle.extra);
 
     std::optional<harness::Scorer> scorer;
     harness::Summary base;  // what the scores are written into

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "wheelload/vehicle/vehicle_file.hpp"
 #include "wheelload/baselines/baselines.hpp"
 #include "wheelload/cli/files.hpp"
 #include "wheelload/cli/numbers.hpp"
@@ -131,6 +132,10 @@ int main(int argc, char** argv) {
   app.add_option("--record", record_dir,
                  "also write DIR/bus.log (every sensor frame sent, candump -l format, simulated time from "
                  "1700000000 s), DIR/truth.csv and DIR/scenario.json, for wheelload-replay (firmware estimators only)");
+  std::string vehicle_path;
+  app.add_option("--vehicle", vehicle_path,
+                 "vehicle description file (docs/vehicles.md): the truck simulated and the one the estimators are "
+                 "given; default: the reference vehicle");
   app.add_flag("--quiet", quiet, "print nothing but errors");
   app.add_flag("--list", list, "list the built-in scenarios and exit");
   if (auto rc = cli::parse(app, kTool, argc, argv)) return *rc;
@@ -142,6 +147,7 @@ int main(int argc, char** argv) {
   try {
     if (out_dir.empty()) throw cli::UsageError("--out DIR is required (where timeseries.csv and summary.json go)");
     wheelload::scenario::Scenario s = resolve_scenario(scenario_arg);
+    const wheelload::observer::VehicleDescription vehicle_desc = wheelload::vehicle::vehicle_or_reference(vehicle_path);
     if (!plant_override.empty()) s.plant = plant_override;
     if (duration_opt->count() > 0) {
       s.duration_s = duration_override_s;
@@ -224,7 +230,9 @@ int main(int argc, char** argv) {
       wheelload::harness::write_truth_csv_header(truth_file->stream());
     }
 
-    const auto params = wheelload::observer::reference_vehicle();
+    // --vehicle: the truck simulated and the one the estimators are given (docs/vehicles.md).
+    const wheelload::observer::VehicleDescription& vehicle = vehicle_desc;
+    const auto params = wheelload::observer::calibrated_vehicle(vehicle);
     std::unique_ptr<wheelload::hal::socketcan::SocketCanBus> bus;
     std::unique_ptr<wheelload::harness::Estimator> estimator;
     if (!can_iface.empty()) {
@@ -235,7 +243,7 @@ int main(int argc, char** argv) {
       }
       estimator = wheelload::harness::make_remote_ecu_estimator(s, *bus, can_timeout_s, recorder.get());
     } else if (estimator_kind == "ecu") {
-      estimator = wheelload::harness::make_inprocess_ecu_estimator(s, params, recorder.get());
+      estimator = wheelload::harness::make_inprocess_ecu_estimator(s, vehicle, recorder.get());
     } else if (estimator_kind == "ekf") {
       estimator = wheelload::baselines::make_ekf_estimator(s, params);
     } else if (estimator_kind == "direct") {
@@ -257,7 +265,8 @@ int main(int argc, char** argv) {
         throw cli::IoError("--out " + out_dir + ": cannot write the results (disk full?)");
       }
     };
-    const auto result = wheelload::harness::run(s, params, *estimator, options);
+    options.plant_vehicle = &vehicle;
+    const auto result = wheelload::harness::run(s, vehicle.vehicle, *estimator, options);
     if (show_progress) fmt::print(stderr, "\r{:40}\r", "");
     if (result.summary.scored_samples == 0) {
       fmt::print(stderr, "wheelload-sim: warning: no valid estimate after {:.2f} s: nothing scored, the errors in "
@@ -288,6 +297,8 @@ int main(int argc, char** argv) {
     return cli::fail(kTool, cli::Exit::kBadData, std::string("bad scenario: ") + e.what());
   } catch (const wheelload::road::ProfileError& e) {
     return cli::fail(kTool, cli::Exit::kBadData, std::string("bad road profile: ") + e.what());
+  } catch (const wheelload::vehicle::VehicleFileError& e) {
+    return cli::fail(kTool, e.io ? cli::Exit::kIo : cli::Exit::kBadData, std::string("--vehicle: ") + e.what());
   } catch (const std::exception& e) {
     return cli::fail(kTool, cli::Exit::kRuntime, e.what());
   }

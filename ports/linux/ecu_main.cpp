@@ -19,6 +19,7 @@
 #include "wheelload/cli/tool.hpp"
 #include "wheelload/hal/socketcan/monotonic_clock.hpp"
 #include "wheelload/hal/socketcan/socketcan_bus.hpp"
+#include "wheelload/vehicle/vehicle_file.hpp"
 
 namespace {
 
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   double idle_exit_s = 0.0;
   std::string stats_path;
+  std::string vehicle_path;
   app_cli.add_option("--can", iface, "CAN interface (can0, vcan0)")->required();
   app_cli.add_option("--tick", tick_mode,
                  "timer: fixed-rate loop on the monotonic clock; sensor: one step per sensor sample "
@@ -64,6 +66,8 @@ int main(int argc, char** argv) {
   app_cli.add_option("--exit-when-idle", idle_exit_s, "stop once no frame has arrived for this many seconds (0: never)")
       ->check(cli::Real(0.0, 1e7));
   app_cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
+  app_cli.add_option("--vehicle", vehicle_path,
+                     "vehicle description file (docs/vehicles.md) the firmware runs on; default: the reference vehicle");
   cli::add_standard_options(app_cli, kTool);
   if (const auto rc = cli::parse(app_cli, kTool, argc, argv)) return *rc;
   if (!stats_path.empty()) {
@@ -72,6 +76,13 @@ int main(int argc, char** argv) {
     } catch (const cli::UsageError& e) {
       return cli::fail(kTool, cli::Exit::kUsage, e.what());
     }
+  }
+
+  wheelload::observer::VehicleDescription vehicle;
+  try {
+    vehicle = wheelload::vehicle::vehicle_or_reference(vehicle_path);
+  } catch (const wheelload::vehicle::VehicleFileError& e) {
+    return cli::fail(kTool, e.io ? cli::Exit::kIo : cli::Exit::kBadData, std::string("--vehicle: ") + e.what());
   }
 
   wheelload::app::EcuConfig cfg = wheelload::app::default_ecu_config();
@@ -88,7 +99,8 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     return cli::fail(kTool, cli::Exit::kIo, std::string("--can ") + iface + ": " + e.what());
   }
-  static wheelload::app::EcuApp<float> app(cfg, wheelload::observer::reference_vehicle(), *bus);
+  static wheelload::app::EcuApp<float> app(cfg, wheelload::observer::calibrated_vehicle(vehicle), *bus, vehicle.geometry,
+                                           vehicle.extra);
 
   struct sigaction sa {};
   sa.sa_handler = on_signal;

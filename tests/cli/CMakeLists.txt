@@ -24,3 +24,13 @@ if(TARGET wheelload-vehicle)
     set_tests_properties(cli_vehicle_${case} PROPERTIES LABELS cli TIMEOUT 60)
   endforeach()
 endif()
+if(TARGET wheelload-sim AND TARGET wheelload-replay)
+  set(ecu_exe /nonexistent)
+  if(TARGET wheelload-ecu)
+    set(ecu_exe $<TARGET_FILE:wheelload-ecu>)
+  endif()
+  add_test(NAME cli_vehicle_option
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vehicle_option_cli.sh $<TARGET_FILE:wheelload-sim>
+                   $<TARGET_FILE:wheelload-replay> ${ecu_exe} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_vehicle_option PROPERTIES LABELS cli TIMEOUT 120)
+endif()

@@ -268,8 +268,9 @@ class LegacyTruth final : public TruthSource {
 
 class TruckTruth final : public TruthSource {
  public:
-  TruckTruth(const scenario::Scenario& s, const observer::VehicleParams& p, const road::RoadProfile& profile)
-      : s_(s), plant_(plant::describe_truck(p)), profile_(profile) {
+  TruckTruth(const scenario::Scenario& s, const observer::VehicleParams& p, const road::RoadProfile& profile,
+             const plant::TruckDetails& details)
+      : s_(s), plant_(plant::describe_truck(p, details)), profile_(profile) {
     plant_.start_at_rest(inputs(0.0));
   }
 
@@ -406,7 +407,9 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   const observer::VehicleParams truck_params = plant_parameters(s, p);
   std::unique_ptr<TruthSource> plant;
   if (s.plant == "truck") {
-    plant = std::make_unique<TruckTruth>(s, truck_params, profile);
+    const plant::TruckDetails details = options.plant_vehicle != nullptr ? plant::details_from(*options.plant_vehicle)
+                                                                         : plant::reference_truck_details();
+    plant = std::make_unique<TruckTruth>(s, truck_params, profile, details);
   } else {
     plant = std::make_unique<LegacyTruth>(plant::parse_plant_kind(s.plant), truck_params, inputs_at);
   }

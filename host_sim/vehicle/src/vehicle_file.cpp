@@ -412,6 +412,10 @@ VehicleDescription load_vehicle_file(const std::string& path) {
   return parse_vehicle_json(text.str(), path);
 }
 
+VehicleDescription vehicle_or_reference(const std::string& path) {
+  return path.empty() ? observer::reference_description() : load_vehicle_file(path);
+}
+
 std::string vehicle_json(const VehicleDescription& desc) { return pretty(to_json(desc)); }
 
 void write_vehicle_file(const std::string& path, const VehicleDescription& desc, const std::string& original_json) {

@@ -5,6 +5,7 @@
 
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/harness/types.hpp"
+#include "wheelload/observer/vehicle_description.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 #include "wheelload/scenario/scenario.hpp"
 
@@ -21,6 +22,10 @@ std::unique_ptr<Estimator> make_observer_estimator(const scenario::Scenario& s, 
 /// With a `sensor_frame_sink`, every sensor frame sent also goes there, stamped with
 /// kRecordEpochUs + the simulated time (record_bus.hpp; wheelload-sim --record).
 std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p,
+                                                        hal::CanBus* sensor_frame_sink = nullptr);
+/// The same on the vehicle `d` describes (calibrated_vehicle(d), its geometry and pitch
+/// parameters: wheelload-sim --vehicle).
+std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleDescription& d,
                                                         hal::CanBus* sensor_frame_sink = nullptr);
 
 /// The firmware on the far end of `bus` (a wheelload-ecu on vcan0 or can0). The harness sends

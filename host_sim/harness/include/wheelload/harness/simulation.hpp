@@ -16,6 +16,7 @@
 #include "wheelload/harness/estimators.hpp"
 #include "wheelload/harness/setup.hpp"
 #include "wheelload/harness/summary_json.hpp"
+#include "wheelload/observer/vehicle_description.hpp"
 #include "wheelload/harness/types.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 #include "wheelload/scenario/scenario.hpp"
@@ -38,6 +39,10 @@ struct RunOptions {
   Progress progress;       ///< optional
   RowSink on_row;          ///< optional: streams the rows (wheelload-sim writes them to the CSVs)
   bool keep_rows = false;  ///< also keep every row in RunResult::rows (tests that compare rows)
+  /// The truck plant's real axles, spring spacings, pitch inertias, fifth-wheel height and IMU
+  /// positions from this description (plant::details_from); nullptr: the reference truck's.
+  /// The run's `p` should be its `vehicle` (wheelload-sim --vehicle).
+  const observer::VehicleDescription* plant_vehicle = nullptr;
 };
 
 /// Runs the scenario against the estimator. Throws scenario::ScenarioError or

@@ -44,4 +44,8 @@ std::string vehicle_json(const observer::VehicleDescription& desc);
 void write_vehicle_file(const std::string& path, const observer::VehicleDescription& desc,
                         const std::string& original_json = "");
 
+/// The `--vehicle FILE` option of the firmware-running tools: load_vehicle_file(path), or
+/// observer::reference_description() when `path` is empty.
+observer::VehicleDescription vehicle_or_reference(const std::string& path);
+
 }  // namespace wheelload::vehicle
