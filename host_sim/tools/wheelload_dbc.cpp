@@ -114,6 +114,7 @@ constexpr Node kNodes[] = {
     {"ROAD_SENSOR", wp::kSaRoadSensor, "road profile sensor or bench road source"},
     {"TRACTOR_IMU", wp::kSaTractorImu, "tractor inertial and slope sensor: sends ARI, ACCS, SSI"},
     {"SEMITRAILER_IMU", wp::kSaSemitrailerImu, "optional semitrailer inertial sensor"},
+    {"DIAGNOSTIC_TOOL", wp::kSaDiagnosticTool, "a requester: any node may send RQST, this one stands for them"},
 };
 
 const char* node_of(std::uint8_t address) {
@@ -143,9 +144,11 @@ long spn_of(const char* comment) {
   return res.ec == std::errc() && res.ptr != p ? spn : -1;
 }
 
-/// J1939 reserved codes of a field of this width, as the codec classifies them (10 bits: the
-/// protocol's own carry-over of the 8-bit codes, j1939.hpp).
-bool has_j1939_codes(std::uint8_t bits) { return bits == 2 || bits == 8 || bits == 10 || bits == 16; }
+/// J1939 reserved codes of a field of this width, as the codec classifies them (10, 3 and 24
+/// bits: the protocol's own carry-over of the 8-bit codes, j1939.hpp).
+bool has_j1939_codes(std::uint8_t bits) {
+  return bits == 2 || bits == 3 || bits == 8 || bits == 10 || bits == 16 || bits == 24;
+}
 
 void check_table() {
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
@@ -253,6 +256,8 @@ std::string make_dbc() {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       if (m.signals[k].bits == 2) {
         line(fmt::format("VAL_ {} {} 3 \"NotAvailable\" 2 \"Error\" ;", dbc_id(m), m.signals[k].name));
+      } else if (m.signals[k].bits == 3) {
+        line(fmt::format("VAL_ {} {} 7 \"NotAvailable\" 6 \"Error\" 5 \"Reserved\" ;", dbc_id(m), m.signals[k].name));
       }
     }
   }
@@ -286,9 +291,11 @@ std::string placement(const wp::SignalDef& s) {
 
 std::string codes_text(std::uint8_t bits) {
   if (!has_j1939_codes(bits)) return "none";
+  if (bits == 24) return "n/a 0xFF0000-0xFFFFFF, error 0xFE0000-0xFEFFFF";
   if (bits == 16) return "n/a 0xFF00-0xFFFF, error 0xFE00-0xFEFF";
   if (bits == 10) return "n/a 0x3FF, error 0x3FE";
   if (bits == 8) return "n/a 0xFF, error 0xFE";
+  if (bits == 3) return "n/a 7, error 6, reserved 5";
   return "n/a 3, error 2";
 }
 
@@ -322,8 +329,13 @@ std::string make_markdown() {
   line("Raw values outside a signal's range decode as out of range. J1939 codes: 16-bit fields");
   line("0x0000-0xFAFF valid, 0xFB00-0xFDFF reserved, 0xFE00-0xFEFF error, 0xFF00-0xFFFF not");
   line("available; 8-bit 0xFB-0xFD reserved, 0xFE error, 0xFF not available; 2-bit 2 error,");
-  line("3 not available. 10-bit fields (WL_LOAD_SIGMA), this protocol's own choice, as J1939");
-  line("defines no codes for that width: 0x3FD reserved, 0x3FE error, 0x3FF not available.");
+  line("3 not available. 10-bit fields (WL_LOAD_SIGMA) and 3-bit fields (WL_STATUS_B), this");
+  line("protocol's own choice, as J1939 defines no codes for those widths: 10 bits 0x3FD reserved,");
+  line("0x3FE error, 0x3FF not available; 3 bits 5 reserved, 6 error, 7 not available; the 24-bit");
+  line("PGN fields of RQST and ACKM as J1939's 4-byte fields, by the top byte: 0xFB0000-0xFDFFFF");
+  line("reserved, 0xFE0000-0xFEFFFF error, 0xFF0000-0xFFFFFF not available. \"On event\": no period,");
+  line("RQST from any node, ACKM as the answer to a request. Every message WHEELLOAD sends is also");
+  line("sent at once on request (RQST), VW as all six axle frames.");
   line("");
   line("## Messages");
   line("");
@@ -331,14 +343,15 @@ std::string make_markdown() {
   line("|---|---|---|---|---|---|---|");
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
     const wp::MessageDef& m = wp::kMessages[i];
-    line(fmt::format("| [{}](#{}) | 0x{:04X} ({}) | {} | 0x{:02X} {} | 0x{:08X} | {} ms | {} |", m.name,
+    line(fmt::format("| [{}](#{}) | 0x{:04X} ({}) | {} | 0x{:02X} {} | 0x{:08X} | {} | {} |", m.name,
                      [&] {
                        std::string a = m.name;
                        for (char& c : a) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
                        return a;
                      }(),
                      m.pgn, m.pgn, m.priority, m.default_source, node_of(m.default_source),
-                     wp::make_j1939_id(m.priority, m.pgn, m.default_source), m.period_ms,
+                     wp::make_j1939_id(m.priority, m.pgn, m.default_source),
+                     m.period_ms == 0 ? std::string("on event") : fmt::format("{} ms", m.period_ms),
                      m.direction == wp::Direction::kToEcu ? "in (to WHEELLOAD)" : "out (from WHEELLOAD)"));
   }
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
@@ -346,10 +359,10 @@ std::string make_markdown() {
     line("");
     line(fmt::format("## {}", m.name));
     line("");
-    line(fmt::format("{}. PGN 0x{:04X} ({}), priority {}, sent by {} (default SA 0x{:02X}) every {} ms, {}, DLC {}.",
-                     md_text(m.comment), m.pgn, m.pgn, m.priority, node_of(m.default_source), m.default_source,
-                     m.period_ms, m.direction == wp::Direction::kToEcu ? "input to WHEELLOAD" : "output of WHEELLOAD",
-                     m.dlc));
+    const std::string when = m.period_ms == 0 ? std::string("on event") : fmt::format("every {} ms", m.period_ms);
+    line(fmt::format("{}. PGN 0x{:04X} ({}), priority {}, sent by {} (default SA 0x{:02X}) {}, {}, DLC {}.",
+                     md_text(m.comment), m.pgn, m.pgn, m.priority, node_of(m.default_source), m.default_source, when,
+                     m.direction == wp::Direction::kToEcu ? "input to WHEELLOAD" : "output of WHEELLOAD", m.dlc));
     line("");
     line("| Signal | Bytes | Bits | Scale | Offset | Range | Unit | Raw range | Reserved codes | Comment |");
     line("|---|---|---|---|---|---|---|---|---|---|");

@@ -194,6 +194,18 @@ def classify_raw(raw, bits):
         if raw == 0x3FE:
             return ERROR
         return VALID if raw <= 0x3FC else RESERVED
+    if bits == 24:
+        if raw >= 0xFF0000:
+            return NOT_AVAILABLE
+        if raw >= 0xFE0000:
+            return ERROR
+        return VALID if raw <= 0xFAFFFF else RESERVED
+    if bits == 3:
+        if raw == 7:
+            return NOT_AVAILABLE
+        if raw == 6:
+            return ERROR
+        return VALID if raw <= 4 else RESERVED
     return VALID
 
 

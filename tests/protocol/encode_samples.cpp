@@ -175,7 +175,8 @@ int main(int argc, char** argv) {
     std::uint8_t data[8] = {0xFF, 0x00, 0x50, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
     uw.frame_line(u, wp::make_j1939_id(6, 0xFEF1, 0x17), data, 8);  // CCVS from another address: decodes
     uw.frame_line(u, wp::make_j1939_id(6, 0xFF99, 0x3A), data, 8);  // a PGN the DBC does not have
-    uw.frame_line(u, wp::make_j1939_id(6, 0xEA00, 0x3A, 0x00), data, 3);  // PDU1 request, not in the DBC
+    // A PDU1 frame the DBC does not have (TP.CM, PGN 60416; RQST and ACKM are in the DBC now).
+    uw.frame_line(u, wp::make_j1939_id(7, 0xEC00, 0x3A, 0x00), data, 8);
     std::fprintf(u, "(%010llu.%06llu) vcan0 123#%s\n", uw.t_us / 1000000ull, uw.t_us % 1000000ull, "0011");
     if (std::fclose(u) != 0) return 1;
   }

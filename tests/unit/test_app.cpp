@@ -67,7 +67,9 @@ class EcuOnBus : public ::testing::Test {
     for (const CanFrame& f : wh::sensor_frames(s, o)) hub_.node(0).send(f);
     app_.tick(t_us);
     CanFrame f;
+    tick_frames_.clear();
     while (hub_.node(0).receive(f) == CanStatus::kOk) {
+      tick_frames_.push_back(f);
       const wp::MessageId id = wh::absorb_ecu_frame(f, report_);
       ++sent_[id];
       if (id == wp::kMsgLoadsA) last_loads_raw_ = wp::extract_raw(f.data, 0, 16);
@@ -83,6 +85,7 @@ class EcuOnBus : public ::testing::Test {
   wa::EcuApp<float> app_;
   wh::EcuReport report_;
   std::map<int, int> sent_;
+  std::vector<CanFrame> tick_frames_;  ///< what the ECU sent in the last tick
   std::uint32_t last_loads_raw_ = 0;
   long long k_ = 0;
   double lateral_mps2_ = 0.0;
@@ -101,10 +104,22 @@ TEST_F(EcuOnBus, StaticTruckOnAFlatRoadReportsItsStaticLoads) {
   for (double f : report_.load_N) sum += f;
   EXPECT_NEAR(sum, st.total_weight_N, 0.002 * st.total_weight_N);
   EXPECT_NEAR(report_.vehicle_ltr, 0.0, 1e-3);
-  for (int j = 0; j < 3; ++j) {
-    EXPECT_NEAR(report_.axle_ltr[j], 0.0, 1e-3);
-    EXPECT_NEAR(report_.axle_weight_kg[j], (st.wheel_N[2 * j] + st.wheel_N[2 * j + 1]) / 9.81, 5.0);
-  }
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(report_.axle_ltr[j], 0.0, 1e-3);
+  // AND the next Vehicle Weight frames (every second, the first at 0 s before the loads were
+  // valid) give each of the six real axles its group's static weight shared equally: the steer
+  // axle alone, the two drive axles and the three semitrailer axles each a half / a third
+  run_ms(1);
+  const auto& w = report_.axle_weight_kg;
+  const double group_kg[3] = {(st.wheel_N[0] + st.wheel_N[1]) / 9.81, (st.wheel_N[2] + st.wheel_N[3]) / 9.81,
+                              (st.wheel_N[4] + st.wheel_N[5]) / 9.81};
+  EXPECT_NEAR(w[0], group_kg[0], 0.5);
+  EXPECT_NEAR(w[1] + w[2], group_kg[1], 0.5);
+  EXPECT_NEAR(w[1], w[2], 0.5);
+  EXPECT_NEAR(w[3] + w[4] + w[5], group_kg[2], 0.5);
+  EXPECT_NEAR(w[3], w[5], 0.5);
+  double total_kg = 0.0;
+  for (double kg : w) total_kg += kg;
+  EXPECT_NEAR(total_kg, st.total_weight_N / 9.81, 1.5);
   ASSERT_TRUE(report_.have_status);
   EXPECT_EQ(report_.converged, 1);
   EXPECT_EQ(report_.deflection_fresh, 1);
@@ -127,12 +142,127 @@ TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
   // when the integrity window had filled and the loads became valid; none more once nothing
   // changes)
   EXPECT_EQ(sent_[wp::kMsgStatus], 23);
-  EXPECT_EQ(sent_[wp::kMsgVehicleWeight], 60);  // one per axle
+  EXPECT_EQ(sent_[wp::kMsgStatusB], 23);  // with every status frame
+  EXPECT_EQ(sent_[wp::kMsgVehicleWeight], 12);  // one per real axle, every second
+  EXPECT_EQ(sent_[wp::kMsgCombinationWeight], 2);
+  EXPECT_EQ(sent_[wp::kMsgAcknowledgment], 0);  // only ever an answer
   EXPECT_EQ(report_.sequence, 22);  // 0..22: 23 frames
   const int status_before = sent_[wp::kMsgStatus];
   run_ms(1000);
   EXPECT_EQ(sent_[wp::kMsgStatus] - status_before, 10);
   EXPECT_EQ(app_.counters().send_failures, 0u);
+}
+
+namespace {
+/// A J1939 Request for `pgn` from `requester` to `destination`, `dlc` bytes.
+CanFrame request_frame(std::uint32_t pgn, std::uint8_t destination, std::uint8_t requester = 0xF9,
+                       std::uint8_t dlc = 3) {
+  CanFrame f;
+  f.id = wp::make_j1939_id(6, 0xEA00, requester, destination);
+  f.extended = true;
+  f.dlc = dlc;
+  wp::encode_view(wp::Request<double>{static_cast<double>(pgn)}, f.data);
+  return f;
+}
+std::vector<CanFrame> of_message(const std::vector<CanFrame>& frames, wp::MessageId id) {
+  std::vector<CanFrame> out;
+  for (const CanFrame& f : frames)
+    if (wp::find_message(wp::pgn_of(f.id)) == id) out.push_back(f);
+  return out;
+}
+}  // namespace
+
+TEST_F(EcuOnBus, ARequestForVehicleWeightIsAnsweredWithEveryAxleWithinAStep) {
+  run_ms(1500);  // loads valid; the periodic VW went out at 1.0 s, the next is due at 2.0 s
+  // WHEN a diagnostic tool (0xF9) asks this ECU (0x3A) for PGN 65258
+  hub_.node(0).send(request_frame(65258, wp::kSaWheelload));
+  run_ms(1);
+  // THEN within that tick six VW frames go out, axle locations 0x1F..0x6F, valid weights
+  const auto vw = of_message(tick_frames_, wp::kMsgVehicleWeight);
+  ASSERT_EQ(vw.size(), 6u);
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(vw[j].data[0], 0x10 * (j + 1) + 0xF) << j;
+    EXPECT_EQ(wp::classify_raw(wp::extract_raw(vw[j].data, 8, 16), 16), wp::RawState::kValid) << j;
+  }
+  EXPECT_EQ(app_.counters().requests_answered, 1u);
+  EXPECT_TRUE(of_message(tick_frames_, wp::kMsgAcknowledgment).empty());
+  // AND a global request for CVW is answered too, and nothing is sent twice
+  hub_.node(0).send(request_frame(65136, wp::kGlobalAddress));
+  run_ms(1);
+  EXPECT_EQ(of_message(tick_frames_, wp::kMsgCombinationWeight).size(), 1u);
+  EXPECT_TRUE(of_message(tick_frames_, wp::kMsgVehicleWeight).empty());
+  EXPECT_EQ(app_.counters().requests_answered, 2u);
+}
+
+TEST_F(EcuOnBus, ARequestBeforeTheLoadsAreValidSaysNotAvailable) {
+  run_ms(100);
+  hub_.node(0).send(request_frame(65258, wp::kSaWheelload));
+  run_ms(1);
+  const auto vw = of_message(tick_frames_, wp::kMsgVehicleWeight);
+  ASSERT_EQ(vw.size(), 6u);
+  for (const CanFrame& f : vw) EXPECT_EQ(wp::extract_raw(f.data, 8, 16), 0xFFFFu);
+}
+
+TEST_F(EcuOnBus, ARequestToUsForAnUnknownPgnGetsOneNackAGlobalOneNothing) {
+  run_ms(50);
+  // WHEN 0xF9 asks this ECU for PGN 0xFF99 (which it does not send)
+  hub_.node(0).send(request_frame(0xFF99, wp::kSaWheelload));
+  run_ms(1);
+  // THEN one NACK goes to global: control 1, group function n/a, requester 0xF9, the PGN
+  const auto ack = of_message(tick_frames_, wp::kMsgAcknowledgment);
+  ASSERT_EQ(ack.size(), 1u);
+  EXPECT_EQ(ack[0].id, 0x18E8FF3Au);
+  const std::uint8_t nack[8] = {0x01, 0xFF, 0xFF, 0xFF, 0xF9, 0x99, 0xFF, 0x00};
+  for (int b = 0; b < 8; ++b) EXPECT_EQ(ack[0].data[b], nack[b]) << "byte " << b;
+  EXPECT_EQ(app_.counters().requests_nacked, 1u);
+  // WHEN the same request goes to global THEN nothing answers it (J1939-21: no NACK to a global request)
+  const auto ignored = app_.counters().frames_ignored;
+  hub_.node(0).send(request_frame(0xFF99, wp::kGlobalAddress));
+  run_ms(1);
+  EXPECT_TRUE(of_message(tick_frames_, wp::kMsgAcknowledgment).empty());
+  EXPECT_EQ(app_.counters().requests_nacked, 1u);
+  EXPECT_EQ(app_.counters().frames_ignored, ignored + 1);
+  // WHEN a request for VW is addressed to another node (0x17) THEN it is that node's business
+  hub_.node(0).send(request_frame(65258, 0x17));
+  run_ms(1);
+  EXPECT_TRUE(of_message(tick_frames_, wp::kMsgVehicleWeight).empty());
+  EXPECT_EQ(app_.counters().requests_answered, 0u);
+  // WHEN a request asks for the acknowledgment itself THEN it too is NACKed (it is only an answer)
+  hub_.node(0).send(request_frame(59392, wp::kSaWheelload, 0x21));
+  run_ms(1);
+  ASSERT_EQ(of_message(tick_frames_, wp::kMsgAcknowledgment).size(), 1u);
+  EXPECT_EQ(of_message(tick_frames_, wp::kMsgAcknowledgment)[0].data[4], 0x21);
+}
+
+TEST_F(EcuOnBus, AMalformedRequestIsRejectedAndCounted) {
+  run_ms(50);
+  const auto dlc_before = app_.counters().rejected_dlc;
+  // WHEN a request for VW arrives with 2 data bytes
+  hub_.node(0).send(request_frame(65258, wp::kSaWheelload, 0xF9, 2));
+  run_ms(1);
+  // THEN nothing answers it, it is counted as a DLC rejection and the status frame shows it
+  EXPECT_TRUE(of_message(tick_frames_, wp::kMsgVehicleWeight).empty());
+  EXPECT_TRUE(of_message(tick_frames_, wp::kMsgAcknowledgment).empty());
+  EXPECT_EQ(app_.counters().rejected_dlc, dlc_before + 1);
+  EXPECT_EQ(app_.counters().requests_answered, 0u);
+  run_ms(100);
+  EXPECT_EQ(report_.rejected_frames, 1);
+  // AND a padded 8-byte request (as some tools send) is taken
+  hub_.node(0).send(request_frame(65258, wp::kSaWheelload, 0xF9, 8));
+  run_ms(1);
+  EXPECT_EQ(of_message(tick_frames_, wp::kMsgVehicleWeight).size(), 6u);
+}
+
+TEST_F(EcuOnBus, TheSecondStatusFrameSaysCalibrationOkAndNoPayloadEstimateYet) {
+  run_ms(1);
+  const auto b = of_message(tick_frames_, wp::kMsgStatusB);
+  ASSERT_EQ(b.size(), 1u);
+  wp::StatusB<double> v;
+  const wp::FieldMask valid = wp::decode_view(b[0].data, v);
+  EXPECT_EQ(valid, wp::field_bit(&wp::StatusB<double>::calibration_status));
+  EXPECT_EQ(v.calibration_status, 0.0);
+  EXPECT_EQ(wp::extract_raw(b[0].data, 4, 2), 3u) << "PayloadState: not available";
+  EXPECT_EQ(wp::extract_raw(b[0].data, 6, 2), 3u) << "PayloadValid: not available";
 }
 
 TEST_F(EcuOnBus, NoLoadsUntilTheRoadUnderEveryAxleIsKnown) {

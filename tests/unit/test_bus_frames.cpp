@@ -72,7 +72,7 @@ Step encoder_step(const std::array<double, 6>& sigma_N, bool loads_valid, bool r
                   bool model_consistent = true) {
   const wa::EcuConfig config = wa::default_ecu_config();
   CaptureBus bus;
-  wa::OutputEncoder<S> encoder(config, bus, S(9.81));
+  wa::OutputEncoder<S> encoder(config, bus);
   wo::LoadEstimate<S> loads;
   for (int i = 0; i < 6; ++i) {
     loads.load_N[i] = S(30000 + 1000 * i);
@@ -177,7 +177,7 @@ TEST(LoadSigmaFrame, GoesOutWithTheLoadFramesAtTheirPeriod) {
   // and right after WL_LOADS_B (before WL_LTR: a bus reader has the bands with the loads)
   const wa::EcuConfig config = wa::default_ecu_config();
   CaptureBus bus;
-  wa::OutputEncoder<float> encoder(config, bus, 9.81f);
+  wa::OutputEncoder<float> encoder(config, bus);
   wo::LoadEstimate<float> loads;
   const wo::VehicleModel<float, 1>::Vector x = wo::VehicleModel<float, 1>::Vector::Zero();
   wa::InputHealth health;
@@ -202,6 +202,173 @@ TEST(LoadSigmaFrame, GoesOutWithTheLoadFramesAtTheirPeriod) {
   }
   EXPECT_EQ(sigma_steps, loads_steps);
   EXPECT_EQ(sigma_steps.size(), 5u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// VW, CVW and WL_STATUS_B (issue 15): OutputEncoder -> frames
+
+/// The frames of the encoder's first step (every periodic message due) for these weights and states.
+std::vector<hal::CanFrame> weight_step(const wa::StaticWeights& w, std::uint8_t calibration_status = 0,
+                                       std::uint8_t payload_state = 3, bool loads_valid = true) {
+  const wa::EcuConfig config = wa::default_ecu_config();
+  CaptureBus bus;
+  wa::OutputEncoder<float> encoder(config, bus);
+  wo::LoadEstimate<float> loads;
+  const wo::VehicleModel<float, 1>::Vector x = wo::VehicleModel<float, 1>::Vector::Zero();
+  wa::InputHealth health;
+  health.set(wa::InputHealth::kLoadsValid, loads_valid);
+  wa::EcuCounters counters;
+  encoder.send_due({loads, x, x, true, health, -1, counters, true, w, calibration_status, payload_state}, counters);
+  return bus.frames;
+}
+std::vector<hal::CanFrame> frames_of(const std::vector<hal::CanFrame>& frames, wp::MessageId id) {
+  std::vector<hal::CanFrame> out;
+  for (const hal::CanFrame& f : frames)
+    if (wp::find_message(wp::pgn_of(f.id)) == id) out.push_back(f);
+  return out;
+}
+wa::StaticWeights example_weights() {
+  wa::StaticWeights w;
+  const float axle_kg[6] = {6500.0f, 8250.5f, 8249.0f, 7000.0f, 7100.0f, 6900.0f};
+  for (int j = 0; j < 6; ++j) w.axle_kg[j] = axle_kg[j];
+  w.semitrailer_kg = 27000.0f;
+  w.payload_kg = 20000.0f;
+  w.gcw_kg = 44000.0f;
+  w.powered_kg = 23000.0f;
+  w.valid = true;
+  return w;
+}
+
+TEST(WeightFrames, OneVehicleWeightFramePerRealAxleWithItsStaticWeight) {
+  // GIVEN valid static weights WHEN the encoder's first step runs THEN six VW frames, front to
+  // back, axle locations 0x1F..0x6F, each axle's weight within half a bit (0.25 kg), the
+  // semitrailer's total and the payload within 1 kg (2 kg/bit), from the ECU's address
+  const wa::StaticWeights w = example_weights();
+  const auto vw = frames_of(weight_step(w), wp::kMsgVehicleWeight);
+  ASSERT_EQ(vw.size(), 6u);
+  for (int j = 0; j < 6; ++j) {
+    SCOPED_TRACE(j);
+    wp::VehicleWeight<double> v;
+    const wp::FieldMask valid = wp::decode_view(vw[static_cast<std::size_t>(j)].data, v);
+    EXPECT_TRUE(wp::all_valid(v, valid));
+    EXPECT_EQ(static_cast<int>(v.axle_location), 16 * (j + 1) + 0xF);
+    EXPECT_NEAR(v.axle_weight_kg, w.axle_kg[j], 0.25);
+    EXPECT_NEAR(v.trailer_weight_kg, 27000.0, 1.0);
+    EXPECT_NEAR(v.cargo_weight_kg, 20000.0, 1.0);
+    EXPECT_EQ(wp::source_of(vw[static_cast<std::size_t>(j)].id), wp::kSaWheelload);
+  }
+  const auto cvw = frames_of(weight_step(w), wp::kMsgCombinationWeight);
+  ASSERT_EQ(cvw.size(), 1u);
+  wp::CombinationWeight<double> c;
+  ASSERT_TRUE(wp::all_valid(c, wp::decode_view(cvw[0].data, c)));
+  EXPECT_NEAR(c.powered_vehicle_kg, 23000.0, 5.0);
+  EXPECT_NEAR(c.gross_combination_kg, 44000.0, 5.0);
+}
+
+TEST(WeightFrames, WeightsNotValidGoOutAsNotAvailableAndNeverClipped) {
+  // GIVEN weights not valid THEN every weight is 0xFFFF (not available), the location still set
+  wa::StaticWeights w = example_weights();
+  w.valid = false;
+  for (const hal::CanFrame& f : frames_of(weight_step(w), wp::kMsgVehicleWeight)) {
+    EXPECT_EQ(wp::extract_raw(f.data, 8, 16), 0xFFFFu);
+    EXPECT_EQ(wp::extract_raw(f.data, 24, 16), 0xFFFFu);
+    EXPECT_EQ(wp::extract_raw(f.data, 40, 16), 0xFFFFu);
+    EXPECT_EQ(f.data[0] & 0xF, 0xF);
+  }
+  for (const hal::CanFrame& f : frames_of(weight_step(w), wp::kMsgCombinationWeight)) {
+    EXPECT_EQ(wp::extract_raw(f.data, 0, 16), 0xFFFFu);
+    EXPECT_EQ(wp::extract_raw(f.data, 16, 16), 0xFFFFu);
+  }
+  // GIVEN valid weights without a payload estimate (NaN) and one impossible axle weight THEN the
+  // cargo weight alone is not available, the bad axle's is the error code, the rest valid
+  w = example_weights();
+  w.payload_kg = std::numeric_limits<float>::quiet_NaN();
+  w.axle_kg[2] = -10.0f;
+  const auto vw = frames_of(weight_step(w), wp::kMsgVehicleWeight);
+  ASSERT_EQ(vw.size(), 6u);
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_EQ(wp::extract_raw(vw[j].data, 40, 16), 0xFFFFu) << j;
+    const auto state = wp::classify_raw(wp::extract_raw(vw[j].data, 8, 16), 16);
+    EXPECT_EQ(state, j == 2 ? wp::RawState::kError : wp::RawState::kValid) << j;
+  }
+}
+
+TEST(StatusBFrame, SaysTheCalibrationAndPayloadState) {
+  const wa::StaticWeights w = example_weights();
+  const auto byte0 = [&w](std::uint8_t cal, std::uint8_t payload, const wa::StaticWeights& weights) {
+    const auto frames = frames_of(weight_step(weights, cal, payload), wp::kMsgStatusB);
+    EXPECT_EQ(frames.size(), 1u) << "WL_STATUS_B goes out with WL_STATUS";
+    return frames.empty() ? -1 : static_cast<int>(frames[0].data[0]);
+  };
+  // bits 0-2 CalibrationStatus, bit 3 reserved (1), bits 4-5 PayloadState, bits 6-7 PayloadValid
+  const auto pack = [](int cal, int state, int valid) { return cal | 0x8 | (state << 4) | (valid << 6); };
+  EXPECT_EQ(byte0(0, 3, w), pack(0, 3, 3)) << "calibration ok, no payload estimate: payload fields n/a";
+  EXPECT_EQ(byte0(2, 1, w), pack(2, 1, 0)) << "corrupt record, payload being learnt: not valid";
+  EXPECT_EQ(byte0(4, 0, w), pack(4, 0, 1)) << "settled payload with valid weights: valid";
+  EXPECT_EQ(byte0(7, 2, w), pack(7, 2, 0)) << "no calibration status; payload restarted: J1939's error code";
+  EXPECT_EQ(byte0(5, 0, w), pack(7, 0, 1)) << "an undefined calibration status goes out as not available";
+  wa::StaticWeights no_payload = w;
+  no_payload.payload_kg = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(byte0(0, 0, no_payload), pack(0, 0, 0)) << "settled but no payload figure: not valid";
+  wa::StaticWeights not_valid = w;
+  not_valid.valid = false;
+  EXPECT_EQ(byte0(0, 0, not_valid), pack(0, 0, 0));
+}
+
+TEST(StatusBFrame, AChangeIsSentAtOnceWithTheStatusFrame) {
+  // GIVEN the encoder at 1 kHz WHEN the calibration status changes at step 30 (not a status
+  // period) THEN WL_STATUS and WL_STATUS_B go out at step 30, not at step 100
+  const wa::EcuConfig config = wa::default_ecu_config();
+  CaptureBus bus;
+  wa::OutputEncoder<float> encoder(config, bus);
+  wo::LoadEstimate<float> loads;
+  const wo::VehicleModel<float, 1>::Vector x = wo::VehicleModel<float, 1>::Vector::Zero();
+  wa::InputHealth health;
+  wa::EcuCounters counters;
+  std::vector<int> status_steps, status_b_steps;
+  for (int k = 0; k < 60; ++k) {
+    bus.frames.clear();
+    const std::uint8_t cal = k < 30 ? 0 : 1;
+    encoder.send_due({loads, x, x, true, health, -1, counters, true, wa::StaticWeights{}, cal, 3}, counters);
+    if (!frames_of(bus.frames, wp::kMsgStatus).empty()) status_steps.push_back(k);
+    if (!frames_of(bus.frames, wp::kMsgStatusB).empty()) status_b_steps.push_back(k);
+  }
+  EXPECT_EQ(status_steps, (std::vector<int>{0, 30}));
+  EXPECT_EQ(status_b_steps, status_steps);
+}
+
+TEST(Requests, ARequestedMessageGoesOutAtTheNextStepAndANackNamesTheRequester) {
+  // GIVEN the encoder past its first step (nothing periodic due at step 7) WHEN a request for VW
+  // and a NACK are pending THEN six VW frames and one ACKM to global: 01 FF FF FF F9 99 FF 00
+  const wa::EcuConfig config = wa::default_ecu_config();
+  CaptureBus bus;
+  wa::OutputEncoder<float> encoder(config, bus);
+  wo::LoadEstimate<float> loads;
+  const wo::VehicleModel<float, 1>::Vector x = wo::VehicleModel<float, 1>::Vector::Zero();
+  wa::InputHealth health;
+  wa::EcuCounters counters;
+  for (int k = 0; k < 7; ++k) encoder.send_due({loads, x, x, true, health, -1, counters}, counters);
+  bus.frames.clear();
+  wa::PendingRequests rq;
+  rq.request(wp::kMsgVehicleWeight);
+  ASSERT_TRUE(rq.add_nack(0xF9, 0xFF99));
+  encoder.send_due({loads, x, x, true, health, -1, counters, true, example_weights(), 0, 3, rq}, counters);
+  ASSERT_EQ(bus.frames.size(), 7u);
+  EXPECT_EQ(frames_of(bus.frames, wp::kMsgVehicleWeight).size(), 6u);
+  const auto ack = frames_of(bus.frames, wp::kMsgAcknowledgment);
+  ASSERT_EQ(ack.size(), 1u);
+  EXPECT_EQ(ack[0].id, wp::make_j1939_id(6, 0xE800, wp::kSaWheelload, 0xFF));
+  EXPECT_EQ(ack[0].dlc, 8);
+  const std::uint8_t nack[8] = {0x01, 0xFF, 0xFF, 0xFF, 0xF9, 0x99, 0xFF, 0x00};
+  for (int b = 0; b < 8; ++b) EXPECT_EQ(ack[0].data[b], nack[b]) << "byte " << b;
+  // A requester at 0xFB (a J1939 address the 8-bit value codes call reserved) is named as it is.
+  bus.frames.clear();
+  wa::PendingRequests rq2;
+  ASSERT_TRUE(rq2.add_nack(0xFB, 0xFF99));
+  encoder.send_due({loads, x, x, true, health, -1, counters, true, example_weights(), 0, 3, rq2}, counters);
+  const auto ack2 = frames_of(bus.frames, wp::kMsgAcknowledgment);
+  ASSERT_EQ(ack2.size(), 1u);
+  EXPECT_EQ(ack2[0].data[4], 0xFB);
 }
 
 }  // namespace

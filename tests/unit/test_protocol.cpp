@@ -72,9 +72,14 @@ TEST(ProtocolTable, MessagesAreWellFormed) {
     SCOPED_TRACE(m.name);
     EXPECT_TRUE(is_dbc_identifier(m.name)) << "message names must be DBC identifiers of at most 32 characters";
     EXPECT_TRUE(names.insert(m.name).second) << "duplicate message name";
-    EXPECT_EQ(m.dlc, 8);
+    // J1939's Request is 3 bytes; every other frame 8. Only the request and the acknowledgment
+    // are sent on event alone (period 0).
+    const bool request = std::strcmp(m.name, "RQST") == 0;
+    const bool on_event = request || std::strcmp(m.name, "ACKM") == 0;
+    EXPECT_EQ(m.dlc, request ? 3 : 8);
     EXPECT_LE(m.priority, 7);
-    EXPECT_GT(m.period_ms, 0);
+    if (on_event) EXPECT_EQ(m.period_ms, 0);
+    else EXPECT_GT(m.period_ms, 0);
     EXPECT_LT(m.default_source, 0xFE) << "0xFE (null) and 0xFF (global) are not source addresses";
     ASSERT_NE(m.signals, nullptr);
     EXPECT_GE(m.signal_count, 1);
@@ -182,7 +187,22 @@ TEST(ProtocolTable, StandardMessagesFollowJ1939_71) {
       {"VW", "AxleWeight", 8, 16, 0.5, 0.0},                             // SPN 582
       {"VW", "TrailerWeight", 24, 16, 2.0, 0.0},                         // SPN 180
       {"VW", "CargoWeight", 40, 16, 2.0, 0.0},                           // SPN 181
+      {"CVW", "PoweredVehicleWeight", 0, 16, 10.0, 0.0},                 // SPN 1585
+      {"CVW", "GrossCombinationWeight", 16, 16, 10.0, 0.0},              // SPN 1760
+      {"RQST", "RequestedPgn", 0, 24, 1.0, 0.0},                         // J1939-21
+      {"ACKM", "ControlByte", 0, 8, 1.0, 0.0},                           // J1939-21
+      {"ACKM", "GroupFunctionValue", 8, 8, 1.0, 0.0},
+      {"ACKM", "AddressAcknowledged", 32, 8, 1.0, 0.0},
+      {"ACKM", "AcknowledgedPgn", 40, 24, 1.0, 0.0},
   };
+  EXPECT_EQ(message("CVW").pgn, 65136u);
+  EXPECT_EQ(message("RQST").pgn, 59904u);
+  EXPECT_EQ(message("ACKM").pgn, 59392u);
+  EXPECT_EQ(message("RQST").direction, wp::Direction::kToEcu);
+  EXPECT_EQ(message("ACKM").direction, wp::Direction::kFromEcu);
+  // VW and CVW: J1939 sends them on request; this ECU also every second.
+  EXPECT_EQ(message("VW").period_ms, 1000);
+  EXPECT_EQ(message("CVW").period_ms, 1000);
   EXPECT_EQ(message("CCVS").pgn, 65265u);
   EXPECT_EQ(message("VDC2").pgn, 61449u);
   EXPECT_EQ(message("VW").pgn, 65258u);
@@ -204,7 +224,6 @@ TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   // PGN 0xFF27, priority 3, from the ECU every 10 ms like the load frames; six 10-bit bands of
   // 50 N per bit in bits 0..59, wheel order, 0..51,000 N; ModelConsistent a 2-bit state at 60.
   EXPECT_EQ(wp::kMsgLoadSigma, wp::kMsgSemitrailerImu + 1);
-  EXPECT_EQ(wp::kMsgLoadSigma + 1, wp::kMessageCount);
   const wp::MessageDef& m = wp::kMessages[wp::kMsgLoadSigma];
   EXPECT_STREQ(m.name, "WL_LOAD_SIGMA");
   EXPECT_EQ(m.pgn, 0xFF27u);
@@ -303,7 +322,19 @@ TEST(J1939, RawClassificationByWidth) {
   EXPECT_EQ(wp::classify_raw(0x3FD, 10), RawState::kReserved);
   EXPECT_EQ(wp::classify_raw(0x3FE, 10), RawState::kError);
   EXPECT_EQ(wp::classify_raw(0x3FF, 10), RawState::kNotAvailable);
-  for (std::uint8_t bits : {std::uint8_t{2}, std::uint8_t{8}, std::uint8_t{10}, std::uint8_t{16}}) {
+  // 3 bits (WL_STATUS_B's CalibrationStatus): the same pattern, 7 not available.
+  for (std::uint32_t raw = 0; raw <= 4; ++raw) EXPECT_EQ(wp::classify_raw(raw, 3), RawState::kValid) << raw;
+  EXPECT_EQ(wp::classify_raw(5, 3), RawState::kReserved);
+  EXPECT_EQ(wp::classify_raw(6, 3), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(7, 3), RawState::kNotAvailable);
+  // 24 bits (the PGNs of RQST and ACKM): J1939's multi-byte pattern by the top byte.
+  EXPECT_EQ(wp::classify_raw(0x03FFFF, 24), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0xFAFFFF, 24), RawState::kValid);
+  EXPECT_EQ(wp::classify_raw(0xFB0000, 24), RawState::kReserved);
+  EXPECT_EQ(wp::classify_raw(0xFE1234, 24), RawState::kError);
+  EXPECT_EQ(wp::classify_raw(0xFFFFFF, 24), RawState::kNotAvailable);
+  for (std::uint8_t bits : {std::uint8_t{2}, std::uint8_t{3}, std::uint8_t{8}, std::uint8_t{10}, std::uint8_t{16},
+                            std::uint8_t{24}}) {
     EXPECT_EQ(wp::classify_raw(wp::not_available_raw(bits), bits), RawState::kNotAvailable) << int(bits);
     EXPECT_EQ(wp::classify_raw(wp::error_raw(bits), bits), RawState::kError) << int(bits);
     EXPECT_EQ(wp::classify_raw(wp::max_valid_raw(bits), bits), RawState::kValid) << int(bits);
@@ -623,6 +654,37 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
   expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::f4_sigma_N, "F4_RearRightLoadSigma", 2350.0);
   expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::f6_sigma_N, "F6_TrailerRightLoadSigma", 50950.0);
   expect_in(wp::LoadSigma<double>{}, &wp::LoadSigma<double>::model_consistent, "ModelConsistent", 0.0);
+  expect_in(wp::VehicleWeight<double>{}, &wp::VehicleWeight<double>::trailer_weight_kg, "TrailerWeight", 35000.0);
+  expect_in(wp::VehicleWeight<double>{}, &wp::VehicleWeight<double>::cargo_weight_kg, "CargoWeight", 12000.0);
+  expect_in(wp::CombinationWeight<double>{}, &wp::CombinationWeight<double>::gross_combination_kg, "GrossCombinationWeight", 40000.0);
+  expect_in(wp::CombinationWeight<double>{}, &wp::CombinationWeight<double>::powered_vehicle_kg, "PoweredVehicleWeight", 18000.0);
+  expect_in(wp::StatusB<double>{}, &wp::StatusB<double>::calibration_status, "CalibrationStatus", 4.0);
+  expect_in(wp::StatusB<double>{}, &wp::StatusB<double>::payload_state, "PayloadState", 1.0);
+  expect_in(wp::StatusB<double>{}, &wp::StatusB<double>::payload_valid, "PayloadValid", 1.0);
+  expect_in(wp::Request<double>{}, &wp::Request<double>::requested_pgn, "RequestedPgn", 65258.0);
+  expect_in(wp::Acknowledgment<double>{}, &wp::Acknowledgment<double>::acknowledged_pgn, "AcknowledgedPgn", 65259.0);
+}
+
+TEST(MessageViews, WeightAndRequestFramesHaveTheirJ1939Bytes) {
+  // CVW (J1939-71 as public tables give it): 40,000 kg gross in bytes 2-3 at 10 kg/bit, little-endian.
+  std::uint8_t data[8];
+  wp::encode_view(wp::CombinationWeight<double>{18000.0, 40000.0}, data);
+  EXPECT_EQ(data[0] | (data[1] << 8), 1800);
+  EXPECT_EQ(data[2] | (data[3] << 8), 4000);
+  for (int b = 4; b < 8; ++b) EXPECT_EQ(data[b], 0xFF) << "unused byte " << b;
+  // RQST for VW (65258 = 0x00FEEA): bytes EA FE 00.
+  wp::encode_view(wp::Request<double>{65258.0}, data);
+  EXPECT_EQ(data[0], 0xEA);
+  EXPECT_EQ(data[1], 0xFE);
+  EXPECT_EQ(data[2], 0x00);
+  // A NACK for PGN 0x00FF99 from requester 0xF9: 01 FF FF FF F9 99 FF 00 (J1939-21 layout).
+  wp::encode_view(wp::Acknowledgment<double>{1.0, 0.0, 249.0, 65433.0}, data,
+                  static_cast<wp::FieldMask>(~wp::field_bit(&wp::Acknowledgment<double>::group_function)));
+  const std::uint8_t nack[8] = {0x01, 0xFF, 0xFF, 0xFF, 0xF9, 0x99, 0xFF, 0x00};
+  for (int b = 0; b < 8; ++b) EXPECT_EQ(data[b], nack[b]) << "byte " << b;
+  // WL_STATUS_B: CalibrationStatus 2 (corrupt), PayloadState 1 (learning), PayloadValid 0 in byte 0.
+  wp::encode_view(wp::StatusB<double>{2.0, 1.0, 0.0}, data);
+  EXPECT_EQ(data[0], 0x02 | 0x08 | (1 << 4) | (0 << 6)) << "bit 3 reserved (1)";
 }
 
 TEST(MessageViews, DecodeReportsWhichFieldsAreValid) {
@@ -649,11 +711,12 @@ TEST(MessageViews, DecodeReportsWhichFieldsAreValid) {
 }
 
 TEST(MessageViews, AxleLocationNamesTheAxle) {
-  for (int j = 0; j < 3; ++j) {
+  for (int j = 0; j < 6; ++j) {
     EXPECT_EQ(wp::axle_index_of(wp::axle_location_of(j)), j);
     EXPECT_EQ(wp::axle_location_of(j) & 0xF, 0xF) << "low nibble 0xF: the whole axle (SPN 928)";
   }
   EXPECT_EQ(wp::axle_location_of(0), 0x1F);
+  EXPECT_EQ(wp::axle_location_of(5), 0x6F) << "the sixth real axle (the last semitrailer axle)";
 }
 
 TEST(Protocol, CountModuloStaysBelowTheReservedCodes) {

@@ -134,7 +134,7 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
     case kMsgVehicleWeight: {
       const auto v = decode_or_nan<VehicleWeight<double>>(f, ok);
       const long axle = axle_index_of(static_cast<int>(integer_or(v.axle_location, 0)));
-      if (axle >= 0 && axle < 3) r.axle_weight_kg[axle] = v.axle_weight_kg;
+      if (axle >= 0 && axle < static_cast<long>(r.axle_weight_kg.size())) r.axle_weight_kg[axle] = v.axle_weight_kg;
       break;
     }
     case kMsgStatus: {

@@ -73,7 +73,8 @@ class EcuApp {
         bus_(bus),
         decoder_(config_),
         road_(params, config_.estimator == EstimatorKind::kSeed8Dof ? nullptr : &geometry),
-        encoder_(config_, bus, S(params.gravity_mps2)) {
+        encoder_(config_, bus),
+        weights_(compiled_static_weights(params, geometry)) {
     const observer::StaticLoads st = observer::static_loads(params);
     for (int i = 0; i < observer::kWheelCount; ++i) static_N_[i] = S(st.wheel_N[i]);
     if (config_error_ == nullptr && config_.estimator != EstimatorKind::kSeed8Dof && !pitch_.design_ok())
@@ -120,7 +121,10 @@ class EcuApp {
       step_pitch(now_us, dt, periods);
     }
     health_.set(InputHealth::kConverged, converged());
-    encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent()},
+    weights_.valid = health_.loads_valid();  // FOR NOW the compiled static loads (issue 15: the payload estimator)
+    encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent(),
+                       weights_, static_cast<std::uint8_t>(CalibrationStatus::kOk),
+                       static_cast<std::uint8_t>(PayloadState::kNotAvailable), decoder_.take_requests()},
                       counters_);
   }
 
@@ -394,6 +398,7 @@ class EcuApp {
   InputDecoder<S> decoder_;
   RoadInput<S> road_;
   OutputEncoder<S> encoder_;
+  StaticWeights weights_;  ///< what VW and CVW carry
   LoopSchedule schedule_;
   EcuCounters counters_;
   InputHealth health_;

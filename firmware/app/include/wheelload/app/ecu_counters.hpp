@@ -22,6 +22,13 @@ struct EcuCounters {
   std::uint32_t observer_steps = 0;
   std::uint32_t observer_restarts = 0;
   std::uint32_t observer_rejected_steps = 0;
+  /// J1939 requests (RQST) to this ECU or global: for a message it sends (answered at the next
+  /// step; several in one step share one answer), NACKed (addressed to it, a PGN it does not
+  /// send), NACKs dropped because PendingRequests::kMaxNacks were already due in the step.
+  /// A request shorter than 3 bytes counts as rejected_dlc.
+  std::uint32_t requests_answered = 0;
+  std::uint32_t requests_nacked = 0;
+  std::uint32_t requests_dropped = 0;
   std::uint32_t frames_sent = 0;
   std::uint32_t send_failures = 0;
   std::uint32_t rejected_total() const { return rejected_format + rejected_dlc + rejected_source + rejected_value; }

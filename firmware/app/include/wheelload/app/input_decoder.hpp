@@ -5,11 +5,13 @@
 /// were used, ignored or rejected. A frame with any unusable required field is rejected whole,
 /// so a partly valid frame never mixes new and stale values. Road frames carry an optional
 /// rolling sample counter: repeated or overtaken road frames are dropped (stale_frames).
+/// J1939 requests (RQST) are taken from any sender and held for the encoder (take_requests()).
 #include <cstdint>
 
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_health.hpp"
+#include "wheelload/app/j1939_requests.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
@@ -53,6 +55,10 @@ class InputDecoder {
     if (msg.direction == protocol::Direction::kFromEcu) {
       if (sa != config_.own_source) ++counters.rejected_source;  // someone else claims our outputs
       else ++counters.frames_ignored;                            // our own frames, looped back
+      return;
+    }
+    if (id == protocol::kMsgRequest) {  // any node may ask: no source allow-list
+      take_request(f, counters);
       return;
     }
     if (f.remote) {
@@ -301,7 +307,53 @@ class InputDecoder {
   /// The frozen-sensor clocks of the measured coordinates (input_health.hpp).
   StuckDetector<S, kMeasuredCount>& stuck() { return stuck_; }
 
+  /// The requests received since the last take, handed over once (the encoder answers them).
+  PendingRequests take_requests() {
+    const PendingRequests r = requests_;
+    requests_ = PendingRequests{};
+    return r;
+  }
+
  private:
+  // A J1939 Request: 3 data bytes, the PGN little-endian (a longer, padded frame is taken too, as
+  // some tools send 8 bytes), addressed to this ECU or global. Requests to other nodes are their
+  // business; a NACK goes only to a request addressed to this ECU (J1939-21: never to a global one).
+  void take_request(const hal::CanFrame& f, EcuCounters& counters) {
+    if (f.remote) {
+      ++counters.rejected_format;
+      return;
+    }
+    const std::uint8_t destination = static_cast<std::uint8_t>((f.id >> 8) & 0xFFu);
+    const bool to_us = destination == config_.own_source;
+    if (!to_us && destination != protocol::kGlobalAddress) {
+      ++counters.frames_ignored;
+      return;
+    }
+    if (f.dlc < protocol::kMessages[protocol::kMsgRequest].dlc) {
+      ++counters.rejected_dlc;
+      return;
+    }
+    const std::uint8_t requester = protocol::source_of(f.id);
+    if (requester >= 0xFE) {  // the null address (0xFE) may only ask for Address Claimed; 0xFF is no source
+      ++counters.rejected_source;
+      return;
+    }
+    protocol::Request<S> v;
+    if (!usable(v, protocol::decode_view(f.data, v), protocol::kAllFields, counters)) return;
+    const std::uint32_t pgn = static_cast<std::uint32_t>(v.requested_pgn);
+    const protocol::MessageId asked = protocol::find_message(pgn);
+    if (protocol::answers_request(asked)) {
+      requests_.request(asked);
+      ++counters.requests_answered;
+    } else if (!to_us) {
+      ++counters.frames_ignored;
+    } else if (requests_.add_nack(requester, pgn)) {
+      ++counters.requests_nacked;
+    } else {
+      ++counters.requests_dropped;
+    }
+  }
+
   // The fields of `wanted` all valid; else the frame is rejected for its values.
   template <class View>
   static bool usable(const View& v, protocol::FieldMask valid, protocol::FieldMask wanted, EcuCounters& counters) {
@@ -391,6 +443,7 @@ class InputDecoder {
   std::int16_t road_counter_ = -1;  ///< the newest road frame's sample counter (-1: none yet)
   bool got_a_since_step_ = false, got_b_since_step_ = false, got_road_since_step_ = false;
   bool preview_pending_ = false;
+  PendingRequests requests_;
 };
 
 }  // namespace wheelload::app

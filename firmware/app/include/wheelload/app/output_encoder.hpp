@@ -1,21 +1,68 @@
 #pragma once
 /// The firmware's outputs: at each step, the frames that are due (each message at the period
 /// the protocol table gives it), encoded through the table's typed views
-/// (protocol/messages.hpp) and sent from the ECU's own source address. The status frame goes
-/// out at its period and at once (rate-limited) when a health flag changes.
+/// (protocol/messages.hpp) and sent from the ECU's own source address. The status frames go
+/// out at their period and at once (rate-limited) when a health flag changes. A J1939 request
+/// (j1939_requests.hpp) sends the message asked for at this step, or a NACK.
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_health.hpp"
+#include "wheelload/app/j1939_requests.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/load_estimator.hpp"
+#include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
+#include "wheelload/observer/vehicle_params.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/messages.hpp"
 
 namespace wheelload::app {
+
+/// The weights J1939's Vehicle Weight (VW) and Combination Vehicle Weight (CVW) carry: ESTIMATED
+/// STATIC weights (what the truck would weigh standing on a weighbridge), never the dynamic
+/// loads of the instant. Sent as "not available" while `valid` is false; a field that is not a
+/// finite number (e.g. a payload nobody estimates) is "not available" on its own, and a negative
+/// or too large one goes out as the J1939 error code, never clipped.
+struct StaticWeights {
+  float axle_kg[observer::kRealAxleCount] = {};  ///< each real axle, front to back (steer, 2 drive, 3 semitrailer)
+  float semitrailer_kg = 0.0f;  ///< the semitrailer's total mass with its payload (VW's TrailerWeight)
+  float payload_kg = 0.0f;      ///< the payload (VW's CargoWeight)
+  float gcw_kg = 0.0f;          ///< gross combination weight: all axles (CVW)
+  float powered_kg = 0.0f;      ///< what the tractor's axles carry, kingpin load included (CVW)
+  bool valid = false;
+};
+
+/// FOR NOW (issue 15; the payload estimator replaces it): the weights of the compiled-in static
+/// loads, each lumped group's load split equally over its real axles (`geometry`), the payload
+/// not estimated (NaN: not available). Not valid; the caller sets `valid` with the loads.
+inline StaticWeights compiled_static_weights(const observer::VehicleParams& params,
+                                             const observer::TruckSensorGeometry& geometry) {
+  const observer::StaticLoads st = observer::static_loads(params);
+  const double g = params.gravity_mps2;
+  StaticWeights w;
+  int real = 0;
+  for (int j = 0; j < observer::kAxleCount; ++j) {
+    const int n = geometry.axles_in_group[j];
+    const double group_kg = (st.wheel_N[2 * j] + st.wheel_N[2 * j + 1]) / g;
+    for (int a = 0; a < n && real < observer::kRealAxleCount; ++a) w.axle_kg[real++] = static_cast<float>(group_kg / n);
+  }
+  w.semitrailer_kg = static_cast<float>((st.kingpin_N + st.wheel_N[4] + st.wheel_N[5]) / g);
+  w.payload_kg = std::numeric_limits<float>::quiet_NaN();
+  w.gcw_kg = static_cast<float>(st.total_weight_N / g);
+  w.powered_kg = static_cast<float>((st.wheel_N[0] + st.wheel_N[1] + st.wheel_N[2] + st.wheel_N[3]) / g);
+  return w;
+}
+
+/// WL_STATUS_B's CalibrationStatus values (7: not available).
+enum class CalibrationStatus : std::uint8_t {
+  kOk = 0, kRecordMissing = 1, kCorrupt = 2, kVersionMismatch = 3, kOutOfRange = 4, kNotAvailable = 7
+};
+/// WL_STATUS_B's PayloadState values.
+enum class PayloadState : std::uint8_t { kSettled = 0, kLearning = 1, kRestarted = 2, kNotAvailable = 3 };
 
 /// What one step has to say: the loads of this instant, the observer's state, the health.
 template <typename S>
@@ -31,7 +78,39 @@ struct OutputSnapshot {
   /// ModelConsistent, sent while the observer runs). Defaults to true for an estimator without
   /// a monitor.
   bool model_consistent = true;
+  /// What VW and CVW carry (at their period and on request).
+  StaticWeights weights{};
+  /// WL_STATUS_B: the calibration record's state (a CalibrationStatus value; 5 and 6 are sent
+  /// as not available) and the payload estimate's (a PayloadState value).
+  std::uint8_t calibration_status = static_cast<std::uint8_t>(CalibrationStatus::kNotAvailable);
+  std::uint8_t payload_state = static_cast<std::uint8_t>(PayloadState::kNotAvailable);
+  /// The J1939 requests received since the last step: answered at this one.
+  PendingRequests requests{};
 };
+
+/// WL_STATUS_B's fields for one step and which go out. PayloadValid: not available without a
+/// payload estimate (PayloadState 3); else 1 when the payload has settled and goes out valid in
+/// VW's CargoWeight. PayloadState 2 (restarted) goes out as J1939's 2-bit error code.
+template <typename S>
+protocol::FieldMask status_b_fields(std::uint8_t calibration_status, std::uint8_t payload_state,
+                                    const StaticWeights& w, protocol::StatusB<S>& v) {
+  using View = protocol::StatusB<S>;
+  protocol::FieldMask available = 0;
+  if (calibration_status <= static_cast<std::uint8_t>(CalibrationStatus::kOutOfRange)) {
+    v.calibration_status = S(calibration_status);
+    available = static_cast<protocol::FieldMask>(available | protocol::field_bit(&View::calibration_status));
+  }
+  if (payload_state < static_cast<std::uint8_t>(PayloadState::kNotAvailable)) {
+    v.payload_state = payload_state == static_cast<std::uint8_t>(PayloadState::kRestarted)
+                          ? std::numeric_limits<S>::quiet_NaN()  // the encoder sends the error code
+                          : S(payload_state);
+    const bool settled = payload_state == static_cast<std::uint8_t>(PayloadState::kSettled);
+    v.payload_valid = S(settled && w.valid && std::isfinite(w.payload_kg) ? 1 : 0);
+    available = static_cast<protocol::FieldMask>(available | protocol::field_bit(&View::payload_state) |
+                                                 protocol::field_bit(&View::payload_valid));
+  }
+  return available;
+}
 
 /// WL_LOAD_SIGMA's fields for one step, and which of them go out (the rest as "not available").
 /// A wheel's band goes out only with valid loads and as a positive finite number: 0 (no band
@@ -68,12 +147,11 @@ class OutputEncoder {
   static constexpr int kRoll = Model::roll_index(0);
 
   /// Keeps a reference to `config` and `bus` (the caller's, which outlive the encoder).
-  /// `gravity_mps2` turns an axle's load into the weight the Vehicle Weight frame carries.
-  OutputEncoder(const EcuConfig& config, hal::CanBus& bus, S gravity_mps2)
-      : config_(config), bus_(bus), g_(gravity_mps2) {
+  OutputEncoder(const EcuConfig& config, hal::CanBus& bus) : config_(config), bus_(bus) {
     for (int m = 0; m < protocol::kMessageCount; ++m) {
       const std::uint32_t ticks = (protocol::kMessages[m].period_ms * 1000u) / config_.tick_us;
-      period_steps_[m] = ticks == 0 ? 1 : ticks;
+      // Period 0: on event only (ACKM); a period shorter than a tick: every step.
+      period_steps_[m] = protocol::kMessages[m].period_ms == 0 ? 0 : (ticks == 0 ? 1 : ticks);
     }
   }
 
@@ -84,11 +162,11 @@ class OutputEncoder {
     const bool lv = out.health.loads_valid();
     const protocol::FieldMask loads_available = lv ? protocol::kAllFields : 0;
     const std::int16_t sample = out.sample_counter;
-    if (due(protocol::kMsgLoadsA, sample)) {
+    if (due_or_requested(protocol::kMsgLoadsA, sample, out.requests)) {
       const protocol::LoadsA<S> v{loads.load_N[0], loads.load_N[1], loads.load_N[2], loads.load_N[3]};
       send(v, loads_available, counters);
     }
-    if (due(protocol::kMsgLoadsB, sample)) {
+    if (due_or_requested(protocol::kMsgLoadsB, sample, out.requests)) {
       const protocol::LoadsB<S> v{loads.load_N[4], loads.load_N[5], loads.vehicle_ltr, S(sample < 0 ? 0 : sample)};
       constexpr protocol::FieldMask answered = protocol::field_bit(&protocol::LoadsB<S>::answered_sample);
       const protocol::FieldMask available =
@@ -97,46 +175,67 @@ class OutputEncoder {
     }
     // The bands with the loads they qualify, before WL_LTR (a bus reader that waits for
     // WL_LOADS_B and drains the rest of the burst has them with the loads).
-    if (due(protocol::kMsgLoadSigma, sample)) {
+    if (due_or_requested(protocol::kMsgLoadSigma, sample, out.requests)) {
       protocol::LoadSigma<S> v;
       const protocol::FieldMask available = load_sigma_fields(loads, lv, out.running, out.model_consistent, v);
       send(v, available, counters);
     }
-    if (due(protocol::kMsgLtr, sample)) {
+    if (due_or_requested(protocol::kMsgLtr, sample, out.requests)) {
       const protocol::Ltr<S> v{loads.axle_ltr[0], loads.axle_ltr[1], loads.axle_ltr[2], loads.vehicle_ltr};
       send(v, loads_available, counters);
     }
     const protocol::FieldMask state_available = out.running ? protocol::kAllFields : 0;
     const auto& x1 = out.x1;
     const auto& x2 = out.x2;
-    if (due(protocol::kMsgRatesA, sample)) send(protocol::RatesA<S>{x2[0], x2[1], x2[2], x2[3]}, state_available, counters);
-    if (due(protocol::kMsgRatesB, sample)) {
+    if (due_or_requested(protocol::kMsgRatesA, sample, out.requests)) send(protocol::RatesA<S>{x2[0], x2[1], x2[2], x2[3]}, state_available, counters);
+    if (due_or_requested(protocol::kMsgRatesB, sample, out.requests)) {
       send(protocol::RatesB<S>{x2[4], x2[5], x2[kHeave], x2[kRoll]}, state_available, counters);
     }
-    if (due(protocol::kMsgStateA, sample)) send(protocol::StateA<S>{x1[0], x1[1], x1[2], x1[3]}, state_available, counters);
-    if (due(protocol::kMsgStateB, sample)) {
+    if (due_or_requested(protocol::kMsgStateA, sample, out.requests)) send(protocol::StateA<S>{x1[0], x1[1], x1[2], x1[3]}, state_available, counters);
+    if (due_or_requested(protocol::kMsgStateB, sample, out.requests)) {
       send(protocol::StateB<S>{x1[4], x1[5], x1[kHeave], x1[kRoll]}, state_available, counters);
     }
-    if (due(protocol::kMsgVehicleWeight, sample)) {
-      for (int j = 0; j < observer::kAxleCount; ++j) {
-        const protocol::VehicleWeight<S> v{S(protocol::axle_location_of(j)),
-                                           (loads.load_N[2 * j] + loads.load_N[2 * j + 1]) / g_, S(0), S(0)};
-        // The axle location always; the weight when the loads are valid; the trailer's and the
-        // cargo's weight are not known.
-        constexpr protocol::FieldMask location = protocol::field_bit(&protocol::VehicleWeight<S>::axle_location);
-        constexpr protocol::FieldMask weight = protocol::field_bit(&protocol::VehicleWeight<S>::axle_weight_kg);
-        const protocol::FieldMask available = static_cast<protocol::FieldMask>(location | (lv ? weight : 0u));
+    // The weights: every real axle's frame each period and on request (a request for VW is for
+    // all of them: J1939 sends the axles one frame each).
+    const PendingRequests& rq = out.requests;
+    const StaticWeights& w = out.weights;
+    const auto weight_field = [&w](float kg) { return w.valid && std::isfinite(kg); };
+    if (due(protocol::kMsgVehicleWeight, sample) || rq.requested(protocol::kMsgVehicleWeight)) {
+      using VW = protocol::VehicleWeight<S>;
+      for (int j = 0; j < observer::kRealAxleCount; ++j) {
+        const VW v{S(protocol::axle_location_of(j)), S(w.axle_kg[j]), S(w.semitrailer_kg), S(w.payload_kg)};
+        const protocol::FieldMask available = static_cast<protocol::FieldMask>(
+            protocol::field_bit(&VW::axle_location) | (weight_field(w.axle_kg[j]) ? protocol::field_bit(&VW::axle_weight_kg) : 0u) |
+            (weight_field(w.semitrailer_kg) ? protocol::field_bit(&VW::trailer_weight_kg) : 0u) |
+            (weight_field(w.payload_kg) ? protocol::field_bit(&VW::cargo_weight_kg) : 0u));
         send(v, available, counters);
       }
+    }
+    if (due(protocol::kMsgCombinationWeight, sample) || rq.requested(protocol::kMsgCombinationWeight)) {
+      using CVW = protocol::CombinationWeight<S>;
+      const CVW v{S(w.powered_kg), S(w.gcw_kg)};
+      const protocol::FieldMask available = static_cast<protocol::FieldMask>(
+          (weight_field(w.powered_kg) ? protocol::field_bit(&CVW::powered_vehicle_kg) : 0u) |
+          (weight_field(w.gcw_kg) ? protocol::field_bit(&CVW::gross_combination_kg) : 0u));
+      send(v, available, counters);
     }
     // The status frame at its period, and at once (rate-limited) when an input or validity flag
     // changes, so a consumer learns what is wrong within the input's timeout, not up to a status
     // period later. ObserverConverged too: it latches, so a change is news (a restart, a fault).
+    // WL_STATUS_B goes with it, and a change of its fields is news too.
     const std::uint8_t flags = out.health.word;
-    const bool changed = have_sent_status_ && flags != sent_status_flags_ &&
+    protocol::StatusB<S> status_b;
+    const protocol::FieldMask status_b_available =
+        status_b_fields(out.calibration_status, out.payload_state, out.weights, status_b);
+    std::uint8_t status_b_data[8];
+    protocol::encode_view(status_b, status_b_data, status_b_available);
+    const std::uint8_t status_b_word = status_b_data[0];  // all three fields are in byte 0
+    const bool changed = have_sent_status_ && (flags != sent_status_flags_ || status_b_word != sent_status_b_word_) &&
                          static_cast<std::uint64_t>(step_count_ - status_step_) * config_.tick_us >= config_.status_min_gap_us;
-    if (due(protocol::kMsgStatus, sample) || changed) {
+    const bool status_requested = rq.requested(protocol::kMsgStatus) || rq.requested(protocol::kMsgStatusB);
+    if (due(protocol::kMsgStatus, sample) || changed || status_requested) {
       sent_status_flags_ = flags;
+      sent_status_b_word_ = status_b_word;
       have_sent_status_ = true;
       status_step_ = step_count_;
       const InputHealth h = out.health;
@@ -157,7 +256,11 @@ class OutputEncoder {
                                   S(c.observer_restarts % protocol::count_modulo(8))};
       send(v, protocol::kAllFields, counters);
       ++status_sequence_;
+      send(status_b, status_b_available, counters);
     }
+    // NACKs to requests addressed to this ECU for PGNs it does not send (J1939-21: to global,
+    // the requester named in the data).
+    for (std::uint8_t k = 0; k < rq.nack_count; ++k) send_nack(rq.nacks[k], counters);
     ++step_count_;
   }
 
@@ -167,10 +270,32 @@ class OutputEncoder {
   // belongs to.
   bool due(protocol::MessageId id, std::int16_t sample_counter) const {
     const std::uint32_t period = period_steps_[id];
+    if (period == 0) return false;  // on event only
     if (sample_counter >= 0 && static_cast<std::uint32_t>(protocol::kSampleCounterModulo) % period == 0) {
       return static_cast<std::uint32_t>(sample_counter) % period == 0;
     }
     return step_count_ % period == 0;
+  }
+
+  bool due_or_requested(protocol::MessageId id, std::int16_t sample_counter, const PendingRequests& rq) const {
+    return due(id, sample_counter) || rq.requested(id);
+  }
+
+  void send_nack(const NackDue& n, EcuCounters& counters) {
+    using Ack = protocol::Acknowledgment<S>;
+    const Ack v{S(static_cast<int>(protocol::AckControl::kNack)), S(0), S(0), S(n.pgn)};
+    // The group function not available (0xFF: the request was not a group function).
+    const protocol::FieldMask available = static_cast<protocol::FieldMask>(
+        protocol::field_bit(&Ack::control) | protocol::field_bit(&Ack::acknowledged_pgn));
+    S values[protocol::field_count<Ack>()];
+    bool avail[protocol::field_count<Ack>()];
+    protocol::view_values(v, available, values, avail);
+    hal::CanFrame f = build_frame(Ack::kId, values, avail);
+    // The requester's address is a bit pattern, not a measured value: written as it is, so that
+    // an address the 8-bit value codes call reserved (0xFB-0xFD) still names its node.
+    const protocol::SignalDef& address = protocol::kAcknowledgmentSignals[2];
+    protocol::insert_raw(f.data, address.start_bit, address.bits, n.requester);
+    transmit(f, counters);
   }
 
   template <class View>
@@ -182,24 +307,31 @@ class OutputEncoder {
   }
   // One copy of the frame assembly for every message (not one per view: flash on the MCU).
   void send_values(protocol::MessageId id, const S* values, const bool* available, EcuCounters& counters) {
+    transmit(build_frame(id, values, available), counters);
+  }
+  // PDU1 messages (ACKM) go to global.
+  hal::CanFrame build_frame(protocol::MessageId id, const S* values, const bool* available) const {
     hal::CanFrame f;
     const protocol::MessageDef& msg = protocol::kMessages[id];
-    f.id = protocol::make_j1939_id(msg.priority, msg.pgn, config_.own_source);
+    f.id = protocol::make_j1939_id(msg.priority, msg.pgn, config_.own_source, protocol::kGlobalAddress);
     f.extended = true;
     f.dlc = msg.dlc;
     protocol::encode_message(msg, values, available, f.data);
+    return f;
+  }
+  void transmit(const hal::CanFrame& f, EcuCounters& counters) {
     if (bus_.send(f) == hal::CanStatus::kOk) ++counters.frames_sent;
     else ++counters.send_failures;
   }
 
   const EcuConfig& config_;
   hal::CanBus& bus_;
-  S g_;
   std::uint32_t period_steps_[protocol::kMessageCount] = {};
   std::uint32_t step_count_ = 0;
   std::uint32_t status_sequence_ = 0;
   std::uint32_t status_step_ = 0;  ///< step_count_ at the last status frame
   std::uint8_t sent_status_flags_ = 0;
+  std::uint8_t sent_status_b_word_ = 0;
   bool have_sent_status_ = false;
 };
 

@@ -295,12 +295,13 @@ struct StateB {
 };
 WL_VIEW_CHECK(StateB);
 
-/// VW (J1939-71 Vehicle Weight), one frame per axle.
+/// VW (J1939-71 Vehicle Weight), one frame per real axle: its estimated static weight, with the
+/// semitrailer's total and the payload.
 template <typename S>
 struct VehicleWeight {
   using Scalar = S;
   static constexpr MessageId kId = kMsgVehicleWeight;
-  S axle_location = S(0);      ///< AxleLocation (SPN 928): axle number (1-based) * 16 + 0xF
+  S axle_location = S(0);      ///< AxleLocation (SPN 928): real axle number (1-based) * 16 + 0xF
   S axle_weight_kg = S(0);     ///< AxleWeight (SPN 582)
   S trailer_weight_kg = S(0);  ///< TrailerWeight (SPN 180)
   S cargo_weight_kg = S(0);    ///< CargoWeight (SPN 181)
@@ -309,7 +310,7 @@ struct VehicleWeight {
 };
 WL_VIEW_CHECK(VehicleWeight);
 
-/// The J1939 AxleLocation value of axle `axle_index` (0 = front) weighed as a whole axle.
+/// The J1939 AxleLocation value of real axle `axle_index` (0 = front) weighed as a whole axle.
 constexpr int axle_location_of(int axle_index) { return (axle_index + 1) * 16 + 0xF; }
 /// The axle index (0 = front) an AxleLocation value names; -1 for none.
 constexpr int axle_index_of(int axle_location) { return (axle_location >> 4) - 1; }
@@ -339,6 +340,58 @@ struct Status {
       &Status::missed_periods, &Status::sequence_counter, &Status::observer_restarts};
 };
 WL_VIEW_CHECK(Status);
+
+/// CVW (J1939-71 Combination Vehicle Weight): the tractor's and the combination's static weight.
+template <typename S>
+struct CombinationWeight {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgCombinationWeight;
+  S powered_vehicle_kg = S(0);    ///< PoweredVehicleWeight (SPN 1585)
+  S gross_combination_kg = S(0);  ///< GrossCombinationWeight (SPN 1760)
+  static constexpr S CombinationWeight::*kFields[] = {&CombinationWeight::powered_vehicle_kg,
+                                                      &CombinationWeight::gross_combination_kg};
+};
+WL_VIEW_CHECK(CombinationWeight);
+
+/// WL_STATUS_B: the calibration record's and the payload estimate's state.
+template <typename S>
+struct StatusB {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgStatusB;
+  S calibration_status = S(0);  ///< CalibrationStatus: 0 ok, 1 missing, 2 corrupt, 3 version, 4 out of range
+  S payload_state = S(0);       ///< PayloadState: 0 settled, 1 learning (2: the error code, restarted)
+  S payload_valid = S(0);       ///< PayloadValid: 0 or 1
+  static constexpr S StatusB::*kFields[] = {&StatusB::calibration_status, &StatusB::payload_state,
+                                            &StatusB::payload_valid};
+};
+WL_VIEW_CHECK(StatusB);
+
+/// RQST (J1939-21 Request): the PGN asked for.
+template <typename S>
+struct Request {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRequest;
+  S requested_pgn = S(0);  ///< RequestedPgn
+  static constexpr S Request::*kFields[] = {&Request::requested_pgn};
+};
+WL_VIEW_CHECK(Request);
+
+/// ACKM (J1939-21 Acknowledgment): what is acknowledged, to whom.
+template <typename S>
+struct Acknowledgment {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgAcknowledgment;
+  S control = S(0);           ///< ControlByte: 0 ACK, 1 NACK, 2 access denied, 3 cannot respond
+  S group_function = S(0);    ///< GroupFunctionValue (usually not available)
+  S address = S(0);           ///< AddressAcknowledged: the requester
+  S acknowledged_pgn = S(0);  ///< AcknowledgedPgn
+  static constexpr S Acknowledgment::*kFields[] = {&Acknowledgment::control, &Acknowledgment::group_function,
+                                                   &Acknowledgment::address, &Acknowledgment::acknowledged_pgn};
+};
+WL_VIEW_CHECK(Acknowledgment);
+
+/// ACKM's control byte values (J1939-21).
+enum class AckControl : std::uint8_t { kAck = 0, kNack = 1, kAccessDenied = 2, kCannotRespond = 3 };
 
 /// ARI (J1939 Angular Rate Information): the tractor IMU's rates, ISO 8855 signs.
 template <typename S>
@@ -480,5 +533,9 @@ template <typename S> struct ViewOf<kMsgRideHeightB, S> { using type = RideHeigh
 template <typename S> struct ViewOf<kMsgRideHeightC, S> { using type = RideHeightC<S>; };
 template <typename S> struct ViewOf<kMsgSemitrailerImu, S> { using type = SemitrailerImu<S>; };
 template <typename S> struct ViewOf<kMsgLoadSigma, S> { using type = LoadSigma<S>; };
+template <typename S> struct ViewOf<kMsgCombinationWeight, S> { using type = CombinationWeight<S>; };
+template <typename S> struct ViewOf<kMsgStatusB, S> { using type = StatusB<S>; };
+template <typename S> struct ViewOf<kMsgRequest, S> { using type = Request<S>; };
+template <typename S> struct ViewOf<kMsgAcknowledgment, S> { using type = Acknowledgment<S>; };
 
 }  // namespace wheelload::protocol

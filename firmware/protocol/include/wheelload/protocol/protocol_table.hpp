@@ -55,6 +55,8 @@ inline constexpr std::uint8_t kSaWheelload = 0x3A;        ///< the wheelload ECU
 /// choices, configurable like every other source.
 inline constexpr std::uint8_t kSaTractorImu = 0xE2;
 inline constexpr std::uint8_t kSaSemitrailerImu = 0xE3;
+/// A requester for the DBC (any node may send RQST): J1939's off-board diagnostic-service tool #1.
+inline constexpr std::uint8_t kSaDiagnosticTool = 0xF9;
 
 // Suspension deflection and body motion: 10 um / 10 urad per bit around a -0.32 offset gives
 // +-0.32 m (rad) with room to spare and 0.01 mm resolution, finer than the sensors' 0.05 mm.
@@ -219,13 +221,54 @@ inline constexpr SignalDef kStateBSignals[] = {
     WL_STATE("Thetae_TractorRoll", 48, "rad", "estimated x1 (diagnostic)"),
 };
 #undef WL_STATE
-// J1939-71 Vehicle Weight (PGN 65258), one frame per axle.
+// J1939-71 Vehicle Weight (PGN 65258, facts.md section 3), one frame for each of the six real
+// axles (steer, two drive, three semitrailer axles), front to back. SPN 928's high nibble counts
+// the axles front to back from 1 (0 is left unused: a receiver that reads 0 as "no axle" never
+// mistakes the steer axle for none), its low nibble the position left to right; 0xF there, the
+// 4-bit all-ones pattern, says no position on the axle: the weight is the whole axle's. Every
+// weight is the ESTIMATED STATIC weight (app/output_encoder.hpp StaticWeights), never the
+// instantaneous dynamic load (WL_LOADS_A/B carry that), and "not available" while not valid.
+// SPN 180 is J1939's trailer weight; this ECU sends the semitrailer's total estimated mass with
+// its payload (what its axles and the kingpin carry together), the figure a fleet system
+// compares with the trailer's rated mass; SPN 181 the estimated payload alone.
 inline constexpr SignalDef kVehicleWeightSignals[] = {
     SignalDef{"AxleLocation", 0, 8, 1.0, 0.0, 0.0, 250.0, "",
-              "SPN 928: high nibble axle number front to back (1-based), low nibble 0xF = whole axle"},
-    SignalDef{"AxleWeight", 8, 16, 0.5, 0.0, 0.0, 32127.5, "kg", "SPN 582"},
-    SignalDef{"TrailerWeight", 24, 16, 2.0, 0.0, 0.0, 128510.0, "kg", "SPN 180 (not available)"},
-    SignalDef{"CargoWeight", 40, 16, 2.0, 0.0, 0.0, 128510.0, "kg", "SPN 181 (not available)"},
+              "SPN 928: high nibble real axle number front to back (1-6), low nibble 0xF = whole axle"},
+    SignalDef{"AxleWeight", 8, 16, 0.5, 0.0, 0.0, 32127.5, "kg",
+              "SPN 582: estimated static weight of the axle (not the dynamic load); n/a while not valid"},
+    SignalDef{"TrailerWeight", 24, 16, 2.0, 0.0, 0.0, 128510.0, "kg",
+              "SPN 180: the semitrailer's estimated total mass including its payload; n/a while not valid"},
+    SignalDef{"CargoWeight", 40, 16, 2.0, 0.0, 0.0, 128510.0, "kg", "SPN 181: the estimated payload; n/a while not valid or not estimated"},
+};
+// J1939-71 Combination Vehicle Weight (PGN 65136): SPN 1585 powered vehicle weight in bytes 0-1
+// and SPN 1760 gross combination vehicle weight in bytes 2-3, 10 kg per bit, 0-642,550 kg; bytes
+// 4-7 not used (all ones). Layout from public J1939-71-derived tables (Optio3's
+// CombinationVehicleWeight model in github.com/sarvesh-sha/hub, core/protocol-stack-model; other
+// public FMS parameter lists give the same 10 kg/bit, 0-642,550 kg), not checked against the standard.
+// The powered vehicle's weight is what the tractor's tyres carry (its own mass and the kingpin
+// load), the gross combination weight what all six axles carry.
+inline constexpr SignalDef kCombinationWeightSignals[] = {
+    SignalDef{"PoweredVehicleWeight", 0, 16, 10.0, 0.0, 0.0, 642550.0, "kg",
+              "SPN 1585: estimated static weight on the tractor's axles (its mass and the kingpin load); n/a while not valid"},
+    SignalDef{"GrossCombinationWeight", 16, 16, 10.0, 0.0, 0.0, 642550.0, "kg",
+              "SPN 1760: estimated static weight on all axles of the combination; n/a while not valid"},
+};
+// J1939-21 Request (PGN 59904, PDU1: the identifier's PS byte is the destination, ours or global
+// 0xFF): 3 data bytes, the requested PGN little-endian. Any node may request, so no source
+// allow-list applies; the DBC names an off-board diagnostic tool (J1939 address 0xF9) as sender.
+inline constexpr SignalDef kRequestSignals[] = {
+    SignalDef{"RequestedPgn", 0, 24, 1.0, 0.0, 0.0, 262143.0, "", "the PGN requested (18 bits used)"},
+};
+// J1939-21 Acknowledgment (PGN 59392), sent to global as J1939-21 asks, here only as the NACK
+// (control byte 1) to a request for a PGN this ECU does not send: byte 1 the group function
+// (0xFF, none), bytes 2-3 reserved (ones), byte 4 the requester's address, bytes 5-7 the
+// requested PGN (the layout of Open-SAE-J1939's Acknowledgement.c and microj1939).
+inline constexpr SignalDef kAcknowledgmentSignals[] = {
+    SignalDef{"ControlByte", 0, 8, 1.0, 0.0, 0.0, 3.0, "", "0 = ACK, 1 = NACK, 2 = access denied, 3 = cannot respond"},
+    SignalDef{"GroupFunctionValue", 8, 8, 1.0, 0.0, 0.0, 250.0, "", "group function of the request (n/a: not a group function)"},
+    SignalDef{"AddressAcknowledged", 32, 8, 1.0, 0.0, 0.0, 250.0, "",
+              "source address of the requester (an address 0xFB-0xFD is sent as it is, though the 8-bit codes call it reserved)"},
+    SignalDef{"AcknowledgedPgn", 40, 24, 1.0, 0.0, 0.0, 262143.0, "", "the PGN requested"},
 };
 inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"ObserverConverged", 0, 2, 1, 0, 0, 1, "",
@@ -241,6 +284,16 @@ inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"MissedPeriods", 32, 16, 1, 0, 0, count_modulo(16) - 1, "", "count of missed tick periods, modulo 64256"},
     SignalDef{"SequenceCounter", 48, 8, 1, 0, 0, count_modulo(8) - 1, "", "increments with every status frame, modulo 251"},
     SignalDef{"ObserverRestarts", 56, 8, 1, 0, 0, count_modulo(8) - 1, "", "observer (re)starts (input gaps, non-finite state), modulo 251"},
+};
+// The calibration record and the payload estimate (issue 15), beside WL_STATUS, whose 64 bits
+// are all taken (its bit positions stay as they are); sent with it, at its period and on change.
+inline constexpr SignalDef kStatusBSignals[] = {
+    SignalDef{"CalibrationStatus", 0, 3, 1, 0, 0, 4, "",
+              "0 = ok, 1 = record missing, 2 = corrupt (CRC), 3 = version mismatch, 4 = out of range; 7 = not available"},
+    SignalDef{"PayloadState", 4, 2, 1, 0, 0, 1, "",
+              "0 = settled, 1 = learning; 2 (J1939's error code) = found implausible and restarted; 3 = no payload estimate"},
+    SignalDef{"PayloadValid", 6, 2, 1, 0, 0, 1, "",
+              "1 = settled payload and valid weights (VW's CargoWeight carries it); n/a without a payload estimate"},
 };
 // The one-sigma error band of each wheel's estimated load: the estimator's own covariance of
 // that load plus the declared uncertainty of the vehicle parameters it assumes (issue 14). Sent
@@ -267,8 +320,9 @@ inline constexpr SignalDef kLoadSigmaSignals[] = {
 #undef WL_LTR
 #undef WL_RATE
 
-#define WL_MSG(name, pgn, prio, sa, period, dir, sigs, comment) \
-  MessageDef { name, pgn, prio, sa, 8, period, dir, sigs, static_cast<std::uint8_t>(sizeof(sigs) / sizeof(sigs[0])), comment }
+#define WL_MSG_DLC(name, pgn, prio, sa, dlc, period, dir, sigs, comment) \
+  MessageDef { name, pgn, prio, sa, dlc, period, dir, sigs, static_cast<std::uint8_t>(sizeof(sigs) / sizeof(sigs[0])), comment }
+#define WL_MSG(name, pgn, prio, sa, period, dir, sigs, comment) WL_MSG_DLC(name, pgn, prio, sa, 8, period, dir, sigs, comment)
 
 /// Message indices into kMessages.
 enum MessageId : std::uint8_t {
@@ -296,6 +350,10 @@ enum MessageId : std::uint8_t {
   kMsgRideHeightC,
   kMsgSemitrailerImu,
   kMsgLoadSigma,
+  kMsgCombinationWeight,
+  kMsgStatusB,
+  kMsgRequest,
+  kMsgAcknowledgment,
   kMessageCount
 };
 
@@ -320,8 +378,10 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
     WL_MSG("WL_RATES_B", 0xFF24, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesBSignals, "estimated q' (diagnostic)"),
     WL_MSG("WL_STATE_A", 0xFF25, 6, kSaWheelload, 10, Direction::kFromEcu, kStateASignals, "estimated q (diagnostic)"),
     WL_MSG("WL_STATE_B", 0xFF26, 6, kSaWheelload, 10, Direction::kFromEcu, kStateBSignals, "estimated q (diagnostic)"),
-    WL_MSG("VW", 0xFEEA, 6, kSaWheelload, 100, Direction::kFromEcu, kVehicleWeightSignals,
-           "J1939 Vehicle Weight, one frame per axle each period"),
+    // J1939 sends VW and CVW on request; this ECU also sends them every second (a 1 Hz figure
+    // is plenty for a static weight, and a display need not ask).
+    WL_MSG("VW", 0xFEEA, 6, kSaWheelload, 1000, Direction::kFromEcu, kVehicleWeightSignals,
+           "J1939 Vehicle Weight: one frame for each of the six real axles, each period and on request"),
     WL_MSG("WL_STATUS", 0xFF2F, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusSignals, "health of the estimate"),
     // The truck's own sensors (issue 13), 10 ms each: the J1939 rates of ARI and SSI, the fast
     // end of ACCS's 10-20 ms, the rate an air-suspension ECU samples its height sensors at.
@@ -340,8 +400,28 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
     // (bits 62-63 reserved, sent as ones).
     WL_MSG("WL_LOAD_SIGMA", 0xFF27, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadSigmaSignals,
            "one-sigma error band of each estimated wheel load, and whether the model explains the sensors; bits 62-63 reserved"),
+    // Issue 15: the combination's weights, the calibration and payload status, and J1939's
+    // request and acknowledgment. A period of 0: sent on event only (GenMsgCycleTime 0).
+    WL_MSG("CVW", 0xFE70, 6, kSaWheelload, 1000, Direction::kFromEcu, kCombinationWeightSignals,
+           "J1939 Combination Vehicle Weight, each period and on request"),
+    WL_MSG("WL_STATUS_B", 0xFF28, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusBSignals,
+           "calibration record and payload estimate status, sent with WL_STATUS; bit 3 and bits 8-63 reserved"),
+    WL_MSG_DLC("RQST", 0xEA00, 6, kSaDiagnosticTool, 3, 0, Direction::kToEcu, kRequestSignals,
+               "J1939 Request, to WHEELLOAD or global; any sender (DLC 3, a padded longer frame accepted)"),
+    WL_MSG("ACKM", 0xE800, 6, kSaWheelload, 0, Direction::kFromEcu, kAcknowledgmentSignals,
+           "J1939 Acknowledgment, to global: the NACK to a request to WHEELLOAD for a PGN it does not send"),
 };
 #undef WL_MSG
+#undef WL_MSG_DLC
+
+/// The J1939 global destination address (PDU1 frames to every node).
+inline constexpr std::uint8_t kGlobalAddress = 0xFF;
+
+/// A message this ECU sends, periodically or on event, and so answers a Request (RQST) for at
+/// the next step; the acknowledgment itself is only ever an answer (a request for it gets a NACK).
+constexpr bool answers_request(MessageId id) {
+  return id < kMessageCount && kMessages[id].direction == Direction::kFromEcu && id != kMsgAcknowledgment;
+}
 
 /// Finds the message of a PGN; kMessageCount if none.
 constexpr MessageId find_message(std::uint32_t pgn) {
