@@ -120,7 +120,7 @@ if mismatches:
     for text in mismatches[:30]:
         print("MISMATCH " + text, file=sys.stderr)
     fail("%d differences between canmatrix's decode of %s and %s" % (len(mismatches), log_path, csv_path))
-for m in ("WL_LOADS_A", "WL_LOADS_B", "WL_LTR", "WL_RATES_A", "WL_RATES_B", "WL_STATE_A", "WL_STATE_B", "VW", "WL_STATUS"):
+for m in ("WL_LOADS_A", "WL_LOADS_B", "WL_LTR", "WL_RATES_A", "WL_RATES_B", "WL_STATE_A", "WL_STATE_B", "VW", "CVW", "WL_STATUS", "WL_STATUS_B"):
     if not per_message.get(m):
         fail("no %s frame in %s" % (m, log_path))
 if valid < compared // 2:

@@ -351,7 +351,7 @@ dbc)
       || fail "the output log does not decode: $(tail -3 "$work/out.txt")"
   n=$(grep -c '^(' "$work/out.log")
   grep -q "^$n frames, $n decoded, 0 not decoded" "$work/out.txt" || fail "decode summary: $(head -1 "$work/out.txt")"
-  for m in WL_LOADS_A WL_LOADS_B WL_LTR WL_RATES_A WL_STATE_B VW WL_STATUS; do
+  for m in WL_LOADS_A WL_LOADS_B WL_LTR WL_RATES_A WL_STATE_B VW CVW WL_STATUS WL_STATUS_B; do
     grep -q "^$m: .* source addresses 0x3A" "$work/out.txt" || fail "no $m from 0x3A in the decoded output"
   done
   grep -A6 '^WL_LOADS_B' "$work/out.txt" | grep -q 'AnsweredSample .*valid [1-9]' || fail "no AnsweredSample decoded"

@@ -51,6 +51,9 @@ nlohmann::ordered_json ecu_counters_json(const app::EcuCounters& c, bool converg
   j["missed_periods"] = c.missed_periods;
   j["stuck_detections"] = c.stuck_detections;
   j["stale_frames"] = c.stale_frames;
+  j["requests_answered"] = c.requests_answered;
+  j["requests_nacked"] = c.requests_nacked;
+  j["requests_dropped"] = c.requests_dropped;
   j["observer_steps"] = c.observer_steps;
   j["observer_restarts"] = c.observer_restarts;
   j["frames_sent"] = c.frames_sent;
