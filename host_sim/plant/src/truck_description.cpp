@@ -41,6 +41,8 @@ TruckDescription describe_truck(const observer::VehicleParams& p, const TruckDet
                         p.tractor.cg_x_m, p.tractor.cg_height_m};
   d.semitrailer = TruckBody{p.semitrailer.mass_kg, p.semitrailer.roll_inertia_kgm2,
                             det.semitrailer_pitch_inertia_kgm2, p.semitrailer.cg_x_m, p.semitrailer.cg_height_m};
+  d.semitrailer_design = d.semitrailer;
+  d.semitrailer_empty = d.semitrailer;
   require_positive(det.tractor_pitch_inertia_kgm2, "tractor_pitch_inertia_kgm2");
   require_positive(det.semitrailer_pitch_inertia_kgm2, "semitrailer_pitch_inertia_kgm2");
   require_positive(det.fifth_wheel_height_m, "fifth_wheel_height_m");

@@ -137,34 +137,87 @@ PointMotion axle_point(const TruckDescription& d, const TruckVector& q, int j, d
 
 double side_y(int side) { return side == 0 ? 1.0 : -1.0; }  // left +y, right -y
 
-/// Progressive spring: its rate rises linearly with compression c from static, k (1 + c / p),
-/// doubling over p (an air spring's rate rises as it is compressed and falls as it extends),
-/// and never falls below k / 2 in deep rebound. Force (compression positive) and the energy it
-/// stores, both relative to the design state.
-double spring_rate_integral(double k, double p, double c) {  // the force change from static
+/// Progressive spring: its rate rises linearly with compression c from the design ride height,
+/// k (1 + c / p), doubling over p (an air spring's rate rises as it is compressed and falls as
+/// it extends), and never falls below k / 2 in deep rebound. The force change from the design
+/// ride height and its integral (the energy stored beyond the design preload's).
+double spring_rate_integral(double k, double p, double c) {  // the force change from design
   if (p <= 0.0) return k * c;
   const double c_floor = -0.5 * p;  // where the rate reaches k / 2
   if (c >= c_floor) return k * (c + 0.5 * c * c / p);
   return k * (c_floor + 0.5 * c_floor * c_floor / p) + 0.5 * k * (c - c_floor);
 }
-double spring_force_N(double preload_N, double k, double p, double c) {
-  return preload_N + spring_rate_integral(k, p, c);
+double spring_integral_energy_J(double k, double p, double c) {  // the integral of the above from 0 to c
+  if (p <= 0.0) return 0.5 * k * c * c;
+  const double c_floor = -0.5 * p;
+  const auto above = [&](double x) { return k * (0.5 * x * x + x * x * x / (6.0 * p)); };
+  if (c >= c_floor) return above(c);
+  const double d = c - c_floor;
+  return above(c_floor) + spring_rate_integral(k, p, c_floor) * d + 0.25 * k * d * d;
 }
-double spring_energy_J(double preload_N, double k, double p, double c) {
-  double e = 0.0;
-  if (p <= 0.0) {
-    e = 0.5 * k * c * c;
-  } else {
-    const double c_floor = -0.5 * p;
-    const auto above = [&](double x) { return k * (0.5 * x * x + x * x * x / (6.0 * p)); };
-    if (c >= c_floor) {
-      e = above(c);
-    } else {
-      const double d = c - c_floor;
-      e = above(c_floor) + spring_rate_integral(k, p, c_floor) * d + 0.25 * k * d * d;
+/// The compression from the design ride height at which the force has changed by dF (the
+/// inverse of spring_rate_integral, which rises monotonically): how far a spring sits from its
+/// design ride height when the statics load it by dF more (less, negative) than the design.
+double spring_compression_for_m(double k, double p, double dF) {
+  if (p <= 0.0) return dF / k;
+  const double c_floor = -0.5 * p;
+  const double f_floor = spring_rate_integral(k, p, c_floor);
+  if (dF < f_floor) return c_floor + (dF - f_floor) / (0.5 * k);
+  // k (c + c^2 / 2p) = dF, the root above the floor; written to stay exact near dF = 0.
+  const double x = 2.0 * dF / (k * p);
+  return p * x / (1.0 + std::sqrt(1.0 + x));
+}
+/// A spring whose static point is c0 from the design ride height (preload F0 there), compressed
+/// by c from that static point: its force, and the energy it stores from there. One
+/// characteristic, whatever the payload: the rate at the static point is k (1 + c0 / p).
+double spring_force_N(double preload_N, double k, double p, double c0, double c) {
+  if (c0 == 0.0) return preload_N + spring_rate_integral(k, p, c);
+  return preload_N + (spring_rate_integral(k, p, c0 + c) - spring_rate_integral(k, p, c0));
+}
+double spring_energy_J(double preload_N, double k, double p, double c0, double c) {
+  if (c0 == 0.0) return preload_N * c + spring_integral_energy_J(k, p, c);
+  return preload_N * c + (spring_integral_energy_J(k, p, c0 + c) - spring_integral_energy_J(k, p, c0)) -
+         spring_rate_integral(k, p, c0) * c;
+}
+
+/// The statics of one loading, each body a beam on its supports: the semitrailer rests on the
+/// kingpin and its axle group's centre; the tractor on its steer axle, its drive group's centre
+/// and the kingpin load. Each group's load is shared equally by its axles, which sit
+/// symmetrically about the group centre, so the moment balance holds axle by axle too; a
+/// centred load shares each axle's load equally between its sides (a lateral offset is carried
+/// by the roll of the bodies, which start_at_rest finds).
+struct BeamStatics {
+  std::array<double, kStationCount> spring_N{};
+  double kingpin_N = 0.0;
+};
+BeamStatics beam_statics(const TruckDescription& d, const TruckBody& semitrailer, const char* loading) {
+  const double g = d.gravity_mps2;
+  std::array<double, 3> group_x{}, group_n{};
+  for (int j = 0; j < kRealAxleCount; ++j) {
+    group_x[d.axle[j].group] += d.axle[j].x_m;
+    group_n[d.axle[j].group] += 1.0;
+  }
+  for (int k = 0; k < 3; ++k) group_x[k] /= group_n[k];
+  const double W2 = semitrailer.mass_kg * g, W1 = d.tractor.mass_kg * g;
+  const double xk = d.fifth_wheel_x_m;
+  BeamStatics s;
+  s.kingpin_N = W2 * (semitrailer.cg_x_m - group_x[2]) / (xk - group_x[2]);
+  std::array<double, 3> sprung{};
+  sprung[0] = (W1 * (d.tractor.cg_x_m - group_x[1]) + s.kingpin_N * (xk - group_x[1])) / (group_x[0] - group_x[1]);
+  sprung[1] = W1 + s.kingpin_N - sprung[0];
+  sprung[2] = W2 - s.kingpin_N;
+  for (int k = 0; k < 3; ++k) {
+    if (!(sprung[k] > 0.0)) {
+      throw std::invalid_argument(fmt::format("truck plant: axle group {} carries {:.0f} N at rest with the "
+                                              "semitrailer {}: the CG and kingpin positions leave it unloaded",
+                                              k, sprung[k], loading));
     }
   }
-  return preload_N * c + e;
+  for (int j = 0; j < kRealAxleCount; ++j) {
+    const RealAxle& a = d.axle[j];
+    for (int side = 0; side < 2; ++side) s.spring_N[station(j, side)] = 0.5 * sprung[a.group] / group_n[a.group];
+  }
+  return s;
 }
 
 }  // namespace
@@ -193,38 +246,34 @@ TruckPlant::TruckPlant(const TruckDescription& d) : d_(d) {
     positive(a.half_track_m, "axle.half_track_m");
   }
 
-  // Statics of the design state, each body a beam on its supports. The semitrailer rests on
-  // the kingpin and its axle group's centre; the tractor on its steer axle, its drive group's
-  // centre and the kingpin load. Each group's load is shared equally by its axles, which sit
-  // symmetrically about the group centre, so the moment balance holds axle by axle too.
-  std::array<double, 3> group_x{}, group_n{};
-  for (int j = 0; j < kRealAxleCount; ++j) {
-    group_x[d.axle[j].group] += d.axle[j].x_m;
-    group_n[d.axle[j].group] += 1.0;
+  positive(d.semitrailer_design.mass_kg, "semitrailer_design.mass_kg");
+  positive(d.semitrailer_empty.mass_kg, "semitrailer_empty.mass_kg");
+  if (!std::isfinite(d.semitrailer.cg_y_m)) {
+    throw std::invalid_argument(fmt::format("truck plant: semitrailer.cg_y_m must be finite, is {}", d.semitrailer.cg_y_m));
   }
-  for (int k = 0; k < 3; ++k) group_x[k] /= group_n[k];
-  const double W2 = d.semitrailer.mass_kg * g, W1 = d.tractor.mass_kg * g;
-  const double xk = d.fifth_wheel_x_m;
-  static_kingpin_N_ = W2 * (d.semitrailer.cg_x_m - group_x[2]) / (xk - group_x[2]);
-  const std::array<double, 3> group_sprung_N = {
-      (W1 * (d.tractor.cg_x_m - group_x[1]) + static_kingpin_N_ * (xk - group_x[1])) / (group_x[0] - group_x[1]),
-      0.0, W2 - static_kingpin_N_};
-  std::array<double, 3> sprung = group_sprung_N;
-  sprung[1] = W1 + static_kingpin_N_ - sprung[0];
-  for (int k = 0; k < 3; ++k) {
-    if (!(sprung[k] > 0.0)) {
-      throw std::invalid_argument(fmt::format("truck plant: axle group {} carries {:.0f} N at rest: the CG and "
-                                              "kingpin positions leave it unloaded", k, sprung[k]));
-    }
+
+  // q = 0: both bodies level where the statics of the present loading put them (a centred
+  // load; an off-centre one rolls them from there). The springs are described at the design
+  // ride height: each one's static point is its compression from there under the present
+  // statics, through its own characteristic, and its datum (what the ride-height sensors
+  // read 0 at) is the same for the empty semitrailer.
+  const BeamStatics present = beam_statics(d, d.semitrailer, "as loaded");
+  const BeamStatics design = beam_statics(d, d.semitrailer_design, "at its design payload");
+  const BeamStatics empty = beam_statics(d, d.semitrailer_empty, "empty");
+  static_kingpin_N_ = present.kingpin_N;
+  for (int st = 0; st < kStationCount; ++st) {
+    const RealAxle& a = d.axle[st / 2];
+    static_spring_N_[st] = present.spring_N[st];
+    static_tyre_N_[st] = present.spring_N[st] + a.unsprung_mass_kg * g;
+    static_from_design_m_[st] =
+        spring_compression_for_m(a.spring_rate_N_per_m, a.spring_progression_m, present.spring_N[st] - design.spring_N[st]);
+    datum_from_design_m_[st] =
+        spring_compression_for_m(a.spring_rate_N_per_m, a.spring_progression_m, empty.spring_N[st] - design.spring_N[st]);
   }
   total_mass_kg_ = d.tractor.mass_kg + d.semitrailer.mass_kg;
-  double total_N = W1 + W2;
+  double total_N = d.tractor.mass_kg * g + d.semitrailer.mass_kg * g;
   for (int j = 0; j < kRealAxleCount; ++j) {
     const RealAxle& a = d.axle[j];
-    for (int s = 0; s < 2; ++s) {
-      static_spring_N_[station(j, s)] = 0.5 * sprung[a.group] / group_n[a.group];
-      static_tyre_N_[station(j, s)] = static_spring_N_[station(j, s)] + a.unsprung_mass_kg * g;
-    }
 #if WHEELLOAD_PLANT_MUTANT != 2  // mutant: the horizontal forces forget the axles' mass
     total_mass_kg_ += 2.0 * a.unsprung_mass_kg;
 #endif
@@ -246,6 +295,13 @@ TruckVector TruckPlant::mass_diagonal(const TruckVector& q) const {
     // Rolling about the roll axis moves the CG sideways by e sin(roll): its kinetic energy
     // adds m e^2 cos^2(roll) to the roll inertia about the CG.
     m[truck_index::roll(b)] = body.roll_inertia_kgm2 + body.mass_kg * e * e * c * c;
+    if (body.cg_y_m != 0.0) {
+      // A CG y0 off the centreline moves at (y0 cos - e sin, y0 sin) in roll: the squared
+      // lever becomes y0^2 + 2 y0 e sin cos + e^2 cos^2 (and heave couples with roll,
+      // heave_roll_coupling()).
+      const double y0 = body.cg_y_m, sn = std::sin(q[truck_index::roll(b)]);
+      m[truck_index::roll(b)] += body.mass_kg * (y0 * y0 + 2.0 * y0 * e * sn * c);
+    }
     m[truck_index::pitch(b)] = body.pitch_inertia_kgm2;
   }
   for (int j = 0; j < kRealAxleCount; ++j) {
@@ -299,7 +355,7 @@ TruckVector TruckPlant::generalized_forces(const TruckVector& q, const TruckVect
   // Bodies: gravity and inertia at the CG.
   for (int b = 0; b < 2; ++b) {
     const TruckBody& body = b == 0 ? d_.tractor : d_.semitrailer;
-    const PointMotion cg = body_point(d_, q, b, body.cg_x_m, 0.0, body.cg_height_m);
+    const PointMotion cg = body_point(d_, q, b, body.cg_x_m, body.cg_y_m, body.cg_height_m);
     add(Q, body.mass_kg * f.z, cg.dw);
     add(Q, body.mass_kg * f.y, cg.dv);
     add(Q, body.mass_kg * f.x, cg.du);
@@ -336,7 +392,8 @@ TruckVector TruckPlant::generalized_forces(const TruckVector& q, const TruckVect
       const PointMotion bs = body_point(d_, q, b, a.x_m, y * a.spring_half_spacing_m, hra, true);
       const PointMotion as = axle_point(d_, q, j, y * a.spring_half_spacing_m, rw);
       const double c = as.w - bs.w;  // compression
-      const double Fs = spring_force_N(static_spring_N_[st], a.spring_rate_N_per_m, a.spring_progression_m, c);
+      const double Fs =
+          spring_force_N(static_spring_N_[st], a.spring_rate_N_per_m, a.spring_progression_m, static_from_design_m_[st], c);
       // Damper.
       const PointMotion bd = body_point(d_, q, b, a.x_m, y * a.damper_half_spacing_m, hra, true);
       const PointMotion ad = axle_point(d_, q, j, y * a.damper_half_spacing_m, rw);
@@ -358,7 +415,9 @@ TruckVector TruckPlant::generalized_forces(const TruckVector& q, const TruckVect
       add(Q, Ft, tc.dw);
       if (out) {
         out->tyre_load_N[st] = Ft;
-        out->ride_height_m[st] = -c;
+        // Against the datum: the static point's compression from the design ride height plus
+        // c, less the datum's (the sensor reads 0 with the semitrailer empty at rest).
+        out->ride_height_m[st] = -((static_from_design_m_[st] - datum_from_design_m_[st]) + c);
         out->wheel_displacement_m[st] = tc.w;
       }
     }
@@ -388,6 +447,11 @@ TruckVector TruckPlant::generalized_forces(const TruckVector& q, const TruckVect
   return Q;
 }
 
+double TruckPlant::heave_roll_coupling(const TruckVector& q, int b) const {
+  const TruckBody& body = b == 0 ? d_.tractor : d_.semitrailer;
+  return body.mass_kg * body.cg_y_m * std::cos(q[truck_index::roll(b)]);
+}
+
 TruckVector TruckPlant::accelerations(const TruckVector& q, const TruckVector& qd, const TruckInputs& in) const {
   TruckVector Q = generalized_forces(q, qd, in, nullptr);
   // The roll inertia depends on the roll angle: Lagrange's equations add -1/2 dM/droll roll'^2.
@@ -396,8 +460,27 @@ TruckVector TruckPlant::accelerations(const TruckVector& q, const TruckVector& q
     const double e = body.cg_height_m - d_.roll_axis_height_m;
     const double phi = q[truck_index::roll(b)], phid = qd[truck_index::roll(b)];
     Q[truck_index::roll(b)] += body.mass_kg * e * e * std::cos(phi) * std::sin(phi) * phid * phid;
+    if (body.cg_y_m != 0.0) {
+      // With the CG y0 off the centreline: the roll inertia's y0 e sin(2 roll) term, and the
+      // heave-roll coupling m y0 cos(roll) whose rate adds m y0 sin(roll) roll'^2 to heave.
+      const double y0 = body.cg_y_m;
+      Q[truck_index::roll(b)] -= body.mass_kg * y0 * e * std::cos(2.0 * phi) * phid * phid;
+      Q[truck_index::heave(b)] += body.mass_kg * y0 * std::sin(phi) * phid * phid;
+    }
   }
-  return Q.cwiseQuotient(mass_diagonal(q));
+  const TruckVector m = mass_diagonal(q);
+  TruckVector qdd = Q.cwiseQuotient(m);
+  for (int b = 0; b < 2; ++b) {
+    const TruckBody& body = b == 0 ? d_.tractor : d_.semitrailer;
+    if (body.cg_y_m == 0.0) continue;
+    // The 2 x 2 block of heave and roll: [m c; c J] [z''; roll''] = [Q_z; Q_roll].
+    const int hz = truck_index::heave(b), hr = truck_index::roll(b);
+    const double c = heave_roll_coupling(q, b);
+    const double det = m[hz] * m[hr] - c * c;
+    qdd[hz] = (m[hr] * Q[hz] - c * Q[hr]) / det;
+    qdd[hr] = (m[hz] * Q[hr] - c * Q[hz]) / det;
+  }
+  return qdd;
 }
 
 void TruckPlant::step_rk4(double dt, const TruckInputs& a, const TruckInputs& m, const TruckInputs& e) {
@@ -554,10 +637,11 @@ double TruckPlant::energy_J(const TruckInputs& in) const {
   const HorizontalForces h = Forces::horizontal(*this, f);
   const double hra = d_.roll_axis_height_m, rw = d_.wheel_centre_height_m;
   double E = 0.5 * qd_.dot(mass_diagonal(q).cwiseProduct(qd_));
+  for (int b = 0; b < 2; ++b) E += heave_roll_coupling(q, b) * qd_[truck_index::heave(b)] * qd_[truck_index::roll(b)];
   // Potential of the uniform specific-force field and of the constant horizontal forces.
   for (int b = 0; b < 2; ++b) {
     const TruckBody& body = b == 0 ? d_.tractor : d_.semitrailer;
-    const PointMotion cg = body_point(d_, q, b, body.cg_x_m, 0.0, body.cg_height_m);
+    const PointMotion cg = body_point(d_, q, b, body.cg_x_m, body.cg_y_m, body.cg_height_m);
     E -= body.mass_kg * (f.z * cg.w + f.y * cg.v + f.x * cg.u);
   }
   for (int j = 0; j < kRealAxleCount; ++j) {
@@ -573,7 +657,7 @@ double TruckPlant::energy_J(const TruckInputs& in) const {
       const double y = side_y(s);
       const double c = axle_point(d_, q, j, y * a.spring_half_spacing_m, rw).w -
                        body_point(d_, q, b, a.x_m, y * a.spring_half_spacing_m, hra, true).w;
-      E += spring_energy_J(static_spring_N_[st], a.spring_rate_N_per_m, a.spring_progression_m, c);
+      E += spring_energy_J(static_spring_N_[st], a.spring_rate_N_per_m, a.spring_progression_m, static_from_design_m_[st], c);
       const double d0 = static_tyre_N_[st] / a.tyre_rate_N_per_m;
       const double defl = d0 + in.road_m[st] - axle_point(d_, q, j, y * a.half_track_m, rw).w;
       E += 0.5 * a.tyre_rate_N_per_m * (std::max(defl, 0.0) * std::max(defl, 0.0) - d0 * d0);

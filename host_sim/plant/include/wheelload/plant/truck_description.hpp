@@ -25,7 +25,10 @@ struct RealAxle {
   double spring_half_spacing_m;        ///< spring from the centreline (narrower than the track)
   double damper_half_spacing_m;        ///< damper from the centreline
   double unsprung_mass_kg;             ///< per side (half the axle's unsprung mass)
-  double spring_rate_N_per_m;          ///< at static ride height
+  /// At the design ride height (the semitrailer at TruckDescription::semitrailer_design): a
+  /// leaf or air spring is specified at its rated load. The rate rises by itself over
+  /// spring_progression_m of compression from there (never below half of it in rebound).
+  double spring_rate_N_per_m;
   double spring_progression_m;         ///< compression over which the rate doubles; 0 = linear
   double damper_compression_Ns_per_m;  ///< bump
   double damper_rebound_Ns_per_m;      ///< rebound
@@ -43,6 +46,9 @@ struct TruckBody {
   double pitch_inertia_kgm2;  ///< about the lateral axis through the CG
   double cg_x_m;
   double cg_height_m;
+  /// + left of the centreline (a load off-centre on the semitrailer); the body still rolls
+  /// about its roll axis on the centreline.
+  double cg_y_m = 0.0;
 };
 
 /// A point on a body (IMU, sensor); x and y as the axes, height above the road at design.
@@ -89,7 +95,13 @@ TruckDetails reference_truck_details();
 /// The whole description the truck plant runs on.
 struct TruckDescription {
   TruckBody tractor;
-  TruckBody semitrailer;
+  TruckBody semitrailer;  ///< as loaded now: the empty semitrailer plus its payload
+  /// The semitrailer with its design payload: where the springs' rates are given (their
+  /// static points at another payload follow from the statics through their characteristic).
+  TruckBody semitrailer_design;
+  /// The semitrailer empty: the ride-height sensors' datum (each reads 0 there, at rest on a
+  /// level road) is where its statics put each spring.
+  TruckBody semitrailer_empty;
   std::array<RealAxle, kRealAxleCount> axle;
   double roll_axis_height_m;     ///< the bodies roll about this line; the suspensions act on them here
   double wheel_centre_height_m;  ///< axle centre height
@@ -106,6 +118,9 @@ struct TruckDescription {
 /// Splits the lumped groups of `p` into real axles (rates and masses shared equally) with the
 /// details' positions and spacings. Throws std::invalid_argument naming the field when a
 /// detail does not fit `p` (no axles in a group, a spacing wider than the track).
+/// The parameter set does not say which part of its semitrailer is payload: the semitrailer is
+/// loaded as designed and its datum is that design state (the ride heights read 0 at rest).
+/// describe_loaded_truck() (loaded_truck.hpp) takes a vehicle description and a payload.
 TruckDescription describe_truck(const observer::VehicleParams& p, const TruckDetails& d = reference_truck_details());
 
 /// The station index of an axle's side: side 0 left, 1 right.

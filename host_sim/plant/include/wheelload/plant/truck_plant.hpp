@@ -70,8 +70,10 @@ struct ImuTruth {
 /// The plant's truth at one instant.
 struct TruckOutputs {
   std::array<double, kStationCount> tyre_load_N{};  ///< normal load of each wheel station's tyres
-  /// Suspension extension at each spring from the static design ride height, + = rebound: what
-  /// a ride-height sensor at the spring measures.
+  /// Suspension extension at each spring against its unladen datum, + = rebound: what a
+  /// calibrated ride-height sensor at the spring measures. 0 with the semitrailer empty at rest
+  /// on a level road; otherwise minus the spring's compression from that position (so a
+  /// payload shows in it; docs/sensors.md).
   std::array<double, kStationCount> ride_height_m{};
   /// Vertical displacement of each wheel station's tyre centre (the axle at the tyre track).
   std::array<double, kStationCount> wheel_displacement_m{};
@@ -103,8 +105,10 @@ struct TruckOutputs {
 
 class TruckPlant {
  public:
-  /// Builds the plant at its static design state (q = 0 is the static equilibrium on a flat,
-  /// level road). Throws std::invalid_argument naming a field that cannot be simulated.
+  /// Builds the plant at q = 0: both bodies level, at the static equilibrium on a flat, level
+  /// road of the semitrailer as loaded (TruckDescription::semitrailer) when its load is
+  /// centred; a load off the centreline rolls the bodies from there (start_at_rest finds the
+  /// equilibrium). Throws std::invalid_argument naming a field that cannot be simulated.
   explicit TruckPlant(const TruckDescription& d);
 
   const TruckDescription& description() const { return d_; }
@@ -126,12 +130,13 @@ class TruckPlant {
 
   TruckOutputs outputs(const TruckInputs& in) const;
 
-  /// Kinetic plus potential energy (J) relative to the design state, for inputs held constant
+  /// Kinetic plus potential energy (J) relative to q = 0, for inputs held constant
   /// with no longitudinal acceleration and no grade (the energy test's setting: the system is
   /// then conservative, a steady lateral acceleration included).
   double energy_J(const TruckInputs& in) const;
 
-  /// Static tyre load of each station at the design state (what q = 0 carries).
+  /// Static tyre load of each station at q = 0 (the beam statics of the loading; with a centred
+  /// load, what the tyres carry at rest).
   const std::array<double, kStationCount>& static_tyre_load_N() const { return static_tyre_N_; }
 
  private:
@@ -139,6 +144,9 @@ class TruckPlant {
   TruckVector generalized_forces(const TruckVector& q, const TruckVector& qd, const TruckInputs& in,
                                  TruckOutputs* out) const;
   Eigen::Matrix<double, kTruckDof, 1> mass_diagonal(const TruckVector& q) const;
+  /// The mass matrix's one off-diagonal entry per body, heave-roll: m y0 cos(roll) for a CG y0
+  /// off the centreline (0 for a centred body).
+  double heave_roll_coupling(const TruckVector& q, int body) const;
 
   TruckDescription d_;
   TruckVector q_ = TruckVector::Zero();
@@ -146,6 +154,10 @@ class TruckPlant {
   std::array<double, kStationCount> static_spring_N_{};
   std::array<double, kStationCount> static_tyre_N_{};
   double static_kingpin_N_ = 0.0;
+  /// Each spring's static point (q = 0) and datum (the semitrailer empty, at rest), as
+  /// compressions from its design ride height (m, + = compressed).
+  std::array<double, kStationCount> static_from_design_m_{};
+  std::array<double, kStationCount> datum_from_design_m_{};
   std::array<double, kRealAxleCount> static_axle_share_{};  ///< static axle load / total weight
   double total_mass_kg_ = 0.0;
 };
