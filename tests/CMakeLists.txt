@@ -17,6 +17,7 @@ set(WHEELLOAD_TEST_LIBS_model wheelload::observer)
 set(WHEELLOAD_TEST_LIBS_observer wheelload_plant)
 set(WHEELLOAD_TEST_LIBS_plant wheelload_plant wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_truck_plant wheelload_plant)
+set(WHEELLOAD_TEST_LIBS_truck_payload wheelload_plant wheelload_harness wheelload_scenario)
 # the generated model with pitch; the truck plant only for the cross-check
 set(WHEELLOAD_TEST_LIBS_pitch_model wheelload::observer wheelload_plant)
 set(WHEELLOAD_TEST_LIBS_scenario wheelload_scenario)

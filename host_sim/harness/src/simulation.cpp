@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wheelload/common/rng.hpp"
+#include "wheelload/harness/payload.hpp"
 #include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/truck_sensors.hpp"
 #include "wheelload/observer/pitch_estimator.hpp"
@@ -268,8 +269,12 @@ class LegacyTruth final : public TruthSource {
 
 class TruckTruth final : public TruthSource {
  public:
-  TruckTruth(const scenario::Scenario& s, const observer::VehicleParams& p, const road::RoadProfile& profile)
-      : s_(s), plant_(plant::describe_truck(p)), profile_(profile) {
+  // `described`: the vehicle as the estimators know it (its design payload and empty
+  // semitrailer); `p`: the simulated truck's parameters (described.vehicle, or perturbed). The
+  // semitrailer carries the scenario's payload.
+  TruckTruth(const scenario::Scenario& s, const observer::VehicleDescription& described, const observer::VehicleParams& p,
+             const road::RoadProfile& profile)
+      : s_(s), plant_(loaded_truck_for(s, described, p)), profile_(profile) {
     plant_.start_at_rest(inputs(0.0));
   }
 
@@ -406,7 +411,11 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   const observer::VehicleParams truck_params = plant_parameters(s, p);
   std::unique_ptr<TruthSource> plant;
   if (s.plant == "truck") {
-    plant = std::make_unique<TruckTruth>(s, truck_params, profile);
+    // The reference description (its design payload, empty semitrailer, sensor layout) with the
+    // parameters the estimators are given.
+    observer::VehicleDescription described = observer::reference_description();
+    described.vehicle = p;
+    plant = std::make_unique<TruckTruth>(s, described, truck_params, profile);
   } else {
     plant = std::make_unique<LegacyTruth>(plant::parse_plant_kind(s.plant), truck_params, inputs_at);
   }
@@ -422,7 +431,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   // The truck's own sensor set, on the truck plant only (the legacy plants have no real axles,
   // no pitch and no IMU to read); sampled once per observer step.
   std::optional<TruckSensorSuite> truck_sensors;
-  if (s.plant == "truck") truck_sensors.emplace(s.sensors, s.seed, dt);
+  if (s.plant == "truck") truck_sensors.emplace(s.sensors, s.seed, dt, s.ride_height_offset_error_m);
   RunResult result;
   Summary& sum = result.summary;
   sum.scenario = s.name;

@@ -64,7 +64,13 @@ double SensorChannel::update(double t_s, double truth) {
   return reading_;
 }
 
-TruckSensorSuite::TruckSensorSuite(const scenario::SensorSpec& sensors, std::uint64_t seed, double step_s) {
+TruckSensorSuite::TruckSensorSuite(const scenario::SensorSpec& sensors, std::uint64_t seed, double step_s,
+                                   const std::array<double, kTruckStationCount>& ride_height_offset_error_m)
+    : ride_height_offset_m_(ride_height_offset_error_m) {
+  for (int i = 0; i < kTruckStationCount; ++i) {
+    require(std::isfinite(ride_height_offset_m_[static_cast<std::size_t>(i)]),
+            "ride-height sensor " + std::to_string(i) + ": offset error is not finite");
+  }
   const scenario::TruckSensorSpec& t = sensors.truck;
   const double scale = sensors.noise_on ? sensors.noise_scale : 0.0;
   // Channel n's noise stream: seed * 64 + n (splitmix64 makes neighbouring seeds unrelated).
@@ -92,7 +98,8 @@ const TruckReadings& TruckSensorSuite::update(double t_s, const plant::TruckOutp
   TruckReadings& r = readings_;
   for (int i = 0; i < kTruckStationCount; ++i) {
     r.ride_height_m[static_cast<std::size_t>(i)] =
-        ride_height_[static_cast<std::size_t>(i)].update(t_s, truth.ride_height_m[static_cast<std::size_t>(i)]);
+        ride_height_[static_cast<std::size_t>(i)].update(t_s, truth.ride_height_m[static_cast<std::size_t>(i)] +
+                                                                  ride_height_offset_m_[static_cast<std::size_t>(i)]);
   }
   const plant::ImuTruth& imu = truth.tractor_imu;
   r.tractor_imu.roll_rate_radps = tractor_imu_[0].update(t_s, imu.roll_rate_radps);

@@ -86,6 +86,7 @@ class Fields {
     return j_.at(key);
   }
   std::string child_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& source() const { return source_; }
 
   /// Call once every known key was read: any other key is an error.
   void finish() const {
@@ -157,11 +158,72 @@ road::RoadEvent read_event(Fields f) {
   return e;
 }
 
+// "plant" as an object: its model and the truck plant's loading and sensor calibration errors.
+void read_plant(Fields f, Scenario& s, const std::vector<std::string>& plants) {
+  s.plant = f.text("model", s.plant, plants);
+  if (f.has("payload") && f.has("payload_fraction")) {
+    f.fail("payload_fraction", "give either 'payload' or 'payload_fraction', not both");
+  }
+  if (f.has("payload")) {
+    Fields p = f.object("payload");
+    const auto opt = [&p](const char* key, double lo, double hi, std::optional<double>& into) {
+      if (p.has(key)) into = p.number(key, 0.0, lo, hi);
+    };
+    // Ranges a payload can have on any semitrailer; the description's own limits (rated mass,
+    // the bed's extent) are checked when the run resolves it (harness::resolve_payload).
+    opt("mass_kg", 0.0, 1e5, s.payload.mass_kg);
+    opt("cg_x_m", -100.0, 100.0, s.payload.cg_x_m);
+    opt("cg_y_m", -5.0, 5.0, s.payload.cg_y_m);
+    opt("cg_height_m", 0.0, 10.0, s.payload.cg_height_m);
+    opt("roll_inertia_kgm2", 0.0, 1e8, s.payload.roll_inertia_kgm2);
+    opt("pitch_inertia_kgm2", 0.0, 1e9, s.payload.pitch_inertia_kgm2);
+    p.finish();
+  }
+  if (f.has("payload_fraction")) s.payload.fraction = f.number("payload_fraction", 1.0, 0.0, 10.0);
+  if (f.has("ride_height_offset_error_m")) {
+    const json& v = f.raw("ride_height_offset_error_m");
+    const std::string path = f.child_path("ride_height_offset_error_m");
+    constexpr double kMax_m = 0.2;  // the calibration record's own range (docs/calibration.md)
+    const auto bad = [&](const std::string& where, const std::string& what) {
+      throw ScenarioError(f.source() + ": " + where + ": " + what);
+    };
+    if (!v.is_array()) bad(path, "expected an array of 12 numbers or of {\"sensor\", \"offset_m\"} objects");
+    s.ride_height_offset_error_m.fill(0.0);
+    const bool numbers = std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); });
+    if (numbers) {
+      if (v.size() != static_cast<std::size_t>(kRideHeightSensorCount)) {
+        bad(path, "expected " + std::to_string(kRideHeightSensorCount) + " numbers (one per sensor), got " +
+                      std::to_string(v.size()));
+      }
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        const double x = v[k].get<double>();
+        if (!std::isfinite(x) || std::abs(x) > kMax_m) bad(path + "[" + std::to_string(k) + "]", "not within +-0.2 m");
+        s.ride_height_offset_error_m[k] = x;
+      }
+    } else {
+      for (std::size_t k = 0; k < v.size(); ++k) {
+        Fields e(v[k], path + "[" + std::to_string(k) + "]", f.source());
+        if (!e.has("sensor")) e.fail("sensor", "missing (0 .. 11: axle by axle, left before right)");
+        const std::uint64_t i = e.integer("sensor", 0);
+        if (i >= static_cast<std::uint64_t>(kRideHeightSensorCount)) e.fail("sensor", "must be 0 .. 11");
+        s.ride_height_offset_error_m[i] = e.number("offset_m", 0.0, -kMax_m, kMax_m);
+        e.finish();
+      }
+    }
+  }
+  f.finish();
+}
+
 void read_into(Scenario& s, const json& root, const std::string& source, const std::string& base_dir) {
   Fields top(root, "", source);
   s.name = top.text("name", s.name);
   s.duration_s = top.number("duration_s", s.duration_s, 0.01, 3600.0);
-  s.plant = top.text("plant", s.plant, {"truck", "10dof", "8dof"});
+  const std::vector<std::string> plants = {"truck", "10dof", "8dof"};
+  if (top.has("plant") && root.at("plant").is_object()) {
+    read_plant(top.object("plant"), s, plants);
+  } else {
+    s.plant = top.text("plant", s.plant, plants);
+  }
   s.plant_rate_hz = top.number("plant_rate_hz", s.plant_rate_hz, 100.0, 1e6);
   s.seed = top.integer("seed", s.seed);
 
@@ -364,7 +426,29 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
   json j;
   j["name"] = s.name;
   j["duration_s"] = s.duration_s;
-  j["plant"] = s.plant;
+  if (s.payload.given() || std::any_of(s.ride_height_offset_error_m.begin(), s.ride_height_offset_error_m.end(),
+                                       [](double x) { return x != 0.0; })) {
+    json plant = {{"model", s.plant}};
+    if (s.payload.fraction) {
+      plant["payload_fraction"] = *s.payload.fraction;
+    } else if (s.payload.given()) {
+      json p = json::object();
+      const auto put = [&p](const char* key, const std::optional<double>& v) {
+        if (v) p[key] = *v;
+      };
+      put("mass_kg", s.payload.mass_kg);
+      put("cg_x_m", s.payload.cg_x_m);
+      put("cg_y_m", s.payload.cg_y_m);
+      put("cg_height_m", s.payload.cg_height_m);
+      put("roll_inertia_kgm2", s.payload.roll_inertia_kgm2);
+      put("pitch_inertia_kgm2", s.payload.pitch_inertia_kgm2);
+      plant["payload"] = p;
+    }
+    plant["ride_height_offset_error_m"] = s.ride_height_offset_error_m;
+    j["plant"] = plant;
+  } else {
+    j["plant"] = s.plant;  // the short form, as scenario files have always had it
+  }
   j["plant_rate_hz"] = s.plant_rate_hz;
   j["seed"] = s.seed;
   json prof = json::array();

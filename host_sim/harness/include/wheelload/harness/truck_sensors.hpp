@@ -12,6 +12,7 @@
 ///   TruckSensorSuite suite(scenario.sensors, scenario.seed, 1.0 / plant_rate_hz);
 ///   every step:  sample.truck = suite.update(t_s, plant.outputs(in), kinematics);
 ///                sample.has_truck = true;
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -71,8 +72,12 @@ class TruckSensorSuite {
  public:
   /// The channels of sensors.truck; sigmas scaled by sensors.noise_scale, none when
   /// sensors.noise_on is false. `step_s`: the interval between update() calls. Throws
-  /// std::invalid_argument for a channel spec it cannot simulate.
-  TruckSensorSuite(const scenario::SensorSpec& sensors, std::uint64_t seed, double step_s);
+  /// std::invalid_argument for a channel spec it cannot simulate. `ride_height_offset_error_m`:
+  /// each ride-height sensor's calibration error (m, scenario plant.ride_height_offset_error_m),
+  /// added to its truth before noise and quantisation (a sensor that reads high by that much at
+  /// its datum).
+  TruckSensorSuite(const scenario::SensorSpec& sensors, std::uint64_t seed, double step_s,
+                   const std::array<double, kTruckStationCount>& ride_height_offset_error_m = {});
 
   /// Once per simulation step: every channel's reading at t_s.
   const TruckReadings& update(double t_s, const plant::TruckOutputs& truth, const TruckKinematics& kinematics);
@@ -80,6 +85,7 @@ class TruckSensorSuite {
 
  private:
   std::vector<SensorChannel> ride_height_;  ///< one per station
+  std::array<double, kTruckStationCount> ride_height_offset_m_{};
   std::vector<SensorChannel> tractor_imu_;  ///< roll, pitch, yaw rate; accel x, y, z
   std::vector<SensorChannel> attitude_;     ///< roll, pitch
   std::vector<SensorChannel> semitrailer_imu_;  ///< roll, pitch rate; accel y, z (empty: not fitted)

@@ -3,7 +3,9 @@
 /// A scenario is built in (`default`) or read from a JSON file (comments allowed) whose fields
 /// are documented in docs/scenarios.md. Every field has a default; unknown fields are errors
 /// (a typo must not silently fall back to a default).
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -128,6 +130,23 @@ struct VehicleMismatch {
   std::uint64_t seed = 1;
 };
 
+/// The truck plant's semitrailer payload (JSON: plant.payload, or plant.payload_fraction). Each
+/// field not given is the design payload's (the vehicle description's, observer::PayloadParams),
+/// so nothing given is the design payload; harness::resolve_payload() fills them in and checks
+/// them against the description (rated mass, the bed).
+struct PayloadSpec {
+  std::optional<double> mass_kg, cg_x_m, cg_y_m, cg_height_m, roll_inertia_kgm2, pitch_inertia_kgm2;
+  /// Instead of a payload object: this share of the design payload (its mass and inertias
+  /// scaled, its CG kept): 0 empty, 1 the design payload, up to max_payload_kg over it.
+  std::optional<double> fraction;
+  bool given() const {
+    return mass_kg || cg_x_m || cg_y_m || cg_height_m || roll_inertia_kgm2 || pitch_inertia_kgm2 || fraction;
+  }
+};
+
+/// Ride-height sensors of the truck plant: one per real axle and side (docs/sensors.md).
+inline constexpr int kRideHeightSensorCount = 12;
+
 struct Scenario {
   std::string name = "default";
   double duration_s = 30.0;
@@ -135,6 +154,12 @@ struct Scenario {
   /// fifth wheel, host_sim/plant/truck_plant.hpp), or the legacy variants built on the observer's
   /// model code: "10dof" (semitrailer with its own heave and roll) and "8dof" (the seed's model).
   std::string plant = "truck";
+  /// The truck plant's payload (JSON: plant.payload / plant.payload_fraction, with "plant" an
+  /// object whose "model" is the plant above); the legacy plants carry the design payload.
+  PayloadSpec payload;
+  /// Each ride-height sensor's error against its calibrated datum (m, + reads high; JSON:
+  /// plant.ride_height_offset_error_m), added to its reading by harness::TruckSensorSuite.
+  std::array<double, kRideHeightSensorCount> ride_height_offset_error_m{};
   double plant_rate_hz = 10000.0;
   std::uint64_t seed = 1;  ///< sensor noise
   std::vector<SpeedPoint> speed{{0.0, 80.0 / 3.6}};
