@@ -132,7 +132,7 @@ TEST(TruckPayload, AtRestTheTyresCarryTheWeightAndTheMomentsBalanceAtEveryPayloa
     }
     EXPECT_NEAR(tyre_x, mx * kG, 1e-4 * W);  // N m about the road's lateral axis at x = 0
     // About the road's centreline. An off-centre load rolls the bodies by different angles
-    // (0.59 and 0.49 deg at 0.3 m): the fifth wheel's vertical force then meets each body at its
+    // (0.58 and 0.49 deg at 0.3 m): the fifth wheel's vertical force then meets each body at its
     // own rolled kingpin point, 0.52 m above the roll axis, about 1 mm apart sideways, a couple of
     // some 80 N m (0.2 % of the load's moment) that this count leaves out: second order in roll,
     // as in the steady-turn balance of test_truck_plant.
