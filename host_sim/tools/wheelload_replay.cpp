@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
     if (csv_file) csv_file->stream() << csv_header();
     cl::CandumpLogWriter writer(out_file->stream(), out_iface);
     ReplayAppBus bus(writer);
-    auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, params, bus, vehicle.geometry, vehicle.extra);
+    auto app = std::make_unique<wheelload::app::EcuApp<float>>(cfg, vehicle, bus);
 
     std::optional<harness::Scorer> scorer;
     harness::Summary base;  // what the scores are written into

@@ -99,8 +99,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     return cli::fail(kTool, cli::Exit::kIo, std::string("--can ") + iface + ": " + e.what());
   }
-  static wheelload::app::EcuApp<float> app(cfg, wheelload::observer::calibrated_vehicle(vehicle), *bus, vehicle.geometry,
-                                           vehicle.extra);
+  static wheelload::app::EcuApp<float> app(cfg, vehicle, *bus);
 
   struct sigaction sa {};
   sa.sa_handler = on_signal;

@@ -20,23 +20,11 @@ struct BootCalibration {
 };
 
 inline BootCalibration read_boot_calibration() {
-  BootCalibration b{observer::reference_description(), app::kMissing};
+  BootCalibration b{observer::reference_description(), app::CalibrationStatus::kMissing};
   const auto size = static_cast<std::size_t>(__wl_calibration_end - __wl_calibration_start);
   b.status = app::parse_record(__wl_calibration_start, size, b.desc);
-  if (b.status != app::kOk) b.desc = observer::reference_description();
+  if (b.status != app::CalibrationStatus::kOk) b.desc = observer::reference_description();
   return b;
-}
-
-/// What EcuApp::config_error() says for a calibration that was not kOk.
-constexpr const char* calibration_refusal(app::CalibrationStatus s) {
-  switch (s) {
-    case app::kOk: return nullptr;
-    case app::kMissing: return "calibration record missing: running on the reference vehicle, loads never valid";
-    case app::kCorrupt: return "calibration record corrupt: running on the reference vehicle, loads never valid";
-    case app::kVersion: return "calibration record of another version: running on the reference vehicle, loads never valid";
-    case app::kOutOfRange: return "calibration record out of range: running on the reference vehicle, loads never valid";
-  }
-  return "calibration record unreadable";
 }
 
 }  // namespace wheelload::ports::mcu

@@ -46,14 +46,14 @@ wheelload::app::EcuConfig config() {
 // debugger or the self-test reads it.
 using App = wheelload::app::EcuApp<float>;
 alignas(App) unsigned char g_app_storage[sizeof(App)];
-volatile std::uint8_t g_calibration_status = wheelload::app::kMissing;
+volatile std::uint8_t g_calibration_status = static_cast<std::uint8_t>(wheelload::app::CalibrationStatus::kMissing);
 
 App& start_app() {
   const wheelload::ports::mcu::BootCalibration cal = wheelload::ports::mcu::read_boot_calibration();
-  g_calibration_status = cal.status;
-  App* app = new (g_app_storage)
-      App(config(), wheelload::observer::calibrated_vehicle(cal.desc), g_bus, cal.desc.geometry, cal.desc.extra);
-  if (const char* why = wheelload::ports::mcu::calibration_refusal(cal.status)) app->refuse_loads(why);
+  g_calibration_status = static_cast<std::uint8_t>(cal.status);
+  // Anything but a good record: the reference vehicle as a stand-in, the loads never valid and
+  // WL_STATUS_B's CalibrationStatus saying why (EcuApp).
+  App* app = new (g_app_storage) App(config(), cal.desc, g_bus, cal.status);
   return *app;
 }
 

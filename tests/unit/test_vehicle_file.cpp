@@ -228,14 +228,14 @@ TEST(CalibrationRecord, RoundTripsEveryField) {
   ASSERT_EQ(wa::serialise_record(d, rec, sizeof rec), wa::kCalibrationRecordSize);
   EXPECT_EQ(std::memcmp(rec, "WLVD", 4), 0);
   wo::VehicleDescription back = wo::reference_description();
-  ASSERT_EQ(wa::parse_record(rec, sizeof rec, back), wa::kOk);
+  ASSERT_EQ(wa::parse_record(rec, sizeof rec, back), wa::CalibrationStatus::kOk);
   expect_same(back, d);
   // A flash section larger than the record reads the same.
   std::uint8_t section[1024];
   std::memset(section, 0xFF, sizeof section);
   std::memcpy(section, rec, sizeof rec);
   wo::VehicleDescription back2{};
-  EXPECT_EQ(wa::parse_record(section, sizeof section, back2), wa::kOk);
+  EXPECT_EQ(wa::parse_record(section, sizeof section, back2), wa::CalibrationStatus::kOk);
   expect_same(back2, d);
   EXPECT_EQ(wa::serialise_record(d, rec, sizeof rec - 1), 0u);
 }
@@ -249,7 +249,7 @@ TEST(CalibrationRecord, EverySingleBitFlipIsDetected) {
       wo::VehicleDescription d = wo::reference_description();
       d.vehicle.tractor.mass_kg = 1234.0;  // untouched unless the record were taken
       const wa::CalibrationStatus s = wa::parse_record(rec, sizeof rec, d);
-      EXPECT_EQ(s, wa::kCorrupt) << "byte " << byte << " bit " << bit;
+      EXPECT_EQ(s, wa::CalibrationStatus::kCorrupt) << "byte " << byte << " bit " << bit;
       EXPECT_EQ(d.vehicle.tractor.mass_kg, 1234.0);
       rec[byte] ^= static_cast<std::uint8_t>(1u << bit);
     }
@@ -260,20 +260,20 @@ TEST(CalibrationRecord, TruncationMissingAndVersion) {
   std::uint8_t rec[wa::kCalibrationRecordSize];
   wa::serialise_record(wo::reference_description(), rec, sizeof rec);
   wo::VehicleDescription d{};
-  for (std::size_t n = 1; n < sizeof rec; ++n) EXPECT_EQ(wa::parse_record(rec, n, d), wa::kCorrupt) << n << " bytes";
-  EXPECT_EQ(wa::parse_record(rec, 0, d), wa::kMissing);
-  EXPECT_EQ(wa::parse_record(nullptr, 100, d), wa::kMissing);
+  for (std::size_t n = 1; n < sizeof rec; ++n) EXPECT_EQ(wa::parse_record(rec, n, d), wa::CalibrationStatus::kCorrupt) << n << " bytes";
+  EXPECT_EQ(wa::parse_record(rec, 0, d), wa::CalibrationStatus::kMissing);
+  EXPECT_EQ(wa::parse_record(nullptr, 100, d), wa::CalibrationStatus::kMissing);
   std::uint8_t erased[wa::kCalibrationRecordSize];
   std::memset(erased, 0xFF, sizeof erased);
-  EXPECT_EQ(wa::parse_record(erased, sizeof erased, d), wa::kMissing);
+  EXPECT_EQ(wa::parse_record(erased, sizeof erased, d), wa::CalibrationStatus::kMissing);
   std::memset(erased, 0x00, sizeof erased);
-  EXPECT_EQ(wa::parse_record(erased, sizeof erased, d), wa::kMissing);
+  EXPECT_EQ(wa::parse_record(erased, sizeof erased, d), wa::CalibrationStatus::kMissing);
   // An intact record of version 2 (its CRC recomputed).
   rec[4] = 2;
   const std::size_t end = sizeof rec - 4;
   const std::uint32_t crc = wa::crc32_ieee(rec, end);
   for (int i = 0; i < 4; ++i) rec[end + i] = static_cast<std::uint8_t>(crc >> (8 * i));
-  EXPECT_EQ(wa::parse_record(rec, sizeof rec, d), wa::kVersion);
+  EXPECT_EQ(wa::parse_record(rec, sizeof rec, d), wa::CalibrationStatus::kVersion);
 }
 
 TEST(CalibrationRecord, OutOfRangeFieldIsRefused) {
@@ -282,12 +282,12 @@ TEST(CalibrationRecord, OutOfRangeFieldIsRefused) {
   std::uint8_t rec[wa::kCalibrationRecordSize];
   wa::serialise_record(bad, rec, sizeof rec);
   wo::VehicleDescription d = wo::reference_description();
-  EXPECT_EQ(wa::parse_record(rec, sizeof rec, d), wa::kOutOfRange);
+  EXPECT_EQ(wa::parse_record(rec, sizeof rec, d), wa::CalibrationStatus::kOutOfRange);
   EXPECT_EQ(d.vehicle.axle[1].spring_rate_N_per_m, wo::reference_description().vehicle.axle[1].spring_rate_N_per_m);
   bad = wo::reference_description();
   bad.calibration.offset_m[3] = 0.5;
   wa::serialise_record(bad, rec, sizeof rec);
-  EXPECT_EQ(wa::parse_record(rec, sizeof rec, d), wa::kOutOfRange);
+  EXPECT_EQ(wa::parse_record(rec, sizeof rec, d), wa::CalibrationStatus::kOutOfRange);
 }
 
 TEST(CalibrationRecord, CrcIsZlibs) {

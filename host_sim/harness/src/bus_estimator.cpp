@@ -37,10 +37,8 @@ long long steps_per_10ms(const scenario::Scenario& s) {
 
 class InProcessEcuEstimator final : public Estimator {
  public:
-  InProcessEcuEstimator(const scenario::Scenario& s, const observer::VehicleParams& p, hal::CanBus* sensor_frame_sink,
-                        const observer::TruckSensorGeometry& geometry = {},
-                        const observer::generated::PitchExtraParams& extra = {})
-      : hub_(2, 256), app_(ecu_config_for(s), p, hub_.node(kEcu), geometry, extra), steps_10ms_(steps_per_10ms(s)) {
+  InProcessEcuEstimator(const scenario::Scenario& s, const observer::VehicleDescription& d, hal::CanBus* sensor_frame_sink)
+      : hub_(2, 256), app_(ecu_config_for(s), d, hub_.node(kEcu)), steps_10ms_(steps_per_10ms(s)) {
     if (sensor_frame_sink != nullptr) recorder_ = std::make_unique<RecordingCanBus>(hub_.node(kHarness), *sensor_frame_sink);
   }
   std::string name() const override { return "ecu-float-memory-bus"; }
@@ -146,12 +144,14 @@ class RemoteEcuEstimator final : public Estimator {
 
 std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleParams& p,
                                                         hal::CanBus* sensor_frame_sink) {
-  return std::make_unique<InProcessEcuEstimator>(s, p, sensor_frame_sink);
+  observer::VehicleDescription d = observer::reference_description();
+  d.vehicle = p;
+  return std::make_unique<InProcessEcuEstimator>(s, d, sensor_frame_sink);
 }
 
 std::unique_ptr<Estimator> make_inprocess_ecu_estimator(const scenario::Scenario& s, const observer::VehicleDescription& d,
                                                         hal::CanBus* sensor_frame_sink) {
-  return std::make_unique<InProcessEcuEstimator>(s, observer::calibrated_vehicle(d), sensor_frame_sink, d.geometry, d.extra);
+  return std::make_unique<InProcessEcuEstimator>(s, d, sensor_frame_sink);
 }
 
 std::unique_ptr<Estimator> make_remote_ecu_estimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s,

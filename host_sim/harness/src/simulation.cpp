@@ -112,10 +112,19 @@ class PitchEstimatorAdapter final : public Estimator {
   PitchEstimatorAdapter(const scenario::Scenario& s, const observer::VehicleParams& p)
       : est_(p, {}, {}, tuning(s)), smo_(s.observer.model == "pitch-smo") {
     if (!est_.design_ok()) throw std::runtime_error("pitch estimator: the Riccati design did not converge");
+    // The ride heights are against the unladen datum; the estimator's q = 0 is the design ride
+    // height (the reference description's design payload on these parameters).
+    observer::VehicleDescription d = observer::reference_description();
+    d.vehicle = p;
+    datum_ = observer::design_compression_from_datum(d);
   }
 
   std::string name() const override { return smo_ ? "pitch-smo" : "pitch-ekf"; }
-  void start(const SensorSample&) override { est_.reset(); }
+  void start(const SensorSample& now) override {
+    Est::Meas y = Est::Meas::Zero();
+    lumped(now, y);
+    est_.reset_to_static(est_.payload_from_static(y));
+  }
 
   Estimate estimate(const SensorSample&) override {
     Estimate e;
@@ -141,9 +150,7 @@ class PitchEstimatorAdapter final : public Estimator {
     ++tick_;
     if (!now.has_truck || tick_ % 10 != 0) return;
     Est::Meas y = Est::Meas::Zero(), w;
-    double rh[observer::kRideHeightCount];
-    for (int i = 0; i < observer::kRideHeightCount; ++i) rh[i] = now.truck.ride_height_m[i];
-    est_.lump_ride_heights(rh, y);
+    lumped(now, y);
     y[observer::pitch_meas::kTractorRollRate] = now.truck.tractor_imu.roll_rate_radps;
     y[observer::pitch_meas::kTractorPitchRate] = now.truck.tractor_imu.pitch_rate_radps;
     y[observer::pitch_meas::kTractorVertical] = now.truck.tractor_imu.accel_z_mps2 - 9.80665;
@@ -156,6 +163,13 @@ class PitchEstimatorAdapter final : public Estimator {
   }
 
  private:
+  void lumped(const SensorSample& now, Est::Meas& y) const {
+    double rh[observer::kRideHeightCount];
+    for (int i = 0; i < observer::kRideHeightCount; ++i) rh[i] = now.truck.ride_height_m[i];
+    est_.lump_ride_heights(rh, y);
+    for (int i = 0; i < kWheelCount; ++i) y[i] += datum_.station_m[i];
+  }
+
   static observer::PitchEstimatorTuning tuning(const scenario::Scenario& s) {
     observer::PitchEstimatorTuning t;
     t.tick_s = 1.0 / s.observer.rate_hz;
@@ -169,6 +183,7 @@ class PitchEstimatorAdapter final : public Estimator {
   }
 
   Est est_;
+  observer::DatumCompression datum_{};
   bool smo_;
   long long tick_ = 0;
 };

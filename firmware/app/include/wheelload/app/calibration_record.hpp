@@ -27,22 +27,24 @@
 namespace wheelload::app {
 
 /// What parse_record() found. The values are those the status frame carries.
-enum CalibrationStatus : std::uint8_t {
+enum class CalibrationStatus : std::uint8_t {
   kOk = 0,          ///< a record of this version, intact and in range: the firmware runs on it
   kMissing = 1,     ///< no record: an empty section, or erased (all 0xFF) or zeroed flash
   kCorrupt = 2,     ///< wrong magic, a length that does not fit, or a CRC mismatch
   kVersion = 3,     ///< an intact record of another version than this firmware reads
   kOutOfRange = 4,  ///< intact, but observer::description_problem() refuses what it describes
+  kNotAvailable = 7,  ///< the status frame's "not available" (no record checked: a host tool, the seed mode)
 };
 
 /// "ok", "missing", ... (for self-tests and tools).
 constexpr const char* calibration_status_name(CalibrationStatus s) {
   switch (s) {
-    case kOk: return "ok";
-    case kMissing: return "missing";
-    case kCorrupt: return "corrupt";
-    case kVersion: return "version";
-    case kOutOfRange: return "out-of-range";
+    case CalibrationStatus::kOk: return "ok";
+    case CalibrationStatus::kMissing: return "missing";
+    case CalibrationStatus::kCorrupt: return "corrupt";
+    case CalibrationStatus::kVersion: return "version";
+    case CalibrationStatus::kOutOfRange: return "out-of-range";
+    case CalibrationStatus::kNotAvailable: return "not-available";
   }
   return "unknown";
 }
@@ -205,7 +207,7 @@ inline std::size_t serialise_record(const observer::VehicleDescription& desc, st
 /// it was. Bit flips and truncation give kCorrupt (a CRC-32 detects every single, double and
 /// odd-count bit error and every burst up to 32 bits).
 inline CalibrationStatus parse_record(const std::uint8_t* bytes, std::size_t len, observer::VehicleDescription& desc) {
-  if (bytes == nullptr || len == 0) return kMissing;
+  if (bytes == nullptr || len == 0) return CalibrationStatus::kMissing;
   // Erased flash reads 0xFF, a zero-filled section 0x00: nothing was ever written there.
   {
     const std::size_t n = len < kCalibrationHeaderSize ? len : kCalibrationHeaderSize;
@@ -214,32 +216,32 @@ inline CalibrationStatus parse_record(const std::uint8_t* bytes, std::size_t len
       erased = erased && bytes[i] == 0xFF;
       zero = zero && bytes[i] == 0x00;
     }
-    if (erased || zero) return kMissing;
+    if (erased || zero) return CalibrationStatus::kMissing;
   }
-  if (len < kCalibrationHeaderSize + kCalibrationCrcSize) return kCorrupt;
+  if (len < kCalibrationHeaderSize + kCalibrationCrcSize) return CalibrationStatus::kCorrupt;
   for (int i = 0; i < 4; ++i)
-    if (bytes[i] != kCalibrationMagic[i]) return kCorrupt;
+    if (bytes[i] != kCalibrationMagic[i]) return CalibrationStatus::kCorrupt;
   const std::size_t length = record_detail::get_u16(bytes + 6);
-  if (length < kCalibrationHeaderSize + kCalibrationCrcSize || length > len) return kCorrupt;
+  if (length < kCalibrationHeaderSize + kCalibrationCrcSize || length > len) return CalibrationStatus::kCorrupt;
   const std::size_t body_end = length - kCalibrationCrcSize;
-  if (crc32_ieee(bytes, body_end) != record_detail::get_u32(bytes + body_end)) return kCorrupt;
-  if (record_detail::get_u16(bytes + 4) != kCalibrationRecordVersion) return kVersion;
-  if (length != kCalibrationRecordSize) return kCorrupt;  // intact, but not what version 1 holds
+  if (crc32_ieee(bytes, body_end) != record_detail::get_u32(bytes + body_end)) return CalibrationStatus::kCorrupt;
+  if (record_detail::get_u16(bytes + 4) != kCalibrationRecordVersion) return CalibrationStatus::kVersion;
+  if (length != kCalibrationRecordSize) return CalibrationStatus::kCorrupt;  // intact, but not what version 1 holds
   observer::VehicleDescription d{};
   record_detail::Reader r{bytes + kCalibrationHeaderSize};
   visit_record_fields(d, r);
-  if (!r.text_ok) return kOutOfRange;
+  if (!r.text_ok) return CalibrationStatus::kOutOfRange;
   for (int j = 0; j < observer::kAxleCount; ++j) {
     // The firmware's statics: groups 0 and 1 carry the tractor, group 2 the semitrailer.
-    if (d.vehicle.axle[j].body != (j == 2 ? 1 : 0)) return kOutOfRange;
+    if (d.vehicle.axle[j].body != (j == 2 ? 1 : 0)) return CalibrationStatus::kOutOfRange;
   }
   for (const char* t : {d.calibration.source, d.calibration.date}) {
     for (const char* c = t; *c != '\0'; ++c)
-      if (static_cast<unsigned char>(*c) < 0x20 || static_cast<unsigned char>(*c) >= 0x7f) return kOutOfRange;
+      if (static_cast<unsigned char>(*c) < 0x20 || static_cast<unsigned char>(*c) >= 0x7f) return CalibrationStatus::kOutOfRange;
   }
-  if (observer::description_problem(d) != nullptr) return kOutOfRange;
+  if (observer::description_problem(d) != nullptr) return CalibrationStatus::kOutOfRange;
   desc = d;
-  return kOk;
+  return CalibrationStatus::kOk;
 }
 
 }  // namespace wheelload::app

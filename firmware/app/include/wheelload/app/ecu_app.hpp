@@ -28,12 +28,16 @@
 ///   ecu_counters.hpp    what is counted
 #include <cstdint>
 
+#ifdef WL_DEBUG_PAYLOAD
+#include <cstdio>
+#endif
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_decoder.hpp"
 #include "wheelload/app/input_health.hpp"
 #include "wheelload/app/loop_schedule.hpp"
 #include "wheelload/app/output_encoder.hpp"
+#include "wheelload/app/payload_monitor.hpp"
 #include "wheelload/app/road_input.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/convergence_monitor.hpp"
@@ -60,6 +64,25 @@ class EcuApp {
   EcuApp(const EcuConfig& config, const observer::VehicleParams& params, hal::CanBus& bus,
          const observer::TruckSensorGeometry& geometry = {}, const observer::generated::PitchExtraParams& extra = {},
          const observer::PitchEstimator<S>* designed = nullptr)
+      : EcuApp(config, describe(params, geometry, extra), bus, CalibrationStatus::kOk, designed) {}
+
+  /// Runs on a vehicle description (a vehicle file on a host, the calibration record on an MCU;
+  /// issue 15): the estimator designed for its design payload with the calibration's spring
+  /// rates, the ride heights taken against the calibrated unladen datum. `calibration`: what the
+  /// port found when it read the record; anything but kOk means `vehicle` is a stand-in and the
+  /// loads are never valid (config_error() and WL_STATUS_B say why).
+  EcuApp(const EcuConfig& config, const observer::VehicleDescription& vehicle, hal::CanBus& bus,
+         CalibrationStatus calibration = CalibrationStatus::kOk, const observer::PitchEstimator<S>* designed = nullptr)
+      : EcuApp(config, vehicle, observer::calibrated_vehicle(vehicle), bus, vehicle.geometry, vehicle.extra, designed) {
+    calibration_ = calibration;
+    if (const char* why = calibration_refusal(calibration)) refuse_loads(why);
+    if (const char* why = observer::description_problem(vehicle)) refuse_loads(why);
+  }
+
+ private:
+  EcuApp(const EcuConfig& config, const observer::VehicleDescription& vehicle, const observer::VehicleParams& params,
+         hal::CanBus& bus, const observer::TruckSensorGeometry& geometry, const observer::generated::PitchExtraParams& extra,
+         const observer::PitchEstimator<S>* designed)
       : config_error_(config_problem(config) != nullptr ? config_problem(config) : observer::geometry_problem(geometry)),
         config_(config_error_ ? fallback_config(config) : config),
         model_(params),
@@ -74,13 +97,19 @@ class EcuApp {
         decoder_(config_),
         road_(params, config_.estimator == EstimatorKind::kSeed8Dof ? nullptr : &geometry),
         encoder_(config_, bus),
-        weights_(compiled_static_weights(params, geometry)) {
+        payload_(vehicle, config_),
+        seed_weights_(compiled_static_weights(params, geometry)) {
+    const observer::DatumCompression datum = observer::design_compression_from_datum(vehicle);
+    for (int i = 0; i < observer::kWheelCount; ++i) datum_compression_m_[i] = S(datum.station_m[i]);
+    for (int k = 0; k < observer::kRideHeightCount; ++k) ride_height_offset_m_[k] = S(vehicle.calibration.offset_m[k]);
     const observer::StaticLoads st = observer::static_loads(params);
     for (int i = 0; i < observer::kWheelCount; ++i) static_N_[i] = S(st.wheel_N[i]);
     if (config_error_ == nullptr && config_.estimator != EstimatorKind::kSeed8Dof && !pitch_.design_ok())
       config_error_ = "the pitch estimator's Riccati design did not converge for these parameters";
   }
 
+
+ public:
   EcuApp(const EcuApp&) = delete;  // the parts keep references to config_
   EcuApp& operator=(const EcuApp&) = delete;
 
@@ -121,10 +150,11 @@ class EcuApp {
       step_pitch(now_us, dt, periods);
     }
     health_.set(InputHealth::kConverged, converged());
-    weights_.valid = health_.loads_valid();  // FOR NOW the compiled static loads (issue 15: the payload estimator)
+    const bool pitch = config_.estimator != EstimatorKind::kSeed8Dof;
+    const PayloadState payload_state = pitch && running_ ? payload_.state() : PayloadState::kNotAvailable;
     encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent(),
-                       weights_, static_cast<std::uint8_t>(CalibrationStatus::kOk),
-                       static_cast<std::uint8_t>(PayloadState::kNotAvailable), decoder_.take_requests()},
+                       pitch ? payload_.weights(health_.loads_valid()) : seed_weights(), static_cast<std::uint8_t>(calibration_),
+                       static_cast<std::uint8_t>(payload_state), decoder_.take_requests()},
                       counters_);
   }
 
@@ -160,6 +190,22 @@ class EcuApp {
   void refuse_loads(const char* why) {
     if (config_error_ == nullptr) config_error_ = why;
   }
+  /// The payload estimate (pitch estimators; app/payload_monitor.hpp).
+  const PayloadMonitor<S>& payload() const { return payload_; }
+  CalibrationStatus calibration_status() const { return calibration_; }
+
+  /// What EcuApp::config_error() says for a calibration record that was not kOk.
+  static constexpr const char* calibration_refusal(CalibrationStatus s) {
+    switch (s) {
+      case CalibrationStatus::kOk: return nullptr;
+      case CalibrationStatus::kMissing: return "calibration record missing: running on the reference vehicle, loads never valid";
+      case CalibrationStatus::kCorrupt: return "calibration record corrupt: running on the reference vehicle, loads never valid";
+      case CalibrationStatus::kVersion: return "calibration record of another version: running on the reference vehicle, loads never valid";
+      case CalibrationStatus::kOutOfRange: return "calibration record out of range: running on the reference vehicle, loads never valid";
+      case CalibrationStatus::kNotAvailable: break;
+    }
+    return "calibration record unreadable";
+  }
 
  private:
   static typename Observer::Gains gains(const EcuConfig& c) {
@@ -169,6 +215,37 @@ class EcuApp {
     band[Model::roll_index(0)] = S(c.roll_band_rad);
     return observer::tune_gains<S, Model::kDof>(band, S(6.283185307179586) * S(c.bandwidth_hz), S(c.damping),
                                                 c.switching);
+  }
+
+  using Forces = typename Pitch::PayloadVector;
+
+  // A description for the parameters-only constructor: the reference description's payload and
+  // calibration with these parameters and this layout.
+  static observer::VehicleDescription describe(const observer::VehicleParams& params,
+                                               const observer::TruckSensorGeometry& geometry,
+                                               const observer::generated::PitchExtraParams& extra) {
+    observer::VehicleDescription d = observer::reference_description();
+    d.vehicle = params;
+    d.geometry = geometry;
+    d.extra = extra;
+    return d;
+  }
+
+  // The twelve ride heights against the calibrated datum, lumped per group (the estimator's
+  // stations) and taken from the design ride height, where the estimator's q = 0 is: the
+  // sensor's calibrated offset out, then the design payload's compression from the datum in.
+  void lumped_ride_heights(typename Pitch::Meas& y) const {
+    S rh[observer::kRideHeightCount];
+    for (int k = 0; k < observer::kRideHeightCount; ++k) rh[k] = decoder_.ride_heights_m()[k] - ride_height_offset_m_[k];
+    pitch_.lump_ride_heights(rh, y);
+    for (int i = 0; i < observer::kWheelCount; ++i) y[i] += datum_compression_m_[i];
+  }
+
+  // The seed's estimator knows no payload: the compiled-in static loads, valid with the loads.
+  StaticWeights seed_weights() const {
+    StaticWeights w = seed_weights_;
+    w.valid = health_.loads_valid();
+    return w;
   }
 
   // The seed's 8-dof observer on WL_SUSPENSION_A/B (EstimatorKind::kSeed8Dof).
@@ -235,7 +312,16 @@ class EcuApp {
       return;
     }
     if (!running_) {
-      pitch_.reset();
+      // Start at the statics: the payload kept from before an input gap, else (the first start)
+      // the static fit of the ride heights there are now.
+      typename Pitch::Meas y0 = Pitch::Meas::Zero();
+      lumped_ride_heights(y0);
+      if (!payload_.has_estimate() || !config_.estimate_payload) {
+        payload_.restart(now_us);
+        pitch_.reset_to_static(config_.estimate_payload ? pitch_.payload_from_static(y0) : Forces::Zero());
+      } else {
+        pitch_.reset_to_static(payload_.forces());
+      }
       integrity_.restart();
       running_ = true;
       ++counters_.observer_restarts;
@@ -245,7 +331,7 @@ class EcuApp {
     }
     loads_ = pitch_.loads();
     add_declared_sigma();
-    health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent());
+    health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent() && payload_.settled());
     typename Pitch::Input u;
     for (int i = 0; i < observer::kWheelCount; ++i) {
       u[i] = in.road_m[i];
@@ -257,14 +343,26 @@ class EcuApp {
     u[13] = decoder_.tractor_longitudinal_mps2() +
             S(9.80665) * pitch_.state()[observer::pitch_coord::kTractorPitch];
     ++counters_.observer_steps;
-    if (!pitch_.predict(u, road_.group_road())) {
+    if (!pitch_.predict(u, road_.group_road(), &road_.real_axle_road())) {
       ++counters_.observer_rejected_steps;
       return;
     }
     typename Pitch::Meas y = Pitch::Meas::Zero(), w = Pitch::Meas::Zero();
     if (decoder_.take_ride_heights()) {
-      pitch_.lump_ride_heights(decoder_.ride_heights_m(), y);
-      if (pitch_.correct(Pitch::kRideHeights, y, w)) integrity_.update(w, Pitch::group_first(Pitch::kRideHeights), Pitch::group_count(Pitch::kRideHeights));
+      lumped_ride_heights(y);
+      if (pitch_.correct(Pitch::kRideHeights, y, w)) {
+        integrity_.update(w, Pitch::group_first(Pitch::kRideHeights), Pitch::group_count(Pitch::kRideHeights));
+        const S speed = health_.speed_fresh() ? decoder_.speed_mps() : S(-1);
+        const Forces instant = config_.estimate_payload ? pitch_.payload_from_static(y) : Forces::Zero();
+#ifdef WL_DEBUG_PAYLOAD
+        static int dbg_n = 0; if (++dbg_n % 50 == 0) std::fprintf(stderr, "DBG %.2f m %.0f x %.2f y %.3f inst %.0f st %d\n", now_us*1e-6, double(payload_.estimate().mass_kg), double(payload_.estimate().cg_x_m), double(payload_.estimate().cg_y_m), double(14000 - instant[0]/9.81), int(payload_.state()));
+#endif
+        if (payload_.update(now_us, pitch_.payload_forces(), pitch_.static_loads_N(), instant, speed)) {
+          // A trailer change: start again from its statics.
+          pitch_.reset_to_static(instant);
+          integrity_.restart();
+        }
+      }
     }
     if (decoder_.take_tractor_imu()) {
       y[observer::pitch_meas::kTractorRollRate] = decoder_.tractor_roll_rate_radps();
@@ -331,7 +429,9 @@ class EcuApp {
            a.body_heave_psd == b.body_heave_psd && a.body_angle_psd == b.body_angle_psd && a.wheel_psd == b.wheel_psd &&
            a.nonlinear_suspension == b.nonlinear_suspension && a.correction == b.correction &&
            a.switching == b.switching && a.boundary_sigmas == b.boundary_sigmas &&
-           a.riccati_iterations == b.riccati_iterations;
+           a.riccati_iterations == b.riccati_iterations &&
+           a.estimate_payload == b.estimate_payload && a.payload_force_psd == b.payload_force_psd &&
+           a.payload_moment_psd == b.payload_moment_psd;
   }
 
  public:
@@ -352,6 +452,9 @@ class EcuApp {
     t.correction = c.estimator == EstimatorKind::kPitchSlidingMode ? observer::PitchCorrection::kSlidingMode
                                                                    : observer::PitchCorrection::kKalman;
     t.switching = c.switching;
+    t.estimate_payload = c.estimate_payload;
+    t.payload_force_psd = c.payload_force_psd;
+    t.payload_moment_psd = c.payload_moment_psd;
     return t;
   }
  private:
@@ -403,7 +506,11 @@ class EcuApp {
   InputDecoder<S> decoder_;
   RoadInput<S> road_;
   OutputEncoder<S> encoder_;
-  StaticWeights weights_;  ///< what VW and CVW carry
+  PayloadMonitor<S> payload_;
+  StaticWeights seed_weights_;  ///< the seed mode's VW/CVW: the compiled-in statics
+  CalibrationStatus calibration_ = CalibrationStatus::kOk;
+  S datum_compression_m_[observer::kWheelCount] = {};  ///< design payload's compression from the datum
+  S ride_height_offset_m_[observer::kRideHeightCount] = {};
   LoopSchedule schedule_;
   EcuCounters counters_;
   InputHealth health_;

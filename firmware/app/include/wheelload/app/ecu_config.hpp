@@ -94,6 +94,17 @@ struct EcuConfig {
   /// declared uncertainty of the static loads (the vehicle description) and of the dynamic part.
   float load_sigma_static_fraction = 0.015f;
   float load_sigma_dynamic_fraction = 0.2f;
+  /// The payload (issue 15, app/payload_monitor.hpp): estimated from the ride heights' static
+  /// part (false: the description's design payload is assumed, as before issue 15), the payload
+  /// states' random-walk densities, and when its estimate counts as settled.
+  bool estimate_payload = true;
+  float payload_force_psd = 1e5f;    ///< N^2/s on the extra weight
+  float payload_moment_psd = 1e6f;   ///< (N m)^2/s on its roll and pitch moments
+  std::uint32_t payload_learn_us = 1000000;  ///< settled: moved less than payload_settle_kg over this
+  float payload_settle_kg = 300.0f;
+  float payload_jump_kg = 2000.0f;   ///< at standstill a static fit this far off is a trailer change
+  float standstill_speed_mps = 0.5f;
+  float weights_window_s = 60.0f;    ///< VW/CVW: mean of the static weights over up to this
 };
 
 /// The configuration with every input accepting its table default source address.
@@ -155,6 +166,15 @@ inline const char* config_problem(const EcuConfig& c) {
   if (!finite(c.ride_height_sigma_m) || c.ride_height_sigma_m <= 0.0f || !finite(c.gyro_sigma_radps) ||
       c.gyro_sigma_radps <= 0.0f || !finite(c.accel_sigma_mps2) || c.accel_sigma_mps2 <= 0.0f)
     return "a sensor sigma not positive";
+  if (!finite(c.payload_force_psd) || c.payload_force_psd <= 0.0f || !finite(c.payload_moment_psd) ||
+      c.payload_moment_psd <= 0.0f)
+    return "a payload psd not positive";
+  if (c.payload_learn_us < c.sensor_period_us || c.payload_learn_us > 60000000u) return "payload_learn_us not in one sensor period..60 s";
+  if (!finite(c.payload_settle_kg) || c.payload_settle_kg <= 0.0f) return "payload_settle_kg not positive";
+  if (!finite(c.payload_jump_kg) || c.payload_jump_kg <= 0.0f) return "payload_jump_kg not positive";
+  if (!finite(c.standstill_speed_mps) || c.standstill_speed_mps < 0.0f || c.standstill_speed_mps > 5.0f)
+    return "standstill_speed_mps not in 0..5";
+  if (!finite(c.weights_window_s) || c.weights_window_s < 1.0f || c.weights_window_s > 600.0f) return "weights_window_s not in 1..600";
   if (!finite(c.body_heave_psd) || c.body_heave_psd <= 0.0f || !finite(c.body_angle_psd) || c.body_angle_psd <= 0.0f ||
       !finite(c.wheel_psd) || c.wheel_psd <= 0.0f)
     return "a process noise density not positive";

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "wheelload/app/calibration_record.hpp"
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_health.hpp"
@@ -57,10 +58,7 @@ inline StaticWeights compiled_static_weights(const observer::VehicleParams& para
   return w;
 }
 
-/// WL_STATUS_B's CalibrationStatus values (7: not available).
-enum class CalibrationStatus : std::uint8_t {
-  kOk = 0, kRecordMissing = 1, kCorrupt = 2, kVersionMismatch = 3, kOutOfRange = 4, kNotAvailable = 7
-};
+/// WL_STATUS_B's CalibrationStatus values: calibration_record.hpp's CalibrationStatus (7: not available).
 /// WL_STATUS_B's PayloadState values.
 enum class PayloadState : std::uint8_t { kSettled = 0, kLearning = 1, kRestarted = 2, kNotAvailable = 3 };
 

@@ -98,6 +98,8 @@ class RoadInput {
           }
           const S u = sum / S(2 * kFootprintHalfBins + 1);
           const S rate = speed_mps * moment / (kFootprintMoment * h);
+          real_road_.road_m[2 * a + side] = u;
+          real_road_.rate_mps[2 * a + side] = rate;
           in.road_m[2 * j + side] += real_weight_[a] * u;
           in.road_rate_mps[2 * j + side] += real_weight_[a] * rate;
           group_road_.moment_m2[j] += real_offset_m_[a] * u;
@@ -120,6 +122,8 @@ class RoadInput {
 
   /// The road under each group's real axles beyond its mean (with a geometry, after inputs()).
   const observer::AxleGroupRoad<S>& group_road() const { return group_road_; }
+  /// The road under each real axle's sides (with a geometry, after inputs()).
+  const observer::RealAxleRoad<S>& real_axle_road() const { return real_road_; }
 
  private:
   // 11 samples of 2 cm: a 20 cm footprint (a truck tyre's contact patch is 15-25 cm long; 12 cm
@@ -131,6 +135,7 @@ class RoadInput {
   S real_weight_[observer::kRealAxleCount] = {};
   S real_offset_m_[observer::kRealAxleCount] = {};
   observer::AxleGroupRoad<S> group_road_;
+  observer::RealAxleRoad<S> real_road_;
   std::uint8_t real_group_[observer::kRealAxleCount] = {};
   bool real_axles_ = false;
   S previous_road_m_[observer::kWheelCount] = {};

@@ -26,6 +26,12 @@
 /// present with Phi^d K (the delayed-state form, exact for a linear model when the latency is at
 /// most the update period).
 ///
+/// Payload (issue 15): three more states carry what the semitrailer's payload adds to the design
+/// payload as constant generalised forces on the semitrailer body (its weight on the heave, its
+/// lateral offset's moment on the roll, its longitudinal offset's moment on the pitch), random
+/// walks the ride heights' static part makes observable (docs/model.md section 15). The loads
+/// then carry the payload's static loads through the state, and static_loads_N() gives them.
+///
 /// Contract: fixed-size storage only; no heap, no exceptions, no clock (time is the tick count
 /// the caller steps); never returns a non-finite estimate (a step that would make one restarts
 /// the state and says so).
@@ -72,6 +78,15 @@ inline constexpr int kTrailerHeave = 3, kTrailerRoll = 4, kTrailerPitch = 5;
 inline constexpr int kWheel0 = 6;
 }  // namespace pitch_coord
 
+/// The payload states, after [q; q'] (PitchEstimator::kPayload0 + k): generalised forces on the
+/// semitrailer's coordinates beyond the design payload's.
+namespace payload_state {
+inline constexpr int kHeaveForce = 0;   ///< N on the semitrailer's heave (+ up: a heavier payload is negative)
+inline constexpr int kRollMoment = 1;   ///< N m on its roll (+ lifts the left side: a load to the left is negative)
+inline constexpr int kPitchMoment = 2;  ///< N m on its pitch (+ nose down: a load ahead of its CG is positive)
+inline constexpr int kCount = 3;
+}  // namespace payload_state
+
 enum class PitchCorrection : std::uint8_t { kKalman, kSlidingMode };
 
 /// Tuning and the sensors' noise. Process noise: white accelerations on the coordinates (what
@@ -93,12 +108,21 @@ struct PitchEstimatorTuning {
   /// Predict with the progressive springs of VehicleParams (at their spacing) on top of
   /// the linear model (the gain stays the linear model's: a constant-gain extended filter).
   bool nonlinear_suspension = true;
+  /// Predict the dampers' bump/rebound asymmetry too (from the estimated extension rate): under
+  /// vibration it packs the suspension down, a mean compression a payload estimate would
+  /// otherwise take for weight.
+  bool asymmetric_dampers = true;
   PitchCorrection correction = PitchCorrection::kKalman;
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
   /// Upper bound on the Riccati recursion's update periods (the reference truck converges in
   /// about 50); a design that has not converged by then is refused.
-  std::uint16_t riccati_iterations = 500;
+  std::uint16_t riccati_iterations = 6000;
+  /// Estimate the payload (issue 15): random walks of these densities on the payload states,
+  /// N^2/s and (N m)^2/s; false keeps the design payload (the states stay 0).
+  bool estimate_payload = true;
+  double payload_force_psd = 1e5;
+  double payload_moment_psd = 1e6;
 };
 
 /// The road under each lumped group's real axles beyond its mean: sum over the group's axles
@@ -109,11 +133,20 @@ struct AxleGroupRoad {
   S moment_rate_m2ps[kAxleCount] = {S(0), S(0), S(0)};
 };
 
+/// The road under each real axle's two sides (real axles front to back, left before right), and
+/// its rate: what makes a group's axles move apart.
+template <typename S>
+struct RealAxleRoad {
+  S road_m[kRideHeightCount] = {};
+  S rate_mps[kRideHeightCount] = {};
+};
+
 template <typename S>
 class PitchEstimator {
  public:
   static constexpr int kDof = generated::kPitchDof;
-  static constexpr int kStates = 2 * kDof;
+  static constexpr int kPayload0 = 2 * kDof;
+  static constexpr int kStates = 2 * kDof + payload_state::kCount;
   static constexpr int kInputs = generated::kPitchInputs;
   static constexpr int kMeas = pitch_meas::kCount;
   static constexpr int kMaxLatencyTicks = 16;
@@ -122,6 +155,7 @@ class PitchEstimator {
   using Input = Eigen::Matrix<S, kInputs, 1>;
   using Meas = Eigen::Matrix<S, kMeas, 1>;
   using StateMatrix = Eigen::Matrix<S, kStates, kStates>;
+  using PayloadVector = Eigen::Matrix<S, payload_state::kCount, 1>;
 
   /// Design happens here (a few hundred thousand multiply-adds per Riccati iteration set; a
   /// fraction of a second on a Cortex-M4F at start-up). design_ok() says whether the Riccati
@@ -137,6 +171,7 @@ class PitchEstimator {
   /// Starts from the static equilibrium (q = q' = 0), forgetting the measurement history.
   void reset() {
     x_.setZero();
+    for (int k = 0; k < kRideHeightCount; ++k) dev_m_[k] = dev_rate_mps_[k] = S(0);
     for (int k = 0; k < kHistory; ++k) history_[k].setZero();
     head_ = 0;
     filled_ = 0;
@@ -144,8 +179,10 @@ class PitchEstimator {
 
   /// One prediction tick with the inputs u (road, road rate, lateral and longitudinal specific
   /// force). Returns false (state untouched) on a non-finite input.
-  bool predict(const Input& u, const AxleGroupRoad<S>& group_road = AxleGroupRoad<S>{}) {
+  bool predict(const Input& u, const AxleGroupRoad<S>& group_road = AxleGroupRoad<S>{},
+               const RealAxleRoad<S>* real_road = nullptr) {
     if (!u.allFinite()) return false;
+    if (real_road != nullptr && tuning_.nonlinear_suspension) step_axle_deviations(u, *real_road);
     State next = phi_ * x_ + gamma_ * u;
     Eigen::Matrix<S, 2 * kAxleCount, 1> g;
     for (int j = 0; j < kAxleCount; ++j) {
@@ -155,6 +192,10 @@ class PitchEstimator {
     if (!g.allFinite()) return false;
     next += gamma_group_ * g;
     if (tuning_.nonlinear_suspension) next += gamma_susp_ * suspension_nonlinearity_N();
+    // The payload beyond the design's also feels the path's accelerations: its share of the
+    // semitrailer body's inertial loads (as if it sat at the body's CG).
+    const S extra_mass_share = -x_[kPayload0 + payload_state::kHeaveForce] / trailer_weight_N_;
+    next += gamma_payload_ * (extra_mass_share * (trailer_inertial_q_.col(0) * u[12] + trailer_inertial_q_.col(1) * u[13]));
     if (!next.allFinite()) {
       reset();
       ++resets_;
@@ -218,8 +259,14 @@ class PitchEstimator {
   LoadEstimate<S> loads() const {
     LoadEstimate<S> out;
     S left = S(0), right = S(0);
+    const WheelVector<S> st = static_loads_N();
     for (int i = 0; i < kWheelCount; ++i) {
-      S f = load_static_N_[i] + load_x_.row(i).dot(x_) + load_u_.row(i).dot(u_);
+      // The load transfer the path's accelerations make directly (through the roll centres, not
+      // the springs) grows with the axle's load: scaled by the estimated over the design statics.
+      const int j = axle_of(i);
+      const S axle_scale = (st[2 * j] + st[2 * j + 1]) / (load_static_N_[2 * j] + load_static_N_[2 * j + 1]);
+      S f = load_static_N_[i] + load_x_.row(i).dot(x_) + load_u_.row(i).template head<12>().dot(u_.template head<12>()) +
+            axle_scale * load_u_.row(i).template tail<2>().dot(u_.template tail<2>());
       if (!(f > S(0))) f = S(0);  // a lifted wheel carries nothing; the linear model would go negative
       out.load_N[i] = f;
       out.load_sigma_N[i] = load_sigma_N_[i];
@@ -251,7 +298,34 @@ class PitchEstimator {
 
   /// The estimated suspension extension of lumped wheel station i (m, + = rebound) and its rate.
   S extension_m(int i) const { return c_.row(i).dot(x_); }
-  S extension_rate_mps(int i) const { return c_.row(i).template head<kDof>().dot(x_.template tail<kDof>()); }
+  S extension_rate_mps(int i) const { return c_.row(i).template head<kDof>().dot(x_.template segment<kDof>(kDof)); }
+
+  /// The payload states (payload_state): generalised forces beyond the design payload's.
+  PayloadVector payload_forces() const { return x_.template tail<payload_state::kCount>(); }
+  /// The static tyre load of each lumped station with the estimated payload (the design's
+  /// statics plus the payload states' static response): what an axle weighs.
+  WheelVector<S> static_loads_N() const { return load_static_N_ + static_load_w_ * payload_forces(); }
+  /// Each lumped station's static extension (m, from the design ride height) with payload forces w.
+  WheelVector<S> static_extension_m(const PayloadVector& w) const { return static_ext_w_ * w; }
+  /// The payload forces that explain lumped ride heights y[0..6) (m, from the design ride height)
+  /// best as static deflections (least squares over the six): a first guess at a (re)start.
+  PayloadVector payload_from_static(const Meas& y) const {
+    WheelVector<S> e;
+    for (int i = 0; i < kWheelCount; ++i) e[i] = y[i];
+    const PayloadVector b = static_ext_w_.transpose() * e;
+    Eigen::Matrix<S, 3, 3> n = static_ext_w_.transpose() * static_ext_w_;
+    return solve3(n, b);
+  }
+  /// Restarts at the static equilibrium under payload forces w (the payload states w, q at its
+  /// static response, q' = 0), forgetting the measurement history.
+  void reset_to_static(const PayloadVector& w) {
+    reset();
+    if (!w.allFinite()) return;
+    x_.template head<kDof>() = static_q_w_ * w;
+    x_.template tail<payload_state::kCount>() = w;
+  }
+  /// The semitrailer's design weight (N) whose change kHeaveForce carries.
+  S trailer_weight_N() const { return trailer_weight_N_; }
   const State& state() const { return x_; }
   bool design_ok() const { return design_ok_; }
   int riccati_iterations_used() const { return riccati_used_; }
@@ -277,18 +351,27 @@ class PitchEstimator {
       c_spring[2 * j] = mean + half;
       c_spring[2 * j + 1] = mean - half;
     }
-    for (int i = 0; i < kWheelCount; ++i) {
-      const S c = c_spring[i];
-      S spring = ks_[i] * c;
-      if (cp_[i] > S(0)) {
-        const S c_lim = S(-0.5) * cp_[i];
-        if (c >= c_lim) {
-          spring = ks_[i] * (c + c * c / (S(2) * cp_[i]));
-        } else {
-          spring = ks_[i] * (c_lim + c_lim * c_lim / (S(2) * cp_[i])) + S(0.5) * ks_[i] * (c - c_lim);
+    // Each real axle's spring: the station's compression plus the axle's own deviation from the
+    // group's mean motion (step_axle_deviations); the group's force is the sum over its axles.
+    for (int i = 0; i < kWheelCount; ++i) spring_df[i] = S(0);
+    for (int a = 0; a < kRealAxleCount; ++a) {
+      const int j = group_of_real_axle(geo_, a);
+      const S n = S(geo_.axles_in_group[j]);
+      for (int side = 0; side < 2; ++side) {
+        const int i = 2 * j + side;
+        const S k = ks_[i] / n;
+        const S c = c_spring[i] + dev_m_[2 * a + side];
+        S spring = k * c;
+        if (cp_[i] > S(0)) {
+          const S c_lim = S(-0.5) * cp_[i];
+          if (c >= c_lim) {
+            spring = k * (c + c * c / (S(2) * cp_[i]));
+          } else {
+            spring = k * (c_lim + c_lim * c_lim / (S(2) * cp_[i])) + S(0.5) * k * (c - c_lim);
+          }
         }
+        spring_df[i] += spring - k * c;
       }
-      spring_df[i] = spring - ks_[i] * c;
     }
     WheelVector<S> df;
     for (int j = 0; j < kAxleCount; ++j) {
@@ -297,9 +380,48 @@ class PitchEstimator {
       df[2 * j] = mean + half;
       df[2 * j + 1] = mean - half;
     }
-    // The dampers' bump/rebound asymmetry is left to the linear model's mean damper: predicted
-    // from the estimated compression rate it pulled the front loads' mean 1.8 % low (issue 14).
+    // The dampers (at the stations) beyond the linear model's mean of bump and rebound: their
+    // asymmetry packs the suspension down under vibration (issue 15: without it the payload
+    // states took that mean compression for weight).
+    // Per real axle again: a tandem's axles hop apart, and each damper packs down on its own rate.
+    if (tuning_.asymmetric_dampers) {
+      for (int a = 0; a < kRealAxleCount; ++a) {
+        const int j = group_of_real_axle(geo_, a);
+        const S n = S(geo_.axles_in_group[j]);
+        for (int side = 0; side < 2; ++side) {
+          const int i = 2 * j + side;
+          const S v = -(c_.row(i).template head<kDof>().dot(x_.template segment<kDof>(kDof))) + dev_rate_mps_[2 * a + side];
+          const S c = v > S(0) ? damper_bump_[i] : damper_rebound_[i];
+          df[i] += (c - S(0.5) * (damper_bump_[i] + damper_rebound_[i])) * v / n;
+        }
+      }
+    }
     return df;
+  }
+
+  // Each real axle's vertical motion apart from its group's station (what the lumped model
+  // cannot carry): one unsprung mass per axle side on its share of the tyre, spring and mean
+  // damper, driven by the road under that axle beyond the group's mean road, the body held
+  // (its motion is the group's). Semi-implicit Euler: |omega dt| is about 0.08 at 1 kHz.
+  void step_axle_deviations(const Input& u, const RealAxleRoad<S>& road) {
+    const S dt = S(tuning_.tick_s);
+    for (int a = 0; a < kRealAxleCount; ++a) {
+      const int j = group_of_real_axle(geo_, a);
+      if (geo_.axles_in_group[j] < 2) continue;
+      for (int side = 0; side < 2; ++side) {
+        const int i = 2 * j + side, k = 2 * a + side;
+        const S dr = road.road_m[k] - u[i], drate = road.rate_mps[k] - u[kWheelCount + i];
+        if (!std::isfinite(dr) || !std::isfinite(drate)) continue;
+        // Per unit of the group's unsprung mass (every axle of the group carries 1/n of all).
+        const S acc = (tyre_k_[i] * (dr - dev_m_[k]) + tyre_c_[i] * (drate - dev_rate_mps_[k]) - ks_[i] * dev_m_[k] -
+                       damper_mean_[i] * dev_rate_mps_[k]) /
+                      unsprung_kg_[i];
+        dev_rate_mps_[k] += acc * dt;
+        dev_m_[k] += dev_rate_mps_[k] * dt;
+        // Bounded: a deviation of a few centimetres is a wheel off the road, not a state.
+        if (!(std::abs(dev_m_[k]) < S(0.2)) || !(std::abs(dev_rate_mps_[k]) < S(5))) dev_m_[k] = dev_rate_mps_[k] = S(0);
+      }
+    }
   }
 
   S switched(S e, S phi) const {
@@ -339,8 +461,20 @@ class PitchEstimator {
     a.template block<kDof, kDof>(0, kDof).setIdentity();
     a.template block<kDof, kDof>(kDof, 0) = minv.lazyProduct(kq);
     a.template block<kDof, kDof>(kDof, kDof) = minv.lazyProduct(kd);
+    // The payload states: constant generalised forces on the semitrailer's three coordinates.
+    const int trailer_coord[3] = {pitch_coord::kTrailerHeave, pitch_coord::kTrailerRoll, pitch_coord::kTrailerPitch};
+    Eigen::Matrix<S, kStates, payload_state::kCount> bw = Eigen::Matrix<S, kStates, payload_state::kCount>::Zero();
+    for (int k = 0; k < payload_state::kCount; ++k) {
+      bw(kDof + trailer_coord[k], k) = minv(trailer_coord[k], trailer_coord[k]);
+      a(kDof + trailer_coord[k], kPayload0 + k) = minv(trailer_coord[k], trailer_coord[k]);
+    }
+    trailer_weight_N_ = S(vp.semitrailer.mass_kg * vp.gravity_mps2);
     Eigen::Matrix<S, kStates, kInputs> b = Eigen::Matrix<S, kStates, kInputs>::Zero();
     b.template block<kDof, kInputs>(kDof, 0) = minv.lazyProduct(bq);
+    for (int k = 0; k < payload_state::kCount; ++k) {
+      trailer_inertial_q_(k, 0) = bq(trailer_coord[k], 12);
+      trailer_inertial_q_(k, 1) = bq(trailer_coord[k], 13);
+    }
     // A group of n axles spread along its body resists the body's pitch about the group's
     // centre, which the lumped station (one point) cannot: each real axle's spring and tyre in
     // series, the axle quasi-static well below its wheel hop, k_eq = k k_t / (k + k_t) per side,
@@ -405,6 +539,12 @@ class PitchEstimator {
       const AxleParams& ap = vp.axle[axle_of(i)];
       ks_[i] = S(ap.spring_rate_N_per_m);
       cp_[i] = S(ap.spring_progression_m);
+      damper_bump_[i] = S(ap.damper_compression_Ns_per_m);
+      damper_rebound_[i] = S(ap.damper_rebound_Ns_per_m);
+      damper_mean_[i] = S(0.5 * (ap.damper_compression_Ns_per_m + ap.damper_rebound_Ns_per_m));
+      tyre_k_[i] = S(ap.tyre_rate_N_per_m);
+      tyre_c_[i] = S(ap.tyre_damping_Ns_per_m);
+      unsprung_kg_[i] = S(ap.unsprung_mass_kg);
       bs.col(i).template segment<kDof>(kDof) = minv * c_.row(i).template segment<kDof>(0).transpose();
     }
 
@@ -428,6 +568,8 @@ class PitchEstimator {
     gamma_group_ *= dt;
     gamma_susp_.noalias() = t.lazyProduct(bs);
     gamma_susp_ *= dt;
+    gamma_payload_.noalias() = t.lazyProduct(bw);
+    gamma_payload_ *= dt;
     phi_.noalias() = a.lazyProduct(t);
     phi_ *= dt;
     phi_ += StateMatrix::Identity();
@@ -435,12 +577,14 @@ class PitchEstimator {
     // Loads: F = F_static + J_x x + J_u u (linear model).
     const generated::PitchLoads<S> f0 = generated::pitch_tyre_loads(p, zero, zero, u0);
     load_static_N_ = f0;
-    load_x_ = generated::pitch_tyre_load_jacobian(p, zero, zero, u0);
+    load_x_.setZero();
+    load_x_.template leftCols<2 * kDof>() = generated::pitch_tyre_load_jacobian(p, zero, zero, u0);
     for (int k = 0; k < kInputs; ++k) {
       generated::PitchInput<S> u = generated::PitchInput<S>::Zero();
       u[k] = S(1);
       load_u_.col(k) = generated::pitch_tyre_loads(p, zero, zero, u) - f0;
     }
+    static_response(a);
 
   }
 
@@ -475,7 +619,12 @@ class PitchEstimator {
       else if (i == pitch_coord::kTractorHeave || i == pitch_coord::kTrailerHeave) psd[i] = S(tuning_.body_heave_psd);
       else psd[i] = S(tuning_.body_angle_psd);
     }
+    const S w_psd[payload_state::kCount] = {
+        S(tuning_.estimate_payload ? tuning_.payload_force_psd : 0.0),
+        S(tuning_.estimate_payload ? tuning_.payload_moment_psd : 0.0),
+        S(tuning_.estimate_payload ? tuning_.payload_moment_psd : 0.0)};
     const auto add_qd = [&](StateMatrix& p) {
+      for (int k = 0; k < payload_state::kCount; ++k) p(kPayload0 + k, kPayload0 + k) += w_psd[k] * dt;
       for (int i = 0; i < kDof; ++i) {
         p(kDof + i, kDof + i) += psd[i] * dt;
         p(i, i) += psd[i] * dt * dt * dt / S(3);
@@ -585,6 +734,70 @@ class PitchEstimator {
     design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
   }
 
+  // The static response to the payload states: 0 = A_qq q + A_qw w (the acceleration rows at
+  // q' = 0), by Gaussian elimination with partial pivoting on the 12 x 12 stiffness block.
+  WHEELLOAD_NOINLINE void static_response(const StateMatrix& a) {
+    Eigen::Matrix<S, kDof, kDof> k = a.template block<kDof, kDof>(kDof, 0);
+    Eigen::Matrix<S, kDof, payload_state::kCount> r = -a.template block<kDof, payload_state::kCount>(kDof, kPayload0);
+    for (int col = 0; col < kDof; ++col) {
+      int piv = col;
+      for (int i = col + 1; i < kDof; ++i)
+        if (std::abs(k(i, col)) > std::abs(k(piv, col))) piv = i;
+      if (!(std::abs(k(piv, col)) > S(0))) {
+        static_q_w_.setZero();
+        static_ext_w_.setZero();
+        static_load_w_.setZero();
+        return;
+      }
+      if (piv != col) {
+        k.row(piv).swap(k.row(col));
+        r.row(piv).swap(r.row(col));
+      }
+      for (int i = col + 1; i < kDof; ++i) {
+        const S f = k(i, col) / k(col, col);
+        k.row(i) -= f * k.row(col);
+        r.row(i) -= f * r.row(col);
+      }
+    }
+    for (int i = kDof - 1; i >= 0; --i) {
+      for (int j = i + 1; j < kDof; ++j) r.row(i) -= k(i, j) * r.row(j);
+      r.row(i) /= k(i, i);
+    }
+    static_q_w_ = r;
+    for (int i = 0; i < kWheelCount; ++i) {
+      for (int w = 0; w < payload_state::kCount; ++w) {
+        static_ext_w_(i, w) = c_.row(i).template head<kDof>().dot(r.col(w));
+        static_load_w_(i, w) = load_x_.row(i).template head<kDof>().dot(r.col(w));
+      }
+    }
+  }
+
+  static PayloadVector solve3(Eigen::Matrix<S, 3, 3> n, PayloadVector b) {
+    // The 3 x 3 normal equations, scaled by their diagonal (forces and moments differ in size).
+    PayloadVector scale;
+    for (int i = 0; i < 3; ++i) scale[i] = n(i, i) > S(0) ? S(1) / std::sqrt(n(i, i)) : S(1);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) n(i, j) *= scale[i] * scale[j];
+      b[i] *= scale[i];
+    }
+    // Cofactors (Eigen's inverse lives in its LU module, which the firmware does not take in).
+    Eigen::Matrix<S, 3, 3> c;
+    c(0, 0) = n(1, 1) * n(2, 2) - n(1, 2) * n(2, 1);
+    c(0, 1) = n(0, 2) * n(2, 1) - n(0, 1) * n(2, 2);
+    c(0, 2) = n(0, 1) * n(1, 2) - n(0, 2) * n(1, 1);
+    c(1, 0) = n(1, 2) * n(2, 0) - n(1, 0) * n(2, 2);
+    c(1, 1) = n(0, 0) * n(2, 2) - n(0, 2) * n(2, 0);
+    c(1, 2) = n(0, 2) * n(1, 0) - n(0, 0) * n(1, 2);
+    c(2, 0) = n(1, 0) * n(2, 1) - n(1, 1) * n(2, 0);
+    c(2, 1) = n(0, 1) * n(2, 0) - n(0, 0) * n(2, 1);
+    c(2, 2) = n(0, 0) * n(1, 1) - n(0, 1) * n(1, 0);
+    const S det = n(0, 0) * c(0, 0) + n(0, 1) * c(1, 0) + n(0, 2) * c(2, 0);
+    if (!(std::abs(det) > S(1e-9))) return PayloadVector::Zero();
+    PayloadVector x = (c * b) / det;
+    for (int i = 0; i < 3; ++i) x[i] *= scale[i];
+    return x;
+  }
+
   // Cholesky factor of a symmetric positive definite matrix (lower); false when it is not.
   static bool cholesky(const Eigen::Matrix<S, kMeas, kMeas>& a, Eigen::Matrix<S, kMeas, kMeas>& l) {
     l.setZero();
@@ -623,7 +836,15 @@ class PitchEstimator {
   Eigen::Matrix<S, kStates, kInputs> gamma_;
   Eigen::Matrix<S, kStates, 2 * kAxleCount> gamma_group_;
   Eigen::Matrix<S, kStates, kWheelCount> gamma_susp_;
+  Eigen::Matrix<S, kStates, payload_state::kCount> gamma_payload_;
+  Eigen::Matrix<S, payload_state::kCount, 2> trailer_inertial_q_ = Eigen::Matrix<S, payload_state::kCount, 2>::Zero();
+  Eigen::Matrix<S, kDof, payload_state::kCount> static_q_w_;
+  Eigen::Matrix<S, kWheelCount, payload_state::kCount> static_ext_w_, static_load_w_;
+  S trailer_weight_N_ = S(1);
   S ks_[kWheelCount] = {}, cp_[kWheelCount] = {};
+  S damper_bump_[kWheelCount] = {}, damper_rebound_[kWheelCount] = {}, damper_mean_[kWheelCount] = {};
+  S tyre_k_[kWheelCount] = {}, tyre_c_[kWheelCount] = {}, unsprung_kg_[kWheelCount] = {S(1), S(1), S(1), S(1), S(1), S(1)};
+  S dev_m_[kRideHeightCount] = {}, dev_rate_mps_[kRideHeightCount] = {};
   Eigen::Matrix<S, kMeas, kStates> c_;
   Eigen::Matrix<S, kMeas, kInputs> d_;
   Eigen::Matrix<S, kStates, kMeas> gain_;
