@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "wheelload/app/calibration_record.hpp"
+#include "wheelload/app/ecu_app.hpp"
 #include "wheelload/observer/pitch_estimator.hpp"
 #include "wheelload/observer/vehicle_description.hpp"
 #include "wheelload/plant/truck_description.hpp"
@@ -133,7 +134,8 @@ TEST(VehicleFile, TankerIsAnotherCombinationTheEstimatorIsDesignedFor) {
   EXPECT_LT(d.vehicle.fifth_wheel.x_m - d.vehicle.axle[2].x_m, 6.0);  // kingpin to axle centre
   EXPECT_GT(d.vehicle.semitrailer.cg_height_m, r.vehicle.semitrailer.cg_height_m);
   EXPECT_GT(d.geometry.axle_offset_m[3], r.geometry.axle_offset_m[3]);
-  const wo::PitchEstimator<double> est(d.vehicle, d.extra, d.geometry, wo::PitchEstimatorTuning{});
+  const wo::PitchEstimator<double> est(d.vehicle, d.extra, d.geometry,
+                                       wheelload::app::EcuApp<double>::pitch_tuning(wheelload::app::default_ecu_config()));
   EXPECT_TRUE(est.design_ok());
 }
 

@@ -28,9 +28,6 @@
 ///   ecu_counters.hpp    what is counted
 #include <cstdint>
 
-#ifdef WL_DEBUG_PAYLOAD
-#include <cstdio>
-#endif
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_decoder.hpp"
@@ -348,15 +345,16 @@ class EcuApp {
       return;
     }
     typename Pitch::Meas y = Pitch::Meas::Zero(), w = Pitch::Meas::Zero();
+    {
+      const bool moving = !health_.speed_fresh() || decoder_.speed_mps() >= S(config_.standstill_speed_mps);
+      pitch_.hold_payload(payload_.weighed_at_standstill() && moving);
+    }
     if (decoder_.take_ride_heights()) {
       lumped_ride_heights(y);
       if (pitch_.correct(Pitch::kRideHeights, y, w)) {
         integrity_.update(w, Pitch::group_first(Pitch::kRideHeights), Pitch::group_count(Pitch::kRideHeights));
         const S speed = health_.speed_fresh() ? decoder_.speed_mps() : S(-1);
         const Forces instant = config_.estimate_payload ? pitch_.payload_from_static(y) : Forces::Zero();
-#ifdef WL_DEBUG_PAYLOAD
-        static int dbg_n = 0; if (++dbg_n % 50 == 0) std::fprintf(stderr, "DBG %.2f m %.0f x %.2f y %.3f inst %.0f st %d\n", now_us*1e-6, double(payload_.estimate().mass_kg), double(payload_.estimate().cg_x_m), double(payload_.estimate().cg_y_m), double(14000 - instant[0]/9.81), int(payload_.state()));
-#endif
         if (payload_.update(now_us, pitch_.payload_forces(), pitch_.static_loads_N(), instant, speed)) {
           // A trailer change: start again from its statics.
           pitch_.reset_to_static(instant);

@@ -62,8 +62,14 @@ class PayloadMonitor {
     checkpoint_us_ = now_us;
     has_checkpoint_ = false;
     weights_n_ = 0;
+    standing_since_learn_ = true;
+    weighed_at_standstill_ = false;
     ++restarts_;
   }
+
+  /// The estimate was settled with the truck at standstill (no road vibration to bias it): the
+  /// application holds it while the truck drives.
+  bool weighed_at_standstill() const { return weighed_at_standstill_ && state_ == PayloadState::kSettled; }
 
   /// After each correction with ride heights: the payload states `w`, the estimated static
   /// station loads, and the payload states a static fit of this sample alone gives
@@ -93,6 +99,8 @@ class PayloadMonitor {
         return true;
       }
     }
+    // Weighed at standstill: settled there with the truck standing since the learning began.
+    if (!standing) standing_since_learn_ = false;
     if (state_ == PayloadState::kLearning) {
       // Settled once the mass has moved less than settle_kg over one learning interval.
       if (!has_checkpoint_) {
@@ -102,6 +110,7 @@ class PayloadMonitor {
       } else if (now_us - checkpoint_us_ >= learn_us_) {
         if (std::abs(estimate_.mass_kg - checkpoint_kg_) < settle_kg_ && now_us - learn_start_us_ >= learn_us_) {
           state_ = PayloadState::kSettled;
+          weighed_at_standstill_ = standing_since_learn_;
         }
         checkpoint_kg_ = estimate_.mass_kg;
         checkpoint_us_ = now_us;
@@ -186,6 +195,7 @@ class PayloadMonitor {
   std::uint64_t learn_start_us_ = 0, checkpoint_us_ = 0;
   S checkpoint_kg_ = S(0);
   bool has_checkpoint_ = false;
+  bool standing_since_learn_ = true, weighed_at_standstill_ = false;
   Stations mean_N_ = Stations::Zero();
   S mean_mass_kg_ = S(0);
   std::uint32_t weights_n_ = 0;

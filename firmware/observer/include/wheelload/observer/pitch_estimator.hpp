@@ -116,13 +116,14 @@ struct PitchEstimatorTuning {
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
   /// Upper bound on the Riccati recursion's update periods (the reference truck converges in
-  /// about 50); a design that has not converged by then is refused.
-  std::uint16_t riccati_iterations = 6000;
+  /// about 500 with the payload states, whose slow random walks take the longest); a design that
+  /// has not converged by then is refused.
+  std::uint16_t riccati_iterations = 3000;
   /// Estimate the payload (issue 15): random walks of these densities on the payload states,
   /// N^2/s and (N m)^2/s; false keeps the design payload (the states stay 0).
   bool estimate_payload = true;
-  double payload_force_psd = 1e5;
-  double payload_moment_psd = 1e6;
+  double payload_force_psd = 1e6;
+  double payload_moment_psd = 1e7;
 };
 
 /// The road under each lumped group's real axles beyond its mean: sum over the group's axles
@@ -239,6 +240,7 @@ class PitchEstimator {
       const S injected = tuning_.correction == PitchCorrection::kSlidingMode ? switched(nu[i], boundary_[i]) : nu[i];
       dx += gain_.col(i) * injected;
     }
+    if (payload_held_) dx.template tail<payload_state::kCount>().setZero();
     x_ += dx;
     // The stored predictions later corrections compare with do not include this correction:
     // shift them by its effect now (first order; exact when the latency is one update period).
@@ -324,6 +326,11 @@ class PitchEstimator {
     x_.template head<kDof>() = static_q_w_ * w;
     x_.template tail<payload_state::kCount>() = w;
   }
+  /// Holds the payload states (corrections leave them) while `held`: a payload weighed at
+  /// standstill stays while the truck drives, where the suspension's packing down under the
+  /// road's vibration would pull it (docs/calibration.md "Payload").
+  void hold_payload(bool held) { payload_held_ = held; }
+  bool payload_held() const { return payload_held_; }
   /// The semitrailer's design weight (N) whose change kHeaveForce carries.
   S trailer_weight_N() const { return trailer_weight_N_; }
   const State& state() const { return x_; }
@@ -859,6 +866,7 @@ class PitchEstimator {
   Meas history_[kHistory];
   int head_ = 0, filled_ = 0;
   bool design_ok_ = false;
+  bool payload_held_ = false;
   int riccati_used_ = 0;
   std::uint32_t resets_ = 0;
 };
