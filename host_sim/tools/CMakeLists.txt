@@ -80,3 +80,11 @@ add_custom_target(reference-calibration
   DEPENDS wheelload-vehicle
   COMMENT "Regenerating ports/mcu/reference_calibration.inc from vehicles/reference.json"
   VERBATIM)
+
+# wheelload-calibrate: sensor offsets and spring-rate scales fitted to standstill logs on a
+# weighbridge, written into a vehicle file (docs/calibration.md).
+add_executable(wheelload-calibrate wheelload_calibrate.cpp)
+target_link_libraries(wheelload-calibrate PRIVATE wheelload_calibration wheelload_vehicle wheelload_host_cli
+  CLI11::CLI11 fmt::fmt)
+wheelload_warnings(wheelload-calibrate)
+set_target_properties(wheelload-calibrate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -34,3 +34,12 @@ if(TARGET wheelload-sim AND TARGET wheelload-replay)
                    $<TARGET_FILE:wheelload-replay> ${ecu_exe} ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_vehicle_option PROPERTIES LABELS cli TIMEOUT 120)
 endif()
+# wheelload-calibrate against the plant's standstill logs (docs/calibration.md).
+if(TARGET wheelload-sim AND TARGET wheelload-calibrate)
+  foreach(case fit errors)
+    add_test(NAME cli_calibrate_${case}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_cli.sh $<TARGET_FILE:wheelload-sim>
+                     $<TARGET_FILE:wheelload-calibrate> ${PROJECT_SOURCE_DIR} ${case})
+    set_tests_properties(cli_calibrate_${case} PROPERTIES LABELS cli TIMEOUT 300)
+  endforeach()
+endif()
