@@ -54,6 +54,7 @@ weighbridge() {  # weighbridge FILE LOG:WEIGHTS...
 expect() {  # expect RC TEXT ARGS...
   rc_want=$1 text=$2; shift 2
   err=$("$@" 2>&1 >/dev/null); rc=$?
+  [ -z "${CAL_VERBOSE:-}" ] || echo "exit $rc: $err" >&2
   [ $rc -eq "$rc_want" ] || fail "$*: exit $rc, want $rc_want: $err"
   [ -z "$text" ] || echo "$err" | grep -qF -- "$text" || fail "$*: message '$err' lacks '$text'"
 }
