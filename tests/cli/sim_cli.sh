@@ -103,8 +103,9 @@ assert len(rows) == 201, len(rows)
 first = [r for r in rows if r["est_load1_N"] != ""]
 assert first, "no estimate at all"
 t0 = float(first[0]["t_s"])
-# (8.94 m to the last real axle + 2 m preview) / 22.2 m/s = 0.49 s, then 20 sensor periods
-assert 0.6 < t0 < 0.8, t0
+# (8.94 m to the last real axle + 2 m preview) / 22.2 m/s = 0.49 s, then the payload's learning
+# interval (0.3 s; the integrity monitor's 20 sensor periods fill within it) and its first check
+assert 0.75 < t0 < 0.9, t0
 assert all(r["est_load1_N"] == "" for r in rows if float(r["t_s"]) < t0)
 assert all(r["est_load6_N"] != "" for r in rows if float(r["t_s"]) >= t0)
 s = json.load(open(d + "/summary.json"))

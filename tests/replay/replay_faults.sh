@@ -131,7 +131,7 @@ loads_of clean
 # and the loads are valid most of the time (an input may time out where several frames in a row
 # are lost: CCVS comes every 100 ms and times out after 300 ms)
 run_replay loss10
-csv_check loss10 'sum(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75) >= 0.7 * len([r for r in rows if r["t"] >= 0.5])' \
+csv_check loss10 'sum(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.9) >= 0.7 * len([r for r in rows if r["t"] >= 0.5])' \
   "loads valid less than 70 % of the time"
 [ "$(stat loss10 samples)" -lt "$(stat clean samples)" ] || fail "loss10: no sample lost"
 
@@ -144,6 +144,7 @@ csv_check burst 'any(r["deflection_fresh"] == "0" for r in rows if 1.0 <= r["t"]
 csv_check burst 'any(r["loads_valid"] == "1" for r in rows if 1.7 <= r["t"] < 2.0)' "loads not back"
 [ "$(stat burst ecu observer_restarts)" -eq 2 ] || fail "burst: $(stat burst ecu observer_restarts) observer starts"
 
+# (the loads are valid from about 0.82 s: the road under every axle, the payload learning interval)
 # duplicated lines: nothing rejected, the loads stay valid and finite (in the sensor-synchronous
 # replay a duplicated WL_SUSPENSION_B pairs the next samples' frames one frame later: see
 # docs/robustness.md)
@@ -152,12 +153,12 @@ run_replay duplicated
 # every repeated road line (500 in the 0.5 s) is told by its sample counter and ignored
 [ "$(stat duplicated ecu stale_frames)" -eq 500 ] || fail "duplicated: $(stat duplicated ecu stale_frames) stale road frames, expected 500"
 [ "$(stat clean ecu stale_frames)" -eq 0 ] || fail "clean: $(stat clean ecu stale_frames) stale road frames"
-csv_check duplicated 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75)' "loads flagged"
+csv_check duplicated 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.9)' "loads flagged"
 
 # reordered lines: the stamps that go back are counted, nothing is rejected, the loads stay valid
 run_replay reordered
 [ "$(stat reordered out_of_order)" -gt 10 ] || fail "reordered: $(stat reordered out_of_order) out-of-order stamps"
-csv_check reordered 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75)' "loads flagged"
+csv_check reordered 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.9)' "loads flagged"
 
 # a stuck ride-height sensor (1.0 to 1.5 s): valid data, accepted, but frozen while the truck
 # moves: found once after the stuck timeout (100 ms), the loads flagged and DeflectionPlausible
@@ -166,7 +167,7 @@ csv_check reordered 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75
 run_replay stuck
 [ "$(stat stuck ecu rejected_total)" -eq 0 ] || fail "stuck: frames rejected"
 [ "$(stat stuck ecu stuck_detections)" -eq 1 ] || fail "stuck: $(stat stuck ecu stuck_detections) detections, expected 1"
-csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if 0.75 <= r["t"] < 1.1)' "loads flagged before the stuck timeout"
+csv_check stuck 'all(r["loads_valid"] == "1" for r in rows if 0.9 <= r["t"] < 1.1)' "loads flagged before the stuck timeout"
 csv_check stuck 'all(r["loads_valid"] == "0" and r["deflection_plausible"] == "0" for r in rows if 1.12 <= r["t"] < 1.5)' \
   "loads not flagged while the sensor is frozen"
 csv_check stuck 'all(r["deflection_plausible"] == "1" for r in rows if r["t"] >= 1.52)' "still implausible after the sensor moves again"
@@ -193,7 +194,7 @@ cmp -s "$work/clean.loads" "$work/flood.loads" || fail "flood: the load frames d
 # a jittering logger clock: no sample lost, outputs finite, the loads valid
 run_replay jitter
 [ "$(stat jitter samples)" -eq "$(stat clean samples)" ] || fail "jitter: $(stat jitter samples) samples"
-csv_check jitter 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.75)' "loads flagged"
+csv_check jitter 'all(r["loads_valid"] == "1" for r in rows if r["t"] >= 0.9)' "loads flagged"
 
 for n in clean loss10 burst duplicated reordered stuck notavailable flood jitter; do
   printf '%-13s samples %5s  rejected %4s  ignored %5s  out-of-order %3s  gaps %s  restarts %s  ltr RMS error %s\n' "$n" \

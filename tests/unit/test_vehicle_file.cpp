@@ -15,6 +15,7 @@
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/observer/pitch_estimator.hpp"
 #include "wheelload/observer/vehicle_description.hpp"
+#include "wheelload/plant/loaded_truck.hpp"
 #include "wheelload/plant/truck_description.hpp"
 #include "wheelload/vehicle/vehicle_file.hpp"
 

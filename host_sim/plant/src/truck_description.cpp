@@ -26,26 +26,6 @@ TruckDetails reference_truck_details() {
   return d;
 }
 
-TruckDetails details_from(const observer::VehicleDescription& desc) {
-  TruckDetails d = reference_truck_details();
-  const observer::TruckSensorGeometry& g = desc.geometry;
-  int real = 0;
-  for (int j = 0; j < observer::kAxleCount; ++j) {
-    d.axles_in_group[j] = g.axles_in_group[j];
-    d.axle_offsets_m[j] = {0.0, 0.0, 0.0};
-    for (int k = 0; k < g.axles_in_group[j] && k < 3 && real < observer::kRealAxleCount; ++k, ++real)
-      d.axle_offsets_m[j][k] = g.axle_offset_m[real];
-    d.spring_half_spacing_m[j] = g.spring_half_spacing_m[j];
-  }
-  d.tractor_pitch_inertia_kgm2 = desc.extra.tractor_pitch_inertia_kgm2;
-  d.semitrailer_pitch_inertia_kgm2 = desc.extra.semitrailer_pitch_inertia_kgm2;
-  d.fifth_wheel_height_m = desc.extra.fifth_wheel_height_m;
-  d.sensors.tractor_imu = BodyPoint{g.tractor_imu_x_m, 0.0, g.tractor_imu_height_m};
-  d.sensors.semitrailer_imu = BodyPoint{g.semitrailer_imu_x_m, 0.0, g.semitrailer_imu_height_m};
-  // The seed's heave feed is read at the tractor's CG (SensorLayout::legacy_heave_x_m).
-  d.sensors.legacy_heave_x_m = desc.vehicle.tractor.cg_x_m;
-  return d;
-}
 
 namespace {
 [[noreturn]] void bad(const std::string& field, const std::string& why) {

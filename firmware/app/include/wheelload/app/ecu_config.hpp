@@ -100,7 +100,7 @@ struct EcuConfig {
   bool estimate_payload = true;
   float payload_force_psd = 1e6f;    ///< N^2/s on the extra weight
   float payload_moment_psd = 1e7f;   ///< (N m)^2/s on its roll and pitch moments
-  std::uint32_t payload_learn_us = 500000;   ///< settled: moved less than payload_settle_kg over this
+  std::uint32_t payload_learn_us = 300000;   ///< settled: moved less than payload_settle_kg over this
   float payload_settle_kg = 500.0f;
   float payload_jump_kg = 2000.0f;   ///< at standstill a static fit this far off is a trailer change
   float standstill_speed_mps = 0.5f;

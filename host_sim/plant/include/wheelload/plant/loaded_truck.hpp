@@ -39,6 +39,13 @@ TruckDescription describe_loaded_truck(const observer::VehicleDescription& v, co
 
 /// The real-axle details of a description (axle offsets, spring spacings, pitch inertias,
 /// fifth-wheel height, IMU positions; the rest as reference_truck_details()).
+/// The details of the truck a vehicle description describes (vehicles/*.json): its real axles'
+/// offsets, spring spacings, pitch inertias, fifth-wheel height and IMU positions; what the
+/// description does not carry (the anti-roll share, the preview sensor, the legacy heave point
+/// at the tractor's CG) as reference_truck_details() has it. details_from(reference_description())
+/// is reference_truck_details() (a test keeps them equal).
+TruckDetails details_from(const observer::VehicleDescription& desc);
+
 TruckDetails truck_details(const observer::VehicleDescription& v);
 
 }  // namespace wheelload::plant

@@ -11,7 +11,6 @@
 #include <array>
 #include <string>
 
-#include "wheelload/observer/vehicle_description.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
 
 namespace wheelload::plant {
@@ -93,12 +92,6 @@ struct TruckDetails {
 /// 322,240 kg m^2) and fifth-wheel height (1.32 m); docs/plant.md.
 TruckDetails reference_truck_details();
 
-/// The details of the truck a vehicle description describes (vehicles/*.json): its real axles'
-/// offsets, spring spacings, pitch inertias, fifth-wheel height and IMU positions; what the
-/// description does not carry (the anti-roll share, the preview sensor, the legacy heave point
-/// at the tractor's CG) as reference_truck_details() has it. details_from(reference_description())
-/// is reference_truck_details() (a test keeps them equal).
-TruckDetails details_from(const observer::VehicleDescription& desc);
 
 /// The whole description the truck plant runs on.
 struct TruckDescription {
