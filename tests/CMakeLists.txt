@@ -33,6 +33,7 @@ set(WHEELLOAD_TEST_LIBS_faults wheelload::app wheelload_hal_memory wheelload_har
 set(WHEELLOAD_TEST_LIBS_scorer wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_ecu_parts wheelload::app)
 set(WHEELLOAD_TEST_LIBS_pitch_estimator wheelload::app wheelload_hal_memory wheelload_harness)
+set(WHEELLOAD_TEST_LIBS_payload wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_vehicle_file wheelload_vehicle wheelload::app wheelload_plant)
 
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
@@ -54,7 +55,7 @@ foreach(src ${WHEELLOAD_UNIT_TESTS})
   target_link_libraries(${name} PRIVATE ${libs} GTest::gtest_main)
   wheelload_warnings(${name})
   # test_faults runs the plant for every fault (about 0.6 s a test): slow; the rest are fast.
-  if(name STREQUAL "test_faults" OR name STREQUAL "test_pitch_estimator")
+  if(name STREQUAL "test_faults" OR name STREQUAL "test_pitch_estimator" OR name STREQUAL "test_payload")
     wheelload_gtest_labels(labels slow)
   else()
     wheelload_gtest_labels(labels fast)

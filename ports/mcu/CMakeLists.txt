@@ -3,7 +3,7 @@
 # only, it never exits. Its behaviour is tested by tests/target's ecu_selftest images.
 set(WHEELLOAD_FOOTPRINT_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/footprint.sh)
 # 16 KiB of stack: the pitch estimator's start-up design takes some 12 KiB of it once.
-wheelload_add_mcu_image(NAME ecu_firmware SOURCES ecu_firmware.cpp calibration_section.cpp LIBRARIES wheelload::app NO_TEST STACK_SIZE 16384)
+wheelload_add_mcu_image(NAME ecu_firmware SOURCES ecu_firmware.cpp calibration_section.cpp LIBRARIES wheelload::app NO_TEST STACK_SIZE 24576)
 add_custom_command(TARGET ecu_firmware POST_BUILD
   COMMAND ${WHEELLOAD_FOOTPRINT_SCRIPT} $<TARGET_FILE:ecu_firmware>
   VERBATIM)

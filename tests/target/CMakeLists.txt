@@ -49,13 +49,13 @@ endforeach()
 set(WHEELLOAD_FOOTPRINT_SCRIPT ${PROJECT_SOURCE_DIR}/scripts/footprint.sh)
 
 function(wheelload_selftest_image name scalar source)
-  # 16 KiB of stack (32 in double): the pitch estimator's start-up design (its Riccati
-  # recursion) takes some 12 KiB of it once, at construction (docs/targets.md); the ticks use
-  # under 2 KiB.
+  # 24 KiB of stack (48 in double): the pitch estimator's start-up design (its Riccati
+  # recursion over 27 states with the payload's) takes some 16 KiB of it once, at construction
+  # (docs/targets.md); the ticks use under 2 KiB.
   if(scalar STREQUAL "double")
-    set(stack 32768)
+    set(stack 49152)
   else()
-    set(stack 16384)
+    set(stack 24576)
   endif()
   wheelload_add_mcu_image(NAME ${name} SOURCES ${source} LIBRARIES wheelload::app ${ARGN} TIMEOUT 120 STACK_SIZE ${stack})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

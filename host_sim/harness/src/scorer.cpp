@@ -20,6 +20,7 @@ Estimate estimate_from_report(const EcuReport& r, bool fresh) {
   }
   for (int j = 0; j < 3; ++j) e.loads.axle_ltr[j] = finite(r.axle_ltr[static_cast<std::size_t>(j)]);
   e.loads.vehicle_ltr = finite(r.vehicle_ltr);
+  e.axle_weight_kg = r.axle_weight_kg;
   return e;
 }
 

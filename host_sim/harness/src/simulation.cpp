@@ -548,6 +548,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     if (k % output_every == 0 && est.fresh) {
       Row r;
       r.est_valid = est.valid;
+      r.axle_weight_kg = est.axle_weight_kg;
       r.t_s = t;
       r.speed_mps = sample.speed_mps;
       r.lateral_accel_mps2 = in.lateral_accel_mps2;

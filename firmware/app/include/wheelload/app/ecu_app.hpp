@@ -95,7 +95,8 @@ class EcuApp {
         road_(params, config_.estimator == EstimatorKind::kSeed8Dof ? nullptr : &geometry),
         encoder_(config_, bus),
         payload_(vehicle, config_),
-        seed_weights_(compiled_static_weights(params, geometry)) {
+        seed_weights_(compiled_static_weights(params, geometry)),
+        geometry_(geometry) {
     const observer::DatumCompression datum = observer::design_compression_from_datum(vehicle);
     for (int i = 0; i < observer::kWheelCount; ++i) datum_compression_m_[i] = S(datum.station_m[i]);
     for (int k = 0; k < observer::kRideHeightCount; ++k) ride_height_offset_m_[k] = S(vehicle.calibration.offset_m[k]);
@@ -350,6 +351,7 @@ class EcuApp {
       pitch_.hold_payload(payload_.weighed_at_standstill() && moving);
     }
     if (decoder_.take_ride_heights()) {
+      check_ride_height_line();
       lumped_ride_heights(y);
       if (pitch_.correct(Pitch::kRideHeights, y, w)) {
         integrity_.update(w, Pitch::group_first(Pitch::kRideHeights), Pitch::group_count(Pitch::kRideHeights));
@@ -413,7 +415,33 @@ class EcuApp {
     const bool moving = health_.speed_fresh() && decoder_.speed_mps() >= S(config_.stuck_min_speed_mps);
     const bool ok = decoder_.ride_height_stuck().plausible(now_us, moving, config_.stuck_timeout_us);
     if (!ok && health_.deflection_plausible()) ++counters_.stuck_detections;
-    return ok;
+    return ok && ride_heights_in_line_;
+  }
+
+  // The axles of a three-axle group under one rigid frame, on equal springs, deflect along a
+  // line (the frame's heave and pitch): the middle axle's reading off the line through the
+  // outer two, averaged over a second (the road's part averages out), is a sensor off its
+  // calibration, which the payload states would otherwise take for a load (issue 15).
+  void check_ride_height_line() {
+    const S a = S(config_.sensor_period_us) * S(1e-6);  // per second of averaging
+    bool in_line = true;
+    for (int j = 0, first = 0; j < observer::kAxleCount; first += geometry_.axles_in_group[j], ++j) {
+      if (geometry_.axles_in_group[j] != 3) continue;
+      const S o0 = S(geometry_.axle_offset_m[first]), o1 = S(geometry_.axle_offset_m[first + 1]),
+              o2 = S(geometry_.axle_offset_m[first + 2]);
+      if (!(std::abs(o2 - o0) > S(0.1))) continue;
+      for (int side = 0; side < 2; ++side) {
+        const S h0 = decoder_.ride_heights_m()[2 * first + side] - ride_height_offset_m_[2 * first + side];
+        const S h1 = decoder_.ride_heights_m()[2 * (first + 1) + side] - ride_height_offset_m_[2 * (first + 1) + side];
+        const S h2 = decoder_.ride_heights_m()[2 * (first + 2) + side] - ride_height_offset_m_[2 * (first + 2) + side];
+        const S off_line = h1 - (h0 * (o2 - o1) + h2 * (o1 - o0)) / (o2 - o0);
+        S& m = line_residual_m_[side];
+        m = line_samples_ == 0 ? off_line : m + a * (off_line - m);
+        if (S(line_samples_) * a >= S(1) && std::abs(m) > S(config_.ride_height_line_limit_m)) in_line = false;
+      }
+    }
+    if (line_samples_ < 100000u) ++line_samples_;
+    ride_heights_in_line_ = in_line;
   }
 
   const Vector& x1_out() const { return config_.estimator == EstimatorKind::kSeed8Dof ? observer_.x1() : x1_; }
@@ -509,6 +537,10 @@ class EcuApp {
   CalibrationStatus calibration_ = CalibrationStatus::kOk;
   S datum_compression_m_[observer::kWheelCount] = {};  ///< design payload's compression from the datum
   S ride_height_offset_m_[observer::kRideHeightCount] = {};
+  observer::TruckSensorGeometry geometry_;
+  S line_residual_m_[2] = {S(0), S(0)};
+  std::uint32_t line_samples_ = 0;
+  bool ride_heights_in_line_ = true;
   LoopSchedule schedule_;
   EcuCounters counters_;
   InputHealth health_;

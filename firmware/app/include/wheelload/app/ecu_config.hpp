@@ -105,6 +105,9 @@ struct EcuConfig {
   float payload_jump_kg = 2000.0f;   ///< at standstill a static fit this far off is a trailer change
   float standstill_speed_mps = 0.5f;
   float weights_window_s = 60.0f;    ///< VW/CVW: mean of the static weights over up to this
+  /// A three-axle group's middle ride height off the line through its outer two by more than
+  /// this (1 s mean) is a sensor off its calibration: DeflectionPlausible = 0, loads flagged.
+  float ride_height_line_limit_m = 0.004f;
 };
 
 /// The configuration with every input accepting its table default source address.
@@ -174,6 +177,7 @@ inline const char* config_problem(const EcuConfig& c) {
   if (!finite(c.payload_jump_kg) || c.payload_jump_kg <= 0.0f) return "payload_jump_kg not positive";
   if (!finite(c.standstill_speed_mps) || c.standstill_speed_mps < 0.0f || c.standstill_speed_mps > 5.0f)
     return "standstill_speed_mps not in 0..5";
+  if (!finite(c.ride_height_line_limit_m) || c.ride_height_line_limit_m <= 0.0f) return "ride_height_line_limit_m not positive";
   if (!finite(c.weights_window_s) || c.weights_window_s < 1.0f || c.weights_window_s > 600.0f) return "weights_window_s not in 1..600";
   if (!finite(c.body_heave_psd) || c.body_heave_psd <= 0.0f || !finite(c.body_angle_psd) || c.body_angle_psd <= 0.0f ||
       !finite(c.wheel_psd) || c.wheel_psd <= 0.0f)

@@ -3,6 +3,7 @@
 /// and the decoding of what the wheelload ECU sends back. Uses the same protocol table and
 /// codec as the firmware (firmware/protocol).
 #include <array>
+#include <limits>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -59,7 +60,7 @@ struct EcuReport {
   std::array<double, 8> qd{};
   bool loads_valid = false;      ///< the last load frames carried values (not "not available")
   bool state_valid = false;
-  std::array<double, 6> axle_weight_kg{};  ///< VW: each real axle's static weight, front to back
+  std::array<double, 6> axle_weight_kg{{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};  ///< VW: each real axle's static weight, front to back
   /// WL_LOAD_SIGMA: each wheel's one-sigma load band (N; NaN where the frame said "not
   /// available") and ModelConsistent (-1: not available, or no such frame yet).
   std::array<double, 6> load_sigma_N{};

@@ -4,6 +4,7 @@
 /// (Row) and the scores of a run (Summary, the keys of summary.json). No plant, no scenario, no
 /// firmware application here: the scoring library (wheelload_scoring) needs only these.
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -59,6 +60,8 @@ struct Estimate {
   Vec8 q = Vec8::Zero();
   Vec8 qd = Vec8::Zero();
   observer::LoadEstimate<double> loads;
+  /// The static weight of each real axle the ECU last sent in VW (kg; NaN: not available, or none).
+  std::array<double, 6> axle_weight_kg{{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};
 };
 
 /// The thing under test. Each tick the harness asks for the estimate valid at the sample's
@@ -88,6 +91,7 @@ struct Row {
   std::array<double, 3> axle_ltr_true, axle_ltr_est;
   double ltr_true, ltr_est;
   double semitrailer_heave_m, semitrailer_roll_rad;
+  std::array<double, 6> axle_weight_kg;  ///< Estimate::axle_weight_kg (not written to the CSV)
 };
 
 /// Scores of one run (the keys of summary.json).
