@@ -9,10 +9,12 @@
 // pair the ECU sends. --check compares a committed header with what would be written now
 // (ctest selftest_vectors_current); exit status 1 and the first differing line if it is stale.
 //
-// The slice starts mid-scenario (default 9.0 s, inside the double lane change, so the lateral
-// acceleration path is exercised) and the ECU starts cold there: the first ~0.44 s fill its
-// preview road (the semitrailer axle is 7.63 m behind the front axle, the sensor 2 m ahead),
-// then it estimates.
+// The slice starts mid-scenario (default 7.2 s, just before the double lane change at 8 s, so
+// the lateral acceleration path is exercised) and the ECU starts cold there: the first ~0.5 s
+// fill its preview road (the rearmost axle is 8.94 m behind the front axle, the sensor 2 m
+// ahead), the payload is learnt (0.3 s), then it estimates. (A cold start inside the lane
+// change, as before issue 15, keeps the payload learning through the manoeuvre: no valid loads
+// in a 1.3 s slice.)
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -285,10 +287,11 @@ void check_allow_lists(const app::EcuConfig& c) {
 int main(int argc, char** argv) {
   CLI::App cli{"Writes tests/target/selftest_vectors.hpp: the self-test's recorded sensor frames and the host's "
                "double-precision load frames for them"};
-  double start_s = 9.0;
-  // 1.3 s: the pitch estimator needs 0.49 s of road under every real axle and its 0.2 s integrity
-  // window before its first valid loads; the rest is compared.
-  double duration_s = 1.3;
+  double start_s = 7.2;
+  // 2.5 s: the pitch estimator needs 0.49 s of road under every real axle and the payload's
+  // learning interval before its first valid loads; the rest, the lane change's first half, is
+  // compared.
+  double duration_s = 2.5;
   std::string out_path, check_path;
   cli.add_option("--start", start_s, "slice start in the default scenario (s)")->capture_default_str();
   cli.add_option("--duration", duration_s, "slice length (s)")->check(CLI::Range(0.05, 5.0))->capture_default_str();

@@ -128,7 +128,7 @@ inline constexpr SignalDef kSsiSignals[] = {
 // frames of four, the deflection encoding (10 um per bit). J1939's own ASC3 (PGN 65113)
 // carries four relative levels every 100 ms, too few and too slow for wheel loads.
 #define WL_RIDE(name, start) \
-  SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, "m", "extension at the spring from static design ride height, + = rebound" }
+  SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, "m", "extension at the spring against its calibrated unladen datum (0 with the semitrailer empty at rest), + = rebound" }
 inline constexpr SignalDef kRideHeightASignals[] = {
     WL_RIDE("SteerLeftRideHeight", 0), WL_RIDE("SteerRightRideHeight", 16),
     WL_RIDE("Drive1LeftRideHeight", 32), WL_RIDE("Drive1RightRideHeight", 48),
