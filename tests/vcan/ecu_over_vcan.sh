@@ -45,8 +45,9 @@ for name, r in (("over CAN  :", a), ("in process:", b)):
           "availability %.4f" % r["estimate_availability"])
 assert a["estimator"] == "ecu-over-can", a["estimator"]
 # valid from the first estimate on, but for the start (the road under every real axle, then the
-# integrity window: 0.73 s of the 15 s, 0.23 s of it after the scoring starts), as in process
-assert a["estimate_availability"] > 0.98, a["estimate_availability"]
+# payload's learning interval: 0.82 s of the 15 s, 0.32 s of it after the scoring starts), as in
+# process
+assert a["estimate_availability"] > 0.97, a["estimate_availability"]
 assert a["estimate_availability"] >= b["estimate_availability"] - 1e-9, (a["estimate_availability"], b["estimate_availability"])
 print("scored samples: over CAN %d, in process %d" % (a["scored_samples"], b["scored_samples"]))
 # The same firmware on the same samples in lockstep: the same figures (0.2 % of the
