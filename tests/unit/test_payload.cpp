@@ -89,43 +89,43 @@ ws::Scenario drive(char road_class, double kmh, double duration_s) {
 
 }  // namespace
 
-TEST(Payload, StaticAxleWeightsAtEveryPayloadOnClassBAndC) {
-  // GIVEN the semitrailer empty, half, as designed (14 t) and at the design load 0.3 m to the left,
-  // driven from a standing start at 80 km/h on class B and C roads (60 s)
-  struct Case {
-    const char* name;
-    double fraction, offset_m;
-  };
-  const Case cases[] = {{"empty", 0.0, 0.0}, {"half", 0.5, 0.0}, {"full", 1.0, 0.0}, {"full 0.3 m left", 1.0, 0.3}};
-  for (char road : {'B', 'C'}) {
-    for (const Case& c : cases) {
-      ws::Scenario s = drive(road, 80.0, 60.0);
-      s.payload.fraction = c.fraction;
-      if (c.offset_m != 0.0) s.payload.cg_y_m = c.offset_m;
-      const PayloadRun r = run(s, wo::reference_description());
-      std::cout << "[ payload " << road << " " << c.name << " ] first valid " << r.first_valid_s << " s, valid "
-                << r.valid_share << ", group weight error % at 10 s " << r.weight_err_10s_pct[0] << " "
-                << r.weight_err_10s_pct[1] << " " << r.weight_err_10s_pct[2] << ", at 60 s " << r.weight_err_pct[0]
-                << " " << r.weight_err_pct[1] << " " << r.weight_err_pct[2] << ", load error %";
-      for (double e : r.summary.wheel_load_rms_error_pct) std::cout << " " << e;
-      std::cout << "\n";
-      // THEN the loads are valid and the weights are sent, within +-5 % of the true static
-      // weights at 10 s and at the end (the issue's +-2 % goal is reported, not promised:
-      // docs/calibration.md)
-      // (the empty semitrailer on class C is the known miss: its body modes, 1.5-3.5 Hz, are far
-      // from the design payload's the estimator is designed for, and the integrity monitor flags
-      // most of the drive; docs/calibration.md)
-      if (!(road == 'C' && c.fraction == 0.0)) {
-        EXPECT_GT(r.valid_share, 0.9) << road << " " << c.name;
-      }
-      ASSERT_TRUE(r.have_weights) << road << " " << c.name;
-      for (int j = 0; j < 3; ++j) {
-        EXPECT_LT(std::abs(r.weight_err_pct[j]), 5.0) << road << " " << c.name << " group " << j;
-        EXPECT_LT(std::abs(r.weight_err_10s_pct[j]), 5.0) << road << " " << c.name << " group " << j;
-      }
-    }
+// GIVEN the semitrailer empty, half, as designed (14 t) or at the design load 0.3 m to the left,
+// driven from a standing start at 80 km/h on a class B or C road for 60 s (one test each, so
+// that the slow targets, qemu-aarch64 and the sanitizers, run them side by side)
+static void check_payload(char road, const char* name, double fraction, double offset_m) {
+  ws::Scenario s = drive(road, 80.0, 60.0);
+  s.payload.fraction = fraction;
+  if (offset_m != 0.0) s.payload.cg_y_m = offset_m;
+  const PayloadRun r = run(s, wo::reference_description());
+  std::cout << "[ payload " << road << " " << name << " ] first valid " << r.first_valid_s << " s, valid "
+            << r.valid_share << ", group weight error % at 10 s " << r.weight_err_10s_pct[0] << " "
+            << r.weight_err_10s_pct[1] << " " << r.weight_err_10s_pct[2] << ", at 60 s " << r.weight_err_pct[0] << " "
+            << r.weight_err_pct[1] << " " << r.weight_err_pct[2] << ", load error %";
+  for (double e : r.summary.wheel_load_rms_error_pct) std::cout << " " << e;
+  std::cout << "\n";
+  // THEN the loads are valid and the weights are sent, within +-5 % of the true static weights
+  // at 10 s and at the end (the issue's +-2 % goal is reported, not promised: docs/calibration.md)
+  // (the empty semitrailer on class C is the known miss: its body modes, 1.5-3.5 Hz, are far
+  // from the design payload's the estimator is designed for, and the integrity monitor flags
+  // most of the drive)
+  if (!(road == 'C' && fraction == 0.0)) {
+    EXPECT_GT(r.valid_share, 0.9);
+  }
+  ASSERT_TRUE(r.have_weights);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_LT(std::abs(r.weight_err_pct[j]), 5.0) << "group " << j;
+    EXPECT_LT(std::abs(r.weight_err_10s_pct[j]), 5.0) << "group " << j;
   }
 }
+
+TEST(Payload, StaticAxleWeightsClassBEmpty) { check_payload('B', "empty", 0.0, 0.0); }
+TEST(Payload, StaticAxleWeightsClassBHalf) { check_payload('B', "half", 0.5, 0.0); }
+TEST(Payload, StaticAxleWeightsClassBFull) { check_payload('B', "full", 1.0, 0.0); }
+TEST(Payload, StaticAxleWeightsClassBFullOffCentre) { check_payload('B', "full 0.3 m left", 1.0, 0.3); }
+TEST(Payload, StaticAxleWeightsClassCEmpty) { check_payload('C', "empty", 0.0, 0.0); }
+TEST(Payload, StaticAxleWeightsClassCHalf) { check_payload('C', "half", 0.5, 0.0); }
+TEST(Payload, StaticAxleWeightsClassCFull) { check_payload('C', "full", 1.0, 0.0); }
+TEST(Payload, StaticAxleWeightsClassCFullOffCentre) { check_payload('C', "full 0.3 m left", 1.0, 0.3); }
 
 TEST(Payload, ACorruptCalibrationRecordNeverGivesValidLoads) {
   // GIVEN an application whose port found the calibration record corrupt
