@@ -1,21 +1,35 @@
 #pragma once
-/// The hardware abstraction layer's CAN interface: non-blocking send and receive of classic
-/// CAN frames with a receive timestamp. Backends (one folder each under hal/): SocketCAN on
+/// The hardware abstraction layer's CAN interface: non-blocking send and receive of classic CAN
+/// and CAN FD frames with a receive timestamp. Backends (one folder each under hal/): SocketCAN on
 /// Linux, an in-memory bus for tests and the demo, candump-log files for bench replay, and the
 /// MCU port's controller boundary. Plain C++17, no heap, no OS headers.
 #include <cstdint>
 
 namespace wheelload::hal {
 
-/// A classic CAN frame (CAN FD frames never reach the firmware; backends skip and count them).
+/// The largest payload of a frame: CAN FD's 64 bytes (a classic frame uses up to 8).
+inline constexpr std::uint8_t kCanFdMaxLength = 64;
+
+/// The payload lengths a CAN FD frame can have (its DLC codes 0..15): 0..8, 12, 16, 20, 24, 32,
+/// 48, 64 bytes.
+constexpr bool is_fd_length(std::uint8_t len) {
+  return len <= 8 || len == 12 || len == 16 || len == 20 || len == 24 || len == 32 || len == 48 || len == 64;
+}
+
+/// A classic CAN or a CAN FD frame. `dlc` is the payload length in BYTES (a classic frame 0..8;
+/// an FD frame one of is_fd_length()), not the 4-bit DLC code: the code is the controller's
+/// business (Linux's canfd_frame calls this field len).
 struct CanFrame {
   std::uint32_t id = 0;        ///< 29-bit identifier if extended, else 11-bit
   bool extended = true;
-  bool remote = false;         ///< remote transmission request (no data)
+  bool remote = false;         ///< remote transmission request (no data; classic frames only)
   bool error = false;          ///< an error frame reported by the controller
-  std::uint8_t dlc = 0;        ///< 0..8
-  std::uint8_t data[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::uint8_t dlc = 0;        ///< payload length in bytes: 0..8 classic, is_fd_length() FD
+  std::uint8_t data[kCanFdMaxLength] = {};
   std::uint64_t timestamp_us = 0;  ///< receive time on the bus clock (0 on send: the backend stamps it)
+  // Last, so that positional initialisers written for the classic frame keep their meaning.
+  bool fd = false;             ///< a CAN FD frame (FDF): up to 64 bytes
+  bool brs = false;            ///< FD only: bit-rate switch (the data phase at the data bit rate)
 };
 
 enum class CanStatus : std::uint8_t {
