@@ -36,10 +36,21 @@ set(WHEELLOAD_TEST_LIBS_pitch_estimator wheelload::app wheelload_hal_memory whee
 set(WHEELLOAD_TEST_LIBS_payload wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_vehicle_file wheelload_vehicle wheelload::app wheelload_plant)
 
+# The sanitizer build (scripts/run-fuzz-and-sanitizers.sh) leaves out the unit tests of the host's
+# physics models (plants, road, generated model, scorer, the payload accuracy runs): they take no
+# external input beyond validated scenarios, their code still runs instrumented under the
+# command-line tests (wheelload-sim drives the plants), and building and running them with ASan
+# was most of that stage's half hour. The firmware, the HAL, the parsers and the harness's frame
+# code keep every test under the sanitizers.
+set(WHEELLOAD_SANITIZE_SKIPS plant truck_plant truck_payload model pitch_model road scorer payload)
+
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${WHEELLOAD_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^test_" "" short ${name})
+  if(WHEELLOAD_SANITIZE AND short IN_LIST WHEELLOAD_SANITIZE_SKIPS)
+    continue()
+  endif()
   set(libs ${WHEELLOAD_TEST_LIBS_${short}})
   set(ok TRUE)
   foreach(lib ${libs})
@@ -69,7 +80,7 @@ endif()
 
 # The truck plant's physics tests must catch a broken sign and a broken parameter: the same
 # tests built against each mutant of the plant (host_sim/plant/CMakeLists.txt) must fail.
-if(TARGET wheelload_truck_plant_mutant1)
+if(TARGET wheelload_truck_plant_mutant1 AND NOT WHEELLOAD_SANITIZE)
   foreach(m 1 2)
     add_executable(test_truck_plant_mutant${m} ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_truck_plant.cpp)
     target_link_libraries(test_truck_plant_mutant${m} PRIVATE wheelload_truck_plant_mutant${m} GTest::gtest_main)
@@ -85,11 +96,14 @@ endif()
 # and compares it byte for byte with the committed one (docs/model.md section 13). A missing
 # SymPy fails the test with the package to install, never skips it.
 set(WHEELLOAD_DEBIAN_PYTHON /usr/bin/python3 CACHE FILEPATH "Debian's python3, which has python3-canmatrix")
-add_test(NAME pitch_model_generated_current
-  COMMAND sh -c "\"$0\" -c 'import sympy' 2>/dev/null || { echo 'pitch_model_generated_current: SymPy is missing: install the Debian package python3-sympy (scripts/lib/deps.sh)'; exit 1; }; exec \"$0\" \"$1\" --check"
-          ${WHEELLOAD_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/derive/derive_pitch_model.py)
-# About 45 s of SymPy: slow.
-set_tests_properties(pitch_model_generated_current PROPERTIES LABELS "unit;slow" TIMEOUT 300)
+# (Python only: nothing for the sanitizers to watch.)
+if(NOT WHEELLOAD_SANITIZE)
+  add_test(NAME pitch_model_generated_current
+    COMMAND sh -c "\"$0\" -c 'import sympy' 2>/dev/null || { echo 'pitch_model_generated_current: SymPy is missing: install the Debian package python3-sympy (scripts/lib/deps.sh)'; exit 1; }; exec \"$0\" \"$1\" --check"
+            ${WHEELLOAD_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/derive/derive_pitch_model.py)
+  # About 45 s of SymPy: slow.
+  set_tests_properties(pitch_model_generated_current PROPERTIES LABELS "unit;slow" TIMEOUT 300)
+endif()
 
 # tests/target is built by the MCU cross builds only (top-level CMakeLists.txt).
 foreach(extra layering cli vcan protocol accuracy replay fuzz contract)
