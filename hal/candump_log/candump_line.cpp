@@ -12,6 +12,7 @@ namespace {
 constexpr std::uint32_t kErrFlag = 0x20000000u;  // CAN_ERR_FLAG of <linux/can.h>
 constexpr std::uint32_t kEffMask = 0x1FFFFFFFu;
 constexpr std::uint32_t kSffMask = 0x7FFu;
+constexpr std::uint8_t kFdBrs = 0x01;  // CANFD_BRS of <linux/can.h>
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f' || c == '\r'; }
 
@@ -226,11 +227,16 @@ CandumpLineKind parse_candump_line(std::string_view line, CandumpRecord& out,
     rec.fd_flags = static_cast<std::uint8_t>(hex_value(body[1]));
     const std::string_view data_text = body.substr(2);
     std::string data_why;
-    const int n = parse_data(data_text, rec.fd_data.data(), rec.fd_data.size(), data_why, "CAN FD frame");
+    const int n = parse_data(data_text, f.data, kCanFdMaxLength, data_why, "CAN FD frame");
     if (n < 0) return fail(CandumpError::kBadData, "bad data " + quoted(data_text) + ": " + data_why);
-    rec.fd_length = static_cast<std::uint8_t>(n);
-    f.dlc = static_cast<std::uint8_t>(n < 8 ? n : 8);
-    std::memcpy(f.data, rec.fd_data.data(), f.dlc);
+    if (!is_fd_length(static_cast<std::uint8_t>(n))) {
+      return fail(CandumpError::kBadData,
+                  "bad data " + quoted(data_text) + ": " + std::to_string(n) +
+                      " bytes is not a CAN FD length (0-8, 12, 16, 20, 24, 32, 48 or 64)");
+    }
+    f.fd = true;
+    f.brs = (rec.fd_flags & kFdBrs) != 0;
+    f.dlc = static_cast<std::uint8_t>(n);
   } else {
     std::string_view data_text = body;
     const std::size_t underscore = body.find('_');
@@ -256,7 +262,12 @@ CandumpLineKind parse_candump_line(std::string_view line, CandumpRecord& out,
 
 std::size_t format_candump_line(const CanFrame& frame, std::string_view interface,
                                 std::uint64_t timestamp_us, char* buf, std::size_t size) noexcept {
-  if (frame.dlc > 8 || interface.empty()) return 0;
+  if (interface.empty()) return 0;
+  if (frame.fd) {
+    if (!is_fd_length(frame.dlc) || frame.remote || frame.error) return 0;
+  } else if (frame.dlc > 8 || frame.brs) {
+    return 0;
+  }
   for (char c : interface) {
     if (is_blank(c) || c == '\n') return 0;
   }
@@ -280,7 +291,7 @@ std::size_t format_candump_line(const CanFrame& frame, std::string_view interfac
                                       static_cast<unsigned long long>(timestamp_us / 1000000u),
                                       static_cast<unsigned long long>(timestamp_us % 1000000u));
   const bool remote = frame.remote && !frame.error;
-  const std::size_t body_len = remote ? (frame.dlc > 0 ? 2u : 1u) : 2u * frame.dlc;
+  const std::size_t body_len = remote ? (frame.dlc > 0 ? 2u : 1u) : 2u * frame.dlc + (frame.fd ? 2u : 0u);
   const std::size_t total = static_cast<std::size_t>(stamp_len) + interface.size() + 1 +
                             static_cast<std::size_t>(id_digits) + 1 + body_len + 1;
   if (stamp_len <= 0 || total > size) return 0;
@@ -293,6 +304,10 @@ std::size_t format_candump_line(const CanFrame& frame, std::string_view interfac
   *p++ = ' ';
   for (int d = id_digits - 1; d >= 0; --d) *p++ = kHexUpper[(printed_id >> (4 * d)) & 0xFu];
   *p++ = '#';
+  if (frame.fd) {
+    *p++ = '#';
+    *p++ = frame.brs ? '1' : '0';
+  }
   if (remote) {
     *p++ = 'R';
     if (frame.dlc > 0) *p++ = static_cast<char>('0' + frame.dlc);

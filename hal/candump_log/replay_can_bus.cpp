@@ -20,9 +20,7 @@ CanStatus ReplayCanBus::fill() {
         ++counters_.skipped_malformed;
         break;
       case CandumpLogReader::Next::kFrame:
-        if (record.fd) {
-          ++counters_.skipped_fd;
-        } else if (!options_.interface_filter.empty() && record.interface != options_.interface_filter) {
+        if (!options_.interface_filter.empty() && record.interface != options_.interface_filter) {
           ++counters_.skipped_interface;
         } else {
           pending_ = record.frame;
@@ -42,6 +40,7 @@ CanStatus ReplayCanBus::receive(CanFrame& out) {
   out = pending_;
   have_pending_ = false;
   ++counters_.frames_delivered;
+  if (out.fd) ++counters_.fd_delivered;
   return CanStatus::kOk;
 }
 

@@ -47,7 +47,8 @@ CanStatus MemoryCanBus::send_from(std::size_t from, const CanFrame& frame) {
   // A frame no controller could put on the wire (SocketCAN, the MCU controllers and the candump
   // writer refuse the same ones): delivering it would let a test pass that fails on a real bus.
   const std::uint32_t id_limit = frame.extended ? 0x1FFFFFFFu : 0x7FFu;
-  if (frame.dlc > 8 || frame.id > id_limit) {
+  const bool length_ok = frame.fd ? is_fd_length(frame.dlc) : frame.dlc <= 8;
+  if (!length_ok || frame.id > id_limit || (frame.fd && frame.remote) || (!frame.fd && frame.brs)) {
     ++sender.counters_.sends_refused;
     return CanStatus::kError;
   }

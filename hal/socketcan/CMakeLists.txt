@@ -18,3 +18,12 @@ target_link_libraries(wheelload-socketcan-check PRIVATE wheelload_hal_socketcan)
 target_include_directories(wheelload-socketcan-check PRIVATE ${PROJECT_SOURCE_DIR}/tests/contract)
 wheelload_warnings(wheelload-socketcan-check)
 set_target_properties(wheelload-socketcan-check PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+# Frames between an interface and candump logs through SocketCanBus and the log backend, for the
+# VM tests that compare them with can-utils (tests/vcan/fd_round_trip.sh).
+if(TARGET wheelload_hal_candump_log)
+  add_executable(wheelload-can-io tools/can_io.cpp)
+  target_link_libraries(wheelload-can-io PRIVATE wheelload_hal_socketcan wheelload_hal_candump_log)
+  wheelload_warnings(wheelload-can-io)
+  set_target_properties(wheelload-can-io PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()

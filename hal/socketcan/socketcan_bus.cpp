@@ -99,6 +99,13 @@ SocketCanBus::SocketCanBus(const std::string& ifname, const SocketCanOptions& op
   if (::ioctl(fd, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) == 0) {
     throw_open_error(fd, "CAN interface '" + ifname + "' is down: " + down_hint(ifname));
   }
+  // The interface's MTU says what it carries: CANFD_MTU (72) CAN FD and classic frames,
+  // CAN_MTU (16) classic frames only (the kernel refuses an FD frame there with EINVAL).
+  std::memcpy(ifr.ifr_name, ifname.c_str(), ifname.size() + 1);
+  if (::ioctl(fd, SIOCGIFMTU, &ifr) < 0) {
+    throw_open_error(fd, "cannot read the MTU of '" + ifname + "': " + errno_text(errno));
+  }
+  const bool fd_capable = ifr.ifr_mtu == static_cast<int>(CANFD_MTU);
 
   const can_err_mask_t err_mask = options.error_frames ? CAN_ERR_MASK : 0;
   const int recv_own = options.receive_own_frames ? 1 : 0;
@@ -107,6 +114,11 @@ SocketCanBus::SocketCanBus(const std::string& ifname, const SocketCanOptions& op
       ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &recv_own, sizeof recv_own) < 0 ||
       ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) < 0) {
     throw_open_error(fd, "cannot set the CAN socket options on '" + ifname + "': " + errno_text(errno));
+  }
+  if (fd_capable &&
+      ::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on) < 0) {
+    throw_open_error(fd, "cannot enable CAN FD frames (CAN_RAW_FD_FRAMES) on '" + ifname +
+                             "' (MTU 72): " + errno_text(errno));
   }
 
   sockaddr_can addr{};
@@ -118,6 +130,7 @@ SocketCanBus::SocketCanBus(const std::string& ifname, const SocketCanOptions& op
     throw_open_error(fd, "cannot bind a CAN socket to '" + ifname + "': " + errno_text(err));
   }
   fd_ = fd;
+  fd_capable_ = fd_capable;
 }
 
 SocketCanBus::~SocketCanBus() {
@@ -136,18 +149,32 @@ CanStatus SocketCanBus::fail(int err) {
 CanStatus SocketCanBus::send(const CanFrame& frame) {
   if (closed_) return CanStatus::kClosed;
   const std::uint32_t id_limit = frame.extended ? CAN_EFF_MASK : CAN_SFF_MASK;
-  if (frame.dlc > CAN_MAX_DLEN || frame.id > id_limit || frame.error) {
+  const bool length_ok = frame.fd ? is_fd_length(frame.dlc) : frame.dlc <= CAN_MAX_DLEN;
+  // CAN FD has no remote frames; brs only means something on an FD frame.
+  if (!length_ok || frame.id > id_limit || frame.error || (frame.fd && frame.remote) ||
+      (!frame.fd && frame.brs)) {
     ++counters_.invalid_frames;
     return CanStatus::kError;
   }
-  can_frame cf{};
+  if (frame.fd && !fd_capable_) {
+    // A classic-only interface (MTU 16): refuse the frame whole rather than truncate it.
+    ++counters_.fd_refused;
+    ++counters_.errors;
+    counters_.last_errno = EINVAL;
+    return CanStatus::kError;
+  }
+  // canfd_frame starts with can_frame's layout (id, len, then flags where can_frame pads), so
+  // one buffer serves both; what is written is CAN_MTU or CANFD_MTU bytes.
+  canfd_frame cf{};
   cf.can_id = frame.id | (frame.extended ? CAN_EFF_FLAG : 0u) | (frame.remote ? CAN_RTR_FLAG : 0u);
   cf.len = frame.dlc;
+  if (frame.fd && frame.brs) cf.flags = CANFD_BRS;
   if (!frame.remote) std::memcpy(cf.data, frame.data, frame.dlc);
+  const std::size_t size = frame.fd ? CANFD_MTU : CAN_MTU;
 
   ssize_t n;
   do {
-    n = ::send(fd_, &cf, sizeof cf, MSG_DONTWAIT);
+    n = ::send(fd_, &cf, size, MSG_DONTWAIT);
   } while (n < 0 && errno == EINTR);
   if (n < 0) {
     const int err = errno;
@@ -158,14 +185,15 @@ CanStatus SocketCanBus::send(const CanFrame& frame) {
     }
     return fail(err);
   }
-  if (n != static_cast<ssize_t>(sizeof cf)) return fail(EIO);
+  if (n != static_cast<ssize_t>(size)) return fail(EIO);
   ++counters_.frames_sent;
+  if (frame.fd) ++counters_.fd_frames_sent;
   return CanStatus::kOk;
 }
 
 CanStatus SocketCanBus::receive(CanFrame& out) {
   if (closed_) return CanStatus::kClosed;
-  can_frame cf{};
+  canfd_frame cf{};
   iovec iov{&cf, sizeof cf};
   alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timeval))];
   msghdr msg{};
@@ -183,8 +211,13 @@ CanStatus SocketCanBus::receive(CanFrame& out) {
     if (err == EAGAIN || err == EWOULDBLOCK) return CanStatus::kEmpty;
     return fail(err);
   }
-  // CAN_RAW_FD_FRAMES is off, so the kernel only hands over classic frames (CAN_MTU bytes).
-  if (n != static_cast<ssize_t>(sizeof cf) || (msg.msg_flags & MSG_TRUNC) != 0) return fail(EIO);
+  // The read's size tells the frame's kind: CANFD_MTU bytes an FD frame (only with
+  // CAN_RAW_FD_FRAMES on), CAN_MTU a classic one.
+  if ((msg.msg_flags & MSG_TRUNC) != 0 ||
+      (n != static_cast<ssize_t>(CANFD_MTU) && n != static_cast<ssize_t>(CAN_MTU))) {
+    return fail(EIO);
+  }
+  const bool is_fd = n == static_cast<ssize_t>(CANFD_MTU);
 
   std::uint64_t stamp_rt_us = 0;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
@@ -209,7 +242,10 @@ CanStatus SocketCanBus::receive(CanFrame& out) {
 
   CanFrame f;
   f.timestamp_us = stamp_us;
-  f.dlc = cf.len > CAN_MAX_DLEN ? static_cast<std::uint8_t>(CAN_MAX_DLEN) : cf.len;
+  const std::uint8_t max_len = is_fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN;
+  f.dlc = cf.len > max_len ? max_len : cf.len;
+  f.fd = is_fd;
+  f.brs = is_fd && (cf.flags & CANFD_BRS) != 0;
   if ((cf.can_id & CAN_ERR_FLAG) != 0) {
     f.error = true;
     f.extended = false;
@@ -223,6 +259,7 @@ CanStatus SocketCanBus::receive(CanFrame& out) {
   if (!f.remote) std::memcpy(f.data, cf.data, f.dlc);
   out = f;
   ++counters_.frames_received;
+  if (is_fd) ++counters_.fd_frames_received;
   return CanStatus::kOk;
 }
 

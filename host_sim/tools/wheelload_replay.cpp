@@ -348,8 +348,8 @@ int main(int argc, char** argv) {
       }
     };
 
-    // The log backend hands out every frame in file order (FD frames, other interfaces and
-    // malformed lines already skipped); this loop owns the time.
+    // The log backend hands out every frame in file order, CAN FD ones included (other
+    // interfaces and malformed lines already skipped); this loop owns the time.
     replay.set_time_us(std::numeric_limits<std::uint64_t>::max());
     for (;;) {
       CanFrame f;
@@ -496,7 +496,7 @@ int main(int argc, char** argv) {
     j["malformed"] = rc.malformed;
     j["malformed_messages"] = nlohmann::json::array();
     for (const auto& e : reader.errors()) j["malformed_messages"].push_back(e.message);
-    j["fd_skipped"] = pc.skipped_fd;
+    j["fd_frames"] = pc.fd_delivered;  // CAN FD frames replayed (given to the firmware)
     j["remote_skipped"] = remote_skipped;
     j["error_frames_skipped"] = error_skipped;
     j["other_interface_skipped"] = pc.skipped_interface;
@@ -530,8 +530,9 @@ int main(int argc, char** argv) {
       fmt::print("  lines {}: frames {}, comments {}, blank {}, malformed {}\n", rc.lines, rc.frames, rc.comments,
                  rc.blank_lines, rc.malformed);
       for (std::size_t k = 0; k < reader.errors().size() && k < 3; ++k) fmt::print("    {}\n", reader.errors()[k].message);
-      fmt::print("  skipped: CAN FD {}, remote {}, error frames {}, other interfaces {}\n", pc.skipped_fd,
-                 remote_skipped, error_skipped, pc.skipped_interface);
+      fmt::print("  CAN FD frames replayed: {}\n", pc.fd_delivered);
+      fmt::print("  skipped: remote {}, error frames {}, other interfaces {}\n", remote_skipped, error_skipped,
+                 pc.skipped_interface);
       fmt::print("  to the firmware: {} frames, {} ignored as other traffic, {} rejected (dlc {}, value {}, source {})\n",
                  frames_to_firmware, ec.frames_ignored, ec.rejected_total(), ec.rejected_dlc, ec.rejected_value,
                  ec.rejected_source);

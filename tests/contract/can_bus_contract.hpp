@@ -54,6 +54,10 @@ struct CanBusCapabilities {
   /// refused frame is not delivered, the accepted ones are. 0: send() never says kFull.
   std::size_t tx_capacity = 0;
   const char* why_never_full = "send() never returns kFull on this backend";
+  /// CAN FD frames (fd=true, every is_fd_length() up to 64 bytes, brs kept) are delivered
+  /// unchanged, mixed with classic ones; unsupported (a classic-only backend or interface),
+  /// send() refuses an FD frame with kError and sends nothing (never a truncated frame).
+  Capability fd_frames{false, "a classic-only backend: FD frames are refused with kError"};
 };
 
 /// One backend's loopback pair. Runners create one, and every check starts with reset().
@@ -139,6 +143,21 @@ inline hal::CanFrame make(std::uint32_t id, bool extended, std::uint8_t dlc, std
   return f;
 }
 
+/// A CAN FD frame of `len` bytes (one of is_fd_length()), every byte different from its
+/// neighbours so a shifted or cut payload shows.
+inline hal::CanFrame make_fd(std::uint32_t id, bool extended, std::uint8_t len, std::uint8_t seed, bool brs) {
+  hal::CanFrame f;
+  f.id = id;
+  f.extended = extended;
+  f.fd = true;
+  f.brs = brs;
+  f.dlc = len;
+  for (std::uint8_t i = 0; i < len && i < hal::kCanFdMaxLength; ++i) {
+    f.data[i] = static_cast<std::uint8_t>(seed + 0x07u * i + (i >> 3));
+  }
+  return f;
+}
+
 inline hal::CanFrame make_remote(std::uint32_t id, bool extended, std::uint8_t dlc) {
   hal::CanFrame f;
   f.id = id;
@@ -148,14 +167,15 @@ inline hal::CanFrame make_remote(std::uint32_t id, bool extended, std::uint8_t d
   return f;
 }
 
-/// The same frame on the bus: id, format, remote/error flags, dlc and the dlc data bytes (a
-/// remote frame carries no data; an error frame's format bit means nothing: backends report
-/// error frames with extended=false).
+/// The same frame on the bus: id, format, remote/error/fd/brs flags, dlc and the dlc data bytes
+/// (up to 64 for an FD frame; a remote frame carries no data; an error frame's format bit means
+/// nothing: backends report error frames with extended=false).
 inline bool same_frame(const hal::CanFrame& a, const hal::CanFrame& b) {
   if (a.id != b.id || a.remote != b.remote || a.error != b.error || a.dlc != b.dlc) return false;
+  if (a.fd != b.fd || a.brs != b.brs) return false;
   if (!a.error && a.extended != b.extended) return false;
   if (a.remote) return true;
-  for (std::uint8_t i = 0; i < a.dlc && i < 8; ++i) {
+  for (std::uint8_t i = 0; i < a.dlc && i < hal::kCanFdMaxLength; ++i) {
     if (a.data[i] != b.data[i]) return false;
   }
   return true;
@@ -412,6 +432,61 @@ inline CheckResult full_when_tx_busy(CanBusFixture& fx) {
   return exchange(fx, &frames[caps.tx_capacity], 1, "the frame sent after kFull cleared came back changed");
 }
 
+inline CheckResult fd_frames(CanBusFixture& fx) {
+  if (!fx.capabilities().fd_frames.supported) {
+    // A classic-only backend must refuse the FD frame whole: kError, nothing on the bus.
+    return refused_then_marker(fx, make_fd(0x123, false, 12, 0x30, true),
+                               "a classic-only backend did not refuse a CAN FD frame with kError");
+  }
+  // Every CAN FD length, standard and extended ids, with and without bit-rate switch.
+  constexpr std::uint8_t kLengths[] = {0, 1, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+  constexpr std::size_t kCount = sizeof kLengths / sizeof kLengths[0];
+  hal::CanFrame frames[2 * kCount];
+  for (std::size_t k = 0; k < kCount; ++k) {
+    frames[2 * k] = make_fd(0x120, false, kLengths[k], static_cast<std::uint8_t>(0x11 * k), (k % 2) == 0);
+    frames[2 * k + 1] = make_fd(0x18FF1903u, true, kLengths[k], static_cast<std::uint8_t>(0x80 + k), (k % 2) != 0);
+  }
+  return exchange(fx, frames, 2 * kCount,
+                  "a CAN FD frame came back changed (fd, brs, length or one of its up to 64 bytes)");
+}
+
+inline CheckResult fd_and_classic_mixed(CanBusFixture& fx) {
+  const Capability& c = fx.capabilities().fd_frames;
+  if (!c.supported) return skip(c.why_not);
+  // One id, classic and FD frames alternating (a J1939-22 bus carries both): neither kind
+  // turns into the other, the order of the id is kept.
+  hal::CanFrame frames[12];
+  for (std::size_t k = 0; k < 12; ++k) {
+    frames[k] = (k % 2) == 0 ? make(0x18FF1903u, true, 8, static_cast<std::uint8_t>(k))
+                             : make_fd(0x18FF1903u, true, 32, static_cast<std::uint8_t>(k), true);
+  }
+  return exchange(fx, frames, 12, "classic and CAN FD frames of one id came back changed or reordered");
+}
+
+inline CheckResult fd_invalid_refused(CanBusFixture& fx) {
+  const Capability& c = fx.capabilities().fd_frames;
+  if (!c.supported) return skip(c.why_not);
+  // 9 and 63 bytes are no CAN FD length (the DLC codes give 12 and 64); 65 is over the top; an
+  // FD remote frame does not exist; brs means nothing on a classic frame.
+  CheckResult r = refused_then_marker(fx, make_fd(0x123, false, 9, 0, false),
+                                      "send() did not refuse a CAN FD frame of 9 bytes with kError");
+  if (r.outcome != Outcome::kPass) return r;
+  r = refused_then_marker(fx, make_fd(0x123, false, 63, 0, false),
+                          "send() did not refuse a CAN FD frame of 63 bytes with kError");
+  if (r.outcome != Outcome::kPass) return r;
+  hal::CanFrame too_long = make_fd(0x123, false, 64, 0, false);
+  too_long.dlc = 65;
+  r = refused_then_marker(fx, too_long, "send() did not refuse a CAN FD frame of 65 bytes with kError");
+  if (r.outcome != Outcome::kPass) return r;
+  hal::CanFrame remote = make_fd(0x123, false, 0, 0, false);
+  remote.remote = true;
+  r = refused_then_marker(fx, remote, "send() did not refuse a CAN FD remote frame with kError");
+  if (r.outcome != Outcome::kPass) return r;
+  hal::CanFrame classic_brs = make(0x123, false, 8, 0);
+  classic_brs.brs = true;
+  return refused_then_marker(fx, classic_brs, "send() did not refuse brs on a classic frame with kError");
+}
+
 }  // namespace detail
 
 /// The contract, in the order runners run it.
@@ -441,6 +516,12 @@ inline constexpr ContractCheck kCanBusContract[] = {
      detail::error_frames},
     {"full_when_tx_busy", "send() says kFull when the TX queue is full; accepted frames still go, the refused one does not",
      detail::full_when_tx_busy},
+    {"fd_frames", "CAN FD frames of every length up to 64 bytes arrive unchanged (fd, brs, payload), or a "
+     "classic-only backend refuses them with kError", detail::fd_frames},
+    {"fd_and_classic_mixed", "classic and CAN FD frames of one id arrive unchanged and in order",
+     detail::fd_and_classic_mixed},
+    {"fd_invalid_refused", "FD lengths 9, 63, 65, FD remote frames and brs on classic frames are refused with kError",
+     detail::fd_invalid_refused},
 };
 
 inline constexpr std::size_t kCanBusContractSize = sizeof kCanBusContract / sizeof kCanBusContract[0];

@@ -9,17 +9,19 @@
 
 namespace wheelload::contract {
 
-/// A frame as candump shows it, flags first: "ERR RTR 18FEEA17 [8] 01 02 ... @1000us".
+/// A frame as candump shows it, flags first: "ERR RTR 18FEEA17 [8] 01 02 ... @1000us"; a CAN FD
+/// frame with "FD " (and "BRS ") first and up to 64 bytes.
 inline std::string describe_frame(const hal::CanFrame& f) {
-  char buf[128];
-  int n = std::snprintf(buf, sizeof buf, "%s%s%0*X [%u]", f.error ? "ERR " : "", f.remote ? "RTR " : "",
-                        f.extended || f.error ? 8 : 3, static_cast<unsigned>(f.id), static_cast<unsigned>(f.dlc));
+  char buf[320];
+  int n = std::snprintf(buf, sizeof buf, "%s%s%s%s%0*X [%u]", f.fd ? "FD " : "", f.brs ? "BRS " : "",
+                        f.error ? "ERR " : "", f.remote ? "RTR " : "", f.extended || f.error ? 8 : 3,
+                        static_cast<unsigned>(f.id), static_cast<unsigned>(f.dlc));
   if (!f.remote) {
-    for (unsigned i = 0; i < f.dlc && i < 8 && n > 0 && n < 100; ++i) {
+    for (unsigned i = 0; i < f.dlc && i < hal::kCanFdMaxLength && n > 0 && n < 290; ++i) {
       n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), " %02X", f.data[i]);
     }
   }
-  if (n > 0 && n < 100) {
+  if (n > 0 && n < 290) {
     std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), " @%lluus",
                   static_cast<unsigned long long>(f.timestamp_us));
   }

@@ -31,6 +31,7 @@ class MemoryFixture final : public contract::CanBusFixture {
   MemoryFixture() {
     caps_.max_batch = kDepth;
     caps_.sends_error_frames = {true, ""};  // the hub delivers what a node sends, error frames too
+    caps_.fd_frames = {true, ""};           // the hub is a CAN FD bus
     caps_.why_never_full =
         "MemoryCanBus::send() never returns kFull (documented: a full receive queue drops the frame "
         "and counts it, as an RX FIFO overrun would)";
@@ -58,6 +59,7 @@ class CandumpFixture final : public contract::CanBusFixture {
     // Each deliver() replays the log written since the last one; at its end the replay is closed.
     caps_.idle_status = hal::CanStatus::kClosed;
     caps_.sends_error_frames = {true, ""};  // written with CAN_ERR_FLAG, read back as error frames
+    caps_.fd_frames = {true, ""};           // written as `##` lines, read back as FD frames
     caps_.restamps_sent_frames = {
         false,
         "CandumpLogWriter writes a non-zero frame.timestamp_us as the log time (documented: a "

@@ -32,7 +32,8 @@ void check(bool ok) {
 }
 
 bool same_frame(const CanFrame& a, const CanFrame& b) {
-  if (a.id != b.id || a.extended != b.extended || a.remote != b.remote || a.error != b.error || a.dlc != b.dlc) {
+  if (a.id != b.id || a.extended != b.extended || a.remote != b.remote || a.error != b.error || a.dlc != b.dlc ||
+      a.fd != b.fd || a.brs != b.brs) {
     return false;
   }
   if (a.remote) return true;  // a remote frame carries no data
@@ -56,17 +57,13 @@ void check_line(std::string_view line) {
       break;
   }
   const CanFrame& f = rec.frame;
-  check(f.dlc <= 8);
+  check(f.fd == rec.fd);
+  check(f.fd ? wheelload::hal::is_fd_length(f.dlc) : (f.dlc <= 8 && !f.brs));
   check(f.timestamp_us == rec.timestamp_us);
   check(!rec.interface.empty());
   if (f.extended) check(f.id <= 0x1FFFFFFFu && !f.error);
   else if (!f.error) check(f.id <= 0x7FFu);
-  if (rec.fd) {
-    check(rec.fd_length <= 64 && !f.remote && !f.error);
-    check(f.dlc == (rec.fd_length < 8 ? rec.fd_length : 8));
-    check(std::memcmp(f.data, rec.fd_data.data(), f.dlc) == 0);
-    return;
-  }
+  if (rec.fd) check(!f.remote && !f.error && f.brs == ((rec.fd_flags & 1) != 0));
   // Round trip: what the writer makes of the frame parses back to the same frame.
   const std::string text = cl::candump_line(f, rec.interface, rec.timestamp_us);
   const bool printable_name = rec.interface.find('\n') == std::string_view::npos;
@@ -93,7 +90,7 @@ void check_log(const std::string& text) {
     const CanStatus st = bus.receive(f);
     if (st == CanStatus::kClosed) break;
     check(st == CanStatus::kOk);
-    check(f.dlc <= 8);
+    check(f.fd ? wheelload::hal::is_fd_length(f.dlc) : f.dlc <= 8);
     ++delivered;
   }
   CanFrame after;
@@ -103,7 +100,8 @@ void check_log(const std::string& text) {
   check(reader.errors().size() <= 4 && reader.errors().size() <= c.malformed);
   const cl::ReplayCounters& rc = bus.counters();
   check(delivered == rc.frames_delivered);
-  check(rc.frames_delivered + rc.skipped_fd == c.frames);
+  check(rc.frames_delivered == c.frames);
+  check(rc.fd_delivered == c.fd_frames);
   check(rc.skipped_malformed == c.malformed);
   check(!reader.read_failed());
 }

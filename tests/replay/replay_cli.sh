@@ -156,7 +156,7 @@ messy)
     printf '  \t \n'                                                       # blanks only: a blank line
     sed -n 21,40p "$work/clean.log" | sed 's/$/\r/'                       # 20 lines with CRLF
     ts=$(sed -n 40p "$work/clean.log" | cut -d' ' -f1)
-    printf '%s vcan0 0CFF102F##10102030405060708\n' "$ts"               # CAN FD: skipped
+    printf '%s vcan0 123##1010203040506070809101112\n' "$ts"            # CAN FD, 12 bytes, other traffic: ignored
     printf '%s vcan0 0CFF102F#R\n' "$ts"                                 # remote: skipped
     printf '%s vcan0 20000080#0000000000000000\n' "$ts"                   # error frame: skipped
     printf '%s vcan0 0CFF203A#0000000000000000\n' "$ts"                   # our own output, looped back: ignored
@@ -179,18 +179,19 @@ messy)
   expect_stat "$s" 2 comments
   expect_stat "$s" 2 blank_lines
   expect_stat "$s" 2 malformed
-  expect_stat "$s" 1 fd_skipped
+  expect_stat "$s" 1 fd_frames
   expect_stat "$s" 1 remote_skipped
   expect_stat "$s" 1 error_frames_skipped
   expect_stat "$s" 1 out_of_order
   expect_stat "$s" 0.005 max_backwards_s
-  expect_stat "$s" 4 ecu frames_ignored     # 11-bit, 2 x DM1, our own looped-back output
+  expect_stat "$s" 5 ecu frames_ignored     # 11-bit, the 11-bit FD frame, 2 x DM1, our own looped-back output
   expect_stat "$s" 1 ecu rejected_source
   expect_stat "$s" 1 ecu rejected_total
-  expect_stat "$s" 2205 frames_to_firmware  # 2200 clean + 5 junk frames the firmware sees
+  expect_stat "$s" 2206 frames_to_firmware  # 2200 clean + 6 junk frames the firmware sees (FD included)
   expect_stat "$s" 0 ecu missed_periods
   grep -q "malformed 2" "$work/stdout" || fail "no malformed count printed: $(cat "$work/stdout")"
-  grep -q "CAN FD 1, remote 1, error frames 1" "$work/stdout" || fail "no skip counts printed: $(cat "$work/stdout")"
+  grep -q "CAN FD frames replayed: 1" "$work/stdout" || fail "no FD count printed: $(cat "$work/stdout")"
+  grep -q "skipped: remote 1, error frames 1" "$work/stdout" || fail "no skip counts printed: $(cat "$work/stdout")"
   # None of it changes the estimate: the load and LTR frames are those of the clean log.
   grep -E '0CFF2[0-2]3A#' "$work/clean.out.log" > "$work/clean.loads"
   grep -E '0CFF2[0-2]3A#' "$work/messy.out.log" > "$work/messy.loads"

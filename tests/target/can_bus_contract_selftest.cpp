@@ -31,6 +31,7 @@ contract::CanBusCapabilities loopback_capabilities(std::size_t tx_capacity) {
   caps.separate_endpoints = {false, "one controller in loopback mode is sender and receiver"};
   caps.order_across_ids = {false,
                            "pending TX mailboxes go on the bus lowest id first, as arbitration sends them"};
+  caps.fd_frames = {true, ""};  // the loopback stands in for an M_CAN-style FD controller
   return caps;
 }
 

@@ -126,20 +126,94 @@ TEST(CandumpLine, ErrorFramesAreFlaggedWithTheirClass) {
   EXPECT_EQ(r.frame.dlc, 8);
 }
 
-TEST(CandumpLine, FdFramesAreReportedAsFd) {
+TEST(CandumpLine, FdFramesCarryTheirWholePayloadAndFlags) {
   const cl::CandumpRecord r = parse_ok("(1.000000) can0 123##1112233445566778899AABBCC");
   EXPECT_TRUE(r.fd);
+  EXPECT_TRUE(r.frame.fd);
+  EXPECT_TRUE(r.frame.brs);  // flags 1: CANFD_BRS
   EXPECT_EQ(r.fd_flags, 1);
-  EXPECT_EQ(r.fd_length, 12);
-  EXPECT_EQ(r.fd_data[11], 0xCC);
-  EXPECT_EQ(r.frame.dlc, 8);
+  EXPECT_EQ(r.frame.dlc, 12);
+  EXPECT_FALSE(r.frame.extended);
   EXPECT_EQ(r.frame.data[0], 0x11);
+  EXPECT_EQ(r.frame.data[11], 0xCC);
+  // Flags 5 (BRS with the FDF bit kernels from 6.0 log), 2 (ESI only: no BRS)
   const cl::CandumpRecord empty = parse_ok("(1.000000) can0 18FEEA17##5");
-  EXPECT_TRUE(empty.fd);
-  EXPECT_EQ(empty.fd_length, 0);
+  EXPECT_TRUE(empty.frame.fd);
+  EXPECT_TRUE(empty.frame.brs);
+  EXPECT_TRUE(empty.frame.extended);
+  EXPECT_EQ(empty.frame.dlc, 0);
+  const cl::CandumpRecord esi = parse_ok("(1.000000) can0 18FEEA17##20102");
+  EXPECT_TRUE(esi.frame.fd);
+  EXPECT_FALSE(esi.frame.brs);
+  EXPECT_EQ(esi.fd_flags, 2);
   std::string sixty_four = "(1.000000) can0 123##0";
-  for (int i = 0; i < 64; ++i) sixty_four += "AB";
-  EXPECT_EQ(parse_ok(sixty_four).fd_length, 64);
+  for (int i = 0; i < 64; ++i) sixty_four += "A" + std::string(1, "0123456789ABCDEF"[i % 16]);
+  const cl::CandumpRecord big = parse_ok(sixty_four);
+  EXPECT_EQ(big.frame.dlc, 64);
+  EXPECT_FALSE(big.frame.brs);
+  EXPECT_EQ(big.frame.data[63], 0xAF);
+  EXPECT_EQ(big.frame.data[40], 0xA8);
+}
+
+TEST(CandumpLine, FdLengthsThatNoDlcCodeHasAreMalformed) {
+  // 9 bytes: CAN FD's DLC codes give 8, then 12
+  std::string nine = "(1.000000) can0 123##1";
+  for (int i = 0; i < 9; ++i) nine += "00";
+  const cl::CandumpLineError e9 = parse_bad(nine);
+  EXPECT_EQ(e9.kind, cl::CandumpError::kBadData);
+  EXPECT_EQ(e9.message,
+            "bus.log:17: bad data '000000000000000000': 9 bytes is not a CAN FD length (0-8, 12, 16, "
+            "20, 24, 32, 48 or 64)");
+  std::string sixty_five = "(1.000000) can0 123##1";
+  for (int i = 0; i < 65; ++i) sixty_five += "00";
+  cl::CandumpRecord rec;
+  cl::CandumpLineError err;
+  EXPECT_EQ(cl::parse_candump_line(sixty_five, rec, err, {"bus.log", 3}), cl::CandumpLineKind::kMalformed);
+  EXPECT_NE(err.message.find("bus.log:3: bad data"), std::string::npos) << err.message;
+  EXPECT_NE(err.message.find("65 bytes, a CAN FD frame holds at most 64"), std::string::npos) << err.message;
+}
+
+TEST(CandumpWriter, WritesFdFramesAsDoubleHashLinesThatReadBack) {
+  hal::CanFrame f;
+  f.id = 0x18FF1903u;
+  f.extended = true;
+  f.fd = true;
+  f.brs = true;
+  f.dlc = 12;
+  for (int i = 0; i < 12; ++i) f.data[i] = static_cast<std::uint8_t>(0x10 + i);
+  EXPECT_EQ(cl::candump_line(f, "vcan0", 1436509052249713u),
+            "(1436509052.249713) vcan0 18FF1903##1101112131415161718191A1B\n");
+  f.brs = false;
+  f.extended = false;
+  f.id = 0x123;
+  f.dlc = 0;
+  EXPECT_EQ(cl::candump_line(f, "can0", 1000000u), "(0000000001.000000) can0 123##0\n");
+  // The longest line: 64 bytes on an extended id, in the documented buffer
+  f.extended = true;
+  f.id = 0x1FFFFFFFu;
+  f.dlc = 64;
+  for (int i = 0; i < 64; ++i) f.data[i] = static_cast<std::uint8_t>(255 - i);
+  const std::string line = cl::candump_line(f, "vcan0", 9999999999999999u);
+  ASSERT_FALSE(line.empty());
+  EXPECT_LE(line.size(), cl::kCandumpLineMax + 5);
+  const cl::CandumpRecord back = parse_ok(line.substr(0, line.size() - 1));
+  EXPECT_TRUE(back.frame.fd);
+  EXPECT_FALSE(back.frame.brs);
+  EXPECT_EQ(back.frame.dlc, 64);
+  EXPECT_EQ(back.frame.data[63], 192);
+  // Invalid FD frames are refused, not cut: a length no DLC code has, a remote or error frame,
+  // brs on a classic frame
+  f.dlc = 13;
+  EXPECT_EQ(cl::candump_line(f, "can0", 1), "");
+  f.dlc = 8;
+  f.remote = true;
+  EXPECT_EQ(cl::candump_line(f, "can0", 1), "");
+  f.remote = false;
+  f.error = true;
+  EXPECT_EQ(cl::candump_line(f, "can0", 1), "");
+  hal::CanFrame classic;
+  classic.brs = true;
+  EXPECT_EQ(cl::candump_line(classic, "can0", 1), "");
 }
 
 TEST(CandumpLine, AcceptsWhatCanplayerAndCandumpVariantsWrite) {
@@ -541,10 +615,17 @@ TEST(ReplayCanBus, ReleasesFramesByLogTimeAndClosesAtTheEnd) {
   EXPECT_EQ(f.id, 0x100u);
   EXPECT_EQ(f.timestamp_us, 100000000u);
   EXPECT_EQ(bus.receive(f), hal::CanStatus::kEmpty);
-  // WHEN time jumps past the rest THEN they come in order, the FD frame skipped
+  // WHEN time jumps past the rest THEN they come in order, the FD frame with them
   bus.set_time_us(100002000u);
   ASSERT_EQ(bus.receive(f), hal::CanStatus::kOk);
   EXPECT_EQ(f.id, 0x101u);
+  ASSERT_EQ(bus.receive(f), hal::CanStatus::kOk);
+  EXPECT_EQ(f.id, 0x102u);
+  EXPECT_TRUE(f.fd);
+  EXPECT_FALSE(f.brs);
+  EXPECT_EQ(f.dlc, 1);
+  EXPECT_EQ(f.data[0], 0xAA);
+  EXPECT_EQ(f.timestamp_us, 100000700u);
   ASSERT_EQ(bus.receive(f), hal::CanStatus::kOk);
   EXPECT_EQ(f.id, 0x103u);
   EXPECT_EQ(f.timestamp_us, 100001000u);
@@ -552,8 +633,8 @@ TEST(ReplayCanBus, ReleasesFramesByLogTimeAndClosesAtTheEnd) {
   EXPECT_EQ(bus.receive(f), hal::CanStatus::kClosed);
   EXPECT_EQ(bus.receive(f), hal::CanStatus::kClosed);
   EXPECT_EQ(bus.next_frame_time_us(), std::nullopt);
-  EXPECT_EQ(bus.counters().frames_delivered, 3u);
-  EXPECT_EQ(bus.counters().skipped_fd, 1u);
+  EXPECT_EQ(bus.counters().frames_delivered, 4u);
+  EXPECT_EQ(bus.counters().fd_delivered, 1u);
 }
 
 TEST(ReplayCanBus, PassesOutOfOrderTimestampsThroughInFileOrder) {

@@ -236,6 +236,34 @@ TEST(MemoryCanBus, CountsInvalidFramesAsRefusedSends) {
   EXPECT_EQ(hub.node(1).counters().frames_delivered, 0u);
 }
 
+TEST(MemoryCanBus, CarriesCanFdFramesWholeAndRefusesLengthsNoDlcCodeHas) {
+  MemoryCanBus hub(2);
+  hal::CanFrame fd = frame(0x18FF1903u);
+  fd.fd = true;
+  fd.brs = true;
+  fd.dlc = 32;
+  for (int i = 0; i < 32; ++i) fd.data[i] = static_cast<std::uint8_t>(3 * i + 1);
+  ASSERT_EQ(hub.node(0).send(fd), hal::CanStatus::kOk);
+  hal::CanFrame got;
+  ASSERT_EQ(hub.node(1).receive(got), hal::CanStatus::kOk);
+  EXPECT_TRUE(got.fd);
+  EXPECT_TRUE(got.brs);
+  EXPECT_EQ(got.dlc, 32);
+  EXPECT_EQ(got.data[31], 94);
+  // 20 is a CAN FD length; 9 and 33 are not; an FD frame cannot be remote
+  fd.dlc = 20;
+  EXPECT_EQ(hub.node(0).send(fd), hal::CanStatus::kOk);
+  fd.dlc = 9;
+  EXPECT_EQ(hub.node(0).send(fd), hal::CanStatus::kError);
+  fd.dlc = 33;
+  EXPECT_EQ(hub.node(0).send(fd), hal::CanStatus::kError);
+  fd.dlc = 0;
+  fd.remote = true;
+  EXPECT_EQ(hub.node(0).send(fd), hal::CanStatus::kError);
+  EXPECT_EQ(hub.node(0).counters().sends_refused, 3u);
+  EXPECT_EQ(hub.node(1).queued(), 1u);
+}
+
 TEST(MemoryCanBus, ResetCountersKeepsTheQueues) {
   MemoryCanBus hub(2);
   hub.node(0).send(frame(1));

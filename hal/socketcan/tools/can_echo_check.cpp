@@ -12,7 +12,9 @@
 // frames sent on one SocketCanBus arrive on a second one with the same id, flags
 // and data, stamped between send and receive on CLOCK_MONOTONIC (and on the wall clock with
 // SocketCanTimestamps::kRealtime); the sender does not get its own frames back; an error frame
-// arrives with error=true; a CAN FD frame never arrives; the open errors say what to do.
+// arrives with error=true; on an interface with MTU 72 a 64-byte CAN FD frame from a raw socket
+// arrives whole and SocketCanBus's FD frames go out as canfd_frames, on MTU 16 an FD frame is
+// refused with kError; the open errors say what to do.
 // Exit status: 0 all passed, 1 a check failed, 2 usage, 77 the kernel has no SocketCAN.
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -53,8 +55,8 @@ void check(bool ok, const std::string& what) {
 
 std::string describe(const hal::CanFrame& f) {
   char buf[96];
-  int n = std::snprintf(buf, sizeof buf, "%s%s%0*X [%u]", f.error ? "ERR " : "",
-                        f.remote ? "RTR " : "", f.extended || f.error ? 8 : 3,
+  int n = std::snprintf(buf, sizeof buf, "%s%s%s%0*X [%u]", f.fd ? (f.brs ? "FD BRS " : "FD ") : "",
+                        f.error ? "ERR " : "", f.remote ? "RTR " : "", f.extended || f.error ? 8 : 3,
                         static_cast<unsigned>(f.id), static_cast<unsigned>(f.dlc));
   if (!f.remote) {
     for (unsigned i = 0; i < f.dlc && i < 8 && n < 90; ++i) {
@@ -66,7 +68,7 @@ std::string describe(const hal::CanFrame& f) {
 
 bool same_frame(const hal::CanFrame& a, const hal::CanFrame& b) {
   if (a.id != b.id || a.extended != b.extended || a.remote != b.remote || a.error != b.error ||
-      a.dlc != b.dlc) {
+      a.dlc != b.dlc || a.fd != b.fd || a.brs != b.brs) {
     return false;
   }
   return a.remote || std::memcmp(a.data, b.data, a.dlc) == 0;
@@ -261,29 +263,65 @@ void echo_checks(const std::string& ifname) {
   }
   drain(rx_rt);
 
-  // A CAN FD frame, then a classic marker: the FD frame must never reach the classic socket.
-  const int raw_fd = open_raw(ifname, true);
-  if (raw_fd >= 0) {
-    canfd_frame fdf{};
-    fdf.can_id = 0x123;
-    fdf.len = 12;
-    fdf.flags = CANFD_BRS;
-    for (int i = 0; i < 12; ++i) fdf.data[i] = static_cast<std::uint8_t>(i);
-    if (::write(raw_fd, &fdf, sizeof fdf) == static_cast<ssize_t>(sizeof fdf)) {
-      const hal::CanFrame marker = make_frame(0x321, false, 2, 0x42);
-      tx.send(marker);
-      hal::CanFrame got;
-      const hal::CanStatus r = receive_within(rx, got, 3000000);
-      check(r == hal::CanStatus::kOk && same_frame(got, marker),
-            "a CAN FD frame is not delivered (the next frame is the classic one sent after it)");
+  // CAN FD frames from a raw socket (as cansend writes them) reach SocketCanBus whole, with
+  // their flags; SocketCanBus's own FD frames reach a raw FD socket as canfd_frames.
+  if (tx.fd_capable()) {
+    const int raw_fd = open_raw(ifname, true);
+    if (raw_fd < 0) {
+      check(false, "open a raw CAN FD socket");
     } else {
-      std::printf("skip - %s does not take CAN FD frames (MTU 16): %s\n", ifname.c_str(),
-                  std::strerror(errno));
+      canfd_frame fdf{};
+      fdf.can_id = 0x18FF1903u | CAN_EFF_FLAG;
+      fdf.len = 64;
+      fdf.flags = CANFD_BRS;
+      for (int i = 0; i < 64; ++i) fdf.data[i] = static_cast<std::uint8_t>(0xC0 ^ i);
+      const bool wrote = ::write(raw_fd, &fdf, sizeof fdf) == static_cast<ssize_t>(sizeof fdf);
+      hal::CanFrame got;
+      const hal::CanStatus r = wrote ? receive_within(rx, got, 3000000) : hal::CanStatus::kError;
+      bool same = r == hal::CanStatus::kOk && got.fd && got.brs && got.extended && got.id == 0x18FF1903u &&
+                  got.dlc == 64;
+      for (int i = 0; same && i < 64; ++i) same = got.data[i] == fdf.data[i];
+      check(same, "a 64-byte CAN FD frame (BRS) from a raw socket arrives whole: fd, brs, id, 64 bytes: " +
+                      (r == hal::CanStatus::kOk ? describe(got) : std::string("nothing")));
+      check(rx.counters().fd_frames_received >= 1, "the FD frame is counted in fd_frames_received");
+
+      hal::CanFrame out;
+      out.id = 0x123;
+      out.extended = false;
+      out.fd = true;
+      out.dlc = 20;
+      for (int i = 0; i < 20; ++i) out.data[i] = static_cast<std::uint8_t>(i + 1);
+      canfd_frame in{};
+      ssize_t n = -1;
+      if (tx.send(out) == hal::CanStatus::kOk) {
+        for (int tries = 0; tries < 300 && n < 0; ++tries) {
+          n = ::recv(raw_fd, &in, sizeof in, MSG_DONTWAIT);
+          if (n < 0) ::usleep(10000);
+        }
+      }
+      check(n == static_cast<ssize_t>(CANFD_MTU) && in.can_id == 0x123 && in.len == 20 &&
+                (in.flags & CANFD_BRS) == 0 && std::memcmp(in.data, out.data, 20) == 0,
+            "SocketCanBus sends an FD frame without brs as a 72-byte canfd_frame, flags without BRS");
+      ::close(raw_fd);
     }
-    ::close(raw_fd);
+  } else {
+    hal::CanFrame fd_frame;
+    fd_frame.id = 0x123;
+    fd_frame.extended = false;
+    fd_frame.fd = true;
+    fd_frame.dlc = 12;
+    const std::uint64_t errors_before = tx.counters().errors;
+    check(tx.send(fd_frame) == hal::CanStatus::kError && tx.counters().fd_refused == 1 &&
+              tx.counters().errors == errors_before + 1,
+          "on a classic-only interface (MTU 16) an FD frame is refused with kError and counted");
+    const hal::CanFrame marker = make_frame(0x321, false, 2, 0x42);
+    tx.send(marker);
+    hal::CanFrame got;
+    const hal::CanStatus r = receive_within(rx, got, 3000000);
+    check(r == hal::CanStatus::kOk && same_frame(got, marker), "and nothing of it reaches the bus");
   }
 
-  check(tx.counters().frames_sent >= frames.size() && tx.counters().errors == 0 &&
+  check(tx.counters().frames_sent >= frames.size() && tx.counters().errors == tx.counters().fd_refused &&
             tx.counters().tx_full == 0,
         "sender counters: " + std::to_string(tx.counters().frames_sent) + " sent, 0 full, 0 errors");
   check(rx.counters().errors == 0, "receiver counters: " + std::to_string(rx.counters().frames_received) +
@@ -303,6 +341,12 @@ class SocketCanFixture final : public wheelload::contract::CanBusFixture {
     caps_.why_never_full =
         "vcan hands every frame to its receivers at once: the TX queue never fills (kFull needs a "
         "real controller with a busy bus)";
+    // An interface with MTU 72 carries CAN FD; one with MTU 16 must refuse FD frames.
+    if (sc::SocketCanBus(ifname_).fd_capable()) {
+      caps_.fd_frames = {true, ""};
+    } else {
+      caps_.fd_frames = {false, "the interface is classic-only (MTU 16): FD frames are refused with kError"};
+    }
   }
   void reset() override {
     rx_.reset();

@@ -14,7 +14,8 @@
 ///   is allowed (canplayer accepts it). `#R` is a remote frame, optionally followed by its DLC
 ///   digit 0-8 (`#R3`). After exactly 8 data bytes, `_X` (X = 9..F) is a raw DLC above 8 as
 ///   newer can-utils write it: read, dlc stays 8. `##<flags><data>` is a CAN FD frame: one hex
-///   flags digit and 0-64 data bytes; reported as FD (the firmware never sees it).
+///   flags digit (CANFD_BRS 1, CANFD_ESI 2; kernels from 6.0 also log CANFD_FDF 4) and a payload
+///   of one of the FD lengths (hal::is_fd_length: 0-8, 12, 16, 20, 24, 32, 48, 64 bytes).
 /// - an optional last field `R` or `T` (receive / transmit, written by candump -l -x) is
 ///   accepted and ignored.
 /// A line whose first non-blank character is not '(' is a comment (canplayer ignores such
@@ -35,14 +36,12 @@ struct CandumpRecord {
   std::uint64_t timestamp_us = 0;
   /// The interface name; points into the parsed line (valid while that text lives).
   std::string_view interface;
-  /// The classic frame (for an FD frame: its id, extended flag and first min(len, 8) bytes).
-  /// An error frame has error=true, extended=false and id = its error class bits (the id
-  /// without CAN_ERR_FLAG, as <linux/can/error.h> defines them).
+  /// The frame. A CAN FD line gives fd=true, brs = flags & CANFD_BRS, dlc = its length (up to
+  /// 64) and the whole payload. An error frame has error=true, extended=false and id = its error
+  /// class bits (the id without CAN_ERR_FLAG, as <linux/can/error.h> defines them).
   CanFrame frame;
-  bool fd = false;              ///< a CAN FD frame (`##`)
+  bool fd = false;              ///< a CAN FD frame (`##`): the same as frame.fd
   std::uint8_t fd_flags = 0;    ///< FD only: the flags digit (CANFD_BRS 1, CANFD_ESI 2, CANFD_FDF 4)
-  std::uint8_t fd_length = 0;   ///< FD only: payload bytes, 0..64
-  std::array<std::uint8_t, 64> fd_data{};  ///< FD only: the payload
 };
 
 /// What a line is.
@@ -61,7 +60,8 @@ enum class CandumpError : std::uint8_t {
   kMissingFrame,      ///< nothing after the interface name
   kBadFrame,          ///< no '#' in the frame field, or an error frame marked remote / FD
   kBadId,             ///< empty, not hex, too long, or out of range
-  kBadData,           ///< not hex, odd digit count, or more bytes than the frame type holds
+  kBadData,           ///< not hex, odd digit count, more bytes than the frame type holds, or
+                      ///< an FD payload length that is not a CAN FD length (9, 13, ...)
   kBadRemote,         ///< `#R` followed by something other than one DLC digit 0-8
   kBadFdFlags,        ///< `##` not followed by a hex flags digit
   kTrailingText,      ///< more fields after the frame than an `R` / `T` direction marker
@@ -88,17 +88,19 @@ struct CandumpLocation {
 CandumpLineKind parse_candump_line(std::string_view line, CandumpRecord& out,
                                    CandumpLineError& error, const CandumpLocation& where = {});
 
-/// Room for any line format_candump_line() writes with an interface name of up to 16
-/// characters (IFNAMSIZ - 1 on Linux is 15): a remote or 8-byte extended frame, '\n' included.
-constexpr std::size_t kCandumpLineMax = 80;
+/// Room for any line format_candump_line() writes, apart from the interface name (add its
+/// length): a 64-byte extended CAN FD frame with its 20-character timestamp, '\n' included.
+constexpr std::size_t kCandumpLineMax = 176;
 
 /// Writes `frame` as one candump -l line, `(%010llu.%06llu) IFNAME ID#DATA\n`, into `buf`: ID as
 /// 3 (standard) or 8 (extended, and error frames with CAN_ERR_FLAG 0x20000000 set) uppercase hex
 /// digits, data as uppercase hex pairs, a remote frame as `#R` followed by its DLC digit when
-/// dlc > 0 (as can-utils' candump does); `timestamp_us` is microseconds since the Unix epoch.
+/// dlc > 0 (as can-utils' candump does), a CAN FD frame as `ID##<flags><DATA>` with flags 1
+/// (CANFD_BRS) when brs, else 0; `timestamp_us` is microseconds since the Unix epoch.
 /// Returns the number of characters written (no NUL added), or 0 when the frame is invalid
-/// (dlc > 8, standard id > 0x7FF, extended id > 0x1FFFFFFF), the interface name is empty or
-/// holds a blank, or `size` is too small. Does not allocate.
+/// (a classic dlc > 8 or brs set, an FD length not is_fd_length(), an FD remote or error
+/// frame, standard id > 0x7FF, extended id > 0x1FFFFFFF), the interface name is empty or holds
+/// a blank, or `size` is too small. Does not allocate.
 std::size_t format_candump_line(const CanFrame& frame, std::string_view interface,
                                 std::uint64_t timestamp_us, char* buf, std::size_t size) noexcept;
 

@@ -4,7 +4,8 @@
 /// since the Unix epoch, as in the file); receive() hands out, in file order, each frame whose
 /// timestamp is <= that time. No clock is read.
 ///
-/// Skipped, never delivered: CAN FD frames, frames of other interfaces (with a filter), and
+/// CAN FD frames (`##` lines) are delivered like classic ones, at their times (fd, brs and the
+/// whole payload kept). Skipped, never delivered: frames of other interfaces (with a filter), and
 /// malformed lines (the reader counts and keeps them). Out-of-order or repeated timestamps are
 /// passed through in file order: a frame stamped earlier than the one before it is released at
 /// once, with its own (earlier) timestamp.
@@ -26,7 +27,7 @@ struct ReplayOptions {
 
 struct ReplayCounters {
   std::uint64_t frames_delivered = 0;      ///< receive() == kOk
-  std::uint64_t skipped_fd = 0;            ///< CAN FD frames skipped
+  std::uint64_t fd_delivered = 0;          ///< of frames_delivered, CAN FD frames
   std::uint64_t skipped_interface = 0;     ///< frames of other interfaces skipped
   std::uint64_t skipped_malformed = 0;     ///< malformed lines skipped
   std::uint64_t frames_sent = 0;           ///< send() calls (forwarded or not)

@@ -1,6 +1,8 @@
 #pragma once
-/// The driver boundary of an on-chip CAN controller (bxCAN, FDCAN/M_CAN, FlexCAN class parts)
-/// in classic CAN 2.0 mode, as the MCU port sees it:
+/// The driver boundary of an on-chip CAN controller (bxCAN, FDCAN/M_CAN, FlexCAN class parts), as
+/// the MCU port sees it. Classic CAN 2.0 frames always; CAN FD frames (ISO 11898-1:2015, up to 64
+/// bytes, bit-rate switch) on an FD controller such as the M_CAN / FDCAN of Cortex-M7 and M4F
+/// parts (STM32H7/G4, SAM E70, i.MX RT) configured for FD operation:
 ///
 /// - Reception: the controller's RX interrupt copies each accepted frame into a software FIFO
 ///   (CanRxFifo, single producer = the interrupt, single consumer = the main loop); receive()
@@ -33,10 +35,20 @@ inline constexpr std::uint32_t kMaxStandardCanId = 0x7FFu;
 inline constexpr std::uint32_t kMaxExtendedCanId = 0x1FFFFFFFu;
 inline constexpr std::uint8_t kMaxCanDlc = 8;
 
-/// True when the frame can be transmitted: identifier within its format, dlc <= 8, and not an
-/// error frame (those are reported by controllers, never sent by software).
+/// What one received or queued frame costs in RAM: the HAL frame with its 64-byte payload. Every
+/// frame queue on the port (RX FIFO, TX queue, transmit log) holds whole CanFrames, so its RAM is
+/// depth x this; the assert keeps a change of CanFrame from silently growing every queue.
+inline constexpr std::size_t kCanFrameBytes = sizeof(CanFrame);
+static_assert(kCanFrameBytes <= 88, "hal::CanFrame grew: every MCU frame queue grows with it");
+
+/// True when the frame can be transmitted: identifier within its format, not an error frame
+/// (those are reported by controllers, never sent by software), and a classic frame with
+/// dlc <= 8 and no brs, or a CAN FD frame (fd) with a length of is_fd_length() that is not a
+/// remote frame (CAN FD has none).
 constexpr bool is_valid(const CanFrame& frame) noexcept {
-  return !frame.error && frame.dlc <= kMaxCanDlc &&
+  const bool length_ok = frame.fd ? (is_fd_length(frame.dlc) && !frame.remote)
+                                  : (frame.dlc <= kMaxCanDlc && !frame.brs);
+  return !frame.error && length_ok &&
          frame.id <= (frame.extended ? kMaxExtendedCanId : kMaxStandardCanId);
 }
 
@@ -46,7 +58,7 @@ enum class CanResult : std::uint8_t {
   empty,          ///< receive(): no frame waiting; `out` untouched
   tx_busy,        ///< transmit(): every TX mailbox is pending; nothing queued, try again later
   bus_off,        ///< transmit(): the controller is bus-off and sends nothing; see recover()
-  invalid_frame,  ///< transmit(): identifier out of range for its format, dlc > 8, or error flag
+  invalid_frame,  ///< transmit(): not is_valid() (id out of range, bad length, error flag, ...)
 };
 
 /// Fault confinement state (ISO 11898-1, 12.1.4).

@@ -4,7 +4,16 @@
 ///
 /// It models what the application can observe through CanController: mailboxes that fill and
 /// drain, an RX FIFO filled "from the interrupt", lost frames, and ISO 11898-1 error counters.
-/// It does not model bit timing or arbitration against other nodes.
+/// It does not model bit timing or arbitration against other nodes. It is an FD controller
+/// (M_CAN-style, FD operation enabled): CAN FD frames of up to 64 bytes pass like classic ones.
+///
+/// RAM: every slot holds a whole hal::CanFrame (kCanFrameBytes, 88 bytes with the 64-byte FD
+/// payload): RX FIFO 32 x 88 = 2,816 bytes, transmit log 32 x 88 = 2,816, mailboxes 3 x 96.
+/// The RX FIFO's 31 frames are about 25 ms of the CAN FD profile's input (WL_SENSOR_FD at 1 kHz
+/// plus about 0.2 classic frames a millisecond), so a main loop that drains it every 1 ms tick
+/// has a wide margin; a real driver keeps the message RAM's
+/// hardware FIFO (M_CAN: up to 64 elements of 72 bytes) and a software queue of the same
+/// order.
 
 #include "wheelload/hal/mcu/can_controller.hpp"
 

@@ -16,7 +16,8 @@
 /// must mask that interrupt around its queue update (single producer, single consumer on the
 /// count_ field); the emulated boards call both from thread mode.
 ///
-/// Static storage only: Depth frames of hal::CanFrame (24 bytes each).
+/// Static storage only: Depth frames of hal::CanFrame (kCanFrameBytes each: 88 bytes with the CAN
+/// FD payload). CAN FD frames queue like classic ones.
 #include <array>
 #include <cstddef>
 #include <cstdint>

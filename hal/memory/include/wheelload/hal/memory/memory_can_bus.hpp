@@ -63,9 +63,12 @@ class MemoryCanBus {
 
     /// Delivers `frame` to the other nodes (see the class comment); frame.timestamp_us is
     /// ignored (each delivery is stamped with hub time). Returns kOk, or what the send hook
-    /// returned when it refused the frame. An invalid frame (dlc > 8, standard id > 0x7FF,
-    /// extended id > 0x1FFFFFFF) is refused with kError, delivers nothing and counts in
-    /// sends_refused. Error frames are delivered as sent (a test may inject them this way).
+    /// returned when it refused the frame. CAN FD frames (fd=true, length one of
+    /// is_fd_length(), brs as sent) are delivered like classic ones: the hub is an FD bus. An
+    /// invalid frame (a classic dlc > 8, an FD length not is_fd_length(), an FD remote frame,
+    /// brs on a classic frame, standard id > 0x7FF, extended id > 0x1FFFFFFF) is refused with
+    /// kError, delivers nothing and counts in sends_refused. Error frames are delivered as sent
+    /// (a test may inject them this way).
     CanStatus send(const CanFrame& frame) override;
     /// Takes the oldest frame of this node's queue (kOk) or returns kEmpty.
     CanStatus receive(CanFrame& out) override;

@@ -1,7 +1,8 @@
 #pragma once
 /// SocketCanBus: hal::CanBus over a Linux raw CAN socket (CAN_RAW), for the Linux port and bench
-/// tests on can0 / vcan0. Non-blocking; classic CAN only (CAN_RAW_FD_FRAMES stays off, so the
-/// kernel never hands this socket a CAN FD frame); error frames are enabled and passed up.
+/// tests on can0 / vcan0. Non-blocking; classic CAN and, on an interface whose MTU is CANFD_MTU
+/// (72: a CAN FD controller, or vcan's default), CAN FD frames too (CAN_RAW_FD_FRAMES is then
+/// on); error frames are enabled and passed up.
 /// Linux headers stay in socketcan_bus.cpp: this header only needs the standard library.
 #include <cstdint>
 #include <string>
@@ -38,7 +39,12 @@ struct SocketCanCounters {
   std::uint64_t error_frames = 0;     ///< received frames with error=true
   std::uint64_t tx_full = 0;          ///< send() == kFull (EAGAIN / ENOBUFS: the TX queue is full)
   std::uint64_t errors = 0;           ///< kError or kClosed results of send() and receive()
-  std::uint64_t invalid_frames = 0;   ///< send() refused: dlc > 8, id out of range, error flag
+  std::uint64_t invalid_frames = 0;   ///< send() refused: bad length, id out of range, error flag,
+                                      ///< an FD remote frame or brs on a classic frame
+  std::uint64_t fd_frames_sent = 0;      ///< of frames_sent, CAN FD frames
+  std::uint64_t fd_frames_received = 0;  ///< of frames_received, CAN FD frames
+  std::uint64_t fd_refused = 0;       ///< send() == kError: an FD frame on a classic-only interface
+                                      ///< (also counted in errors)
   int last_errno = 0;                 ///< errno of the last failed system call (0: none yet)
 };
 
@@ -55,8 +61,12 @@ class SocketCanBus final : public CanBus {
   /// Writes one frame without blocking (frame.timestamp_us is ignored). kOk: handed to the
   /// kernel. kFull: the interface's TX queue or the socket's send buffer is full, the frame was
   /// not sent; retry later. kError: the interface is down or reported an error, or the frame is
-  /// invalid (dlc > 8, standard id > 0x7FF, extended id > 0x1FFFFFFF, error=true: an error frame
-  /// cannot be sent). kClosed: the interface has gone.
+  /// invalid (a classic dlc > 8, an FD length not is_fd_length(), standard id > 0x7FF, extended
+  /// id > 0x1FFFFFFF, error=true: an error frame cannot be sent, an FD remote frame, brs on a
+  /// classic frame), or it is an FD frame and the interface is classic-only (MTU 16; counted
+  /// in fd_refused, nothing is sent: never a truncated frame). An FD frame is written as a
+  /// canfd_frame (CANFD_BRS from brs), a classic one as a can_frame. kClosed: the interface
+  /// has gone.
   CanStatus send(const CanFrame& frame) override;
   /// Reads one frame if one is waiting (kOk), else kEmpty. The frame carries the kernel's
   /// receive time in microseconds on the clock chosen in SocketCanOptions. An error frame comes
@@ -64,9 +74,12 @@ class SocketCanBus final : public CanBus {
   /// <linux/can/error.h>, without CAN_ERR_FLAG) and the details in data[]. kError: the kernel
   /// reported an error on the socket (e.g. the interface went down); kClosed: the interface has
   /// gone (removed); every later call returns kClosed too.
+  /// CAN FD frames arrive with fd=true, brs from CANFD_BRS and dlc = their length (up to 64).
   CanStatus receive(CanFrame& out) override;
 
   const std::string& ifname() const noexcept { return ifname_; }
+  /// True if the interface's MTU was CANFD_MTU at open: FD frames can be sent and received.
+  bool fd_capable() const noexcept { return fd_capable_; }
   const SocketCanCounters& counters() const noexcept { return counters_; }
   /// The socket's file descriptor, for poll()/select() in a main loop that wants to sleep until
   /// a frame arrives. Still owned by this object.
@@ -79,6 +92,7 @@ class SocketCanBus final : public CanBus {
   SocketCanOptions options_;
   int fd_ = -1;
   bool closed_ = false;
+  bool fd_capable_ = false;
   SocketCanCounters counters_;
 };
 
