@@ -127,3 +127,14 @@ if(TARGET wheelload-socketcan-check)
     TIMEOUT 300
     PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+
+# CAN FD over vcan0 (MTU 72) between can-utils and the project's backends (issue 16): cansend's
+# FD frames received by SocketCanBus, SocketCanBus's frames logged by candump -L and read back
+# by the log reader (tests/vcan/fd_round_trip.sh; about 15 s).
+if(TARGET wheelload-can-io)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/vcan-out/fd)
+  wheelload_add_vcan_test(NAME vcan_fd_round_trip
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fd_round_trip.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_BINARY_DIR}/vcan-out/fd
+    OUT ${CMAKE_BINARY_DIR}/vcan-out/fd
+    TIMEOUT 300)
+endif()

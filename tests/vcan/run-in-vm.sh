@@ -23,8 +23,8 @@
 #                    removed afterwards if empty, else its path is printed)
 #   --env NAME[=VAL] pass an environment variable to CMD (repeatable). PATH, HOME, LANG, LC_*,
 #                    TZ, PYTHON*, WHEELLOAD_*, GTEST_*, CTEST_* are passed through anyway.
-#   --classic-can    give vcan0/vcan1 MTU 16 (classic CAN only) instead of the vcan default 72
-#                    (CAN FD capable; classic frames work on it as well)
+#   --classic-can    give vcan0/vcan1 MTU 16 (classic CAN only) instead of 72 (CAN FD capable,
+#                    set explicitly with `ip link set vcanN mtu 72`; classic frames work on it too)
 #   --mem MB         guest memory (default 1024)      --smp N   guest CPUs (default 1)
 #   --keep           keep the per-run folder (console log, generated scripts)
 #   --quiet          no progress messages on stderr
@@ -46,7 +46,7 @@ TIMEOUT=600
 OUT=
 MEM=${WHEELLOAD_VM_MEM:-1024}
 SMP=${WHEELLOAD_VM_SMP:-1}
-CAN_MTU=
+CAN_MTU=72
 NCAN=2
 KEEP=0
 QUIET=0
@@ -197,7 +197,9 @@ ip link set lo up
 i=0
 while [ $i -lt "$WL_NCAN" ]; do
   ip link add dev vcan$i type vcan || fail "ip link add vcan$i"
-  [ -z "$WL_CAN_MTU" ] || ip link set vcan$i mtu "$WL_CAN_MTU" || fail "mtu $WL_CAN_MTU on vcan$i"
+  # MTU 72 (CANFD_MTU): CAN FD and classic frames; 16 (CAN_MTU): classic only. Set either way,
+  # so that no test depends on vcan's default.
+  ip link set vcan$i mtu "${WL_CAN_MTU:-72}" || fail "mtu ${WL_CAN_MTU:-72} on vcan$i"
   ip link set vcan$i up || fail "ip link set vcan$i up"
   i=$((i + 1))
 done
