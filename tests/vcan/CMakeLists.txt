@@ -138,3 +138,11 @@ if(TARGET wheelload-can-io)
     OUT ${CMAKE_BINARY_DIR}/vcan-out/fd
     TIMEOUT 300)
 endif()
+
+# Bus load of each profile on vcan0 measured with can-utils' canbusload against the computed
+# unstuffed / worst-case figures (issue 16; tests/vcan/bus_load.sh, about 40 s in the guest).
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/vcan-out/bus-load)
+wheelload_add_vcan_test(NAME vcan_bus_load
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bus_load.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/vcan-out/bus-load
+  OUT ${CMAKE_BINARY_DIR}/vcan-out/bus-load
+  TIMEOUT 300)
