@@ -431,7 +431,7 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
   for (int k = 0; k < 7; ++k) app.tick(static_cast<std::uint64_t>(k) * 1000);
   std::vector<int> answered_at, answered;
   for (int n = 0; n < 1500; ++n) {
-    const int counter = (3 + n) % 250;
+    const int counter = (3 + n) % wp::kSampleCounterModulo;
     const std::uint64_t t_us = static_cast<std::uint64_t>(7 + n) * 1000;
     hub.set_time_us(t_us);
     wh::SensorSample s;  // at 80 km/h on a flat road

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -41,9 +42,12 @@ const wp::SignalDef* signal(const wp::MessageDef& m, const char* name) {
   return nullptr;
 }
 
-std::uint64_t field_mask(const wp::SignalDef& s) {
-  const std::uint64_t ones = s.bits >= 64 ? ~0ull : ((1ull << s.bits) - 1ull);
-  return ones << s.start_bit;
+/// The bits of a 64-byte (CAN FD) payload a signal occupies.
+using PayloadBits = std::bitset<8 * 64>;
+PayloadBits field_mask(const wp::SignalDef& s) {
+  PayloadBits mask;
+  for (int b = s.start_bit; b < s.start_bit + s.bits && b < 8 * 64; ++b) mask.set(static_cast<std::size_t>(b));
+  return mask;
 }
 
 /// The raw value the codec's rounding gives a physical value (no range checks).
@@ -72,11 +76,13 @@ TEST(ProtocolTable, MessagesAreWellFormed) {
     SCOPED_TRACE(m.name);
     EXPECT_TRUE(is_dbc_identifier(m.name)) << "message names must be DBC identifiers of at most 32 characters";
     EXPECT_TRUE(names.insert(m.name).second) << "duplicate message name";
-    // J1939's Request is 3 bytes; every other frame 8. Only the request and the acknowledgment
-    // are sent on event alone (period 0).
+    // J1939's Request is 3 bytes, the two CAN FD frames 32 (an FD length), every other frame
+    // 8. Only the request and the acknowledgment are sent on event alone (period 0).
     const bool request = std::strcmp(m.name, "RQST") == 0;
     const bool on_event = request || std::strcmp(m.name, "ACKM") == 0;
-    EXPECT_EQ(m.dlc, request ? 3 : 8);
+    const bool fd = std::strcmp(m.name, "WL_SENSOR_FD") == 0 || std::strcmp(m.name, "WL_OUTPUT_FD") == 0;
+    EXPECT_EQ(m.fd, fd);
+    EXPECT_EQ(m.dlc, request ? 3 : (fd ? 32 : 8));
     EXPECT_LE(m.priority, 7);
     if (on_event) EXPECT_EQ(m.period_ms, 0);
     else EXPECT_GT(m.period_ms, 0);
@@ -101,7 +107,7 @@ TEST(ProtocolTable, EverySignalFitsTheFrameAndTheCodec) {
       const wp::SignalDef& s = m.signals[k];
       EXPECT_GE(s.bits, 1) << where(m, s);
       EXPECT_LE(s.bits, 32) << where(m, s) << ": the codec handles fields of at most 32 bits";
-      EXPECT_LE(s.start_bit + s.bits, 64) << where(m, s) << ": does not fit 64 bits";
+      EXPECT_LE(s.start_bit + s.bits, 8 * 64) << where(m, s) << ": does not fit a CAN FD frame's 64 bytes";
       EXPECT_LE(s.start_bit + s.bits, 8 * m.dlc) << where(m, s) << ": does not fit the DLC";
     }
   }
@@ -109,11 +115,10 @@ TEST(ProtocolTable, EverySignalFitsTheFrameAndTheCodec) {
 
 TEST(ProtocolTable, NoTwoSignalsOfAMessageOverlap) {
   for (const wp::MessageDef& m : wp::kMessages) {
-    std::uint64_t used = 0;
+    PayloadBits used;
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
-      if (s.start_bit + s.bits > 64) continue;  // reported above
-      EXPECT_EQ(used & field_mask(s), 0u) << where(m, s) << " overlaps an earlier signal of " << m.name;
+      EXPECT_TRUE((used & field_mask(s)).none()) << where(m, s) << " overlaps an earlier signal of " << m.name;
       used |= field_mask(s);
     }
   }
@@ -254,7 +259,7 @@ TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   EXPECT_EQ(mc->max, 1.0);
   // Bits 62-63 are reserved: sent as ones.
   const double v[] = {100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 1.0};
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   wp::encode_message(m, v, nullptr, d);
   EXPECT_EQ(d[7] >> 6, 0x3);
   // 51,000 N is the largest valid raw value of 10 bits (1020): above it the reserved codes.
@@ -345,7 +350,7 @@ TEST(J1939, RawClassificationByWidth) {
 // The codec
 
 TEST(Codec, BitFieldsAreLittleEndian) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   std::memset(d, 0xFF, sizeof d);
   wp::insert_raw(d, 8, 16, 0x1234);
   EXPECT_EQ(d[0], 0xFF);
@@ -366,7 +371,7 @@ TEST(Codec, BitFieldsAreLittleEndian) {
 }
 
 TEST(Codec, KnownJ1939Frames) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   {
     const wp::MessageDef& m = message("CCVS");
     const double v[] = {80.0};
@@ -396,7 +401,7 @@ TEST(Codec, KnownJ1939Frames) {
 
 template <typename S>
 void check_every_valid_raw_round_trips() {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
@@ -427,7 +432,7 @@ TEST(Codec, EveryValidRawValueRoundTripsInDouble) { check_every_valid_raw_round_
 TEST(Codec, EveryValidRawValueRoundTripsInFloat) { check_every_valid_raw_round_trips<float>(); }
 
 TEST(Codec, PhysicalValuesRoundTripWithinHalfAStep) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
@@ -457,7 +462,7 @@ TEST(Codec, PhysicalValuesRoundTripWithinHalfAStep) {
 TEST(Codec, NonFiniteAndOutOfRangeValuesEncodeAsTheErrorCode) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
@@ -481,7 +486,7 @@ TEST(Codec, NonFiniteAndOutOfRangeValuesEncodeAsTheErrorCode) {
 }
 
 TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     std::vector<double> values(m.signal_count);
     bool available[64];
@@ -512,7 +517,7 @@ TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
 }
 
 TEST(Codec, ReservedAndOutOfRangeRawValuesDecodeAsOutOfRange) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   std::memset(d, 0xFF, sizeof d);
   const wp::SignalDef& speed = message("CCVS").signals[0];
   wp::insert_raw(d, speed.start_bit, speed.bits, 0xFB00);
@@ -528,19 +533,29 @@ TEST(Codec, ReservedAndOutOfRangeRawValuesDecodeAsOutOfRange) {
 }
 
 TEST(Codec, EncodeMessageSetsUnusedBitsAndKeepsSignalsApart) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     std::vector<double> values(m.signal_count);
-    std::uint64_t used = 0;
+    PayloadBits used;
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
       values[k] = s.min + (s.max - s.min) * (0.1 + 0.8 * k / m.signal_count);
       used |= field_mask(s);
     }
+    std::memset(d, 0x00, sizeof d);
     wp::encode_message(m, values.data(), nullptr, d);
-    std::uint64_t word = 0;
-    for (int b = 7; b >= 0; --b) word = (word << 8) | d[b];
-    EXPECT_EQ(word & ~used, ~used) << m.name << ": unused bits must be 1";
+    // Every bit of the encoded length (8 bytes, or the FD DLC) outside the signals is 1, and
+    // nothing past it is written.
+    const int length = m.dlc < 8 ? 8 : m.dlc;
+    for (int b = 0; b < 8 * 64; ++b) {
+      const bool bit = ((d[b / 8] >> (b % 8)) & 1) != 0;
+      if (b >= 8 * length) {
+        EXPECT_EQ(d[b / 8], 0) << m.name << ": byte " << b / 8 << " past the frame written";
+        b += 7;
+      } else if (!used.test(static_cast<std::size_t>(b))) {
+        EXPECT_TRUE(bit) << m.name << ": unused bit " << b << " must be 1";
+      }
+    }
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
       EXPECT_EQ(wp::extract_raw(d, s.start_bit, s.bits), wp::encode_signal(s, values[k])) << where(m, s);
@@ -565,7 +580,7 @@ void for_each_message(F&& f) {
 
 /// A value inside signal k's range, different for each signal, off the raw grid.
 double inside_value(const wp::SignalDef& s, int k) {
-  const double f = 0.13 + 0.07 * k;
+  const double f = 0.13 + 0.07 * (k % 11);  // 19-field FD views: keep f inside 0.13 .. 0.83
   return s.min + f * (s.max - s.min) + 0.3 * s.scale;
 }
 
@@ -578,7 +593,7 @@ void check_every_view_round_trips() {
     SCOPED_TRACE(m.name);
     View in;
     for (int k = 0; k < wp::field_count<View>(); ++k) in.*View::kFields[k] = static_cast<S>(inside_value(m.signals[k], k));
-    std::uint8_t data[8];
+    std::uint8_t data[64];
     wp::encode_view(in, data);
     View out;
     const wp::FieldMask valid = wp::decode_view(data, out);
@@ -620,7 +635,7 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
     using View = std::decay_t<decltype(view)>;
     View v;
     v.*field = value;
-    std::uint8_t data[8];
+    std::uint8_t data[64];
     wp::encode_view(v, data, wp::field_bit(field));
     const wp::MessageDef& m = wp::kMessages[View::kId];
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
@@ -641,7 +656,7 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
   expect_in(wp::RoadPreview<double>{}, &wp::RoadPreview<double>::sample_counter, "SampleCounter", 17.0);
   expect_in(wp::RoadWheelB<double>{}, &wp::RoadWheelB<double>::u6_m, "U6_RoadTrailerRight", 0.004);
   expect_in(wp::LoadsA<double>{}, &wp::LoadsA<double>::f2_N, "F2_FrontRightLoad", 31000.0);
-  expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::answered_sample, "AnsweredSample", 249.0);
+  expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::answered_sample, "AnsweredSample", wp::kSampleCounterModulo - 1.0);
   expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::vehicle_ltr, "LtrVehicle", -0.25);
   expect_in(wp::Ltr<double>{}, &wp::Ltr<double>::axle3_ltr, "LtrAxle3", 0.5);
   expect_in(wp::RatesB<double>{}, &wp::RatesB<double>::roll_radps, "Thetad_TractorRollRate", -0.2);
@@ -663,6 +678,20 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
   expect_in(wp::StatusB<double>{}, &wp::StatusB<double>::payload_valid, "PayloadValid", 1.0);
   expect_in(wp::Request<double>{}, &wp::Request<double>::requested_pgn, "RequestedPgn", 65258.0);
   expect_in(wp::Acknowledgment<double>{}, &wp::Acknowledgment<double>::acknowledged_pgn, "AcknowledgedPgn", 65259.0);
+  // The CAN FD frames (issue 16).
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::steer_left_m, "SteerLeftRideHeight", 0.0123);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::trailer3_right_m, "Trailer3RightRideHeight", -0.0456);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::roll_rate_degps, "TractorRollRate", -12.5);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::pitch_rate_degps, "TractorPitchRate", 3.25);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::vertical_mps2, "TractorVerticalAccel", 9.81);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::longitudinal_mps2, "TractorLongitudinalAccel", -4.2);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::road_right_m, "RoadRightAhead", 0.021);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::sample_counter, "SampleCounter", 199.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::f6_N, "F6_TrailerRightLoad", 41000.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::axle2_ltr, "LtrAxle2", -0.4);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::f3_sigma_N, "F3_RearLeftLoadSigma", 900.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::loads_valid, "LoadsValid", 1.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::answered_sample, "AnsweredSample", 42.0);
 }
 
 TEST(MessageViews, WeightAndRequestFramesHaveTheirJ1939Bytes) {
@@ -728,4 +757,159 @@ TEST(Protocol, CountModuloStaysBelowTheReservedCodes) {
   // The sample counter's last value is the top of its signal's range.
   EXPECT_EQ(signal(message("WL_ROAD_PREVIEW"), "SampleCounter")->max, wp::kSampleCounterModulo - 1);
   EXPECT_EQ(signal(message("WL_LOADS_B"), "AnsweredSample")->max, wp::kSampleCounterModulo - 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// CAN FD frames and the 9..15-bit codes (issue 16)
+
+TEST(J1939, OddWidthsHaveTheTenBitPattern) {
+  // GIVEN the widths of WL_SENSOR_FD's fields WHEN classified THEN all ones is not available,
+  // all ones - 1 the error code, all ones - 2 reserved and everything below valid, as for 10 bits.
+  for (int width : {9, 10, 12, 13, 14, 15}) {
+    SCOPED_TRACE(width);
+    const auto bits = static_cast<std::uint8_t>(width);
+    const std::uint32_t ones = (1u << bits) - 1u;
+    EXPECT_EQ(wp::classify_raw(ones, bits), wp::RawState::kNotAvailable);
+    EXPECT_EQ(wp::classify_raw(ones - 1u, bits), wp::RawState::kError);
+    EXPECT_EQ(wp::classify_raw(ones - 2u, bits), wp::RawState::kReserved);
+    EXPECT_EQ(wp::classify_raw(ones - 3u, bits), wp::RawState::kValid);
+    EXPECT_EQ(wp::classify_raw(0, bits), wp::RawState::kValid);
+    EXPECT_EQ(wp::max_valid_raw(bits), ones - 3u);
+    EXPECT_EQ(wp::error_raw(bits), ones - 1u);
+    EXPECT_EQ(wp::not_available_raw(bits), ones);
+  }
+  EXPECT_EQ(wp::max_valid_raw(10), 0x3FCu);  // the 10-bit codes did not move
+  EXPECT_EQ(wp::error_raw(10), 0x3FEu);
+}
+
+TEST(Codec, FieldsAnywhereInA64BytePayload) {
+  // GIVEN a 64-byte FD payload WHEN fields are written at unaligned offsets up to its last bit
+  // THEN each reads back and no other bit changed.
+  std::uint8_t d[64];
+  std::memset(d, 0xA5, sizeof d);
+  wp::insert_raw(d, 241, 8, 0x3C);
+  EXPECT_EQ(wp::extract_raw(d, 241, 8), 0x3Cu);
+  wp::insert_raw(d, 197, 12, 0xABC);
+  EXPECT_EQ(wp::extract_raw(d, 197, 12), 0xABCu);
+  wp::insert_raw(d, 480, 32, 0xDEADBEEFu);  // the last 4 bytes
+  EXPECT_EQ(wp::extract_raw(d, 480, 32), 0xDEADBEEFu);
+  EXPECT_EQ(d[60], 0xEF);
+  EXPECT_EQ(d[63], 0xDE);
+  wp::insert_raw(d, 509, 3, 0x5);  // the top 3 bits of byte 63
+  EXPECT_EQ(d[63], static_cast<std::uint8_t>((0xDE & 0x1F) | (0x5 << 5)));
+  EXPECT_EQ(wp::extract_raw(d, 480, 29), 0xDEADBEEFu & 0x1FFFFFFFu);
+  EXPECT_EQ(d[59], 0xA5) << "the byte before the field is untouched";
+  EXPECT_EQ(d[29], 0xA5);
+}
+
+TEST(ProtocolTable, FdFramesAreLaidOutAsSpecified) {
+  // GIVEN WL_SENSOR_FD WHEN its layout is read THEN the 12 ride heights fill bits 0..155 at 13
+  // bits in the RH A/B/C order, at 0.05 mm (finer than the sensors' 0.1 mm), the rates carry
+  // ARI's 1/128 deg/s, the specific forces ACCS's 0.01 m/s^2, +g at rest sits inside the
+  // vertical range, and the counter is the road frames' one.
+  const wp::MessageDef& s = message("WL_SENSOR_FD");
+  EXPECT_EQ(s.pgn, 0xFF19u);
+  EXPECT_EQ(s.priority, 3);
+  EXPECT_EQ(s.default_source, wp::kSaSuspensionSensors);
+  EXPECT_EQ(s.direction, wp::Direction::kToEcu);
+  EXPECT_TRUE(s.fd);
+  ASSERT_EQ(s.signal_count, 19);
+  const char* heights[] = {"SteerLeftRideHeight",    "SteerRightRideHeight",    "Drive1LeftRideHeight",
+                           "Drive1RightRideHeight",  "Drive2LeftRideHeight",    "Drive2RightRideHeight",
+                           "Trailer1LeftRideHeight", "Trailer1RightRideHeight", "Trailer2LeftRideHeight",
+                           "Trailer2RightRideHeight", "Trailer3LeftRideHeight", "Trailer3RightRideHeight"};
+  for (int k = 0; k < 12; ++k) {
+    EXPECT_STREQ(s.signals[k].name, heights[k]);
+    EXPECT_EQ(s.signals[k].start_bit, 13 * k);
+    EXPECT_EQ(s.signals[k].bits, 13);
+    EXPECT_LE(s.signals[k].scale, 1e-4) << "no coarser than the ride-height sensors' 0.1 mm";
+    EXPECT_LE(s.signals[k].min, -0.2);
+    EXPECT_GE(s.signals[k].max, 0.2);
+  }
+  for (const char* rate : {"TractorRollRate", "TractorPitchRate"}) {
+    const wp::SignalDef* r = signal(s, rate);
+    ASSERT_NE(r, nullptr) << rate;
+    EXPECT_EQ(r->scale, 1.0 / 128.0);
+    EXPECT_LE(r->min, -63.0);
+    EXPECT_GE(r->max, 63.0);
+  }
+  const wp::SignalDef* vertical = signal(s, "TractorVerticalAccel");
+  ASSERT_NE(vertical, nullptr);
+  EXPECT_EQ(vertical->scale, 0.01);
+  EXPECT_LT(vertical->min, -2.0 * 9.81);
+  EXPECT_GT(vertical->max, 4.0 * 9.81);
+  const wp::SignalDef* longitudinal = signal(s, "TractorLongitudinalAccel");
+  ASSERT_NE(longitudinal, nullptr);
+  EXPECT_EQ(longitudinal->scale, 0.01);
+  EXPECT_LE(longitudinal->min, -20.0);
+  EXPECT_GE(longitudinal->max, 20.0);
+  const wp::MessageDef& preview = message("WL_ROAD_PREVIEW");
+  for (int k = 0; k < 3; ++k) {
+    const wp::SignalDef* fd = signal(s, preview.signals[k].name);
+    ASSERT_NE(fd, nullptr) << preview.signals[k].name;
+    EXPECT_EQ(fd->bits, preview.signals[k].bits);
+    EXPECT_EQ(fd->scale, preview.signals[k].scale);
+    EXPECT_EQ(fd->offset, preview.signals[k].offset);
+    EXPECT_EQ(fd->max, preview.signals[k].max);
+  }
+  // GIVEN WL_OUTPUT_FD THEN every signal has the encoding of its namesake in the classic frames.
+  const wp::MessageDef& o = message("WL_OUTPUT_FD");
+  EXPECT_EQ(o.pgn, 0xFF29u);
+  EXPECT_EQ(o.direction, wp::Direction::kFromEcu);
+  EXPECT_EQ(o.default_source, wp::kSaWheelload);
+  EXPECT_TRUE(o.fd);
+  ASSERT_EQ(o.signal_count, 19);
+  const char* classic[] = {"WL_LOADS_A", "WL_LOADS_B", "WL_LTR", "WL_LOAD_SIGMA", "WL_STATUS"};
+  for (std::uint8_t k = 0; k < o.signal_count; ++k) {
+    const wp::SignalDef& fd = o.signals[k];
+    const wp::SignalDef* twin = nullptr;
+    for (const char* name : classic) {
+      if (twin == nullptr) twin = signal(message(name), fd.name);
+    }
+    if (twin == nullptr && std::strcmp(fd.name, "LtrVehicle") == 0) twin = signal(message("WL_LOADS_B"), "LtrVehicle");
+    ASSERT_NE(twin, nullptr) << fd.name << " has no namesake in the classic output frames";
+    EXPECT_EQ(fd.bits, twin->bits) << fd.name;
+    EXPECT_EQ(fd.scale, twin->scale) << fd.name;
+    EXPECT_EQ(fd.offset, twin->offset) << fd.name;
+    EXPECT_EQ(fd.min, twin->min) << fd.name;
+    EXPECT_EQ(fd.max, twin->max) << fd.name;
+  }
+  // The FD messages come after every older one, so the older ids keep their numbers.
+  EXPECT_EQ(static_cast<int>(wp::kMsgAcknowledgment), 27);
+  EXPECT_EQ(static_cast<int>(wp::kMsgSensorFd), 28);
+  EXPECT_EQ(static_cast<int>(wp::kMsgOutputFd), 29);
+}
+
+TEST(Codec, FdFrameRoundTripsAndNotAvailableFields) {
+  // GIVEN a whole sample in WL_SENSOR_FD with the vertical force not available WHEN encoded and
+  // decoded THEN each field comes back to its resolution, the missing one is not available,
+  // and the reserved bits 249..255 and bytes 32.. are untouched ones / unwritten.
+  wp::SensorFd<double> in;
+  for (int k = 0; k < 12; ++k) in.*wp::SensorFd<double>::kRideHeights[k] = -0.1 + 0.017 * k;
+  in.roll_rate_degps = 5.5;
+  in.pitch_rate_degps = -1.25;
+  in.vertical_mps2 = 9.81;
+  in.longitudinal_mps2 = 1.5;
+  in.road_left_m = 0.01;
+  in.road_right_m = -0.02;
+  in.sample_counter = 123;
+  std::uint8_t d[64];
+  std::memset(d, 0x00, sizeof d);
+  const wp::FieldMask missing = wp::field_bit(&wp::SensorFd<double>::vertical_mps2);
+  wp::encode_view(in, d, static_cast<wp::FieldMask>(wp::kAllFields & ~missing));
+  EXPECT_EQ(d[31] >> 1, 0x7F) << "bits 249..255 reserved, ones";
+  for (int b = 32; b < 64; ++b) EXPECT_EQ(d[b], 0) << "byte " << b << " is past the 32-byte frame";
+  wp::SensorFd<double> out;
+  const wp::FieldMask valid = wp::decode_view(d, out);
+  EXPECT_EQ(valid, static_cast<wp::FieldMask>(wp::every_field<wp::SensorFd<double>>() & ~missing));
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(out.*wp::SensorFd<double>::kRideHeights[k], -0.1 + 0.017 * k, 2.5e-5) << k;
+  EXPECT_NEAR(out.roll_rate_degps, 5.5, 1.0 / 256.0);
+  EXPECT_NEAR(out.pitch_rate_degps, -1.25, 1.0 / 256.0);
+  EXPECT_NEAR(out.longitudinal_mps2, 1.5, 0.005);
+  EXPECT_EQ(out.vertical_mps2, 0.0);
+  EXPECT_NEAR(out.road_left_m, 0.01, 5e-6);
+  EXPECT_NEAR(out.road_right_m, -0.02, 5e-6);
+  EXPECT_EQ(out.sample_counter, 123.0);
+  EXPECT_EQ(wp::decode_signal<double>(*signal(message("WL_SENSOR_FD"), "TractorVerticalAccel"), d).status,
+            wp::SignalStatus::kNotAvailable);
 }

@@ -8,21 +8,28 @@
 
 namespace wheelload::protocol {
 
-/// The raw bits of a little-endian field of `bits` (<= 32) starting at `start_bit`.
-inline std::uint32_t extract_raw(const std::uint8_t* data, std::uint8_t start_bit, std::uint8_t bits) {
+/// The raw bits of a little-endian field of `bits` (1..32) starting at `start_bit` (counted
+/// from bit 0 of byte 0, up to a 64-byte CAN FD payload). Reads only the bytes the field spans.
+inline std::uint32_t extract_raw(const std::uint8_t* data, std::uint16_t start_bit, std::uint8_t bits) {
+  // A field of at most 32 bits at any bit offset spans at most 5 bytes: gather them into one
+  // 64-bit word (little-endian), then shift and mask.
+  const int first = start_bit / 8, last = (start_bit + bits - 1) / 8;
   std::uint64_t word = 0;
-  for (int b = 7; b >= 0; --b) word = (word << 8) | data[b];
+  for (int b = last; b >= first; --b) word = (word << 8) | data[b];
   const std::uint64_t mask = bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull);
-  return static_cast<std::uint32_t>((word >> start_bit) & mask);
+  return static_cast<std::uint32_t>((word >> (start_bit % 8)) & mask);
 }
 
-/// Writes `raw` into the field, leaving the other bits as they are.
-inline void insert_raw(std::uint8_t* data, std::uint8_t start_bit, std::uint8_t bits, std::uint32_t raw) {
+/// Writes `raw` into the field, leaving the other bits (also those of the bytes it shares) as
+/// they are.
+inline void insert_raw(std::uint8_t* data, std::uint16_t start_bit, std::uint8_t bits, std::uint32_t raw) {
+  const int first = start_bit / 8, last = (start_bit + bits - 1) / 8;
   std::uint64_t word = 0;
-  for (int b = 7; b >= 0; --b) word = (word << 8) | data[b];
-  const std::uint64_t mask = (bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull)) << start_bit;
-  word = (word & ~mask) | ((static_cast<std::uint64_t>(raw) << start_bit) & mask);
-  for (int b = 0; b < 8; ++b) data[b] = static_cast<std::uint8_t>(word >> (8 * b));
+  for (int b = last; b >= first; --b) word = (word << 8) | data[b];
+  const int shift = start_bit % 8;
+  const std::uint64_t mask = (bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull)) << shift;
+  word = (word & ~mask) | ((static_cast<std::uint64_t>(raw) << shift) & mask);
+  for (int b = first; b <= last; ++b) data[b] = static_cast<std::uint8_t>(word >> (8 * (b - first)));
 }
 
 enum class SignalStatus : std::uint8_t {
@@ -84,11 +91,16 @@ std::uint32_t encode_signal(const SignalDef& sig, S value, bool available = true
   return static_cast<std::uint32_t>(raw);
 }
 
-/// Fills a frame's 8 data bytes: every byte starts as 0xFF (J1939: unused bits are 1), then
-/// each signal is written from `values` (physical, table order) and `available` flags.
+/// The bytes encode_message writes for `msg`: its DLC, and at least 8 (a classic frame shorter
+/// than 8 bytes, RQST's 3, still gets all 8 buffer bytes set, as before CAN FD).
+constexpr int encoded_length(const MessageDef& msg) { return msg.dlc < 8 ? 8 : msg.dlc; }
+
+/// Fills a frame's data bytes (encoded_length(msg): 8 for a classic frame, the DLC of an FD
+/// frame, up to 64; `data` must hold that many): every byte starts as 0xFF (J1939: unused bits
+/// are 1), then each signal is written from `values` (physical, table order) and `available` flags.
 template <typename S>
 void encode_message(const MessageDef& msg, const S* values, const bool* available, std::uint8_t* data) {
-  for (int b = 0; b < 8; ++b) data[b] = 0xFF;
+  for (int b = 0; b < encoded_length(msg); ++b) data[b] = 0xFF;
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const SignalDef& sig = msg.signals[k];
     insert_raw(data, sig.start_bit, sig.bits, encode_signal(sig, values[k], available ? available[k] : true));

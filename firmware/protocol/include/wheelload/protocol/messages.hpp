@@ -20,13 +20,13 @@
 namespace wheelload::protocol {
 
 /// Bit k set: field k. Masks say which fields a frame carries (encode) or which decoded as
-/// valid (decode); a message has at most 16 signals.
-using FieldMask = std::uint16_t;
-inline constexpr FieldMask kAllFields = 0xFFFFu;
+/// valid (decode); a message has at most 32 signals (the CAN FD frames have 19).
+using FieldMask = std::uint32_t;
+inline constexpr FieldMask kAllFields = 0xFFFFFFFFu;
 
 /// Mask of fields first..first+count-1.
 constexpr FieldMask field_range(int first, int count) {
-  return static_cast<FieldMask>(((1u << count) - 1u) << first);
+  return static_cast<FieldMask>((count >= 32 ? 0xFFFFFFFFu : ((1u << count) - 1u)) << first);
 }
 
 /// Number of fields of a view.
@@ -67,7 +67,7 @@ void view_values(const View& view, FieldMask available, typename View::Scalar* v
   }
 }
 
-/// Fills a frame's 8 data bytes from `view` (encode_message): fields outside `available` are
+/// Fills a frame's data bytes (encode_message: 8 for a classic message, the DLC of an FD one) from `view`: fields outside `available` are
 /// sent as J1939 "not available", a non-finite or out-of-range field as the error code.
 template <class View>
 void encode_view(const View& view, std::uint8_t* data, FieldMask available = kAllFields) {
@@ -107,8 +107,9 @@ FieldMask decode_view(const std::uint8_t* data, View& view, FieldMask wanted = k
 
 // Each view: `kId`, the fields in table order, `kFields` in the same order. The field comments
 // name the table's signal.
-#define WL_VIEW_CHECK(View) \
-  static_assert(field_count<View<float>>() == kMessages[View<float>::kId].signal_count, #View " and its message differ")
+#define WL_VIEW_CHECK(View)                                                                                        \
+  static_assert(field_count<View<float>>() == kMessages[View<float>::kId].signal_count, #View " and its message differ"); \
+  static_assert(field_count<View<float>>() <= 32, #View ": more fields than a FieldMask has bits")
 
 /// WL_SUSPENSION_A: the tractor's measured suspension deflections (+ = rebound).
 template <typename S>
@@ -504,6 +505,84 @@ struct LoadSigma {
 };
 WL_VIEW_CHECK(LoadSigma);
 
+/// WL_SENSOR_FD (CAN FD): one whole truck-sensor sample. The ride heights carry
+/// WL_RIDE_HEIGHT_A/B/C's field names (same order, same sign), the rates and specific forces
+/// ARI's and ACCS's units and signs, the road WL_ROAD_PREVIEW's; only the resolution and range
+/// differ (protocol_table.hpp kSensorFdSignals).
+template <typename S>
+struct SensorFd {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgSensorFd;
+  S steer_left_m = S(0);        ///< SteerLeftRideHeight
+  S steer_right_m = S(0);       ///< SteerRightRideHeight
+  S drive1_left_m = S(0);       ///< Drive1LeftRideHeight
+  S drive1_right_m = S(0);      ///< Drive1RightRideHeight
+  S drive2_left_m = S(0);       ///< Drive2LeftRideHeight
+  S drive2_right_m = S(0);      ///< Drive2RightRideHeight
+  S trailer1_left_m = S(0);     ///< Trailer1LeftRideHeight
+  S trailer1_right_m = S(0);    ///< Trailer1RightRideHeight
+  S trailer2_left_m = S(0);     ///< Trailer2LeftRideHeight
+  S trailer2_right_m = S(0);    ///< Trailer2RightRideHeight
+  S trailer3_left_m = S(0);     ///< Trailer3LeftRideHeight
+  S trailer3_right_m = S(0);    ///< Trailer3RightRideHeight
+  S roll_rate_degps = S(0);     ///< TractorRollRate, + = left side up
+  S pitch_rate_degps = S(0);    ///< TractorPitchRate, + = nose down
+  S vertical_mps2 = S(0);       ///< TractorVerticalAccel, + = up (+g at rest)
+  S longitudinal_mps2 = S(0);   ///< TractorLongitudinalAccel, + = forward
+  S road_left_m = S(0);         ///< RoadLeftAhead
+  S road_right_m = S(0);        ///< RoadRightAhead
+  S sample_counter = S(0);      ///< SampleCounter, 0..kSampleCounterModulo-1
+  static constexpr S SensorFd::*kFields[] = {
+      &SensorFd::steer_left_m,     &SensorFd::steer_right_m,    &SensorFd::drive1_left_m,
+      &SensorFd::drive1_right_m,   &SensorFd::drive2_left_m,    &SensorFd::drive2_right_m,
+      &SensorFd::trailer1_left_m,  &SensorFd::trailer1_right_m, &SensorFd::trailer2_left_m,
+      &SensorFd::trailer2_right_m, &SensorFd::trailer3_left_m,  &SensorFd::trailer3_right_m,
+      &SensorFd::roll_rate_degps,  &SensorFd::pitch_rate_degps, &SensorFd::vertical_mps2,
+      &SensorFd::longitudinal_mps2, &SensorFd::road_left_m,     &SensorFd::road_right_m,
+      &SensorFd::sample_counter};
+  /// The 12 ride-height fields in table order (steer left .. trailer 3 right), for loops.
+  static constexpr S SensorFd::*kRideHeights[12] = {
+      &SensorFd::steer_left_m,     &SensorFd::steer_right_m,    &SensorFd::drive1_left_m,
+      &SensorFd::drive1_right_m,   &SensorFd::drive2_left_m,    &SensorFd::drive2_right_m,
+      &SensorFd::trailer1_left_m,  &SensorFd::trailer1_right_m, &SensorFd::trailer2_left_m,
+      &SensorFd::trailer2_right_m, &SensorFd::trailer3_left_m,  &SensorFd::trailer3_right_m};
+};
+WL_VIEW_CHECK(SensorFd);
+
+/// WL_OUTPUT_FD (CAN FD): WL_LOADS_A/B, WL_LTR and WL_LOAD_SIGMA in one frame, their field
+/// names and encodings.
+template <typename S>
+struct OutputFd {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgOutputFd;
+  S f1_N = S(0);              ///< F1_FrontLeftLoad
+  S f2_N = S(0);              ///< F2_FrontRightLoad
+  S f3_N = S(0);              ///< F3_RearLeftLoad
+  S f4_N = S(0);              ///< F4_RearRightLoad
+  S f5_N = S(0);              ///< F5_TrailerLeftLoad
+  S f6_N = S(0);              ///< F6_TrailerRightLoad
+  S vehicle_ltr = S(0);       ///< LtrVehicle
+  S axle1_ltr = S(0);         ///< LtrAxle1 (tractor front)
+  S axle2_ltr = S(0);         ///< LtrAxle2 (tractor rear)
+  S axle3_ltr = S(0);         ///< LtrAxle3 (semitrailer)
+  S f1_sigma_N = S(0);        ///< F1_FrontLeftLoadSigma
+  S f2_sigma_N = S(0);        ///< F2_FrontRightLoadSigma
+  S f3_sigma_N = S(0);        ///< F3_RearLeftLoadSigma
+  S f4_sigma_N = S(0);        ///< F4_RearRightLoadSigma
+  S f5_sigma_N = S(0);        ///< F5_TrailerLeftLoadSigma
+  S f6_sigma_N = S(0);        ///< F6_TrailerRightLoadSigma
+  S loads_valid = S(0);       ///< LoadsValid: 0 or 1
+  S model_consistent = S(0);  ///< ModelConsistent: 0 or 1
+  S answered_sample = S(0);   ///< AnsweredSample: the SampleCounter these loads are for
+  static constexpr S OutputFd::*kFields[] = {
+      &OutputFd::f1_N,        &OutputFd::f2_N,        &OutputFd::f3_N,        &OutputFd::f4_N,
+      &OutputFd::f5_N,        &OutputFd::f6_N,        &OutputFd::vehicle_ltr, &OutputFd::axle1_ltr,
+      &OutputFd::axle2_ltr,   &OutputFd::axle3_ltr,   &OutputFd::f1_sigma_N,  &OutputFd::f2_sigma_N,
+      &OutputFd::f3_sigma_N,  &OutputFd::f4_sigma_N,  &OutputFd::f5_sigma_N,  &OutputFd::f6_sigma_N,
+      &OutputFd::loads_valid, &OutputFd::model_consistent, &OutputFd::answered_sample};
+};
+WL_VIEW_CHECK(OutputFd);
+
 #undef WL_VIEW_CHECK
 
 /// The view of message `Id` (ViewOf<kMsgLtr, float>::type is Ltr<float>).
@@ -537,5 +616,7 @@ template <typename S> struct ViewOf<kMsgCombinationWeight, S> { using type = Com
 template <typename S> struct ViewOf<kMsgStatusB, S> { using type = StatusB<S>; };
 template <typename S> struct ViewOf<kMsgRequest, S> { using type = Request<S>; };
 template <typename S> struct ViewOf<kMsgAcknowledgment, S> { using type = Acknowledgment<S>; };
+template <typename S> struct ViewOf<kMsgSensorFd, S> { using type = SensorFd<S>; };
+template <typename S> struct ViewOf<kMsgOutputFd, S> { using type = OutputFd<S>; };
 
 }  // namespace wheelload::protocol

@@ -13,15 +13,16 @@
 namespace wheelload::protocol {
 
 /// The road frames' rolling SampleCounter counts 0..kSampleCounterModulo-1 and wraps: a
-/// multiple of every fast output period in ticks (1, 2, 5, 10 ms at 1 kHz), so a
-/// sensor-synchronous ECU can send its outputs in phase with it (app/output_encoder.hpp).
-inline constexpr int kSampleCounterModulo = 250;
+/// multiple of every output period in ticks of the bus profiles (1, 2, 4, 5, 10, 20, 25, 40,
+/// 50, 100 ms at 1 kHz; 250 was not a multiple of 20 or 40), so a sensor-synchronous ECU can
+/// send its outputs in phase with it (app/output_encoder.hpp). Below 251, the 8-bit codes.
+inline constexpr int kSampleCounterModulo = 200;
 
 enum class Direction : std::uint8_t { kToEcu, kFromEcu };
 
 struct SignalDef {
   const char* name;
-  std::uint8_t start_bit;
+  std::uint16_t start_bit;  ///< up to 511: a CAN FD frame carries 64 bytes
   std::uint8_t bits;
   double scale;
   double offset;
@@ -36,12 +37,13 @@ struct MessageDef {
   std::uint32_t pgn;
   std::uint8_t priority;
   std::uint8_t default_source;
-  std::uint8_t dlc;
-  std::uint16_t period_ms;  ///< nominal transmit period
+  std::uint8_t dlc;         ///< payload length in bytes: 0..8 classic, an FD length (up to 64) when fd
+  std::uint16_t period_ms;  ///< nominal transmit period (each bus profile's own: bus_profiles.hpp)
   Direction direction;
   const SignalDef* signals;
   std::uint8_t signal_count;
   const char* comment;
+  bool fd = false;  ///< sent as a CAN FD frame (with bit-rate switch); classic CAN otherwise
 };
 
 /// Default source addresses (configurable in the firmware: EcuConfig::allowed_sources).
@@ -154,11 +156,11 @@ inline constexpr SignalDef kSemitrailerImuSignals[] = {
 #undef WL_ACCS_ACCEL
 #define WL_ROAD(name, start, comment) \
   SignalDef { name, start, 16, 1e-5, -0.32, -0.32, 0.32255, "m", comment }
-// A rolling sample counter (0..249, a multiple of every fast output period in ticks) lets a
+// A rolling sample counter (0..199, a multiple of every fast output period in ticks) lets a
 // sensor-synchronous ECU put its output frames in phase with the samples and say which sample
 // an estimate answers (WL_LOADS_B echoes it): latency and lockstep checks on a bench.
 #define WL_SAMPLE_COUNTER(start) \
-  SignalDef { "SampleCounter", start, 8, 1, 0, 0, kSampleCounterModulo - 1, "", "rolling sample counter, modulo 250" }
+  SignalDef { "SampleCounter", start, 8, 1, 0, 0, kSampleCounterModulo - 1, "", "rolling sample counter, modulo 200" }
 inline constexpr SignalDef kRoadPreviewSignals[] = {
     WL_ROAD("RoadLeftAhead", 0, "road elevation of the left wheel path at the preview point"),
     WL_ROAD("RoadRightAhead", 16, "road elevation of the right wheel path at the preview point"),
@@ -313,6 +315,66 @@ inline constexpr SignalDef kLoadSigmaSignals[] = {
 };
 #undef WL_LOAD_SIGMA
 
+// Issue 16, the CAN FD profile (J1939-22 style: 500 kbit/s arbitration, 2 Mbit/s data): one
+// 32-byte FD frame carries a whole truck-sensor sample every 1 ms, so the ECU sees every sensor
+// of one instant at once (one frame, one time stamp) instead of six classic frames. The fields
+// are packed at the coarsest resolution that is still no coarser than the sensor's own quantum
+// (docs/sensors.md), so the FD frame loses nothing the classic frames carry, and the ranges
+// cover what the truck can reach with room to spare:
+// - ride height 13 bits at 0.05 mm (the sensors' quantum is 0.1 mm), -204.8 .. +204.6 mm:
+//   an air-suspension's travel from its datum is about +-100-150 mm;
+// - roll and pitch rate 14 bits at 1/128 deg/s (ARI's resolution, the gyro's quantum),
+//   -64 .. +63.97 deg/s: a truck's body rates stay below about 30 deg/s;
+// - vertical specific force 13 bits at 0.01 m/s^2 (ACCS's, the accelerometer's quantum),
+//   -30 .. +51.88 m/s^2: +g (9.81) at rest sits inside with +-3 g of road shock around it;
+// - longitudinal specific force 12 bits at 0.01 m/s^2, -20.48 .. +20.44 m/s^2 (+-2 g);
+// - road elevation ahead: WL_ROAD_PREVIEW's 16-bit encoding; SampleCounter as there.
+// The 9..15-bit fields use this protocol's codes for those widths (j1939.hpp: all ones not
+// available, all ones - 1 error, all ones - 2 reserved). Bits 249-255 reserved (ones).
+#define WL_RIDE_FD(name, k) \
+  SignalDef { name, static_cast<std::uint16_t>(13 * (k)), 13, 5e-5, -0.2048, -0.2048, 0.2046, "m", "ride height, as in WL_RIDE_HEIGHT_A/B/C (+ = rebound), 0.05 mm per bit" }
+inline constexpr SignalDef kSensorFdSignals[] = {
+    WL_RIDE_FD("SteerLeftRideHeight", 0), WL_RIDE_FD("SteerRightRideHeight", 1),
+    WL_RIDE_FD("Drive1LeftRideHeight", 2), WL_RIDE_FD("Drive1RightRideHeight", 3),
+    WL_RIDE_FD("Drive2LeftRideHeight", 4), WL_RIDE_FD("Drive2RightRideHeight", 5),
+    WL_RIDE_FD("Trailer1LeftRideHeight", 6), WL_RIDE_FD("Trailer1RightRideHeight", 7),
+    WL_RIDE_FD("Trailer2LeftRideHeight", 8), WL_RIDE_FD("Trailer2RightRideHeight", 9),
+    WL_RIDE_FD("Trailer3LeftRideHeight", 10), WL_RIDE_FD("Trailer3RightRideHeight", 11),
+    SignalDef{"TractorRollRate", 156, 14, 1.0 / 128.0, -64.0, -64.0, 63.96875, "deg/s",
+              "tractor roll rate, + = left side up (ISO 8855), ARI's resolution"},
+    SignalDef{"TractorPitchRate", 170, 14, 1.0 / 128.0, -64.0, -64.0, 63.96875, "deg/s",
+              "tractor pitch rate, + = nose down (ISO 8855), ARI's resolution"},
+    SignalDef{"TractorVerticalAccel", 184, 13, 0.01, -30.0, -30.0, 51.88, "m/s^2",
+              "tractor specific force along z, + = up (+g at rest), ACCS's resolution"},
+    SignalDef{"TractorLongitudinalAccel", 197, 12, 0.01, -20.48, -20.48, 20.44, "m/s^2",
+              "tractor specific force along x, + = forward, ACCS's resolution"},
+    WL_ROAD("RoadLeftAhead", 209, "road elevation of the left wheel path at the preview point"),
+    WL_ROAD("RoadRightAhead", 225, "road elevation of the right wheel path at the preview point"),
+    WL_SAMPLE_COUNTER(241),
+};
+#undef WL_RIDE_FD
+// The FD profile's one output frame every 20 ms: WL_LOADS_A/B, WL_LTR and WL_LOAD_SIGMA in one
+// 32-byte FD frame, each signal in its classic frame's encoding (bits 232-255 reserved, ones).
+#define WL_LOAD_SIGMA_FD(name, k) \
+  SignalDef { name, static_cast<std::uint16_t>(160 + 10 * (k)), 10, 50.0, 0.0, 0.0, 51000.0, "N", "one-sigma error band of the wheel's estimated load, as in WL_LOAD_SIGMA" }
+inline constexpr SignalDef kOutputFdSignals[] = {
+    WL_LOAD("F1_FrontLeftLoad", 0), WL_LOAD("F2_FrontRightLoad", 16),
+    WL_LOAD("F3_RearLeftLoad", 32), WL_LOAD("F4_RearRightLoad", 48),
+    WL_LOAD("F5_TrailerLeftLoad", 64), WL_LOAD("F6_TrailerRightLoad", 80),
+    WL_LTR("LtrVehicle", 96, "whole-vehicle load transfer ratio (F_right - F_left) / sum"),
+    WL_LTR("LtrAxle1", 112, "tractor front axle LTR"),
+    WL_LTR("LtrAxle2", 128, "tractor rear axle LTR"),
+    WL_LTR("LtrAxle3", 144, "semitrailer axle LTR"),
+    WL_LOAD_SIGMA_FD("F1_FrontLeftLoadSigma", 0), WL_LOAD_SIGMA_FD("F2_FrontRightLoadSigma", 1),
+    WL_LOAD_SIGMA_FD("F3_RearLeftLoadSigma", 2), WL_LOAD_SIGMA_FD("F4_RearRightLoadSigma", 3),
+    WL_LOAD_SIGMA_FD("F5_TrailerLeftLoadSigma", 4), WL_LOAD_SIGMA_FD("F6_TrailerRightLoadSigma", 5),
+    SignalDef{"LoadsValid", 220, 2, 1, 0, 0, 1, "", "1 = the loads and LTRs are valid (as WL_STATUS's LoadsValid)"},
+    SignalDef{"ModelConsistent", 222, 2, 1, 0, 0, 1, "",
+              "1 = the integrity monitor accepts the model's explanation of the sensors, 0 = it does not (n/a: estimator not running)"},
+    SignalDef{"AnsweredSample", 224, 8, 1, 0, 0, kSampleCounterModulo - 1, "", "SampleCounter of the sample these loads are for (n/a: none)"},
+};
+#undef WL_LOAD_SIGMA_FD
+
 #undef WL_SAMPLE_COUNTER
 #undef WL_DEFLECTION
 #undef WL_ROAD
@@ -320,8 +382,10 @@ inline constexpr SignalDef kLoadSigmaSignals[] = {
 #undef WL_LTR
 #undef WL_RATE
 
+#define WL_MSG_FRAME(name, pgn, prio, sa, dlc, period, dir, sigs, comment, fd) \
+  MessageDef { name, pgn, prio, sa, dlc, period, dir, sigs, static_cast<std::uint8_t>(sizeof(sigs) / sizeof(sigs[0])), comment, fd }
 #define WL_MSG_DLC(name, pgn, prio, sa, dlc, period, dir, sigs, comment) \
-  MessageDef { name, pgn, prio, sa, dlc, period, dir, sigs, static_cast<std::uint8_t>(sizeof(sigs) / sizeof(sigs[0])), comment }
+  WL_MSG_FRAME(name, pgn, prio, sa, dlc, period, dir, sigs, comment, false)
 #define WL_MSG(name, pgn, prio, sa, period, dir, sigs, comment) WL_MSG_DLC(name, pgn, prio, sa, 8, period, dir, sigs, comment)
 
 /// Message indices into kMessages.
@@ -354,6 +418,9 @@ enum MessageId : std::uint8_t {
   kMsgStatusB,
   kMsgRequest,
   kMsgAcknowledgment,
+  // Issue 16: the CAN FD profile's frames, appended so that every older id keeps its number.
+  kMsgSensorFd,
+  kMsgOutputFd,
   kMessageCount
 };
 
@@ -410,9 +477,19 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
                "J1939 Request, to WHEELLOAD or global; any sender (DLC 3, a padded longer frame accepted)"),
     WL_MSG("ACKM", 0xE800, 6, kSaWheelload, 0, Direction::kFromEcu, kAcknowledgmentSignals,
            "J1939 Acknowledgment, to global: the NACK to a request to WHEELLOAD for a PGN it does not send"),
+    // Issue 16: CAN FD frames (fd = true), sent with bit-rate switch in the j1939-fd profile only
+    // (bus_profiles.hpp); the period here is that profile's.
+    WL_MSG_FRAME("WL_SENSOR_FD", 0xFF19, 3, kSaSuspensionSensors, 32, 1, Direction::kToEcu, kSensorFdSignals,
+                 "CAN FD: one whole truck-sensor sample (12 ride heights, tractor roll and pitch rate, vertical and "
+                 "longitudinal specific force, road preview, SampleCounter); bits 249-255 reserved",
+                 true),
+    WL_MSG_FRAME("WL_OUTPUT_FD", 0xFF29, 3, kSaWheelload, 32, 20, Direction::kFromEcu, kOutputFdSignals,
+                 "CAN FD: the six loads, vehicle and axle LTRs, load sigmas and flags in one frame; bits 232-255 reserved",
+                 true),
 };
 #undef WL_MSG
 #undef WL_MSG_DLC
+#undef WL_MSG_FRAME
 
 /// The J1939 global destination address (PDU1 frames to every node).
 inline constexpr std::uint8_t kGlobalAddress = 0xFF;
