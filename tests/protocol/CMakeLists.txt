@@ -69,3 +69,13 @@ set_tests_properties(protocol_dbc_agrees_with_codec protocol_dbc_decode_reports_
   protocol_dbc_decode_strict_fails_on_unknown PROPERTIES FIXTURES_REQUIRED protocol_samples)
 # It starts Python some 36 times (about 15 s): slow.
 set_tests_properties(protocol_dbc_decode_malformed PROPERTIES LABELS "protocol;slow")
+
+# Bus load (issue 16): protocol/bus_load.hpp's frame bit counts against an independent bit-level
+# frame builder (CRC-15 / CRC-17 / CRC-21, dynamic and fixed stuffing, real frames and the
+# worst-case pattern).
+add_executable(protocol_frame_bits_table frame_bits_table.cpp)
+target_link_libraries(protocol_frame_bits_table PRIVATE wheelload::protocol)
+wheelload_warnings(protocol_frame_bits_table)
+add_test(NAME protocol_frame_bits_builder
+  COMMAND ${WHEELLOAD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/can_frame_bits.py $<TARGET_FILE:protocol_frame_bits_table>)
+set_tests_properties(protocol_frame_bits_builder PROPERTIES LABELS protocol TIMEOUT 120)

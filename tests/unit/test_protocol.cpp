@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "wheelload/protocol/bus_load.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/codec.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/messages.hpp"
@@ -912,4 +914,135 @@ TEST(Codec, FdFrameRoundTripsAndNotAvailableFields) {
   EXPECT_EQ(out.sample_counter, 123.0);
   EXPECT_EQ(wp::decode_signal<double>(*signal(message("WL_SENSOR_FD"), "TractorVerticalAccel"), d).status,
             wp::SignalStatus::kNotAvailable);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bus profiles and bus load (issue 16)
+
+TEST(BusProfiles, NamesRatesAndLookup) {
+  // GIVEN the three profiles THEN their names, bit rates and FD flags are the contract's, the
+  // default is j1939-500k, and find_bus_profile finds each by its exact name only.
+  EXPECT_STREQ(wp::bus_profile(wp::kDefaultBusProfile).name, "j1939-500k");
+  const wp::BusProfile& p500 = wp::bus_profile(wp::BusProfileId::kJ1939_500k);
+  const wp::BusProfile& p250 = wp::bus_profile(wp::BusProfileId::kJ1939_250k);
+  const wp::BusProfile& fd = wp::bus_profile(wp::BusProfileId::kJ1939Fd);
+  EXPECT_EQ(p500.nominal_bitrate_bps, 500000u);
+  EXPECT_EQ(p500.data_bitrate_bps, 500000u);
+  EXPECT_FALSE(p500.fd);
+  EXPECT_STREQ(p250.name, "j1939-250k");
+  EXPECT_EQ(p250.nominal_bitrate_bps, 250000u);
+  EXPECT_EQ(p250.data_bitrate_bps, 250000u);
+  EXPECT_STREQ(fd.name, "j1939-fd");
+  EXPECT_EQ(fd.nominal_bitrate_bps, 500000u);
+  EXPECT_EQ(fd.data_bitrate_bps, 2000000u);
+  EXPECT_TRUE(fd.fd);
+  for (int i = 0; i < wp::kBusProfileCount; ++i) {
+    const auto id = static_cast<wp::BusProfileId>(i);
+    wp::BusProfileId found = wp::BusProfileId::kJ1939Fd;
+    EXPECT_TRUE(wp::find_bus_profile(wp::bus_profile(id).name, found));
+    EXPECT_EQ(found, id);
+  }
+  wp::BusProfileId untouched = wp::BusProfileId::kJ1939_250k;
+  EXPECT_FALSE(wp::find_bus_profile("j1939-500", untouched));
+  EXPECT_FALSE(wp::find_bus_profile("J1939-500K", untouched));
+  EXPECT_FALSE(wp::find_bus_profile("", untouched));
+  EXPECT_FALSE(wp::find_bus_profile(nullptr, untouched));
+  EXPECT_EQ(untouched, wp::BusProfileId::kJ1939_250k);
+  static_assert(wp::bus_profile(wp::BusProfileId::kJ1939Fd).period_ms[wp::kMsgSensorFd] == 1, "constexpr");
+}
+
+TEST(BusProfiles, PeriodsAreTheContractsTable) {
+  // GIVEN each profile THEN a few rows of common16.md's table, the FD frames only in the FD
+  // profile, the diagnostics on request only, and the classic frames the FD frames replace off there.
+  const auto period = [](wp::BusProfileId p, wp::MessageId m) { return wp::bus_profile(p).period_ms[m]; };
+  using P = wp::BusProfileId;
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgLoadsA), 20);
+  EXPECT_EQ(period(P::kJ1939_250k, wp::kMsgLoadsA), 50);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgLoadsA), 0);
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgRideHeightC), 10);
+  EXPECT_EQ(period(P::kJ1939_250k, wp::kMsgRideHeightC), 20);
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgAccs), 20);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgSemitrailerImu), 10);
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgLoadSigma), 100);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgOutputFd), 20);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgSensorFd), 1);
+  for (int i = 0; i < wp::kBusProfileCount; ++i) {
+    const auto p = static_cast<P>(i);
+    SCOPED_TRACE(wp::bus_profile(p).name);
+    for (wp::MessageId m : {wp::kMsgRatesA, wp::kMsgRatesB, wp::kMsgStateA, wp::kMsgStateB, wp::kMsgRequest,
+                            wp::kMsgAcknowledgment, wp::kMsgSsi}) {
+      EXPECT_EQ(period(p, m), 0) << wp::kMessages[m].name;
+    }
+    EXPECT_EQ(period(p, wp::kMsgVehicleWeight), 1000);
+    EXPECT_EQ(period(p, wp::kMsgStatus), 100);
+    EXPECT_EQ(period(p, wp::kMsgCcvs), 100);
+    EXPECT_EQ(period(p, wp::kMsgVdc2), 10);
+    const bool fd = wp::bus_profile(p).fd;
+    EXPECT_EQ(period(p, wp::kMsgSensorFd) != 0, fd);
+    EXPECT_EQ(period(p, wp::kMsgOutputFd) != 0, fd);
+    // Every output period divides the SampleCounter's modulo, so outputs phase with the samples
+    // (VW and CVW's 1 s excepted: they do not answer a sample).
+    for (int m = 0; m < wp::kMessageCount; ++m) {
+      const std::uint16_t ms = wp::bus_profile(p).period_ms[m];
+      if (wp::kMessages[m].direction != wp::Direction::kFromEcu || ms == 0 || ms >= 1000) continue;
+      EXPECT_EQ(wp::kSampleCounterModulo % ms, 0) << wp::kMessages[m].name << " every " << ms << " ms";
+    }
+  }
+}
+
+TEST(BusLoad, KnownFrameLengths) {
+  // GIVEN the figures of the literature WHEN computed THEN a classic extended 8-byte frame is
+  // 131 bits unstuffed and 160 in the worst case, a standard one 111 / 135 (Davis et al.), and
+  // a 64-byte FD extended frame without dynamic stuffing 86 + 512 bits (Linux's
+  // CANFD_FRAME_OVERHEAD_EFF_BITS), the CRC-21 frames 5 bits longer than the CRC-17 ones.
+  EXPECT_EQ(wp::frame_bits(true, false, false, 8, false).total(), 131);
+  EXPECT_EQ(wp::frame_bits(true, false, false, 8, true).total(), 160);
+  EXPECT_EQ(wp::frame_bits(false, false, false, 8, false).total(), 111);
+  EXPECT_EQ(wp::frame_bits(false, false, false, 8, true).total(), 135);
+  EXPECT_EQ(wp::frame_bits(true, true, true, 64, false).total(), 86 + 512);
+  EXPECT_EQ(wp::frame_bits(true, true, true, 20, false).total() - wp::frame_bits(true, true, true, 16, false).total(),
+            32 + 5);
+  // Classic frames never have data-rate bits; FD without BRS is all nominal, with the same bits.
+  EXPECT_EQ(wp::frame_bits(true, false, false, 8, true).data_bits, 0);
+  const wp::FrameBits brs = wp::frame_bits(true, true, true, 32, true);
+  const wp::FrameBits no_brs = wp::frame_bits(true, true, false, 32, true);
+  EXPECT_EQ(no_brs.data_bits, 0);
+  EXPECT_EQ(no_brs.nominal_bits, brs.total());
+  // A 13-byte FD payload is sent as 16, a 33-byte one as 48.
+  EXPECT_EQ(wp::frame_bits(true, true, true, 13, true).total(), wp::frame_bits(true, true, true, 16, true).total());
+  EXPECT_EQ(wp::fd_padded_length(33), 48);
+  EXPECT_EQ(wp::fd_padded_length(65), 64);
+}
+
+TEST(BusLoad, EachProfileMeetsItsTarget) {
+  // GIVEN the profiles' frame sets WHEN their bus load is computed with worst-case stuffing THEN
+  // j1939-500k <= 30 %, j1939-250k <= 40 %, j1939-fd <= 40 % (issue 16's targets), and the
+  // frames per second are what common16.md's table adds up to.
+  const wp::ProfileLoad l500 = wp::profile_load(wp::bus_profile(wp::BusProfileId::kJ1939_500k));
+  const wp::ProfileLoad l250 = wp::profile_load(wp::bus_profile(wp::BusProfileId::kJ1939_250k));
+  const wp::ProfileLoad lfd = wp::profile_load(wp::bus_profile(wp::BusProfileId::kJ1939Fd));
+  EXPECT_LE(l500.bus_share_pct, 30.0);
+  EXPECT_LE(l250.bus_share_pct, 40.0);
+  EXPECT_LE(lfd.bus_share_pct, 40.0);
+  // 500k: VDC2, road preview, ARI 100 each, ACCS 50, three ride heights 300, trailer IMU 50,
+  // CCVS 10, loads/LTR 150, sigma 10, VW 6, CVW 1, the two status frames 20.
+  EXPECT_NEAR(l500.frames_per_s, 897.0, 1e-9);
+  // Every classic frame here is 8 bytes extended (160 bits worst case): 897 x 160 / 500 k.
+  EXPECT_NEAR(l500.bus_share_pct, 100.0 * 897.0 * 160.0 / 500000.0, 1e-6);
+  EXPECT_NEAR(l250.frames_per_s, 100 + 50 + 50 + 50 + 150 + 50 + 10 + 60 + 10 + 6 + 1 + 20, 1e-9);
+  // WL_SENSOR_FD at 1 kHz is most of the FD bus: 57 nominal bits at 500 k and 358 data bits
+  // at 2 M per frame, 29.3 %.
+  double sensor_fd_pct = 0.0;
+  for (int i = 0; i < lfd.message_count; ++i) {
+    if (lfd.messages[i].id == wp::kMsgSensorFd) sensor_fd_pct = lfd.messages[i].bus_share_pct;
+    EXPECT_FALSE(wp::is_bench_feed(lfd.messages[i].id)) << "the bench feed is not part of a profile";
+  }
+  EXPECT_NEAR(sensor_fd_pct, 100.0 * 1000.0 * (57.0 / 500e3 + 358.0 / 2e6), 1e-6);
+  // The unstuffed share is below the worst case, and both add up over the messages.
+  for (const wp::ProfileLoad* l : {&l500, &l250, &lfd}) {
+    EXPECT_LT(l->bus_share_unstuffed_pct, l->bus_share_pct);
+    double sum = 0.0;
+    for (int i = 0; i < l->message_count; ++i) sum += l->messages[i].bus_share_pct;
+    EXPECT_NEAR(sum, l->bus_share_pct, 1e-9);
+  }
 }
