@@ -132,11 +132,12 @@ TEST_F(EcuOnBus, StaticTruckOnAFlatRoadReportsItsStaticLoads) {
 TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
   // WHEN it runs for exactly 2 s
   run_ms(2000);
-  // THEN each frame was sent at its table period, and the status sequence counts up
-  EXPECT_EQ(sent_[wp::kMsgLoadsA], 200);
-  EXPECT_EQ(sent_[wp::kMsgLoadsB], 200);
-  EXPECT_EQ(sent_[wp::kMsgLtr], 200);
-  EXPECT_EQ(sent_[wp::kMsgStateB], 200);
+  // THEN each frame was sent at its period in the default bus profile (issue 16: the loads and
+  // LTR every 20 ms, the diagnostics only on request), and the status sequence counts up
+  EXPECT_EQ(sent_[wp::kMsgLoadsA], 100);
+  EXPECT_EQ(sent_[wp::kMsgLoadsB], 100);
+  EXPECT_EQ(sent_[wp::kMsgLtr], 100);
+  EXPECT_EQ(sent_[wp::kMsgStateB], 0);
   // (the status frame: 20 at its period, and one more at once when the road under the last axle
   // became known, 0.43 s in, one when the observer was found converged 50 steps later, and one
   // when the integrity window had filled and the loads became valid; none more once nothing
@@ -450,10 +451,11 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
       }
     }
   }
-  // THEN every WL_LOADS_B goes out on a sample whose counter is a multiple of 10 and names it
-  ASSERT_GT(answered.size(), 100u);
+  // THEN every WL_LOADS_B goes out on a sample whose counter is a multiple of its period in
+  // ticks (20 in the default bus profile, issue 16) and names it
+  ASSERT_GT(answered.size(), 50u);
   for (std::size_t i = 0; i < answered.size(); ++i) {
-    EXPECT_EQ(answered_at[i] % 10, 0);
+    EXPECT_EQ(answered_at[i] % 20, 0);
     EXPECT_EQ(answered[i], answered_at[i]);
   }
 }

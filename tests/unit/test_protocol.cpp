@@ -79,9 +79,11 @@ TEST(ProtocolTable, MessagesAreWellFormed) {
     EXPECT_TRUE(is_dbc_identifier(m.name)) << "message names must be DBC identifiers of at most 32 characters";
     EXPECT_TRUE(names.insert(m.name).second) << "duplicate message name";
     // J1939's Request is 3 bytes, the two CAN FD frames 32 (an FD length), every other frame
-    // 8. Only the request and the acknowledgment are sent on event alone (period 0).
+    // 8. Only the request and the acknowledgment (events) and the diagnostics (on request,
+    // issue 16) have no period (0).
     const bool request = std::strcmp(m.name, "RQST") == 0;
-    const bool on_event = request || std::strcmp(m.name, "ACKM") == 0;
+    const bool on_event = request || std::strcmp(m.name, "ACKM") == 0 || std::strncmp(m.name, "WL_RATES_", 9) == 0 ||
+                          std::strncmp(m.name, "WL_STATE_", 9) == 0;
     const bool fd = std::strcmp(m.name, "WL_SENSOR_FD") == 0 || std::strcmp(m.name, "WL_OUTPUT_FD") == 0;
     EXPECT_EQ(m.fd, fd);
     EXPECT_EQ(m.dlc, request ? 3 : (fd ? 32 : 8));
@@ -228,7 +230,8 @@ TEST(ProtocolTable, StandardMessagesFollowJ1939_71) {
 
 TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   // GIVEN the issue-14 band frame THEN: appended after every earlier message (their ids kept),
-  // PGN 0xFF27, priority 3, from the ECU every 10 ms like the load frames; six 10-bit bands of
+  // PGN 0xFF27, priority 3, from the ECU every 100 ms (issue 16's default profile: the bands
+  // change slowly; the loads every 20 ms); six 10-bit bands of
   // 50 N per bit in bits 0..59, wheel order, 0..51,000 N; ModelConsistent a 2-bit state at 60.
   EXPECT_EQ(wp::kMsgLoadSigma, wp::kMsgSemitrailerImu + 1);
   const wp::MessageDef& m = wp::kMessages[wp::kMsgLoadSigma];
@@ -237,8 +240,7 @@ TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   EXPECT_EQ(m.priority, 3);
   EXPECT_EQ(m.default_source, wp::kSaWheelload);
   EXPECT_EQ(m.direction, wp::Direction::kFromEcu);
-  EXPECT_EQ(m.period_ms, message("WL_LOADS_A").period_ms);
-  EXPECT_EQ(m.period_ms, 10);
+  EXPECT_EQ(m.period_ms, 100);
   ASSERT_EQ(m.signal_count, 7);
   const char* names[] = {"F1_FrontLeftLoadSigma",  "F2_FrontRightLoadSigma",  "F3_RearLeftLoadSigma",
                          "F4_RearRightLoadSigma", "F5_TrailerLeftLoadSigma", "F6_TrailerRightLoadSigma"};
@@ -987,6 +989,27 @@ TEST(BusProfiles, PeriodsAreTheContractsTable) {
       if (wp::kMessages[m].direction != wp::Direction::kFromEcu || ms == 0 || ms >= 1000) continue;
       EXPECT_EQ(wp::kSampleCounterModulo % ms, 0) << wp::kMessages[m].name << " every " << ms << " ms";
     }
+  }
+}
+
+TEST(BusProfiles, TheTablesOutputPeriodIsTheDefaultProfiles) {
+  // GIVEN every output THEN the table's period (the DBC's GenMsgCycleTime) is the default
+  // profile's wherever that profile sends it periodically, and else the one profile's that does
+  // (WL_OUTPUT_FD) or 0 for what no profile sends periodically (diagnostics, ACKM).
+  for (int m = 0; m < wp::kMessageCount; ++m) {
+    if (wp::kMessages[m].direction != wp::Direction::kFromEcu) continue;
+    SCOPED_TRACE(wp::kMessages[m].name);
+    const std::uint16_t def = wp::bus_profile(wp::kDefaultBusProfile).period_ms[m];
+    if (def != 0) {
+      EXPECT_EQ(wp::kMessages[m].period_ms, def);
+      continue;
+    }
+    std::uint16_t other = 0;
+    for (int p = 0; p < wp::kBusProfileCount; ++p) {
+      const std::uint16_t ms = wp::bus_profile(static_cast<wp::BusProfileId>(p)).period_ms[m];
+      if (ms != 0) other = ms;
+    }
+    EXPECT_EQ(wp::kMessages[m].period_ms, other);
   }
 }
 

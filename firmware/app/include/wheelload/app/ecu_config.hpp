@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "wheelload/observer/sliding_mode_observer.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
 namespace wheelload::app {
@@ -44,6 +45,10 @@ struct EcuConfig {
   /// once (not at the next 100 ms period), but never more often than this.
   std::uint32_t status_min_gap_us = 10000;
   std::uint8_t own_source = protocol::kSaWheelload;
+  /// The bus profile (protocol/bus_profiles.hpp, issue 16): the output periods come from it
+  /// (OutputEncoder: each message at the profile's period, 0 = only on request), and with it
+  /// the frame set (j1939-fd: WL_OUTPUT_FD instead of WL_LOADS_A/B, WL_LTR, WL_LOAD_SIGMA).
+  protocol::BusProfileId bus_profile = protocol::kDefaultBusProfile;
   /// Source addresses accepted for each input message (up to 4; default: the table's).
   std::uint8_t allowed_sources[protocol::kMessageCount][4] = {};
   std::uint8_t allowed_count[protocol::kMessageCount] = {};
@@ -128,6 +133,7 @@ inline const char* config_problem(const EcuConfig& c) {
   const auto finite = [](float v) { return std::isfinite(v); };
   if (c.tick_us < 50 || c.tick_us > 100000) return "tick_us outside 50..100000 (a 10 kHz to 10 Hz observer)";
   if (c.max_frames_per_receive == 0) return "max_frames_per_receive is 0: no frame would ever be read";
+  if (static_cast<int>(c.bus_profile) >= protocol::kBusProfileCount) return "bus_profile not one of j1939-500k, j1939-250k, j1939-fd";
   if (c.deflection_timeout_us < c.tick_us) return "deflection_timeout_us shorter than one tick";
   if (c.road_timeout_us < c.tick_us) return "road_timeout_us shorter than one tick";
   if (c.lateral_timeout_us < c.tick_us) return "lateral_timeout_us shorter than one tick";

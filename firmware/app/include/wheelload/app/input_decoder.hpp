@@ -69,7 +69,9 @@ class InputDecoder {
       ++counters.rejected_source;
       return;
     }
-    if (f.dlc != msg.dlc) {
+    // An FD message in a classic frame or a classic one in an FD frame is not the table's
+    // frame (issue 16): refused like a wrong length.
+    if (f.dlc != msg.dlc || f.fd != msg.fd) {
       ++counters.rejected_dlc;
       return;
     }
@@ -225,6 +227,42 @@ class InputDecoder {
           trailer_pitch_rate_radps_ = v.pitch_rate_degps * kRadPerDeg;
           trailer_vertical_mps2_ = v.vertical_mps2;
           arrived(kTrailerImu, now_us);
+        }
+        break;
+      }
+      case protocol::kMsgSensorFd: {
+        // The CAN FD profile's whole sensor sample (issue 16): the same newest-value slots and
+        // arrival bookkeeping the ride-height, ARI, ACCS and road-preview cases set, all at
+        // once, so the estimator sees one whole sample with one time stamp. Every field is
+        // required but the counter (optional, as in WL_ROAD_PREVIEW), and the road only in
+        // preview mode: a frame with any unusable required field is rejected whole.
+        using V = protocol::SensorFd<S>;
+        V v;
+        const protocol::FieldMask valid = protocol::decode_view(f.data, v);
+        const std::int16_t counter = counter_of(v, valid, &V::sample_counter);
+        constexpr protocol::FieldMask road = protocol::field_bit(&V::road_left_m) | protocol::field_bit(&V::road_right_m);
+        const bool preview = config_.road_mode == RoadMode::kPreview;
+        constexpr protocol::FieldMask sensors =
+            static_cast<protocol::FieldMask>(protocol::every_field<V>() & ~protocol::field_bit(&V::sample_counter) & ~road);
+        const protocol::FieldMask wanted = static_cast<protocol::FieldMask>(sensors | (preview ? road : 0u));
+        if ((preview && stale(counter, preview_rx_, now_us, counters)) || !usable(v, valid, wanted, counters)) break;
+        for (int k = 0; k < 12; ++k) set_ride_height(k, v.*V::kRideHeights[k], now_us);
+        arrived(kRideA, now_us);
+        arrived(kRideB, now_us);
+        arrived(kRideC, now_us);
+        tractor_roll_rate_radps_ = v.roll_rate_degps * kRadPerDeg;
+        tractor_pitch_rate_radps_ = v.pitch_rate_degps * kRadPerDeg;
+        arrived(kAri, now_us);
+        tractor_longitudinal_mps2_ = v.longitudinal_mps2;
+        tractor_vertical_mps2_ = v.vertical_mps2;
+        arrived(kAccs, now_us);
+        if (preview) {
+          preview_left_m_ = v.road_left_m;
+          preview_right_m_ = v.road_right_m;
+          preview_rx_ = now_us;
+          preview_pending_ = true;
+          got_road_since_step_ = true;
+          take_counter(counter);
         }
         break;
       }

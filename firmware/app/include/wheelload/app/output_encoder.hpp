@@ -1,6 +1,7 @@
 #pragma once
 /// The firmware's outputs: at each step, the frames that are due (each message at the period
-/// the protocol table gives it), encoded through the table's typed views
+/// its bus profile gives it, EcuConfig::bus_profile and protocol/bus_profiles.hpp; a period of 0:
+/// only on request, as the diagnostics WL_RATES_* / WL_STATE_* in every profile), encoded through the table's typed views
 /// (protocol/messages.hpp) and sent from the ECU's own source address. The status frames go
 /// out at their period and at once (rate-limited) when a health flag changes. A J1939 request
 /// (j1939_requests.hpp) sends the message asked for at this step, or a NACK.
@@ -18,6 +19,7 @@
 #include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/vehicle_model.hpp"
 #include "wheelload/observer/vehicle_params.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/messages.hpp"
 
@@ -145,11 +147,16 @@ class OutputEncoder {
   static constexpr int kRoll = Model::roll_index(0);
 
   /// Keeps a reference to `config` and `bus` (the caller's, which outlive the encoder).
-  OutputEncoder(const EcuConfig& config, hal::CanBus& bus) : config_(config), bus_(bus) {
+  OutputEncoder(const EcuConfig& config, hal::CanBus& bus)
+      : config_(config), bus_(bus), fd_bus_(protocol::bus_profile(config.bus_profile).fd) {
+    const protocol::BusProfile& profile = protocol::bus_profile(config_.bus_profile);
     for (int m = 0; m < protocol::kMessageCount; ++m) {
-      const std::uint32_t ticks = (protocol::kMessages[m].period_ms * 1000u) / config_.tick_us;
-      // Period 0: on event only (ACKM); a period shorter than a tick: every step.
-      period_steps_[m] = protocol::kMessages[m].period_ms == 0 ? 0 : (ticks == 0 ? 1 : ticks);
+      if (protocol::kMessages[m].direction != protocol::Direction::kFromEcu) continue;
+      const std::uint32_t period_ms = profile.period_ms[m];
+      const std::uint32_t ticks = (period_ms * 1000u) / config_.tick_us;
+      // Period 0: on request or event only (the diagnostics, ACKM, and the frames the profile's
+      // frame set does not have); a period shorter than a tick: every step.
+      period_steps_[m] = period_ms == 0 ? 0 : (ticks == 0 ? 1 : ticks);
     }
   }
 
@@ -181,6 +188,33 @@ class OutputEncoder {
     if (due_or_requested(protocol::kMsgLtr, sample, out.requests)) {
       const protocol::Ltr<S> v{loads.axle_ltr[0], loads.axle_ltr[1], loads.axle_ltr[2], loads.vehicle_ltr};
       send(v, loads_available, counters);
+    }
+    // The CAN FD profile's one output frame: the loads, LTRs, bands and flags together, their
+    // classic frames' encodings and availability rules. Never on a classic bus (a request for
+    // it there goes unanswered: the controller could not send it).
+    if (fd_bus_ && due_or_requested(protocol::kMsgOutputFd, sample, out.requests)) {
+      using Fd = protocol::OutputFd<S>;
+      protocol::LoadSigma<S> sigma;
+      const protocol::FieldMask sigma_available = load_sigma_fields(loads, lv, out.running, out.model_consistent, sigma);
+      Fd v;
+      for (int i = 0; i < observer::kWheelCount; ++i) v.*Fd::kFields[i] = loads.load_N[i];
+      v.vehicle_ltr = loads.vehicle_ltr;
+      v.axle1_ltr = loads.axle_ltr[0];
+      v.axle2_ltr = loads.axle_ltr[1];
+      v.axle3_ltr = loads.axle_ltr[2];
+      protocol::FieldMask available = lv ? protocol::field_range(0, 10) : 0u;  // six loads, four LTRs
+      for (int i = 0; i < observer::kWheelCount; ++i) {
+        v.*Fd::kFields[10 + i] = sigma.*protocol::LoadSigma<S>::kFields[i];
+        if ((sigma_available >> i) & 1u) available |= protocol::field_bit(Fd::kFields[10 + i]);
+      }
+      v.loads_valid = S(lv ? 1 : 0);
+      available |= protocol::field_bit(&Fd::loads_valid);
+      v.model_consistent = sigma.model_consistent;
+      if (sigma_available & protocol::field_bit(&protocol::LoadSigma<S>::model_consistent))
+        available |= protocol::field_bit(&Fd::model_consistent);
+      v.answered_sample = S(sample < 0 ? 0 : sample);
+      if (sample >= 0) available |= protocol::field_bit(&Fd::answered_sample);
+      send(v, available, counters);
     }
     const protocol::FieldMask state_available = out.running ? protocol::kAllFields : 0;
     const auto& x1 = out.x1;
@@ -225,7 +259,7 @@ class OutputEncoder {
     protocol::StatusB<S> status_b;
     const protocol::FieldMask status_b_available =
         status_b_fields(out.calibration_status, out.payload_state, out.weights, status_b);
-    std::uint8_t status_b_data[8];
+    std::uint8_t status_b_data[hal::kCanFdMaxLength];
     protocol::encode_view(status_b, status_b_data, status_b_available);
     const std::uint8_t status_b_word = status_b_data[0];  // all three fields are in byte 0
     const bool changed = have_sent_status_ && (flags != sent_status_flags_ || status_b_word != sent_status_b_word_) &&
@@ -314,6 +348,8 @@ class OutputEncoder {
     f.id = protocol::make_j1939_id(msg.priority, msg.pgn, config_.own_source, protocol::kGlobalAddress);
     f.extended = true;
     f.dlc = msg.dlc;
+    f.fd = msg.fd;   // the FD frames with bit-rate switch: their data phase at the data rate
+    f.brs = msg.fd;
     protocol::encode_message(msg, values, available, f.data);
     return f;
   }
@@ -324,6 +360,7 @@ class OutputEncoder {
 
   const EcuConfig& config_;
   hal::CanBus& bus_;
+  bool fd_bus_ = false;  ///< the profile's bus is CAN FD: the FD frames may go out
   std::uint32_t period_steps_[protocol::kMessageCount] = {};
   std::uint32_t step_count_ = 0;
   std::uint32_t status_sequence_ = 0;

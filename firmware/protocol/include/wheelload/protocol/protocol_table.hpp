@@ -38,7 +38,12 @@ struct MessageDef {
   std::uint8_t priority;
   std::uint8_t default_source;
   std::uint8_t dlc;         ///< payload length in bytes: 0..8 classic, an FD length (up to 64) when fd
-  std::uint16_t period_ms;  ///< nominal transmit period (each bus profile's own: bus_profiles.hpp)
+  /// Nominal transmit period, the DBC's GenMsgCycleTime. Outputs: the default bus profile's
+  /// (j1939-500k), or, for one that profile does not send, the profile's that does
+  /// (WL_OUTPUT_FD), or 0 (on request or event: the diagnostics, ACKM). Inputs: the seed's and
+  /// the simulated sensor nodes' rate (WL_SENSOR_FD: the FD profile's 1 ms; RQST: 0). Each
+  /// profile's own periods, which the ECU and the bus load use: bus_profiles.hpp.
+  std::uint16_t period_ms;
   Direction direction;
   const SignalDef* signals;
   std::uint8_t signal_count;
@@ -437,21 +442,23 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
            "bench: road input under each tractor wheel"),
     WL_MSG("WL_ROAD_WHEEL_B", 0xFF14, 3, kSaRoadSensor, 1, Direction::kToEcu, kRoadWheelBSignals,
            "bench: road input under each semitrailer wheel"),
-    WL_MSG("WL_LOADS_A", 0xFF20, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadsASignals, "estimated tractor wheel loads"),
-    WL_MSG("WL_LOADS_B", 0xFF21, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadsBSignals,
+    WL_MSG("WL_LOADS_A", 0xFF20, 3, kSaWheelload, 20, Direction::kFromEcu, kLoadsASignals, "estimated tractor wheel loads"),
+    WL_MSG("WL_LOADS_B", 0xFF21, 3, kSaWheelload, 20, Direction::kFromEcu, kLoadsBSignals,
            "estimated semitrailer wheel loads and vehicle LTR"),
-    WL_MSG("WL_LTR", 0xFF22, 3, kSaWheelload, 10, Direction::kFromEcu, kLtrSignals, "load transfer ratios"),
-    WL_MSG("WL_RATES_A", 0xFF23, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesASignals, "estimated q' (diagnostic)"),
-    WL_MSG("WL_RATES_B", 0xFF24, 6, kSaWheelload, 10, Direction::kFromEcu, kRatesBSignals, "estimated q' (diagnostic)"),
-    WL_MSG("WL_STATE_A", 0xFF25, 6, kSaWheelload, 10, Direction::kFromEcu, kStateASignals, "estimated q (diagnostic)"),
-    WL_MSG("WL_STATE_B", 0xFF26, 6, kSaWheelload, 10, Direction::kFromEcu, kStateBSignals, "estimated q (diagnostic)"),
+    WL_MSG("WL_LTR", 0xFF22, 3, kSaWheelload, 20, Direction::kFromEcu, kLtrSignals, "load transfer ratios"),
+    // The diagnostics: on request only (RQST), in every bus profile (issue 16).
+    WL_MSG("WL_RATES_A", 0xFF23, 6, kSaWheelload, 0, Direction::kFromEcu, kRatesASignals, "estimated q' (diagnostic)"),
+    WL_MSG("WL_RATES_B", 0xFF24, 6, kSaWheelload, 0, Direction::kFromEcu, kRatesBSignals, "estimated q' (diagnostic)"),
+    WL_MSG("WL_STATE_A", 0xFF25, 6, kSaWheelload, 0, Direction::kFromEcu, kStateASignals, "estimated q (diagnostic)"),
+    WL_MSG("WL_STATE_B", 0xFF26, 6, kSaWheelload, 0, Direction::kFromEcu, kStateBSignals, "estimated q (diagnostic)"),
     // J1939 sends VW and CVW on request; this ECU also sends them every second (a 1 Hz figure
     // is plenty for a static weight, and a display need not ask).
     WL_MSG("VW", 0xFEEA, 6, kSaWheelload, 1000, Direction::kFromEcu, kVehicleWeightSignals,
            "J1939 Vehicle Weight: one frame for each of the six real axles, each period and on request"),
     WL_MSG("WL_STATUS", 0xFF2F, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusSignals, "health of the estimate"),
     // The truck's own sensors (issue 13), 10 ms each: the J1939 rates of ARI and SSI, the fast
-    // end of ACCS's 10-20 ms, the rate an air-suspension ECU samples its height sensors at.
+    // end of ACCS's 10-20 ms, the rate an air-suspension ECU samples its height sensors at
+    // (each bus profile's rates: bus_profiles.hpp).
     WL_MSG("ARI", 0xF02A, 3, kSaTractorImu, 10, Direction::kToEcu, kAriSignals, "J1939 Angular Rate Information: tractor IMU"),
     WL_MSG("ACCS", 0xF02D, 3, kSaTractorImu, 10, Direction::kToEcu, kAccsSignals, "J1939 Acceleration Sensor: tractor IMU"),
     WL_MSG("SSI", 0xF013, 3, kSaTractorImu, 10, Direction::kToEcu, kSsiSignals, "J1939 Slope Sensor Information: tractor attitude"),
@@ -465,7 +472,7 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
            "optional semitrailer IMU: roll and pitch rate, lateral and vertical specific force"),
     // Issue 14: the loads' error bands and the integrity monitor's verdict, with the load frames
     // (bits 62-63 reserved, sent as ones).
-    WL_MSG("WL_LOAD_SIGMA", 0xFF27, 3, kSaWheelload, 10, Direction::kFromEcu, kLoadSigmaSignals,
+    WL_MSG("WL_LOAD_SIGMA", 0xFF27, 3, kSaWheelload, 100, Direction::kFromEcu, kLoadSigmaSignals,
            "one-sigma error band of each estimated wheel load, and whether the model explains the sensors; bits 62-63 reserved"),
     // Issue 15: the combination's weights, the calibration and payload status, and J1939's
     // request and acknowledgment. A period of 0: sent on event only (GenMsgCycleTime 0).
