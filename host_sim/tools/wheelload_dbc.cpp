@@ -27,10 +27,14 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "wheelload/common/atomic_file.hpp"
+#include "wheelload/common/text.hpp"
 #include "wheelload/cli/files.hpp"
 #include "wheelload/cli/tool.hpp"
+#include "wheelload/protocol/bus_load.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
@@ -167,6 +171,8 @@ void check_table() {
 // ---------------------------------------------------------------------------------------------
 // DBC
 
+std::string profile_attribute(int p);
+
 std::string make_dbc() {
   std::string o;
   auto line = [&o](const std::string& s) {
@@ -224,15 +230,27 @@ std::string make_dbc() {
   line("BA_DEF_  \"ProtocolType\" STRING ;");
   line("BA_DEF_  \"DBName\" STRING ;");
   line("BA_DEF_ BU_  \"NmStationAddress\" INT 0 255;");
-  line("BA_DEF_ BO_  \"VFrameFormat\" ENUM  \"StandardCAN\",\"ExtendedCAN\",\"reserved\",\"J1939PG\";");
+  // VFrameFormat as Vector's CANdb++ (and canmatrix) know it: 14 StandardCAN_FD, 15
+  // ExtendedCAN_FD; CANFD_BRS the bit-rate switch of an FD frame.
+  line("BA_DEF_ BO_  \"VFrameFormat\" ENUM  \"StandardCAN\",\"ExtendedCAN\",\"reserved\",\"J1939PG\",\"reserved\","
+       "\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\",\"reserved\","
+       "\"reserved\",\"StandardCAN_FD\",\"ExtendedCAN_FD\";");
+  line("BA_DEF_ BO_  \"CANFD_BRS\" ENUM  \"0\",\"1\";");
   line("BA_DEF_ BO_  \"GenMsgCycleTime\" INT 0 65535;");
+  // Each bus profile's period of every message (protocol/bus_profiles.hpp; 0: not periodic in
+  // it); GenMsgCycleTime is the table's, the default profile's for the outputs.
+  for (int p = 0; p < wp::kBusProfileCount; ++p) {
+    line(fmt::format("BA_DEF_ BO_  \"{}\" INT 0 65535;", profile_attribute(p)));
+  }
   line("BA_DEF_ SG_  \"SPN\" INT 0 524287;");
   line("BA_DEF_DEF_  \"BusType\" \"CAN\";");
   line("BA_DEF_DEF_  \"ProtocolType\" \"J1939\";");
   line("BA_DEF_DEF_  \"DBName\" \"\";");
   line("BA_DEF_DEF_  \"NmStationAddress\" 254;");
   line("BA_DEF_DEF_  \"VFrameFormat\" \"J1939PG\";");
+  line("BA_DEF_DEF_  \"CANFD_BRS\" \"0\";");
   line("BA_DEF_DEF_  \"GenMsgCycleTime\" 0;");
+  for (int p = 0; p < wp::kBusProfileCount; ++p) line(fmt::format("BA_DEF_DEF_  \"{}\" 0;", profile_attribute(p)));
   line("BA_DEF_DEF_  \"SPN\" 0;");
   line("BA_ \"BusType\" \"CAN\";");
   line("BA_ \"ProtocolType\" \"J1939\";");
@@ -240,8 +258,14 @@ std::string make_dbc() {
   for (const Node& n : kNodes) line(fmt::format("BA_ \"NmStationAddress\" BU_ {} {};", n.name, n.address));
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
     const wp::MessageDef& m = wp::kMessages[i];
-    line(fmt::format("BA_ \"VFrameFormat\" BO_ {} 3;", dbc_id(m)));
+    // J1939 PGs in classic frames; the FD frames as ExtendedCAN_FD with bit-rate switch.
+    line(fmt::format("BA_ \"VFrameFormat\" BO_ {} {};", dbc_id(m), m.fd ? 15 : 3));
+    if (m.fd) line(fmt::format("BA_ \"CANFD_BRS\" BO_ {} 1;", dbc_id(m)));
     line(fmt::format("BA_ \"GenMsgCycleTime\" BO_ {} {};", dbc_id(m), m.period_ms));
+    for (int p = 0; p < wp::kBusProfileCount; ++p) {
+      line(fmt::format("BA_ \"{}\" BO_ {} {};", profile_attribute(p), dbc_id(m),
+                       wp::bus_profile(static_cast<wp::BusProfileId>(p)).period_ms[i]));
+    }
   }
   for (std::uint8_t i = 0; i < wp::kMessageCount; ++i) {
     const wp::MessageDef& m = wp::kMessages[i];
@@ -376,6 +400,76 @@ std::string make_markdown() {
   return o;
 }
 
+
+/// The DBC attribute of bus profile `p`'s periods: "WlCycleTime_" and its name with '-' as '_'
+/// (DBC attribute names are C identifiers): WlCycleTime_j1939_500k.
+std::string profile_attribute(int p) {
+  std::string name = wp::bus_profile(static_cast<wp::BusProfileId>(p)).name;
+  for (char& c : name) c = c == '-' ? '_' : c;
+  return "WlCycleTime_" + name;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bus load (issue 16): each profile's periodic frames, from protocol/bus_load.hpp
+
+std::string bus_load_text(int first, int last) {
+  std::string out;
+  for (int p = first; p <= last; ++p) {
+    const wp::BusProfile& profile = wp::bus_profile(static_cast<wp::BusProfileId>(p));
+    const wp::ProfileLoad load = wp::profile_load(profile);
+    out += fmt::format("{}: {} ({} kbit/s{})\n", profile.name, profile.comment, profile.nominal_bitrate_bps / 1000,
+                       profile.fd ? fmt::format(", data {} kbit/s", profile.data_bitrate_bps / 1000) : std::string());
+    out += fmt::format("  {:<20} {:>9} {:>9} {:>11} {:>9} {:>7}\n", "message", "period ms", "frames/s",
+                       "bits worst", "kbit/s", "% bus");
+    for (int i = 0; i < load.message_count; ++i) {
+      const wp::MessageLoad& m = load.messages[i];
+      out += fmt::format("  {:<20} {:>9} {:>9.1f} {:>11} {:>9.1f} {:>7.2f}\n", wp::kMessages[m.id].name, m.period_ms,
+                         m.frames_per_s, m.worst.total(), m.bits_per_s / 1000.0, m.bus_share_pct);
+    }
+    out += fmt::format("  {:<20} {:>9} {:>9.1f} {:>11} {:>9.1f} {:>7.2f}  (unstuffed {:.2f} %)\n", "total", "",
+                       load.frames_per_s, "", load.bits_per_s / 1000.0, load.bus_share_pct, load.bus_share_unstuffed_pct);
+    if (p != last) out += "\n";
+  }
+  return out;
+}
+
+std::string bus_load_json(int first, int last) {
+  nlohmann::json profiles = nlohmann::json::array();
+  for (int p = first; p <= last; ++p) {
+    const wp::BusProfile& profile = wp::bus_profile(static_cast<wp::BusProfileId>(p));
+    const wp::ProfileLoad load = wp::profile_load(profile);
+    nlohmann::json messages = nlohmann::json::array();
+    for (int i = 0; i < load.message_count; ++i) {
+      const wp::MessageLoad& m = load.messages[i];
+      const wp::MessageDef& def = wp::kMessages[m.id];
+      messages.push_back({{"name", def.name},
+                          {"pgn", def.pgn},
+                          {"fd", def.fd},
+                          {"dlc", def.dlc},
+                          {"period_ms", m.period_ms},
+                          {"frames_per_period", m.frames_per_period},
+                          {"frames_per_s", m.frames_per_s},
+                          {"bits_unstuffed", m.unstuffed.total()},
+                          {"bits_worst", m.worst.total()},
+                          {"bits_worst_nominal", m.worst.nominal_bits},
+                          {"bits_worst_data", m.worst.data_bits},
+                          {"bits_per_s", m.bits_per_s},
+                          {"bus_pct", m.bus_share_pct},
+                          {"bus_pct_unstuffed", m.bus_share_unstuffed_pct}});
+    }
+    profiles.push_back({{"name", profile.name},
+                        {"nominal_bitrate_bps", profile.nominal_bitrate_bps},
+                        {"data_bitrate_bps", profile.data_bitrate_bps},
+                        {"fd", profile.fd},
+                        {"messages", messages},
+                        {"frames_per_s", load.frames_per_s},
+                        {"bits_per_s", load.bits_per_s},
+                        {"bus_pct", load.bus_share_pct},
+                        {"bus_pct_unstuffed", load.bus_share_unstuffed_pct}});
+  }
+  return nlohmann::json{{"profiles", profiles}}.dump(2) + "\n";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Output
 
@@ -479,6 +573,14 @@ int main(int argc, char** argv) {
   bool want_markdown = false;
   std::string out_path;
   std::string check_path;
+  bool want_bus_load = false;
+  bool want_json = false;
+  std::string profile_name;
+  auto* bus_load_flag =
+      app.add_flag("--bus-load", want_bus_load, "print each bus profile's bus load from the table (worst-case stuffing)");
+  app.add_option("--profile", profile_name, "with --bus-load: only the profile NAME (j1939-500k, j1939-250k, j1939-fd)")
+      ->needs(bus_load_flag);
+  app.add_flag("--json", want_json, "with --bus-load: as JSON (keys in docs/tools.md)")->needs(bus_load_flag);
   auto* dbc_flag = app.add_flag("--dbc", want_dbc, "the DBC file (the default, unless FILE is a .md file)");
   app.add_flag("--markdown", want_markdown, "the Markdown frame table for the docs (the default for a .md FILE)")
       ->excludes(dbc_flag);
@@ -489,6 +591,21 @@ int main(int argc, char** argv) {
   if (auto rc = cli::parse(app, kTool, argc, argv)) return *rc;
 
   try {
+    if (want_bus_load) {
+      if (want_dbc || want_markdown || !out_path.empty() || !check_path.empty())
+        throw cli::UsageError("--bus-load prints to standard output: not with --dbc, --markdown, --out or --check");
+      int first = 0, last = wp::kBusProfileCount - 1;
+      if (!profile_name.empty()) {
+        wp::BusProfileId id{};
+        if (!wp::find_bus_profile(profile_name.c_str(), id))
+          throw cli::UsageError(fmt::format("--profile {}: no such bus profile (j1939-500k, j1939-250k, j1939-fd)",
+                                            wheelload::common::printable_excerpt(profile_name)));
+        first = last = static_cast<int>(id);
+      }
+      std::cout << (want_json ? bus_load_json(first, last) : bus_load_text(first, last));
+      std::cout.flush();
+      return std::cout ? 0 : cli::fail(kTool, cli::Exit::kIo, "cannot write to standard output");
+    }
     if (!out_path.empty()) cli::check_distinct_files({}, {{"--out", out_path}});
     const Kind asked = want_markdown ? Kind::kMarkdown : want_dbc ? Kind::kDbc : Kind::kUnknown;
     const Kind kind = !check_path.empty() ? resolve_kind(asked, "--check", check_path)

@@ -18,7 +18,7 @@ What this script does itself, because canmatrix does not:
   - J1939 value meanings: canmatrix returns raw * factor + offset for every raw value (0xFFFF
     of a load is 327675 N). Raw values are classified as J1939 does for their width (16 bit:
     0xFF00-0xFFFF not available, 0xFE00-0xFEFF error, 0xFB00-0xFDFF reserved; 8 bit: 0xFF,
-    0xFE, 0xFB-0xFD; 10 bit, the protocol's own codes (j1939.hpp): 0x3FF, 0x3FE, 0x3FD; 2 bit:
+    0xFE, 0xFB-0xFD; 9..15 bit (10 bit: 0x3FF, 0x3FE, 0x3FD), the protocol's own codes (j1939.hpp); 2 bit:
     3, 2), and a valid-looking value outside the DBC's [min|max] (by
     more than half a scale step) as out of range, exactly as the C++ codec (codec.hpp) does;
   - reporting: the source address as data, per-message summaries, --expect for the tests.
@@ -188,12 +188,13 @@ def classify_raw(raw, bits):
         if raw >= 0xFE00:
             return ERROR
         return VALID if raw <= 0xFAFF else RESERVED
-    if bits == 10:
-        if raw == 0x3FF:
+    if 9 <= bits <= 15:  # the 10-bit codes, for every width from 9 to 15 bits (j1939.hpp)
+        ones = (1 << bits) - 1
+        if raw == ones:
             return NOT_AVAILABLE
-        if raw == 0x3FE:
+        if raw == ones - 1:
             return ERROR
-        return VALID if raw <= 0x3FC else RESERVED
+        return VALID if raw <= ones - 3 else RESERVED
     if bits == 24:
         if raw >= 0xFF0000:
             return NOT_AVAILABLE

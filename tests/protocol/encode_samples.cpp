@@ -61,10 +61,11 @@ struct Writer {
   unsigned frame = 0;
   unsigned long long t_us = 1700000000ull * 1000000ull;
 
-  void frame_line(std::FILE* f, std::uint32_t id, const std::uint8_t* data, int dlc) {
-    char hex[17] = {0};
-    for (int b = 0; b < dlc; ++b) std::snprintf(hex + 2 * b, 3, "%02X", data[b]);
-    std::fprintf(f, "(%010llu.%06llu) vcan0 %08X#%s\n", t_us / 1000000ull, t_us % 1000000ull, id, hex);
+  /// A candump -l line; an FD frame as ID##1DATA (flags 1: bit-rate switch, as the ECU sends it).
+  void frame_line(std::FILE* f, std::uint32_t id, const std::uint8_t* data, int dlc, bool fd = false) {
+    char hex[2 * 64 + 1] = {0};
+    for (int b = 0; b < dlc && b < 64; ++b) std::snprintf(hex + 2 * b, 3, "%02X", data[b]);
+    std::fprintf(f, "(%010llu.%06llu) vcan0 %08X#%s%s\n", t_us / 1000000ull, t_us % 1000000ull, id, fd ? "#1" : "", hex);
     t_us += 1000;
   }
 
@@ -77,10 +78,10 @@ struct Writer {
       values[k] = s[k].value;
       available[k] = s[k].available;
     }
-    std::uint8_t data[8];
+    std::uint8_t data[64];  // up to a CAN FD frame's 64 bytes (WL_SENSOR_FD, WL_OUTPUT_FD: 32)
     wp::encode_message(m, values.data(), available, data);
     const std::uint32_t id = wp::make_j1939_id(priority, m.pgn, source);
-    frame_line(log, id, data, m.dlc);
+    frame_line(log, id, data, m.dlc, m.fd);
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& sig = m.signals[k];
       const double v = s[k].value;
