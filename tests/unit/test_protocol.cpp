@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bitset>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -15,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "wheelload/protocol/bus_load.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/codec.hpp"
 #include "wheelload/protocol/j1939.hpp"
 #include "wheelload/protocol/messages.hpp"
@@ -41,9 +44,12 @@ const wp::SignalDef* signal(const wp::MessageDef& m, const char* name) {
   return nullptr;
 }
 
-std::uint64_t field_mask(const wp::SignalDef& s) {
-  const std::uint64_t ones = s.bits >= 64 ? ~0ull : ((1ull << s.bits) - 1ull);
-  return ones << s.start_bit;
+/// The bits of a 64-byte (CAN FD) payload a signal occupies.
+using PayloadBits = std::bitset<8 * 64>;
+PayloadBits field_mask(const wp::SignalDef& s) {
+  PayloadBits mask;
+  for (int b = s.start_bit; b < s.start_bit + s.bits && b < 8 * 64; ++b) mask.set(static_cast<std::size_t>(b));
+  return mask;
 }
 
 /// The raw value the codec's rounding gives a physical value (no range checks).
@@ -72,11 +78,15 @@ TEST(ProtocolTable, MessagesAreWellFormed) {
     SCOPED_TRACE(m.name);
     EXPECT_TRUE(is_dbc_identifier(m.name)) << "message names must be DBC identifiers of at most 32 characters";
     EXPECT_TRUE(names.insert(m.name).second) << "duplicate message name";
-    // J1939's Request is 3 bytes; every other frame 8. Only the request and the acknowledgment
-    // are sent on event alone (period 0).
+    // J1939's Request is 3 bytes, the two CAN FD frames 32 (an FD length), every other frame
+    // 8. Only the request and the acknowledgment (events) and the diagnostics (on request,
+    // issue 16) have no period (0).
     const bool request = std::strcmp(m.name, "RQST") == 0;
-    const bool on_event = request || std::strcmp(m.name, "ACKM") == 0;
-    EXPECT_EQ(m.dlc, request ? 3 : 8);
+    const bool on_event = request || std::strcmp(m.name, "ACKM") == 0 || std::strncmp(m.name, "WL_RATES_", 9) == 0 ||
+                          std::strncmp(m.name, "WL_STATE_", 9) == 0;
+    const bool fd = std::strcmp(m.name, "WL_SENSOR_FD") == 0 || std::strcmp(m.name, "WL_OUTPUT_FD") == 0;
+    EXPECT_EQ(m.fd, fd);
+    EXPECT_EQ(m.dlc, request ? 3 : (fd ? 32 : 8));
     EXPECT_LE(m.priority, 7);
     if (on_event) EXPECT_EQ(m.period_ms, 0);
     else EXPECT_GT(m.period_ms, 0);
@@ -101,7 +111,7 @@ TEST(ProtocolTable, EverySignalFitsTheFrameAndTheCodec) {
       const wp::SignalDef& s = m.signals[k];
       EXPECT_GE(s.bits, 1) << where(m, s);
       EXPECT_LE(s.bits, 32) << where(m, s) << ": the codec handles fields of at most 32 bits";
-      EXPECT_LE(s.start_bit + s.bits, 64) << where(m, s) << ": does not fit 64 bits";
+      EXPECT_LE(s.start_bit + s.bits, 8 * 64) << where(m, s) << ": does not fit a CAN FD frame's 64 bytes";
       EXPECT_LE(s.start_bit + s.bits, 8 * m.dlc) << where(m, s) << ": does not fit the DLC";
     }
   }
@@ -109,11 +119,10 @@ TEST(ProtocolTable, EverySignalFitsTheFrameAndTheCodec) {
 
 TEST(ProtocolTable, NoTwoSignalsOfAMessageOverlap) {
   for (const wp::MessageDef& m : wp::kMessages) {
-    std::uint64_t used = 0;
+    PayloadBits used;
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
-      if (s.start_bit + s.bits > 64) continue;  // reported above
-      EXPECT_EQ(used & field_mask(s), 0u) << where(m, s) << " overlaps an earlier signal of " << m.name;
+      EXPECT_TRUE((used & field_mask(s)).none()) << where(m, s) << " overlaps an earlier signal of " << m.name;
       used |= field_mask(s);
     }
   }
@@ -221,7 +230,8 @@ TEST(ProtocolTable, StandardMessagesFollowJ1939_71) {
 
 TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   // GIVEN the issue-14 band frame THEN: appended after every earlier message (their ids kept),
-  // PGN 0xFF27, priority 3, from the ECU every 10 ms like the load frames; six 10-bit bands of
+  // PGN 0xFF27, priority 3, from the ECU every 100 ms (issue 16's default profile: the bands
+  // change slowly; the loads every 20 ms); six 10-bit bands of
   // 50 N per bit in bits 0..59, wheel order, 0..51,000 N; ModelConsistent a 2-bit state at 60.
   EXPECT_EQ(wp::kMsgLoadSigma, wp::kMsgSemitrailerImu + 1);
   const wp::MessageDef& m = wp::kMessages[wp::kMsgLoadSigma];
@@ -230,8 +240,7 @@ TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   EXPECT_EQ(m.priority, 3);
   EXPECT_EQ(m.default_source, wp::kSaWheelload);
   EXPECT_EQ(m.direction, wp::Direction::kFromEcu);
-  EXPECT_EQ(m.period_ms, message("WL_LOADS_A").period_ms);
-  EXPECT_EQ(m.period_ms, 10);
+  EXPECT_EQ(m.period_ms, 100);
   ASSERT_EQ(m.signal_count, 7);
   const char* names[] = {"F1_FrontLeftLoadSigma",  "F2_FrontRightLoadSigma",  "F3_RearLeftLoadSigma",
                          "F4_RearRightLoadSigma", "F5_TrailerLeftLoadSigma", "F6_TrailerRightLoadSigma"};
@@ -254,7 +263,7 @@ TEST(ProtocolTable, LoadSigmaFrameIsLaidOutAsSpecified) {
   EXPECT_EQ(mc->max, 1.0);
   // Bits 62-63 are reserved: sent as ones.
   const double v[] = {100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 1.0};
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   wp::encode_message(m, v, nullptr, d);
   EXPECT_EQ(d[7] >> 6, 0x3);
   // 51,000 N is the largest valid raw value of 10 bits (1020): above it the reserved codes.
@@ -345,7 +354,7 @@ TEST(J1939, RawClassificationByWidth) {
 // The codec
 
 TEST(Codec, BitFieldsAreLittleEndian) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   std::memset(d, 0xFF, sizeof d);
   wp::insert_raw(d, 8, 16, 0x1234);
   EXPECT_EQ(d[0], 0xFF);
@@ -366,7 +375,7 @@ TEST(Codec, BitFieldsAreLittleEndian) {
 }
 
 TEST(Codec, KnownJ1939Frames) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   {
     const wp::MessageDef& m = message("CCVS");
     const double v[] = {80.0};
@@ -396,7 +405,7 @@ TEST(Codec, KnownJ1939Frames) {
 
 template <typename S>
 void check_every_valid_raw_round_trips() {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
@@ -427,7 +436,7 @@ TEST(Codec, EveryValidRawValueRoundTripsInDouble) { check_every_valid_raw_round_
 TEST(Codec, EveryValidRawValueRoundTripsInFloat) { check_every_valid_raw_round_trips<float>(); }
 
 TEST(Codec, PhysicalValuesRoundTripWithinHalfAStep) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
@@ -457,7 +466,7 @@ TEST(Codec, PhysicalValuesRoundTripWithinHalfAStep) {
 TEST(Codec, NonFiniteAndOutOfRangeValuesEncodeAsTheErrorCode) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
@@ -481,7 +490,7 @@ TEST(Codec, NonFiniteAndOutOfRangeValuesEncodeAsTheErrorCode) {
 }
 
 TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     std::vector<double> values(m.signal_count);
     bool available[64];
@@ -512,7 +521,7 @@ TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
 }
 
 TEST(Codec, ReservedAndOutOfRangeRawValuesDecodeAsOutOfRange) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   std::memset(d, 0xFF, sizeof d);
   const wp::SignalDef& speed = message("CCVS").signals[0];
   wp::insert_raw(d, speed.start_bit, speed.bits, 0xFB00);
@@ -528,19 +537,29 @@ TEST(Codec, ReservedAndOutOfRangeRawValuesDecodeAsOutOfRange) {
 }
 
 TEST(Codec, EncodeMessageSetsUnusedBitsAndKeepsSignalsApart) {
-  std::uint8_t d[8];
+  std::uint8_t d[64];
   for (const wp::MessageDef& m : wp::kMessages) {
     std::vector<double> values(m.signal_count);
-    std::uint64_t used = 0;
+    PayloadBits used;
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
       values[k] = s.min + (s.max - s.min) * (0.1 + 0.8 * k / m.signal_count);
       used |= field_mask(s);
     }
+    std::memset(d, 0x00, sizeof d);
     wp::encode_message(m, values.data(), nullptr, d);
-    std::uint64_t word = 0;
-    for (int b = 7; b >= 0; --b) word = (word << 8) | d[b];
-    EXPECT_EQ(word & ~used, ~used) << m.name << ": unused bits must be 1";
+    // Every bit of the encoded length (8 bytes, or the FD DLC) outside the signals is 1, and
+    // nothing past it is written.
+    const int length = m.dlc < 8 ? 8 : m.dlc;
+    for (int b = 0; b < 8 * 64; ++b) {
+      const bool bit = ((d[b / 8] >> (b % 8)) & 1) != 0;
+      if (b >= 8 * length) {
+        EXPECT_EQ(d[b / 8], 0) << m.name << ": byte " << b / 8 << " past the frame written";
+        b += 7;
+      } else if (!used.test(static_cast<std::size_t>(b))) {
+        EXPECT_TRUE(bit) << m.name << ": unused bit " << b << " must be 1";
+      }
+    }
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
       EXPECT_EQ(wp::extract_raw(d, s.start_bit, s.bits), wp::encode_signal(s, values[k])) << where(m, s);
@@ -565,7 +584,7 @@ void for_each_message(F&& f) {
 
 /// A value inside signal k's range, different for each signal, off the raw grid.
 double inside_value(const wp::SignalDef& s, int k) {
-  const double f = 0.13 + 0.07 * k;
+  const double f = 0.13 + 0.07 * (k % 11);  // 19-field FD views: keep f inside 0.13 .. 0.83
   return s.min + f * (s.max - s.min) + 0.3 * s.scale;
 }
 
@@ -578,7 +597,7 @@ void check_every_view_round_trips() {
     SCOPED_TRACE(m.name);
     View in;
     for (int k = 0; k < wp::field_count<View>(); ++k) in.*View::kFields[k] = static_cast<S>(inside_value(m.signals[k], k));
-    std::uint8_t data[8];
+    std::uint8_t data[64];
     wp::encode_view(in, data);
     View out;
     const wp::FieldMask valid = wp::decode_view(data, out);
@@ -620,7 +639,7 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
     using View = std::decay_t<decltype(view)>;
     View v;
     v.*field = value;
-    std::uint8_t data[8];
+    std::uint8_t data[64];
     wp::encode_view(v, data, wp::field_bit(field));
     const wp::MessageDef& m = wp::kMessages[View::kId];
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
@@ -641,7 +660,7 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
   expect_in(wp::RoadPreview<double>{}, &wp::RoadPreview<double>::sample_counter, "SampleCounter", 17.0);
   expect_in(wp::RoadWheelB<double>{}, &wp::RoadWheelB<double>::u6_m, "U6_RoadTrailerRight", 0.004);
   expect_in(wp::LoadsA<double>{}, &wp::LoadsA<double>::f2_N, "F2_FrontRightLoad", 31000.0);
-  expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::answered_sample, "AnsweredSample", 249.0);
+  expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::answered_sample, "AnsweredSample", wp::kSampleCounterModulo - 1.0);
   expect_in(wp::LoadsB<double>{}, &wp::LoadsB<double>::vehicle_ltr, "LtrVehicle", -0.25);
   expect_in(wp::Ltr<double>{}, &wp::Ltr<double>::axle3_ltr, "LtrAxle3", 0.5);
   expect_in(wp::RatesB<double>{}, &wp::RatesB<double>::roll_radps, "Thetad_TractorRollRate", -0.2);
@@ -663,6 +682,20 @@ TEST(MessageViews, NamedFieldsLandInTheirNamedSignals) {
   expect_in(wp::StatusB<double>{}, &wp::StatusB<double>::payload_valid, "PayloadValid", 1.0);
   expect_in(wp::Request<double>{}, &wp::Request<double>::requested_pgn, "RequestedPgn", 65258.0);
   expect_in(wp::Acknowledgment<double>{}, &wp::Acknowledgment<double>::acknowledged_pgn, "AcknowledgedPgn", 65259.0);
+  // The CAN FD frames (issue 16).
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::steer_left_m, "SteerLeftRideHeight", 0.0123);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::trailer3_right_m, "Trailer3RightRideHeight", -0.0456);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::roll_rate_degps, "TractorRollRate", -12.5);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::pitch_rate_degps, "TractorPitchRate", 3.25);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::vertical_mps2, "TractorVerticalAccel", 9.81);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::longitudinal_mps2, "TractorLongitudinalAccel", -4.2);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::road_right_m, "RoadRightAhead", 0.021);
+  expect_in(wp::SensorFd<double>{}, &wp::SensorFd<double>::sample_counter, "SampleCounter", 199.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::f6_N, "F6_TrailerRightLoad", 41000.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::axle2_ltr, "LtrAxle2", -0.4);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::f3_sigma_N, "F3_RearLeftLoadSigma", 900.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::loads_valid, "LoadsValid", 1.0);
+  expect_in(wp::OutputFd<double>{}, &wp::OutputFd<double>::answered_sample, "AnsweredSample", 42.0);
 }
 
 TEST(MessageViews, WeightAndRequestFramesHaveTheirJ1939Bytes) {
@@ -728,4 +761,311 @@ TEST(Protocol, CountModuloStaysBelowTheReservedCodes) {
   // The sample counter's last value is the top of its signal's range.
   EXPECT_EQ(signal(message("WL_ROAD_PREVIEW"), "SampleCounter")->max, wp::kSampleCounterModulo - 1);
   EXPECT_EQ(signal(message("WL_LOADS_B"), "AnsweredSample")->max, wp::kSampleCounterModulo - 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// CAN FD frames and the 9..15-bit codes (issue 16)
+
+TEST(J1939, OddWidthsHaveTheTenBitPattern) {
+  // GIVEN the widths of WL_SENSOR_FD's fields WHEN classified THEN all ones is not available,
+  // all ones - 1 the error code, all ones - 2 reserved and everything below valid, as for 10 bits.
+  for (int width : {9, 10, 12, 13, 14, 15}) {
+    SCOPED_TRACE(width);
+    const auto bits = static_cast<std::uint8_t>(width);
+    const std::uint32_t ones = (1u << bits) - 1u;
+    EXPECT_EQ(wp::classify_raw(ones, bits), wp::RawState::kNotAvailable);
+    EXPECT_EQ(wp::classify_raw(ones - 1u, bits), wp::RawState::kError);
+    EXPECT_EQ(wp::classify_raw(ones - 2u, bits), wp::RawState::kReserved);
+    EXPECT_EQ(wp::classify_raw(ones - 3u, bits), wp::RawState::kValid);
+    EXPECT_EQ(wp::classify_raw(0, bits), wp::RawState::kValid);
+    EXPECT_EQ(wp::max_valid_raw(bits), ones - 3u);
+    EXPECT_EQ(wp::error_raw(bits), ones - 1u);
+    EXPECT_EQ(wp::not_available_raw(bits), ones);
+  }
+  EXPECT_EQ(wp::max_valid_raw(10), 0x3FCu);  // the 10-bit codes did not move
+  EXPECT_EQ(wp::error_raw(10), 0x3FEu);
+}
+
+TEST(Codec, FieldsAnywhereInA64BytePayload) {
+  // GIVEN a 64-byte FD payload WHEN fields are written at unaligned offsets up to its last bit
+  // THEN each reads back and no other bit changed.
+  std::uint8_t d[64];
+  std::memset(d, 0xA5, sizeof d);
+  wp::insert_raw(d, 241, 8, 0x3C);
+  EXPECT_EQ(wp::extract_raw(d, 241, 8), 0x3Cu);
+  wp::insert_raw(d, 197, 12, 0xABC);
+  EXPECT_EQ(wp::extract_raw(d, 197, 12), 0xABCu);
+  wp::insert_raw(d, 480, 32, 0xDEADBEEFu);  // the last 4 bytes
+  EXPECT_EQ(wp::extract_raw(d, 480, 32), 0xDEADBEEFu);
+  EXPECT_EQ(d[60], 0xEF);
+  EXPECT_EQ(d[63], 0xDE);
+  wp::insert_raw(d, 509, 3, 0x5);  // the top 3 bits of byte 63
+  EXPECT_EQ(d[63], static_cast<std::uint8_t>((0xDE & 0x1F) | (0x5 << 5)));
+  EXPECT_EQ(wp::extract_raw(d, 480, 29), 0xDEADBEEFu & 0x1FFFFFFFu);
+  EXPECT_EQ(d[59], 0xA5) << "the byte before the field is untouched";
+  EXPECT_EQ(d[29], 0xA5);
+}
+
+TEST(ProtocolTable, FdFramesAreLaidOutAsSpecified) {
+  // GIVEN WL_SENSOR_FD WHEN its layout is read THEN the 12 ride heights fill bits 0..155 at 13
+  // bits in the RH A/B/C order, at 0.05 mm (finer than the sensors' 0.1 mm), the rates carry
+  // ARI's 1/128 deg/s, the specific forces ACCS's 0.01 m/s^2, +g at rest sits inside the
+  // vertical range, and the counter is the road frames' one.
+  const wp::MessageDef& s = message("WL_SENSOR_FD");
+  EXPECT_EQ(s.pgn, 0xFF19u);
+  EXPECT_EQ(s.priority, 3);
+  EXPECT_EQ(s.default_source, wp::kSaSuspensionSensors);
+  EXPECT_EQ(s.direction, wp::Direction::kToEcu);
+  EXPECT_TRUE(s.fd);
+  ASSERT_EQ(s.signal_count, 19);
+  const char* heights[] = {"SteerLeftRideHeight",    "SteerRightRideHeight",    "Drive1LeftRideHeight",
+                           "Drive1RightRideHeight",  "Drive2LeftRideHeight",    "Drive2RightRideHeight",
+                           "Trailer1LeftRideHeight", "Trailer1RightRideHeight", "Trailer2LeftRideHeight",
+                           "Trailer2RightRideHeight", "Trailer3LeftRideHeight", "Trailer3RightRideHeight"};
+  for (int k = 0; k < 12; ++k) {
+    EXPECT_STREQ(s.signals[k].name, heights[k]);
+    EXPECT_EQ(s.signals[k].start_bit, 13 * k);
+    EXPECT_EQ(s.signals[k].bits, 13);
+    EXPECT_LE(s.signals[k].scale, 1e-4) << "no coarser than the ride-height sensors' 0.1 mm";
+    EXPECT_LE(s.signals[k].min, -0.2);
+    EXPECT_GE(s.signals[k].max, 0.2);
+  }
+  for (const char* rate : {"TractorRollRate", "TractorPitchRate"}) {
+    const wp::SignalDef* r = signal(s, rate);
+    ASSERT_NE(r, nullptr) << rate;
+    EXPECT_EQ(r->scale, 1.0 / 128.0);
+    EXPECT_LE(r->min, -63.0);
+    EXPECT_GE(r->max, 63.0);
+  }
+  const wp::SignalDef* vertical = signal(s, "TractorVerticalAccel");
+  ASSERT_NE(vertical, nullptr);
+  EXPECT_EQ(vertical->scale, 0.01);
+  EXPECT_LT(vertical->min, -2.0 * 9.81);
+  EXPECT_GT(vertical->max, 4.0 * 9.81);
+  const wp::SignalDef* longitudinal = signal(s, "TractorLongitudinalAccel");
+  ASSERT_NE(longitudinal, nullptr);
+  EXPECT_EQ(longitudinal->scale, 0.01);
+  EXPECT_LE(longitudinal->min, -20.0);
+  EXPECT_GE(longitudinal->max, 20.0);
+  const wp::MessageDef& preview = message("WL_ROAD_PREVIEW");
+  for (int k = 0; k < 3; ++k) {
+    const wp::SignalDef* fd = signal(s, preview.signals[k].name);
+    ASSERT_NE(fd, nullptr) << preview.signals[k].name;
+    EXPECT_EQ(fd->bits, preview.signals[k].bits);
+    EXPECT_EQ(fd->scale, preview.signals[k].scale);
+    EXPECT_EQ(fd->offset, preview.signals[k].offset);
+    EXPECT_EQ(fd->max, preview.signals[k].max);
+  }
+  // GIVEN WL_OUTPUT_FD THEN every signal has the encoding of its namesake in the classic frames.
+  const wp::MessageDef& o = message("WL_OUTPUT_FD");
+  EXPECT_EQ(o.pgn, 0xFF29u);
+  EXPECT_EQ(o.direction, wp::Direction::kFromEcu);
+  EXPECT_EQ(o.default_source, wp::kSaWheelload);
+  EXPECT_TRUE(o.fd);
+  ASSERT_EQ(o.signal_count, 19);
+  const char* classic[] = {"WL_LOADS_A", "WL_LOADS_B", "WL_LTR", "WL_LOAD_SIGMA", "WL_STATUS"};
+  for (std::uint8_t k = 0; k < o.signal_count; ++k) {
+    const wp::SignalDef& fd = o.signals[k];
+    const wp::SignalDef* twin = nullptr;
+    for (const char* name : classic) {
+      if (twin == nullptr) twin = signal(message(name), fd.name);
+    }
+    if (twin == nullptr && std::strcmp(fd.name, "LtrVehicle") == 0) twin = signal(message("WL_LOADS_B"), "LtrVehicle");
+    ASSERT_NE(twin, nullptr) << fd.name << " has no namesake in the classic output frames";
+    EXPECT_EQ(fd.bits, twin->bits) << fd.name;
+    EXPECT_EQ(fd.scale, twin->scale) << fd.name;
+    EXPECT_EQ(fd.offset, twin->offset) << fd.name;
+    EXPECT_EQ(fd.min, twin->min) << fd.name;
+    EXPECT_EQ(fd.max, twin->max) << fd.name;
+  }
+  // The FD messages come after every older one, so the older ids keep their numbers.
+  EXPECT_EQ(static_cast<int>(wp::kMsgAcknowledgment), 27);
+  EXPECT_EQ(static_cast<int>(wp::kMsgSensorFd), 28);
+  EXPECT_EQ(static_cast<int>(wp::kMsgOutputFd), 29);
+}
+
+TEST(Codec, FdFrameRoundTripsAndNotAvailableFields) {
+  // GIVEN a whole sample in WL_SENSOR_FD with the vertical force not available WHEN encoded and
+  // decoded THEN each field comes back to its resolution, the missing one is not available,
+  // and the reserved bits 249..255 and bytes 32.. are untouched ones / unwritten.
+  wp::SensorFd<double> in;
+  for (int k = 0; k < 12; ++k) in.*wp::SensorFd<double>::kRideHeights[k] = -0.1 + 0.017 * k;
+  in.roll_rate_degps = 5.5;
+  in.pitch_rate_degps = -1.25;
+  in.vertical_mps2 = 9.81;
+  in.longitudinal_mps2 = 1.5;
+  in.road_left_m = 0.01;
+  in.road_right_m = -0.02;
+  in.sample_counter = 123;
+  std::uint8_t d[64];
+  std::memset(d, 0x00, sizeof d);
+  const wp::FieldMask missing = wp::field_bit(&wp::SensorFd<double>::vertical_mps2);
+  wp::encode_view(in, d, static_cast<wp::FieldMask>(wp::kAllFields & ~missing));
+  EXPECT_EQ(d[31] >> 1, 0x7F) << "bits 249..255 reserved, ones";
+  for (int b = 32; b < 64; ++b) EXPECT_EQ(d[b], 0) << "byte " << b << " is past the 32-byte frame";
+  wp::SensorFd<double> out;
+  const wp::FieldMask valid = wp::decode_view(d, out);
+  EXPECT_EQ(valid, static_cast<wp::FieldMask>(wp::every_field<wp::SensorFd<double>>() & ~missing));
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(out.*wp::SensorFd<double>::kRideHeights[k], -0.1 + 0.017 * k, 2.5e-5) << k;
+  EXPECT_NEAR(out.roll_rate_degps, 5.5, 1.0 / 256.0);
+  EXPECT_NEAR(out.pitch_rate_degps, -1.25, 1.0 / 256.0);
+  EXPECT_NEAR(out.longitudinal_mps2, 1.5, 0.005);
+  EXPECT_EQ(out.vertical_mps2, 0.0);
+  EXPECT_NEAR(out.road_left_m, 0.01, 5e-6);
+  EXPECT_NEAR(out.road_right_m, -0.02, 5e-6);
+  EXPECT_EQ(out.sample_counter, 123.0);
+  EXPECT_EQ(wp::decode_signal<double>(*signal(message("WL_SENSOR_FD"), "TractorVerticalAccel"), d).status,
+            wp::SignalStatus::kNotAvailable);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bus profiles and bus load (issue 16)
+
+TEST(BusProfiles, NamesRatesAndLookup) {
+  // GIVEN the three profiles THEN their names, bit rates and FD flags are the contract's, the
+  // default is j1939-500k, and find_bus_profile finds each by its exact name only.
+  EXPECT_STREQ(wp::bus_profile(wp::kDefaultBusProfile).name, "j1939-500k");
+  const wp::BusProfile& p500 = wp::bus_profile(wp::BusProfileId::kJ1939_500k);
+  const wp::BusProfile& p250 = wp::bus_profile(wp::BusProfileId::kJ1939_250k);
+  const wp::BusProfile& fd = wp::bus_profile(wp::BusProfileId::kJ1939Fd);
+  EXPECT_EQ(p500.nominal_bitrate_bps, 500000u);
+  EXPECT_EQ(p500.data_bitrate_bps, 500000u);
+  EXPECT_FALSE(p500.fd);
+  EXPECT_STREQ(p250.name, "j1939-250k");
+  EXPECT_EQ(p250.nominal_bitrate_bps, 250000u);
+  EXPECT_EQ(p250.data_bitrate_bps, 250000u);
+  EXPECT_STREQ(fd.name, "j1939-fd");
+  EXPECT_EQ(fd.nominal_bitrate_bps, 500000u);
+  EXPECT_EQ(fd.data_bitrate_bps, 2000000u);
+  EXPECT_TRUE(fd.fd);
+  for (int i = 0; i < wp::kBusProfileCount; ++i) {
+    const auto id = static_cast<wp::BusProfileId>(i);
+    wp::BusProfileId found = wp::BusProfileId::kJ1939Fd;
+    EXPECT_TRUE(wp::find_bus_profile(wp::bus_profile(id).name, found));
+    EXPECT_EQ(found, id);
+  }
+  wp::BusProfileId untouched = wp::BusProfileId::kJ1939_250k;
+  EXPECT_FALSE(wp::find_bus_profile("j1939-500", untouched));
+  EXPECT_FALSE(wp::find_bus_profile("J1939-500K", untouched));
+  EXPECT_FALSE(wp::find_bus_profile("", untouched));
+  EXPECT_FALSE(wp::find_bus_profile(nullptr, untouched));
+  EXPECT_EQ(untouched, wp::BusProfileId::kJ1939_250k);
+  static_assert(wp::bus_profile(wp::BusProfileId::kJ1939Fd).period_ms[wp::kMsgSensorFd] == 1, "constexpr");
+}
+
+TEST(BusProfiles, PeriodsAreTheContractsTable) {
+  // GIVEN each profile THEN a few rows of common16.md's table, the FD frames only in the FD
+  // profile, the diagnostics on request only, and the classic frames the FD frames replace off there.
+  const auto period = [](wp::BusProfileId p, wp::MessageId m) { return wp::bus_profile(p).period_ms[m]; };
+  using P = wp::BusProfileId;
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgLoadsA), 20);
+  EXPECT_EQ(period(P::kJ1939_250k, wp::kMsgLoadsA), 50);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgLoadsA), 0);
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgRideHeightC), 10);
+  EXPECT_EQ(period(P::kJ1939_250k, wp::kMsgRideHeightC), 20);
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgAccs), 20);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgSemitrailerImu), 10);
+  EXPECT_EQ(period(P::kJ1939_500k, wp::kMsgLoadSigma), 100);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgOutputFd), 20);
+  EXPECT_EQ(period(P::kJ1939Fd, wp::kMsgSensorFd), 1);
+  for (int i = 0; i < wp::kBusProfileCount; ++i) {
+    const auto p = static_cast<P>(i);
+    SCOPED_TRACE(wp::bus_profile(p).name);
+    for (wp::MessageId m : {wp::kMsgRatesA, wp::kMsgRatesB, wp::kMsgStateA, wp::kMsgStateB, wp::kMsgRequest,
+                            wp::kMsgAcknowledgment, wp::kMsgSsi}) {
+      EXPECT_EQ(period(p, m), 0) << wp::kMessages[m].name;
+    }
+    EXPECT_EQ(period(p, wp::kMsgVehicleWeight), 1000);
+    EXPECT_EQ(period(p, wp::kMsgStatus), 100);
+    EXPECT_EQ(period(p, wp::kMsgCcvs), 100);
+    EXPECT_EQ(period(p, wp::kMsgVdc2), 10);
+    const bool fd = wp::bus_profile(p).fd;
+    EXPECT_EQ(period(p, wp::kMsgSensorFd) != 0, fd);
+    EXPECT_EQ(period(p, wp::kMsgOutputFd) != 0, fd);
+    // Every output period divides the SampleCounter's modulo, so outputs phase with the samples
+    // (VW and CVW's 1 s excepted: they do not answer a sample).
+    for (int m = 0; m < wp::kMessageCount; ++m) {
+      const std::uint16_t ms = wp::bus_profile(p).period_ms[m];
+      if (wp::kMessages[m].direction != wp::Direction::kFromEcu || ms == 0 || ms >= 1000) continue;
+      EXPECT_EQ(wp::kSampleCounterModulo % ms, 0) << wp::kMessages[m].name << " every " << ms << " ms";
+    }
+  }
+}
+
+TEST(BusProfiles, TheTablesOutputPeriodIsTheDefaultProfiles) {
+  // GIVEN every output THEN the table's period (the DBC's GenMsgCycleTime) is the default
+  // profile's wherever that profile sends it periodically, and else the one profile's that does
+  // (WL_OUTPUT_FD) or 0 for what no profile sends periodically (diagnostics, ACKM).
+  for (int m = 0; m < wp::kMessageCount; ++m) {
+    if (wp::kMessages[m].direction != wp::Direction::kFromEcu) continue;
+    SCOPED_TRACE(wp::kMessages[m].name);
+    const std::uint16_t def = wp::bus_profile(wp::kDefaultBusProfile).period_ms[m];
+    if (def != 0) {
+      EXPECT_EQ(wp::kMessages[m].period_ms, def);
+      continue;
+    }
+    std::uint16_t other = 0;
+    for (int p = 0; p < wp::kBusProfileCount; ++p) {
+      const std::uint16_t ms = wp::bus_profile(static_cast<wp::BusProfileId>(p)).period_ms[m];
+      if (ms != 0) other = ms;
+    }
+    EXPECT_EQ(wp::kMessages[m].period_ms, other);
+  }
+}
+
+TEST(BusLoad, KnownFrameLengths) {
+  // GIVEN the figures of the literature WHEN computed THEN a classic extended 8-byte frame is
+  // 131 bits unstuffed and 160 in the worst case, a standard one 111 / 135 (Davis et al.), and
+  // a 64-byte FD extended frame without dynamic stuffing 86 + 512 bits (Linux's
+  // CANFD_FRAME_OVERHEAD_EFF_BITS), the CRC-21 frames 5 bits longer than the CRC-17 ones.
+  EXPECT_EQ(wp::frame_bits(true, false, false, 8, false).total(), 131);
+  EXPECT_EQ(wp::frame_bits(true, false, false, 8, true).total(), 160);
+  EXPECT_EQ(wp::frame_bits(false, false, false, 8, false).total(), 111);
+  EXPECT_EQ(wp::frame_bits(false, false, false, 8, true).total(), 135);
+  EXPECT_EQ(wp::frame_bits(true, true, true, 64, false).total(), 86 + 512);
+  EXPECT_EQ(wp::frame_bits(true, true, true, 20, false).total() - wp::frame_bits(true, true, true, 16, false).total(),
+            32 + 5);
+  // Classic frames never have data-rate bits; FD without BRS is all nominal, with the same bits.
+  EXPECT_EQ(wp::frame_bits(true, false, false, 8, true).data_bits, 0);
+  const wp::FrameBits brs = wp::frame_bits(true, true, true, 32, true);
+  const wp::FrameBits no_brs = wp::frame_bits(true, true, false, 32, true);
+  EXPECT_EQ(no_brs.data_bits, 0);
+  EXPECT_EQ(no_brs.nominal_bits, brs.total());
+  // A 13-byte FD payload is sent as 16, a 33-byte one as 48.
+  EXPECT_EQ(wp::frame_bits(true, true, true, 13, true).total(), wp::frame_bits(true, true, true, 16, true).total());
+  EXPECT_EQ(wp::fd_padded_length(33), 48);
+  EXPECT_EQ(wp::fd_padded_length(65), 64);
+}
+
+TEST(BusLoad, EachProfileMeetsItsTarget) {
+  // GIVEN the profiles' frame sets WHEN their bus load is computed with worst-case stuffing THEN
+  // j1939-500k <= 30 %, j1939-250k <= 40 %, j1939-fd <= 40 % (issue 16's targets), and the
+  // frames per second are what common16.md's table adds up to.
+  const wp::ProfileLoad l500 = wp::profile_load(wp::bus_profile(wp::BusProfileId::kJ1939_500k));
+  const wp::ProfileLoad l250 = wp::profile_load(wp::bus_profile(wp::BusProfileId::kJ1939_250k));
+  const wp::ProfileLoad lfd = wp::profile_load(wp::bus_profile(wp::BusProfileId::kJ1939Fd));
+  EXPECT_LE(l500.bus_share_pct, 30.0);
+  EXPECT_LE(l250.bus_share_pct, 40.0);
+  EXPECT_LE(lfd.bus_share_pct, 40.0);
+  // 500k: VDC2, road preview, ARI 100 each, ACCS 50, three ride heights 300, trailer IMU 50,
+  // CCVS 10, loads/LTR 150, sigma 10, VW 6, CVW 1, the two status frames 20.
+  EXPECT_NEAR(l500.frames_per_s, 897.0, 1e-9);
+  // Every classic frame here is 8 bytes extended (160 bits worst case): 897 x 160 / 500 k.
+  EXPECT_NEAR(l500.bus_share_pct, 100.0 * 897.0 * 160.0 / 500000.0, 1e-6);
+  EXPECT_NEAR(l250.frames_per_s, 100 + 50 + 50 + 50 + 150 + 50 + 10 + 60 + 10 + 6 + 1 + 20, 1e-9);
+  // WL_SENSOR_FD at 1 kHz is most of the FD bus: 57 nominal bits at 500 k and 358 data bits
+  // at 2 M per frame, 29.3 %.
+  double sensor_fd_pct = 0.0;
+  for (int i = 0; i < lfd.message_count; ++i) {
+    if (lfd.messages[i].id == wp::kMsgSensorFd) sensor_fd_pct = lfd.messages[i].bus_share_pct;
+    EXPECT_FALSE(wp::is_bench_feed(lfd.messages[i].id)) << "the bench feed is not part of a profile";
+  }
+  EXPECT_NEAR(sensor_fd_pct, 100.0 * 1000.0 * (57.0 / 500e3 + 358.0 / 2e6), 1e-6);
+  // The unstuffed share is below the worst case, and both add up over the messages.
+  for (const wp::ProfileLoad* l : {&l500, &l250, &lfd}) {
+    EXPECT_LT(l->bus_share_unstuffed_pct, l->bus_share_pct);
+    double sum = 0.0;
+    for (int i = 0; i < l->message_count; ++i) sum += l->messages[i].bus_share_pct;
+    EXPECT_NEAR(sum, l->bus_share_pct, 1e-9);
+  }
 }
