@@ -2,6 +2,7 @@
 // quantisation, latency and sample-and-hold; the suite's mapping of the plant's truth to the
 // readings (and that nothing reads a body's heave); the scenario's sensors.truck fields.
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -88,7 +89,7 @@ TEST(SensorChannel, AStepInTheTruthAppearsExactlyTheLatencyLater) {
   }
 }
 
-TEST(SensorChannel, ItSamplesAtItsRateAndHoldsBetween) {
+TEST(SensorChannel, ItSendsAtItsRateTheMeanOfItsPeriodAndHoldsBetween) {
   // GIVEN a noiseless 100 Hz channel updated every 1 ms step, the truth a ramp of 1 per second
   wh::SensorChannel ch(channel(0.0, 0.0, 0.0, 100.0, 0.0), 1.0, kStep_s, 1);
   std::vector<double> changes_at;
@@ -97,22 +98,62 @@ TEST(SensorChannel, ItSamplesAtItsRateAndHoldsBetween) {
     const double t = k * kStep_s;
     const double r = ch.update(t, t);
     if (!(r == last)) changes_at.push_back(t);
-    // THEN between samples it holds the truth of the newest sample instant (every 10 ms)
-    EXPECT_NEAR(r, std::floor(k / 10.0) * 0.010, 1e-12) << "t " << t;
+    // THEN between outputs it holds the mean of its last period's ten 1 ms samples: the ramp
+    // 4.5 ms late at each output instant (every 10 ms; the first output has one sample)
+    const double t_out = std::floor(k / 10.0) * 0.010;
+    EXPECT_NEAR(r, k < 10 ? 0.0 : t_out - 0.0045, 1e-12) << "t " << t;
     last = r;
   }
-  // AND it changes only at its sample instants: 10 changes in 100 ms
+  // AND it changes only at its output instants: 10 changes in 100 ms
   ASSERT_EQ(changes_at.size(), 10u);
   for (std::size_t i = 0; i < changes_at.size(); ++i) EXPECT_NEAR(changes_at[i], 0.010 * static_cast<double>(i), 1e-12);
 }
 
-TEST(SensorChannel, HoldsOneNoiseDrawPerSample) {
-  // GIVEN a noisy 100 Hz channel on 1 ms steps WHEN read 10 steps of one sample period
+TEST(SensorChannel, HoldsOneValuePerOutputPeriod) {
+  // GIVEN a noisy 100 Hz channel on 1 ms steps WHEN read 10 steps of one output period
   wh::SensorChannel ch(channel(0.05, 0.0, 0.0, 100.0, 0.0), 1.0, kStep_s, 9);
   const double first = ch.update(0.0, 0.0);
-  // THEN the reading does not change within the period (the noise is drawn once per sample)
+  // THEN the reading does not change within the period
   for (int k = 1; k < 10; ++k) EXPECT_EQ(ch.update(k * kStep_s, 0.0), first);
   EXPECT_NE(ch.update(0.010, 0.0), first);
+}
+
+// The variance of a channel's sent values (one per output period) over `seconds` of a constant truth.
+double sent_variance(double rate_hz, double seconds, std::uint64_t seed) {
+  wh::SensorChannel ch(channel(0.01, 0.0, 0.0, rate_hz, 0.0), 1.0, kStep_s, seed);
+  const int period_steps = static_cast<int>(std::lround(1000.0 / rate_hz));
+  const int steps = static_cast<int>(std::lround(seconds * 1000.0));
+  double sum = 0.0, sum2 = 0.0;
+  long n = 0;
+  for (int k = 0; k < steps; ++k) {
+    const double r = ch.update(k * kStep_s, 0.0);
+    if (k >= period_steps && k % period_steps == 0) {  // each full period's output once
+      sum += r;
+      sum2 += r * r;
+      ++n;
+    }
+  }
+  const double mean = sum / static_cast<double>(n);
+  return sum2 / static_cast<double>(n) - mean * mean;
+}
+
+TEST(SensorChannel, ASlowerSensorKeepsItsNoiseDensity) {
+  // GIVEN the same channel (sigma 0.01 at 1 kHz) at 1 kHz and at 100 Hz, 200 s of a constant truth
+  const double v1k = sent_variance(1000.0, 200.0, 11);  // 200,000 values
+  const double v100 = sent_variance(100.0, 200.0, 12);  // 20,000 values
+  // THEN the 1 kHz values carry the configured sigma (standard error of the variance 0.3 %)
+  EXPECT_NEAR(v1k, 1e-4, 1e-4 * 0.015);
+  // AND the 100 Hz values, each the mean of ten internal samples, a tenth of its variance (the
+  // ratio's standard error about 1 %: 5 of them allowed)
+  EXPECT_NEAR(v100 / v1k, 0.1, 0.1 * 0.05);
+}
+
+TEST(SensorChannel, AFasterThanInternalRateChannelSamplesAtItsOwnRate) {
+  // GIVEN a noiseless 2 kHz channel on 0.5 ms steps WHEN the truth is a ramp
+  wh::SensorChannel ch(channel(0.0, 0.0, 0.0, 2000.0, 0.0), 1.0, 0.5e-3, 1);
+  EXPECT_EQ(ch.internal_rate_hz(), 2000.0);
+  // THEN every step's reading is that step's truth (one internal sample per output)
+  for (int k = 0; k < 50; ++k) EXPECT_NEAR(ch.update(k * 0.5e-3, k * 0.5e-3), k * 0.5e-3, 1e-12);
 }
 
 TEST(SensorChannel, RefusesWhatItCannotSimulate) {
@@ -236,8 +277,10 @@ TEST(TruckSensorSuite, TheDefaultsSampleAtTheirRatesWithTheirLatencies) {
     truth.ride_height_m[0] = t >= 0.1 - 1e-12 ? 0.02 : 0.0;
     if (suite.update(t, truth, kin).ride_height_m[0] == 0.02 && seen < 0.0) seen = t;
   }
-  // THEN it is read at the first 100 Hz sample at least the 10 ms latency later
-  EXPECT_NEAR(seen, 0.110, 1e-9);
+  // THEN it is read in full at the first 100 Hz output whose whole period lies at least the 10 ms
+  // latency after it (the output at 0.110 s averages 0.091..0.100 s of truth: 0.002; at 0.120 s
+  // all of 0.101..0.110 s)
+  EXPECT_NEAR(seen, 0.120, 1e-9);
 }
 
 // ---------------------------------------------------------------------------------------------

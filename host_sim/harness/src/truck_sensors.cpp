@@ -21,7 +21,10 @@ void require(bool ok, const std::string& what) {
 
 SensorChannel::SensorChannel(const scenario::TruckChannelSpec& spec, double noise_scale, double step_s,
                              std::uint64_t seed)
-    : spec_(spec), sigma_(spec.sigma * noise_scale), rng_(seed) {
+    : spec_(spec),
+      sigma_(spec.sigma * noise_scale),
+      rng_(seed),
+      internal_rate_hz_(std::max(kInternalRate_hz, std::isfinite(spec.rate_hz) ? spec.rate_hz : 0.0)) {
   require(std::isfinite(spec.rate_hz) && spec.rate_hz > 0.0, "rate_hz " + std::to_string(spec.rate_hz) + " is not positive");
   require(std::isfinite(spec.latency_s) && spec.latency_s >= 0.0,
           "latency_s " + std::to_string(spec.latency_s) + " is negative");
@@ -29,9 +32,10 @@ SensorChannel::SensorChannel(const scenario::TruckChannelSpec& spec, double nois
   require(std::isfinite(sigma_) && sigma_ >= 0.0 && std::isfinite(spec.bias) && std::isfinite(spec.quantum) &&
               spec.quantum >= 0.0,
           "sigma, bias and quantum must be finite, sigma and quantum not negative");
-  // The truth of latency_s ago must still be in the ring: latency / step entries plus the
-  // newest and one before the wanted instant.
-  ring_.resize(static_cast<std::size_t>(std::ceil(spec.latency_s / step_s)) + 3);
+  // The truth of latency_s before the oldest internal instant an update() takes must still be in
+  // the ring: latency / step entries, one step of internal instants (a step longer than 1 ms
+  // takes several), the newest and one before the wanted instant.
+  ring_.resize(static_cast<std::size_t>(std::ceil(spec.latency_s / step_s)) + 4);
 }
 
 double SensorChannel::delayed_truth(double t_s) const {
@@ -53,13 +57,29 @@ double SensorChannel::update(double t_s, double truth) {
   ring_[head_] = Entry{t_s, truth};
   head_ = (head_ + 1) % ring_.size();
   if (size_ < ring_.size()) ++size_;
-  const long long k = static_cast<long long>(std::floor(t_s * spec_.rate_hz + kTimeSlack_s));
-  if (k != last_sample_) {  // a new sample instant has passed: take it, hold it until the next
-    last_sample_ = k;
-    double v = delayed_truth(t_s - spec_.latency_s) + spec_.bias;
+  // The internal samples whose instants have passed since the last call (one per 1 ms step),
+  // each with its own noise draw; the first call starts the internal clock at its own instant.
+  const long long j_now = static_cast<long long>(std::floor(t_s * internal_rate_hz_ + kTimeSlack_s));
+  if (!started_) {
+    started_ = true;
+    last_internal_ = j_now - 1;
+  }
+  for (long long j = last_internal_ + 1; j <= j_now; ++j) {
+    const double t_j = static_cast<double>(j) / internal_rate_hz_;
+    double v = delayed_truth(std::min(t_j, t_s) - spec_.latency_s);
     if (sigma_ > 0.0) v += sigma_ * rng_.normal();
+    sum_ += v;
+    ++count_;
+  }
+  if (j_now > last_internal_) last_internal_ = j_now;
+  const long long k = static_cast<long long>(std::floor(t_s * spec_.rate_hz + kTimeSlack_s));
+  if (k != last_sample_ && count_ > 0) {  // an output instant has passed: send the period's mean, hold it
+    last_sample_ = k;
+    double v = sum_ / static_cast<double>(count_) + spec_.bias;
     if (spec_.quantum > 0.0) v = spec_.quantum * std::round(v / spec_.quantum);
     reading_ = v;
+    sum_ = 0.0;
+    count_ = 0;
   }
   return reading_;
 }

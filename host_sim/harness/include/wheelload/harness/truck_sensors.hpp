@@ -3,11 +3,14 @@
 /// a ride-height sensor at each wheel station's spring, an IMU on the tractor frame (roll,
 /// pitch and yaw rate; specific force along x, y, z), a slope sensor (roll and pitch against
 /// gravity), optionally an IMU on the semitrailer, the road-profile sensor ahead of the front
-/// axle, the wheel-based vehicle speed and the steering-wheel angle. Each channel samples at its
-/// own rate, holds its value until the next sample, reads the truth of latency_s before the
-/// sample instant, and adds its bias and Gaussian noise, then quantises (scenario.hpp,
-/// TruckChannelSpec; the defaults and their sources: docs/sensors.md). No sensor reports a
-/// body's absolute heave.
+/// axle, the wheel-based vehicle speed and the steering-wheel angle. Each channel is built as real
+/// sensors are: it samples internally at 1 kHz (the truth of latency_s before each internal
+/// instant plus Gaussian noise of its configured sigma, the 1 kHz one), and at its own output
+/// rate sends the mean of its internal samples over the output period (a boxcar filter), plus
+/// its bias, quantised; it holds that value until the next output. So a slower sensor keeps its
+/// noise density (its per-sample sigma falls as sqrt(rate / 1 kHz)) and its average adds half a
+/// period of delay (scenario.hpp, TruckChannelSpec; the defaults and their sources:
+/// docs/sensors.md). No sensor reports a body's absolute heave.
 ///
 ///   TruckSensorSuite suite(scenario.sensors, scenario.seed, 1.0 / plant_rate_hz);
 ///   every step:  sample.truck = suite.update(t_s, plant.outputs(in), kinematics);
@@ -23,9 +26,11 @@
 
 namespace wheelload::harness {
 
-/// One measured quantity: sample-and-hold at its rate, delayed by its latency, with noise, bias
-/// and quantisation. update() is called once per simulation step; the truth history is a ring
-/// sized once at construction, so a run allocates nothing per step.
+/// One measured quantity: internal samples every 1 ms (or at its rate when that is faster), each
+/// the truth latency_s before it plus noise; at each output instant k / rate_hz the mean of the
+/// internal samples since the last output, plus bias, quantised, held until the next output.
+/// update() is called once per simulation step; the truth history is a ring sized once at
+/// construction, so a run allocates nothing per step.
 class SensorChannel {
  public:
   /// `noise_scale` multiplies spec.sigma (0: no noise); `step_s` is the interval between
@@ -38,6 +43,9 @@ class SensorChannel {
   /// reaches back by the latency.
   double update(double t_s, double truth);
   double reading() const { return reading_; }
+  /// The internal sampling rate: kInternalRate_hz, or rate_hz when that is faster.
+  double internal_rate_hz() const { return internal_rate_hz_; }
+  static constexpr double kInternalRate_hz = 1000.0;
   const scenario::TruckChannelSpec& spec() const { return spec_; }
 
  private:
@@ -53,7 +61,12 @@ class SensorChannel {
   std::vector<Entry> ring_;  ///< capacity fixed at construction
   std::size_t head_ = 0;     ///< next slot to write
   std::size_t size_ = 0;
-  long long last_sample_ = -1;  ///< index k of the newest sample instant k / rate_hz taken
+  double internal_rate_hz_;
+  long long last_sample_ = -1;    ///< index k of the newest output instant k / rate_hz taken
+  long long last_internal_ = -1;  ///< index j of the newest internal instant j / internal_rate_hz_ taken
+  bool started_ = false;
+  double sum_ = 0.0;              ///< the internal samples since the last output
+  long long count_ = 0;
   double reading_ = 0.0;
 };
 
