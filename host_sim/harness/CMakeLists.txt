@@ -14,7 +14,7 @@ target_link_libraries(wheelload_scoring PUBLIC wheelload::observer wheelload::pr
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 wheelload_warnings(wheelload_scoring)
 
-add_library(wheelload_harness_setup STATIC src/setup.cpp)
+add_library(wheelload_harness_setup STATIC src/setup.cpp src/bus_profile_inputs.cpp)
 target_link_libraries(wheelload_harness_setup PUBLIC wheelload_scoring wheelload_scenario wheelload::app PRIVATE fmt::fmt)
 wheelload_warnings(wheelload_harness_setup)
 

@@ -136,6 +136,10 @@ int main(int argc, char** argv) {
   app.add_option("--vehicle", vehicle_path,
                  "vehicle description file (docs/vehicles.md): the truck simulated and the one the estimators are "
                  "given; default: the reference vehicle");
+  std::string bus_profile;
+  app.add_option("--bus-profile", bus_profile,
+                 "override the scenario's bus profile (truck plant only; docs/scenarios.md, bus.profile)")
+      ->check(CLI::IsMember(wheelload::scenario::bus_profile_names()));
   app.add_flag("--quiet", quiet, "print nothing but errors");
   app.add_flag("--list", list, "list the built-in scenarios and exit");
   if (auto rc = cli::parse(app, kTool, argc, argv)) return *rc;
@@ -148,7 +152,19 @@ int main(int argc, char** argv) {
     if (out_dir.empty()) throw cli::UsageError("--out DIR is required (where timeseries.csv and summary.json go)");
     wheelload::scenario::Scenario s = resolve_scenario(scenario_arg);
     const wheelload::observer::VehicleDescription vehicle_desc = wheelload::vehicle::vehicle_or_reference(vehicle_path);
-    if (!plant_override.empty()) s.plant = plant_override;
+    if (!plant_override.empty()) {
+      s.plant = plant_override;
+      // A legacy plant has no bus profile (the seed's 1 kHz bench feed); the truck plant its default.
+      if (s.plant != "truck") s.bus_profile.clear();
+      else if (s.bus_profile.empty()) s.bus_profile = "j1939-500k";
+    }
+    if (!bus_profile.empty()) {
+      try {
+        wheelload::scenario::set_bus_profile(s, bus_profile, "--bus-profile");
+      } catch (const wheelload::scenario::ScenarioError& e) {
+        throw cli::UsageError(e.what());
+      }
+    }
     if (duration_opt->count() > 0) {
       s.duration_s = duration_override_s;
       if (s.metrics_start_s >= s.duration_s) s.metrics_start_s = 0.0;

@@ -414,3 +414,54 @@ TEST(SensorNodes, UnusableOptionsAreRefused) {
 }
 
 }  // namespace
+
+namespace {
+
+// How many frames of each message the nodes send in one second of a truck under bus profile `name`.
+std::map<wp::MessageId, int> frames_per_second(const std::string& name, bool suspension) {
+  wh::SensorNodeOptions o;
+  o.profile = wh::profile_inputs(name);
+  o.suspension = suspension;
+  std::map<wp::MessageId, int> n;
+  for (long long k = 0; k < 1000; ++k) {
+    for (const CanFrame& f : wh::sensor_frames(truck_sample(k), o)) ++n[read(f).id];
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST(SensorNodes, UnderABusProfileEachMessageGoesOutAtItsPeriod) {
+  // GIVEN the truck with its sensor set on the 500 kbit/s profile, no legacy feed
+  std::map<wp::MessageId, int> n = frames_per_second("j1939-500k", false);
+  // THEN each message at the profile's period (docs/firmware.md), SSI not at all (nothing reads it)
+  EXPECT_EQ(n[wp::kMsgCcvs], 10);
+  EXPECT_EQ(n[wp::kMsgVdc2], 100);
+  EXPECT_EQ(n[wp::kMsgAri], 100);
+  EXPECT_EQ(n[wp::kMsgAccs], 50);
+  EXPECT_EQ(n[wp::kMsgSemitrailerImu], 50);
+  for (const wp::MessageId id : {wp::kMsgRideHeightA, wp::kMsgRideHeightB, wp::kMsgRideHeightC}) EXPECT_EQ(n[id], 100);
+  EXPECT_EQ(n[wp::kMsgRoadPreview], 100);
+  EXPECT_EQ(n.count(wp::kMsgSsi), 0u);
+  EXPECT_EQ(n.count(wp::kMsgSuspensionA), 0u);
+  EXPECT_EQ(n.count(wp::kMsgSuspensionB), 0u);
+  // AND on 250 kbit/s every truck frame at 20 ms, CCVS and VDC2 as before
+  n = frames_per_second("j1939-250k", false);
+  for (const wp::MessageId id : {wp::kMsgAri, wp::kMsgAccs, wp::kMsgSemitrailerImu, wp::kMsgRideHeightA,
+                                 wp::kMsgRideHeightB, wp::kMsgRideHeightC, wp::kMsgRoadPreview}) {
+    EXPECT_EQ(n[id], 50) << wp::kMessages[id].name;
+  }
+  EXPECT_EQ(n[wp::kMsgCcvs], 10);
+  EXPECT_EQ(n[wp::kMsgVdc2], 100);
+  // AND the seed's 1 kHz suspension frames only when asked for (a seed-8dof ECU)
+  EXPECT_EQ(frames_per_second("j1939-500k", true)[wp::kMsgSuspensionB], 1000);
+}
+
+TEST(SensorNodes, AnUnknownBusProfileIsRefusedByName) {
+  try {
+    wh::profile_inputs("j1939-1m");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("j1939-1m"), std::string::npos);
+  }
+}

@@ -345,3 +345,60 @@ TEST(TruckSensorSuite, AStandingTruckReadsZeroSpeedNeverANegativeOne) {
   }
   EXPECT_EQ(negative, 0);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The bus profile (scenario bus.profile) and the rates it gives the truck's channels
+
+#include "wheelload/harness/bus_profile_inputs.hpp"
+
+namespace {
+
+std::string scenario_error(const std::string& text) {
+  try {
+    ws::parse_scenario(text, "s.json", "");
+  } catch (const ws::ScenarioError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(ScenarioBusProfile, TheTruckDefaultsTo500kTheLegacyPlantsHaveNone) {
+  EXPECT_EQ(ws::builtin_scenario("default").bus_profile, "j1939-500k");
+  EXPECT_EQ(ws::parse_scenario(R"({"bus": {"profile": "j1939-fd"}})", "s.json", "").bus_profile, "j1939-fd");
+  EXPECT_EQ(ws::parse_scenario(R"({"plant": "8dof"})", "s.json", "").bus_profile, "");
+  // AND a bad name or a profile on a legacy plant is refused naming the field
+  EXPECT_NE(scenario_error(R"({"bus": {"profile": "j1939-1m"}})").find("bus.profile"), std::string::npos);
+  EXPECT_NE(scenario_error(R"({"plant": "10dof", "bus": {"profile": "j1939-250k"}})").find("bus.profile"), std::string::npos);
+  EXPECT_NE(scenario_error(R"({"bus": {"rate": 5}})").find("bus.rate"), std::string::npos);
+  // AND it survives writing and reading back; a rate the profile set is not pinned in the file
+  const ws::Scenario s = ws::parse_scenario(R"({"bus": {"profile": "j1939-250k"}})", "s.json", "");
+  const std::string text = ws::scenario_to_json(s);
+  const ws::Scenario back = ws::parse_scenario(text, "back.json", "");
+  EXPECT_EQ(back.bus_profile, "j1939-250k");
+  EXPECT_FALSE(back.sensors.truck.ride_height_m.rate_given) << text;
+  EXPECT_FALSE(back.sensors.truck.semitrailer_imu_rate_given) << text;
+}
+
+TEST(ScenarioBusProfile, EachChannelSamplesAtItsProfilesRateUnlessTheScenarioGivesOne) {
+  ws::Scenario s = ws::builtin_scenario("default");
+  const auto rates = [&] {
+    const ws::TruckSensorSpec t = wh::truck_sensors_for(s).truck;
+    return std::vector<double>{t.ride_height_m.rate_hz, t.angular_rate_radps.rate_hz, t.specific_force_mps2.rate_hz,
+                               t.semitrailer_imu_rate_hz, t.road_preview_m.rate_hz};
+  };
+  EXPECT_EQ(rates(), (std::vector<double>{100, 100, 50, 50, 100}));
+  ws::set_bus_profile(s, "j1939-250k");
+  EXPECT_EQ(rates(), (std::vector<double>{50, 50, 50, 50, 50}));
+  ws::set_bus_profile(s, "j1939-fd");
+  EXPECT_EQ(rates(), (std::vector<double>{1000, 1000, 1000, 100, 1000}));
+  // AND a rate the scenario gives wins over the profile's
+  s = ws::parse_scenario(R"({"sensors": {"truck": {"ride_height": {"rate_hz": 1000}}}})", "s.json", "");
+  EXPECT_EQ(rates()[0], 1000.0);
+  EXPECT_EQ(rates()[1], 100.0);
+  // AND --bus-profile on a legacy plant is refused
+  ws::Scenario legacy = ws::parse_scenario(R"({"plant": "8dof"})", "s.json", "");
+  EXPECT_THROW(ws::set_bus_profile(legacy, "j1939-500k"), ws::ScenarioError);
+  EXPECT_THROW(ws::set_bus_profile(s, "can-2m"), ws::ScenarioError);
+}

@@ -8,6 +8,8 @@
 
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/bus_profile_inputs.hpp"
+#include "wheelload/harness/setup.hpp"
 #include "wheelload/harness/record_bus.hpp"
 #include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/sensor_nodes.hpp"
@@ -20,9 +22,7 @@ using protocol::MessageId;
 
 // Sends one sample's frames (sensor_nodes.hpp: WL_SUSPENSION_B, which completes a sample for a
 // sensor-synchronous ECU, last).
-void send_sample(hal::CanBus& bus, const SensorSample& s, long long steps_per_10ms) {
-  SensorNodeOptions o;
-  o.steps_per_10ms = steps_per_10ms;
+void send_sample(hal::CanBus& bus, const SensorSample& s, const SensorNodeOptions& o) {
   for (const hal::CanFrame& f : sensor_frames(s, o)) {
     // A full transmit queue (vcan's default is 10 frames) empties as soon as the receivers run:
     // yield to them (a sleep would cost a whole timer tick on a slow or single-CPU machine).
@@ -35,10 +35,30 @@ long long steps_per_10ms(const scenario::Scenario& s) {
   return std::max(1LL, static_cast<long long>(std::llround(0.01 * s.observer.rate_hz)));
 }
 
+// What the truck's nodes send for scenario `s`: its bus profile's frames at their periods (the
+// legacy plants: the seed's 1 kHz feed). The seed's WL_SUSPENSION_A/_B only where the ECU's
+// estimator reads them (seed-8dof, the legacy plants' default): not part of a truck profile.
+SensorNodeOptions node_options(const scenario::Scenario& s) {
+  SensorNodeOptions o;
+  o.steps_per_10ms = steps_per_10ms(s);
+  if (!s.bus_profile.empty()) {
+    o.profile = profile_inputs(s.bus_profile);
+    o.suspension = ecu_config_for(s).estimator == app::EstimatorKind::kSeed8Dof;
+  }
+  return o;
+}
+
+// Observer steps between two load outputs of the ECU (the profile's load period; 10 ms without one).
+long long report_steps(const scenario::Scenario& s) {
+  const long long per_10ms = steps_per_10ms(s);
+  if (s.bus_profile.empty()) return per_10ms;
+  return std::max(1LL, per_10ms * profile_inputs(s.bus_profile).loads_ms / 10);
+}
+
 class InProcessEcuEstimator final : public Estimator {
  public:
   InProcessEcuEstimator(const scenario::Scenario& s, const observer::VehicleDescription& d, hal::CanBus* sensor_frame_sink)
-      : hub_(2, 256), app_(ecu_config_for(s), d, hub_.node(kEcu)), steps_10ms_(steps_per_10ms(s)) {
+      : hub_(2, 256), app_(ecu_config_for(s), d, hub_.node(kEcu)), nodes_(node_options(s)), report_steps_(report_steps(s)) {
     if (sensor_frame_sink != nullptr) recorder_ = std::make_unique<RecordingCanBus>(hub_.node(kHarness), *sensor_frame_sink);
   }
   std::string name() const override { return "ecu-float-memory-bus"; }
@@ -47,7 +67,7 @@ class InProcessEcuEstimator final : public Estimator {
     const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
     hub_.set_time_us(t_us);
     if (recorder_) recorder_->set_time_us(t_us);
-    send_sample(recorder_ ? static_cast<hal::CanBus&>(*recorder_) : hub_.node(kHarness), now, steps_10ms_);
+    send_sample(recorder_ ? static_cast<hal::CanBus&>(*recorder_) : hub_.node(kHarness), now, nodes_);
     app_.tick(t_us);
     const long before = report_.load_frames;
     hal::CanFrame f;
@@ -55,14 +75,15 @@ class InProcessEcuEstimator final : public Estimator {
     return estimate_from_report(report_, report_.load_frames != before);
   }
   void update(const SensorSample&, double) override {}
-  int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
+  int report_every_steps() const override { return static_cast<int>(report_steps_); }
   const EcuReport& report() const { return report_; }
 
  private:
   static constexpr std::size_t kHarness = 0, kEcu = 1;
   hal::memory::MemoryCanBus hub_;
   app::EcuApp<float> app_;
-  long long steps_10ms_;
+  SensorNodeOptions nodes_;
+  long long report_steps_;
   EcuReport report_;
   std::unique_ptr<RecordingCanBus> recorder_;  // --record: the sensor frames also go to a log
 };
@@ -70,7 +91,7 @@ class InProcessEcuEstimator final : public Estimator {
 class RemoteEcuEstimator final : public Estimator {
  public:
   RemoteEcuEstimator(const scenario::Scenario& s, hal::CanBus& bus, double timeout_s, hal::CanBus* sensor_frame_sink)
-      : bus_(bus), timeout_s_(timeout_s), steps_10ms_(steps_per_10ms(s)) {
+      : bus_(bus), timeout_s_(timeout_s), nodes_(node_options(s)), report_steps_(report_steps(s)) {
     if (sensor_frame_sink != nullptr) recorder_ = std::make_unique<RecordingCanBus>(bus_, *sensor_frame_sink);
   }
   std::string name() const override { return "ecu-over-can"; }
@@ -78,12 +99,16 @@ class RemoteEcuEstimator final : public Estimator {
   Estimate estimate(const SensorSample& now) override {
     if (recorder_) {
       recorder_->set_time_us(static_cast<std::uint64_t>(std::llround(now.t_s * 1e6)));
-      send_sample(*recorder_, now, steps_10ms_);
+      send_sample(*recorder_, now, nodes_);
     } else {
-      send_sample(bus_, now, steps_10ms_);
+      send_sample(bus_, now, nodes_);
     }
+    // The newest SampleCounter the nodes sent (the road frame's; a profile sends it at the road
+    // frame's period): the sample an output at this step answers.
+    if (!nodes_.profile || now.step % std::max(1LL, nodes_.steps_per_10ms * nodes_.profile->road_preview_ms / 10) == 0)
+      newest_counter_ = static_cast<int>(now.step % protocol::kSampleCounterModulo);
     const long before = report_.load_frames;
-    const bool output_due = now.step % steps_10ms_ == 0;
+    const bool output_due = now.step % report_steps_ == 0;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s_);
     // On an output period, wait for the ECU's answer to this very sample; otherwise take what is
     // there (the ECU answers each sample within its tick).
@@ -93,7 +118,7 @@ class RemoteEcuEstimator final : public Estimator {
       if (st == hal::CanStatus::kOk) {
         const MessageId id = absorb_ecu_frame(f, report_);
         // Only the answer to this very sample ends the wait (an older one may still be queued).
-        if (output_due && id == protocol::kMsgLoadsB && report_.answered_sample == static_cast<int>(now.step % protocol::kSampleCounterModulo) &&
+        if (output_due && id == protocol::kMsgLoadsB && report_.answered_sample == newest_counter_ &&
             got_rest_of_burst())
           break;
         continue;
@@ -105,11 +130,11 @@ class RemoteEcuEstimator final : public Estimator {
       }
       std::this_thread::yield();
     }
-    const bool answered = report_.load_frames != before && report_.answered_sample == static_cast<int>(now.step % protocol::kSampleCounterModulo);
+    const bool answered = report_.load_frames != before && report_.answered_sample == newest_counter_;
     return estimate_from_report(report_, answered);
   }
   void update(const SensorSample&, double) override {}
-  int report_every_steps() const override { return static_cast<int>(steps_10ms_); }
+  int report_every_steps() const override { return static_cast<int>(report_steps_); }
   long timeouts() const { return timeouts_; }
 
  private:
@@ -134,7 +159,9 @@ class RemoteEcuEstimator final : public Estimator {
 
   hal::CanBus& bus_;
   double timeout_s_;
-  long long steps_10ms_;
+  SensorNodeOptions nodes_;
+  long long report_steps_;
+  int newest_counter_ = -1;
   EcuReport report_;
   long timeouts_ = 0;
   std::unique_ptr<RecordingCanBus> recorder_;  // --record: the sensor frames also go to a log

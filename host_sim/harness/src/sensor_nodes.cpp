@@ -34,13 +34,19 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
 
   const bool truck = s.has_truck;
   const TruckReadings& tr = s.truck;
+  // Due at this step: a message of period_ms at the steps on multiples of it (step * 10 ms /
+  // steps_per_10ms is the step's time in ms); 0: never.
+  const auto due = [&](int period_ms) {
+    return period_ms > 0 && (s.step * 10) % (static_cast<long long>(period_ms) * o.steps_per_10ms) == 0;
+  };
   const bool every_10ms = s.step % o.steps_per_10ms == 0;
-  if (o.speed && s.step % (10 * o.steps_per_10ms) == 0) {
+  const ProfileInputs* p = o.profile ? &*o.profile : nullptr;
+  if (o.speed && (p ? due(p->ccvs_ms) : s.step % (10 * o.steps_per_10ms) == 0)) {
     protocol::Ccvs<double> v;
     v.speed_kmh = (truck ? tr.speed_mps : s.speed_mps) * 3.6;
     put(v);
   }
-  if (o.lateral && every_10ms) {
+  if (o.lateral && (p ? due(p->vdc2_ms) : every_10ms)) {
     protocol::Vdc2<double> v;  // without the truck set only the lateral acceleration: the rest not available
     v.steering_wheel_angle_rad = truck ? tr.steering_wheel_angle_rad : kNaN;
     v.yaw_rate_radps = truck ? tr.tractor_imu.yaw_rate_radps : kNaN;
@@ -48,24 +54,28 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
     v.lateral_accel_mps2 = s.lateral_accel_mps2;
     put(v);
   }
-  if (truck && o.truck && every_10ms) {
+  if (truck && o.truck) {
     const TractorImuReading& imu = tr.tractor_imu;
-    put(protocol::Ari<double>{imu.pitch_rate_radps * kDegPerRad, imu.roll_rate_radps * kDegPerRad,
-                              imu.yaw_rate_radps * kDegPerRad});
-    put(protocol::Accs<double>{imu.accel_y_mps2, imu.accel_x_mps2, imu.accel_z_mps2});
-    // SSI's pitch rate is not sent: ARI carries it.
-    put(protocol::Ssi<double>{tr.tractor_pitch_rad * kDegPerRad, tr.tractor_roll_rad * kDegPerRad, kNaN});
-    if (tr.has_semitrailer_imu) {
+    if (p ? due(p->ari_ms) : every_10ms) {
+      put(protocol::Ari<double>{imu.pitch_rate_radps * kDegPerRad, imu.roll_rate_radps * kDegPerRad,
+                                imu.yaw_rate_radps * kDegPerRad});
+    }
+    if (p ? due(p->accs_ms) : every_10ms) put(protocol::Accs<double>{imu.accel_y_mps2, imu.accel_x_mps2, imu.accel_z_mps2});
+    // SSI's pitch rate is not sent: ARI carries it. A profile sends no SSI at all (nothing reads it).
+    if (!p && every_10ms) put(protocol::Ssi<double>{tr.tractor_pitch_rad * kDegPerRad, tr.tractor_roll_rad * kDegPerRad, kNaN});
+    if (tr.has_semitrailer_imu && (p ? due(p->semitrailer_imu_ms) : every_10ms)) {
       const SemitrailerImuReading& t = tr.semitrailer_imu;
       put(protocol::SemitrailerImu<double>{t.roll_rate_radps * kDegPerRad, t.pitch_rate_radps * kDegPerRad,
                                            t.accel_y_mps2, t.accel_z_mps2});
     }
-    const auto& h = tr.ride_height_m;  // station order: axle by axle, left before right
-    put(protocol::RideHeightA<double>{h[0], h[1], h[2], h[3]});
-    put(protocol::RideHeightB<double>{h[4], h[5], h[6], h[7]});
-    put(protocol::RideHeightC<double>{h[8], h[9], h[10], h[11]});
+    if (p ? due(p->ride_height_ms) : every_10ms) {
+      const auto& h = tr.ride_height_m;  // station order: axle by axle, left before right
+      put(protocol::RideHeightA<double>{h[0], h[1], h[2], h[3]});
+      put(protocol::RideHeightB<double>{h[4], h[5], h[6], h[7]});
+      put(protocol::RideHeightC<double>{h[8], h[9], h[10], h[11]});
+    }
   }
-  if (o.road == RoadFrames::kPreview) {
+  if (o.road == RoadFrames::kPreview && (p ? due(p->road_preview_ms) : true)) {
     put(protocol::RoadPreview<double>{truck ? tr.preview_left_m : s.preview_left_m,
                                       truck ? tr.preview_right_m : s.preview_right_m, counter});
   } else if (o.road == RoadFrames::kPerWheel) {

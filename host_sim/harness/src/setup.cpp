@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "wheelload/harness/bus_profile_inputs.hpp"
+
 namespace wheelload::harness {
 
 using observer::kWheelCount;
@@ -58,6 +60,19 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   c.gyro_sigma_radps = sigma(s.sensors.truck.angular_rate_radps);
   c.accel_sigma_mps2 = sigma(s.sensors.truck.specific_force_mps2);
   c.semitrailer_imu = s.sensors.truck.semitrailer_imu;
+  if (!s.bus_profile.empty()) {
+    // The profile's sensor period and the latencies the sensors really have: their own plus the
+    // boxcar's half period (bus_profile_inputs.hpp). The estimator keeps 16 ticks of history: a
+    // longer latency is taken as 16 ticks (250k's ride heights: 19.5 ms).
+    const scenario::SensorSpec rates = truck_sensors_for(s);
+    const double rh_period_us = 1e6 / rates.truck.ride_height_m.rate_hz;
+    c.sensor_period_us = static_cast<std::uint32_t>(std::lround(rh_period_us / c.tick_us)) * c.tick_us;
+    const auto clamp16 = [&](double us) {
+      return static_cast<std::uint32_t>(std::min(std::llround(us), 16LL * c.tick_us));
+    };
+    c.ride_height_latency_us = clamp16(effective_latency_us(rates.truck.ride_height_m));
+    c.imu_latency_us = clamp16(effective_latency_us(rates.truck.angular_rate_radps));
+  }
   // Ideal sensors (noise off: only the 0.05 mm quantum) on a smooth road hold one value for more
   // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
   // the check is for real sensors, off for ideal ones.

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wheelload/common/rng.hpp"
+#include "wheelload/harness/bus_profile_inputs.hpp"
 #include "wheelload/harness/payload.hpp"
 #include "wheelload/harness/scorer.hpp"
 #include "wheelload/harness/truck_sensors.hpp"
@@ -448,7 +449,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   // The truck's own sensor set, on the truck plant only (the legacy plants have no real axles,
   // no pitch and no IMU to read); sampled once per observer step.
   std::optional<TruckSensorSuite> truck_sensors;
-  if (s.plant == "truck") truck_sensors.emplace(s.sensors, s.seed, dt, s.ride_height_offset_error_m);
+  // Each channel at its bus profile's rate unless the scenario gives one (bus_profile_inputs.hpp).
+  if (s.plant == "truck") truck_sensors.emplace(truck_sensors_for(s), s.seed, dt, s.ride_height_offset_error_m);
   RunResult result;
   Summary& sum = result.summary;
   sum.scenario = s.name;

@@ -107,8 +107,11 @@ TruckSensorSuite::TruckSensorSuite(const scenario::SensorSpec& sensors, std::uin
   add(speed_, t.wheel_speed_mps, 1);
   add(preview_, t.road_preview_m, 2);
   if (t.semitrailer_imu) {
-    add(semitrailer_imu_, t.angular_rate_radps, 2);
-    add(semitrailer_imu_, t.specific_force_mps2, 2);
+    // Its own noise as the tractor IMU's, at its own rate (its own frame, WL_SEMITRAILER_IMU).
+    scenario::TruckChannelSpec rate = t.angular_rate_radps, force = t.specific_force_mps2;
+    rate.rate_hz = force.rate_hz = t.semitrailer_imu_rate_hz;
+    add(semitrailer_imu_, rate, 2);
+    add(semitrailer_imu_, force, 2);
   }
   readings_.has_semitrailer_imu = t.semitrailer_imu;
 }

@@ -120,7 +120,10 @@ TruckChannelSpec read_truck_channel(Fields f, const std::string& unit, TruckChan
   c.sigma = f.number("sigma_" + unit, c.sigma, 0.0, 1.0);
   c.bias = f.number("bias_" + unit, c.bias, -1.0, 1.0);
   c.quantum = f.number("quantum_" + unit, c.quantum, 0.0, 1.0);
-  c.rate_hz = f.number("rate_hz", c.rate_hz, 0.1, 1e5);
+  if (f.has("rate_hz")) {
+    c.rate_hz = f.number("rate_hz", c.rate_hz, 0.1, 1e5);
+    c.rate_given = true;
+  }
   c.latency_s = f.number("latency_s", c.latency_s, 0.0, 1.0);
   f.finish();
   return c;
@@ -139,6 +142,10 @@ TruckSensorSpec read_truck_sensors(Fields f, TruckSensorSpec t) {
   channel("wheel_speed", "mps", t.wheel_speed_mps);
   channel("road_preview", "m", t.road_preview_m);
   t.semitrailer_imu = f.boolean("semitrailer_imu", t.semitrailer_imu);
+  if (f.has("semitrailer_imu_rate_hz")) {
+    t.semitrailer_imu_rate_hz = f.number("semitrailer_imu_rate_hz", t.semitrailer_imu_rate_hz, 0.1, 1e5);
+    t.semitrailer_imu_rate_given = true;
+  }
   f.finish();
   return t;
 }
@@ -226,6 +233,22 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
   }
   s.plant_rate_hz = top.number("plant_rate_hz", s.plant_rate_hz, 100.0, 1e6);
   s.seed = top.integer("seed", s.seed);
+  // The legacy plants have no bus profile (the seed's 1 kHz bench feed); the truck plant the
+  // default one unless the file names another.
+  s.bus_profile = s.plant == "truck" ? (s.bus_profile.empty() ? "j1939-500k" : s.bus_profile) : "";
+  if (top.has("bus")) {
+    Fields b = top.object("bus");
+    if (b.has("profile")) {
+      const std::vector<std::string> names = bus_profile_names();
+      const std::string name = b.text("profile", "j1939-500k", names);
+      if (s.plant != "truck") {
+        b.fail("profile", "plant '" + s.plant + "' has no bus profile: the legacy plants send the seed's 1 kHz bench feed "
+                          "(a bus profile needs plant 'truck')");
+      }
+      s.bus_profile = name;
+    }
+    b.finish();
+  }
 
   if (top.has("speed")) {
     Fields sp = top.object("speed");
@@ -450,6 +473,7 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
     j["plant"] = s.plant;  // the short form, as scenario files have always had it
   }
   j["plant_rate_hz"] = s.plant_rate_hz;
+  if (!s.bus_profile.empty()) j["bus"] = {{"profile", s.bus_profile}};
   j["seed"] = s.seed;
   json prof = json::array();
   for (const auto& p : s.speed) prof.push_back({{"t_s", p.t_s}, {"kmh", p.speed_mps / kKmhToMps}});
@@ -493,12 +517,15 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
   const auto ch = [](const ChannelNoise& c, const std::string& u) {
     return json{{"sigma_" + u, c.sigma}, {"quantum_" + u, c.quantum}, {"bias_" + u, c.bias}};
   };
+  // A rate the bus profile sets is left out (written, it would pin the rate against a later
+  // --bus-profile).
   const auto tch = [](const TruckChannelSpec& c, const std::string& u) {
-    return json{{"sigma_" + u, c.sigma}, {"bias_" + u, c.bias}, {"quantum_" + u, c.quantum},
-                {"rate_hz", c.rate_hz}, {"latency_s", c.latency_s}};
+    json o{{"sigma_" + u, c.sigma}, {"bias_" + u, c.bias}, {"quantum_" + u, c.quantum}, {"latency_s", c.latency_s}};
+    if (c.rate_given) o["rate_hz"] = c.rate_hz;
+    return o;
   };
   const TruckSensorSpec& t = s.sensors.truck;
-  const json truck = {{"ride_height", tch(t.ride_height_m, "m")},
+  json truck = {{"ride_height", tch(t.ride_height_m, "m")},
                       {"angular_rate", tch(t.angular_rate_radps, "radps")},
                       {"specific_force", tch(t.specific_force_mps2, "mps2")},
                       {"attitude", tch(t.attitude_rad, "rad")},
@@ -506,6 +533,7 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
                       {"wheel_speed", tch(t.wheel_speed_mps, "mps")},
                       {"road_preview", tch(t.road_preview_m, "m")},
                       {"semitrailer_imu", t.semitrailer_imu}};
+  if (t.semitrailer_imu_rate_given) truck["semitrailer_imu_rate_hz"] = t.semitrailer_imu_rate_hz;
   j["sensors"] = {{"rate_hz", s.sensors.rate_hz},
                   {"noise", s.sensors.noise_on},
                   {"noise_scale", s.sensors.noise_scale},
@@ -525,6 +553,23 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
   j["vehicle"] = {{"parameter_error_pct", s.vehicle.parameter_error_pct}, {"seed", s.vehicle.seed}};
   j["output"] = {{"rate_hz", s.output_rate_hz}, {"metrics_start_s", s.metrics_start_s}};
   return j.dump(2) + "\n";
+}
+
+std::vector<std::string> bus_profile_names() {
+  // The names of protocol::bus_profile() (bus_profiles.hpp; test_scenario checks they agree).
+  return {"j1939-500k", "j1939-250k", "j1939-fd"};
+}
+
+void set_bus_profile(Scenario& s, const std::string& name, const std::string& option) {
+  const std::vector<std::string> names = bus_profile_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    throw ScenarioError(option + ": '" + name + "' is not a bus profile (j1939-500k, j1939-250k, j1939-fd)");
+  }
+  if (s.plant != "truck") {
+    throw ScenarioError(option + ": plant '" + s.plant +
+                        "' has no bus profile: the legacy plants send the seed's 1 kHz bench feed (a bus profile needs plant 'truck')");
+  }
+  s.bus_profile = name;
 }
 
 double speed_mps(const std::vector<SpeedPoint>& speed, double t_s) {

@@ -9,7 +9,10 @@
 #include <array>
 #include <cstddef>
 
+#include <optional>
+
 #include "wheelload/hal/can_bus.hpp"
+#include "wheelload/harness/bus_profile_inputs.hpp"
 #include "wheelload/harness/types.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
 
@@ -22,10 +25,17 @@ enum class RoadFrames {
   kNone,      ///< no road frames
 };
 
-/// What the nodes send and how. The defaults are the truck of a 1 kHz scenario.
+/// What the nodes send and how. The defaults are the seed's 1 kHz feed (no bus profile); with
+/// `profile` the truck's nodes send at that bus profile's periods.
 struct SensorNodeOptions {
+  /// The bus profile's input periods (profile_inputs()): CCVS, VDC2, ARI, ACCS,
+  /// WL_SEMITRAILER_IMU, WL_RIDE_HEIGHT_A/_B/_C and WL_ROAD_PREVIEW each at its own period (0:
+  /// not sent), SSI not at all (nothing reads it); WL_SUSPENSION_A/_B still as `suspension`
+  /// says. Empty: the seed's feed (the truck frames every 10 ms, the road frame every step).
+  std::optional<ProfileInputs> profile;
   /// Observer steps (samples) per 10 ms: VDC2 goes out on every step that is a multiple of it,
-  /// CCVS on every multiple of ten times it; the road and suspension frames go out every step.
+  /// CCVS on every multiple of ten times it; the road and suspension frames go out every step
+  /// (with a profile: a message of period P ms on the steps at multiples of P ms).
   long long steps_per_10ms = 10;
   RoadFrames road = RoadFrames::kPreview;
   bool speed = true;       ///< send CCVS (WheelBasedVehicleSpeed)
@@ -67,6 +77,7 @@ struct SensorFrames {
 /// steering-wheel angle, the tractor IMU's yaw rate and x specific force; its lateral
 /// acceleration stays s.lateral_accel_mps2, the seed observer's input), and the truck frames go
 /// out; WL_SUSPENSION_A/_B are unchanged (the seed's legacy feed, s.y).
+/// With o.profile the frames go out at its periods (a frame whose period is due at this step).
 /// Throws std::invalid_argument when o.steps_per_10ms < 1 or o.source is not -1 or 0..253.
 SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o = {});
 

@@ -44,15 +44,20 @@ struct ChannelNoise {
   double bias = 0.0;
 };
 
-/// One channel of the truck's own sensors (harness/truck_sensors.hpp): the reading at t is
-/// quantise(truth(t_k - latency_s) + bias + N(0, sigma^2)), t_k the newest sample instant at
-/// rate_hz, held until the next one. In the channel's unit (m, rad, rad/s, m/s^2, m/s).
+/// One channel of the truck's own sensors (harness/truck_sensors.hpp): internal samples every
+/// 1 ms, truth(t_j - latency_s) + N(0, sigma^2) (sigma is the 1 kHz one); at each output instant
+/// t_k at rate_hz the mean of the period's internal samples plus bias, quantised, held until the
+/// next one. In the channel's unit (m, rad, rad/s, m/s^2, m/s).
 struct TruckChannelSpec {
   double sigma = 0.0;
   double bias = 0.0;
   double quantum = 0.0;  ///< 0: no quantisation
+  /// The output rate. Where the bus profile carries the channel (ride height, angular rate,
+  /// specific force, road preview) and the scenario does not give it (rate_given false), the
+  /// harness takes the profile's (harness::truck_sensors_for(), docs/sensors.md).
   double rate_hz = 100.0;
   double latency_s = 0.0;
+  bool rate_given = false;  ///< rate_hz was set by the scenario (JSON sensors.truck.X.rate_hz)
 };
 
 /// The sensors a real truck has, at the positions of plant::SensorLayout (docs/sensors.md names
@@ -74,7 +79,15 @@ struct TruckSensorSpec {
   /// Road-profile sensor ahead of the front axle, each wheel path.
   TruckChannelSpec road_preview_m{1e-3, 0.0, 1e-5, 1000.0, 0.001};
   bool semitrailer_imu = true;  ///< fit the optional semitrailer IMU (WL_SEMITRAILER_IMU)
+  /// The semitrailer IMU's output rate (its noise and latency: angular_rate and specific_force);
+  /// from the bus profile unless given (JSON sensors.truck.semitrailer_imu_rate_hz).
+  double semitrailer_imu_rate_hz = 100.0;
+  bool semitrailer_imu_rate_given = false;
 };
+
+/// The bus profiles a scenario may name (JSON bus.profile; protocol/bus_profiles.hpp holds
+/// their periods): "j1939-500k" (the truck plant's default), "j1939-250k", "j1939-fd".
+std::vector<std::string> bus_profile_names();
 
 struct SensorSpec {
   double rate_hz = 1000.0;  ///< sample-and-hold rate of every sensor (<= observer rate)
@@ -161,6 +174,10 @@ struct Scenario {
   /// plant.ride_height_offset_error_m), added to its reading by harness::TruckSensorSuite.
   std::array<double, kRideHeightSensorCount> ride_height_offset_error_m{};
   double plant_rate_hz = 10000.0;
+  /// The bus profile the truck's nodes and the ECU speak (JSON bus.profile): one of
+  /// bus_profile_names() on the truck plant (default "j1939-500k"); empty on the legacy plants,
+  /// which keep the seed's 1 kHz bench feed (WL_SUSPENSION_A/B and the road frame every sample).
+  std::string bus_profile = "j1939-500k";
   std::uint64_t seed = 1;  ///< sensor noise
   std::vector<SpeedPoint> speed{{0.0, 80.0 / 3.6}};
   Manoeuvre manoeuvre{Manoeuvre::Kind::kDoubleLaneChange, 8.0, 3.0, 2.0, 2.0, 2.0};
@@ -199,6 +216,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
 /// folder the text is written into: the road CSV's path is written relative to it (as the
 /// loader resolves it); without it, absolute.
 std::string scenario_to_json(const Scenario& s, const std::string& written_to_dir = "");
+
+/// Sets the bus profile (wheelload-sim --bus-profile): `name` one of bus_profile_names().
+/// Throws ScenarioError naming `option` ("--bus-profile", "bus.profile") for an unknown name or
+/// a legacy plant (which has no bus profile: the seed's 1 kHz bench feed).
+void set_bus_profile(Scenario& s, const std::string& name, const std::string& option = "--bus-profile");
 
 /// Distance travelled by the front axle (m) at time t under the speed profile, exact for the
 /// piecewise-linear profile.
