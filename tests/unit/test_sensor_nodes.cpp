@@ -172,20 +172,22 @@ int counter_of(const wh::SensorFrames& frames) {
   return -2;
 }
 
-TEST(SensorNodes, TheSampleCounterRollsOverAt250InEitherRoadMode) {
+TEST(SensorNodes, TheSampleCounterRollsOverAt200InEitherRoadMode) {
+  // 200 since issue 16 (a multiple of every output period in ticks, protocol_table.hpp)
+  static_assert(wp::kSampleCounterModulo == 200, "the counter's modulo");
   for (const wh::RoadFrames road : {wh::RoadFrames::kPreview, wh::RoadFrames::kPerWheel}) {
     wh::SensorNodeOptions o;
     o.road = road;
-    // GIVEN steps across two wraps WHEN sent THEN the counter is the step modulo 250
+    // GIVEN steps across two wraps WHEN sent THEN the counter is the step modulo 200
     EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(0), o)), 0);
-    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(249), o)), 249);
-    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(250), o)), 0);
-    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(251), o)), 1);
-    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(1234567), o)), 1234567 % 250);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(199), o)), 199);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(200), o)), 0);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(201), o)), 1);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(1234567), o)), 1234567 % 200);
     // AND a node whose counter started elsewhere carries its phase
     o.sample_counter_phase = 3;
     EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(0), o)), 3);
-    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(247), o)), 0);
+    EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(197), o)), 0);
     // AND a node without a counter sends it as not available
     o.sample_counter = false;
     EXPECT_EQ(counter_of(wh::sensor_frames(moving_truck(10), o)), -1);
@@ -453,6 +455,23 @@ TEST(SensorNodes, UnderABusProfileEachMessageGoesOutAtItsPeriod) {
   }
   EXPECT_EQ(n[wp::kMsgCcvs], 10);
   EXPECT_EQ(n[wp::kMsgVdc2], 100);
+  // AND on CAN FD one WL_SENSOR_FD (an FD frame with bit-rate switch) every ms carries the sample,
+  // the semitrailer IMU a classic frame at 10 ms, no classic ride-height, ARI, ACCS or road frame
+  n = frames_per_second("j1939-fd", false);
+  EXPECT_EQ(n[wp::kMsgSensorFd], 1000);
+  EXPECT_EQ(n[wp::kMsgSemitrailerImu], 100);
+  for (const wp::MessageId id : {wp::kMsgAri, wp::kMsgAccs, wp::kMsgRideHeightA, wp::kMsgRoadPreview, wp::kMsgSsi}) {
+    EXPECT_EQ(n.count(id), 0u) << wp::kMessages[id].name;
+  }
+  wh::SensorNodeOptions fd;
+  fd.profile = wh::profile_inputs("j1939-fd");
+  fd.suspension = false;
+  for (const CanFrame& f : wh::sensor_frames(truck_sample(0), fd)) {
+    const bool is_fd = read(f).id == wp::kMsgSensorFd;
+    EXPECT_EQ(f.fd, is_fd);
+    EXPECT_EQ(f.brs, is_fd);
+    if (is_fd) EXPECT_EQ(f.dlc, 32);
+  }
   // AND the seed's 1 kHz suspension frames only when asked for (a seed-8dof ECU)
   EXPECT_EQ(frames_per_second("j1939-500k", true)[wp::kMsgSuspensionB], 1000);
 }

@@ -350,6 +350,7 @@ TEST(TruckSensorSuite, AStandingTruckReadsZeroSpeedNeverANegativeOne) {
 // The bus profile (scenario bus.profile) and the rates it gives the truck's channels
 
 #include "wheelload/harness/bus_profile_inputs.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 
 namespace {
 
@@ -363,6 +364,15 @@ std::string scenario_error(const std::string& text) {
 }
 
 }  // namespace
+
+TEST(ScenarioBusProfile, TheScenarioNamesAreTheProtocolsProfiles) {
+  const std::vector<std::string> names = ws::bus_profile_names();
+  ASSERT_EQ(names.size(), static_cast<std::size_t>(wheelload::protocol::kBusProfileCount));
+  for (int i = 0; i < wheelload::protocol::kBusProfileCount; ++i) {
+    EXPECT_EQ(names[static_cast<std::size_t>(i)], wheelload::protocol::bus_profile(static_cast<wheelload::protocol::BusProfileId>(i)).name);
+  }
+  EXPECT_EQ(names[0], wheelload::protocol::bus_profile(wheelload::protocol::kDefaultBusProfile).name);
+}
 
 TEST(ScenarioBusProfile, TheTruckDefaultsTo500kTheLegacyPlantsHaveNone) {
   EXPECT_EQ(ws::builtin_scenario("default").bus_profile, "j1939-500k");

@@ -105,7 +105,9 @@ class RemoteEcuEstimator final : public Estimator {
     }
     // The newest SampleCounter the nodes sent (the road frame's; a profile sends it at the road
     // frame's period): the sample an output at this step answers.
-    if (!nodes_.profile || now.step % std::max(1LL, nodes_.steps_per_10ms * nodes_.profile->road_preview_ms / 10) == 0)
+    // (CAN FD: WL_SENSOR_FD's, every sample.)
+    const int counter_ms = !nodes_.profile ? 0 : (nodes_.profile->fd ? nodes_.profile->sensor_fd_ms : nodes_.profile->road_preview_ms);
+    if (counter_ms == 0 || now.step % std::max(1LL, nodes_.steps_per_10ms * counter_ms / 10) == 0)
       newest_counter_ = static_cast<int>(now.step % protocol::kSampleCounterModulo);
     const long before = report_.load_frames;
     const bool output_due = now.step % report_steps_ == 0;
@@ -118,8 +120,8 @@ class RemoteEcuEstimator final : public Estimator {
       if (st == hal::CanStatus::kOk) {
         const MessageId id = absorb_ecu_frame(f, report_);
         // Only the answer to this very sample ends the wait (an older one may still be queued).
-        if (output_due && id == protocol::kMsgLoadsB && report_.answered_sample == newest_counter_ &&
-            got_rest_of_burst())
+        if (output_due && (id == protocol::kMsgLoadsB || id == protocol::kMsgOutputFd) &&
+            report_.answered_sample == newest_counter_ && (id == protocol::kMsgOutputFd || got_rest_of_burst()))
           break;
         continue;
       }

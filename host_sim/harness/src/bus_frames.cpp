@@ -19,6 +19,8 @@ hal::CanFrame frame_header(MessageId id, int source) {
   f.id = make_j1939_id(m.priority, m.pgn, static_cast<std::uint8_t>(source < 0 ? m.default_source : source));
   f.extended = true;
   f.dlc = m.dlc;
+  f.fd = m.fd;  // a CAN FD message goes out as an FD frame with bit-rate switch (J1939-22 style)
+  f.brs = m.fd;
   return f;
 }
 
@@ -59,9 +61,10 @@ constexpr int kRoll = Layout::roll_index(0);
 }  // namespace
 
 MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
-  if (!f.extended || f.remote || f.error || f.dlc != 8) return kMessageCount;
+  if (!f.extended || f.remote || f.error) return kMessageCount;
   const MessageId id = find_message(pgn_of(f.id));
   if (id == kMessageCount || kMessages[id].direction != Direction::kFromEcu) return kMessageCount;
+  if (f.dlc != kMessages[id].dlc) return kMessageCount;
   ++r.frames;
   bool ok = true;
   switch (id) {
@@ -80,6 +83,21 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
       r.load_N[5] = v.f6_N;
       r.vehicle_ltr = v.vehicle_ltr;
       r.loads_valid = r.loads_valid && std::isfinite(v.f5_N) && std::isfinite(v.f6_N) && std::isfinite(v.vehicle_ltr);
+      r.answered_sample = std::isfinite(v.answered_sample) ? static_cast<int>(v.answered_sample) : -1;
+      ++r.load_frames;
+      break;
+    }
+    case kMsgOutputFd: {
+      // CAN FD: the loads, LTRs and bands of one output in one frame; counts as a load update.
+      const auto v = decode_or_nan<OutputFd<double>>(f, ok);
+      r.load_N = {v.f1_N, v.f2_N, v.f3_N, v.f4_N, v.f5_N, v.f6_N};
+      r.vehicle_ltr = v.vehicle_ltr;
+      r.axle_ltr = {v.axle1_ltr, v.axle2_ltr, v.axle3_ltr};
+      r.load_sigma_N = {v.f1_sigma_N, v.f2_sigma_N, v.f3_sigma_N, v.f4_sigma_N, v.f5_sigma_N, v.f6_sigma_N};
+      r.model_consistent = flag_or(v.model_consistent);
+      bool finite = std::isfinite(v.vehicle_ltr) && flag_or(v.loads_valid) == 1;
+      for (const double x : r.load_N) finite = finite && std::isfinite(x);
+      r.loads_valid = finite;
       r.answered_sample = std::isfinite(v.answered_sample) ? static_cast<int>(v.answered_sample) : -1;
       ++r.load_frames;
       break;

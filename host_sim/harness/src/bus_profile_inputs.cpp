@@ -3,28 +3,30 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "wheelload/protocol/bus_profiles.hpp"
+
 namespace wheelload::harness {
 
 ProfileInputs profile_inputs(const std::string& name) {
-  // The periods of docs/firmware.md's profile table (issue 16): classic 500 kbit/s, classic
-  // 250 kbit/s (every truck frame at 20 ms), CAN FD (WL_SENSOR_FD every ms with the whole
-  // sample; the semitrailer IMU a classic frame at 10 ms). SSI is read by nothing: not sent.
-  ProfileInputs p;
-  if (name == "j1939-500k") {
-    p.name = "j1939-500k";
-  } else if (name == "j1939-250k") {
-    p.name = "j1939-250k";
-    p.ari_ms = p.accs_ms = p.ride_height_ms = p.semitrailer_imu_ms = p.road_preview_ms = 20;
-    p.loads_ms = 50;
-  } else if (name == "j1939-fd") {
-    p.name = "j1939-fd";
-    p.fd = true;
-    p.ari_ms = p.accs_ms = p.ride_height_ms = p.road_preview_ms = 0;
-    p.semitrailer_imu_ms = 10;
-    p.sensor_fd_ms = 1;
-  } else {
+  // The periods of the protocol's one table (protocol/bus_profiles.hpp). SSI is read by nothing:
+  // no profile sends it.
+  protocol::BusProfileId id{};
+  if (!protocol::find_bus_profile(name.c_str(), id)) {
     throw std::invalid_argument("bus profile '" + name + "' is not one of j1939-500k, j1939-250k, j1939-fd");
   }
+  const protocol::BusProfile& b = protocol::bus_profile(id);
+  ProfileInputs p;
+  p.name = b.name;
+  p.fd = b.fd;
+  p.ccvs_ms = b.period_ms[protocol::kMsgCcvs];
+  p.vdc2_ms = b.period_ms[protocol::kMsgVdc2];
+  p.ari_ms = b.period_ms[protocol::kMsgAri];
+  p.accs_ms = b.period_ms[protocol::kMsgAccs];
+  p.ride_height_ms = b.period_ms[protocol::kMsgRideHeightA];
+  p.semitrailer_imu_ms = b.period_ms[protocol::kMsgSemitrailerImu];
+  p.road_preview_ms = b.period_ms[protocol::kMsgRoadPreview];
+  p.sensor_fd_ms = b.period_ms[protocol::kMsgSensorFd];
+  p.loads_ms = b.fd ? b.period_ms[protocol::kMsgOutputFd] : b.period_ms[protocol::kMsgLoadsB];
   return p;
 }
 

@@ -75,6 +75,20 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
       put(protocol::RideHeightC<double>{h[8], h[9], h[10], h[11]});
     }
   }
+  if (truck && o.truck && p && due(p->sensor_fd_ms)) {
+    // CAN FD: the whole sample in one frame (ride heights, the tractor IMU's roll and pitch rate
+    // and vertical and longitudinal specific force, the road preview, the SampleCounter).
+    protocol::SensorFd<double> v;
+    for (int i = 0; i < kTruckStationCount; ++i) v.*protocol::SensorFd<double>::kRideHeights[i] = tr.ride_height_m[static_cast<std::size_t>(i)];
+    v.roll_rate_degps = tr.tractor_imu.roll_rate_radps * kDegPerRad;
+    v.pitch_rate_degps = tr.tractor_imu.pitch_rate_radps * kDegPerRad;
+    v.vertical_mps2 = tr.tractor_imu.accel_z_mps2;
+    v.longitudinal_mps2 = tr.tractor_imu.accel_x_mps2;
+    v.road_left_m = tr.preview_left_m;
+    v.road_right_m = tr.preview_right_m;
+    v.sample_counter = counter;
+    put(v);
+  }
   if (o.road == RoadFrames::kPreview && (p ? due(p->road_preview_ms) : true)) {
     put(protocol::RoadPreview<double>{truck ? tr.preview_left_m : s.preview_left_m,
                                       truck ? tr.preview_right_m : s.preview_right_m, counter});
