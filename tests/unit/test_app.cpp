@@ -733,3 +733,81 @@ TEST(ObserverConverged, DropsOnALargeSustainedSensorFaultButNotOnABriefGlitch) {
   EXPECT_EQ(ecu.share(drop_s, 6.5), 0.0);
   EXPECT_LT(ecu.first(true, 6.5), 7.5);
 }
+
+// ---------------------------------------------------------------- time-stamped truck samples
+
+namespace {
+
+// The default firmware on the truck plant, its loop stalling now and then: for `stall_ticks`
+// ticks it only receives (the frames get their receive time), then one step catches up.
+class StallingEcu final : public wh::Estimator {
+ public:
+  StallingEcu(const wheelload::scenario::Scenario& s, wa::EcuConfig c, int stall_ticks)
+      : hub_(2, 256), config_(c), app_(config_, wo::reference_vehicle(), hub_.node(1)), stall_ticks_(stall_ticks) {}
+  std::string name() const override { return "ecu-stalling-test"; }
+  void start(const wh::SensorSample&) override {}
+  wh::Estimate estimate(const wh::SensorSample& now) override {
+    const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
+    hub_.set_time_us(t_us);
+    auto& tx = hub_.node(0);
+    for (const CanFrame& f : wh::sensor_frames(now, wh::SensorNodeOptions{})) tx.send(f);
+    // From 2 s on, every 50th tick starts a stall.
+    const bool stalled = stall_ticks_ > 0 && now.t_s >= 2.0 && (k_ % 50) < stall_ticks_;
+    app_.receive(t_us);
+    if (!stalled) app_.step(t_us);
+    ++k_;
+    const long before = report_.load_frames;
+    CanFrame f;
+    while (tx.receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report_);
+    return wh::estimate_from_report(report_, report_.load_frames != before);
+  }
+  void update(const wh::SensorSample&, double) override {}
+  int report_every_steps() const override { return 10; }
+  const wa::EcuApp<float>& app() const { return app_; }
+
+ private:
+  MemoryCanBus hub_;
+  wa::EcuConfig config_;
+  wa::EcuApp<float> app_;
+  wh::EcuReport report_;
+  int stall_ticks_;
+  long long k_ = 0;
+};
+
+struct StallRun {
+  wh::RunResult result;
+  wa::EcuCounters counters;
+};
+
+StallRun stall_run(std::uint32_t latency_us, int stall_ticks) {
+  wheelload::scenario::Scenario s = wheelload::scenario::builtin_scenario("default");
+  s.duration_s = 4.0;
+  wa::EcuConfig c = wh::ecu_config_for(s);
+  c.ride_height_latency_us = latency_us;
+  c.imu_latency_us = latency_us;
+  StallingEcu ecu(s, c, stall_ticks);
+  StallRun r;
+  r.result = wh::run(s, wo::reference_vehicle(), ecu);
+  r.counters = ecu.app().counters();
+  return r;
+}
+
+}  // namespace
+
+TEST(TimeStampedSamples, ASampleOlderThanTheHistoryIsDroppedAndCountedAndTheEstimateGoesOn) {
+  // GIVEN the sensors' latency at the history's 16 ticks, and the loop stalling 3 ticks in 50
+  const StallRun stalled = stall_run(16000, 3);
+  // THEN the samples that waited through a stall (older than 16 ticks at the step) are dropped
+  // and counted
+  std::cout << "[ late samples ] " << stalled.counters.late_samples << " dropped, load error %";
+  for (double e : stalled.result.summary.wheel_load_rms_error_pct) std::cout << " " << e;
+  std::cout << "\n";
+  EXPECT_GT(stalled.counters.late_samples, 10u);
+  // AND the estimate goes on: valid most of the time, every wheel within the default drive's bound
+  EXPECT_GT(stalled.result.summary.estimate_availability, 0.7);
+  for (double e : stalled.result.summary.wheel_load_rms_error_pct) EXPECT_LT(e, 5.0);
+  // AND without the stalls, or with the stalls and a shorter latency (the samples then still in
+  // the history, used at their instant), nothing is dropped
+  EXPECT_EQ(stall_run(16000, 0).counters.late_samples, 0u);
+  EXPECT_EQ(stall_run(10000, 3).counters.late_samples, 0u);
+}

@@ -187,10 +187,12 @@ TEST(InputDecoder, TheTruckSensorFramesAreAcceptedNotRejected) {
   EXPECT_NEAR(dec.ride_heights_m()[0], 0.01f, 1e-5f);
   EXPECT_NEAR(dec.ride_heights_m()[11], -0.02f, 1e-5f);
   EXPECT_TRUE(dec.ride_heights_fresh(1000));
-  EXPECT_TRUE(dec.take_ride_heights());
-  EXPECT_FALSE(dec.take_ride_heights()) << "a group is handed over once";
-  EXPECT_TRUE(dec.take_tractor_imu());
-  EXPECT_TRUE(dec.take_trailer_imu());
+  std::uint64_t instant_us = 0;
+  EXPECT_TRUE(dec.take_ride_heights(instant_us));
+  EXPECT_FALSE(dec.take_ride_heights(instant_us)) << "a group is handed over once";
+  EXPECT_TRUE(dec.take_tractor_rates(instant_us));
+  EXPECT_TRUE(dec.take_tractor_accel(instant_us));
+  EXPECT_TRUE(dec.take_trailer_imu(instant_us));
   EXPECT_FALSE(dec.ride_heights_fresh(1000 + config.ride_height_timeout_us + 1));
   // AND they are known messages, checked like every input: a wrong length or a source not on
   // the allow-list is rejected (an unknown PGN would only be ignored)

@@ -323,9 +323,7 @@ class EcuApp {
       integrity_.restart();
       running_ = true;
       ++counters_.observer_restarts;
-      static_cast<void>(decoder_.take_ride_heights());  // what arrived before the start is history
-      static_cast<void>(decoder_.take_tractor_imu());
-      static_cast<void>(decoder_.take_trailer_imu());
+      decoder_.drop_truck_samples();  // what arrived before the start is history
     }
     loads_ = pitch_.loads();
     add_declared_sigma();
@@ -341,20 +339,27 @@ class EcuApp {
     u[13] = decoder_.tractor_longitudinal_mps2() +
             S(9.80665) * pitch_.state()[observer::pitch_coord::kTractorPitch];
     ++counters_.observer_steps;
-    if (!pitch_.predict(u, road_.group_road(), &road_.real_axle_road())) {
-      ++counters_.observer_rejected_steps;
-      return;
+    // One prediction per tick that passed (a late step, or a step per road sample in the
+    // sensor-synchronous loop, catches up with the inputs of this step), at most
+    // kMaxPredictionsPerStep: a longer stall counts as missed periods and the state jumps.
+    const std::uint32_t predictions = periods < kMaxPredictionsPerStep ? periods : kMaxPredictionsPerStep;
+    for (std::uint32_t k = 0; k < predictions; ++k) {
+      if (!pitch_.predict(u, road_.group_road(), &road_.real_axle_road())) {
+        ++counters_.observer_rejected_steps;
+        return;
+      }
     }
     typename Pitch::Meas y = Pitch::Meas::Zero(), w = Pitch::Meas::Zero();
     {
       const bool moving = !health_.speed_fresh() || decoder_.speed_mps() >= S(config_.standstill_speed_mps);
       pitch_.hold_payload(payload_.weighed_at_standstill() && moving);
     }
-    if (decoder_.take_ride_heights()) {
+    // Each sample at its own instant: compared with the prediction for it, d ticks ago.
+    std::uint64_t instant_us = 0;
+    if (decoder_.take_ride_heights(instant_us)) {
       check_ride_height_line();
       lumped_ride_heights(y);
-      if (pitch_.correct(Pitch::kRideHeights, y, w)) {
-        integrity_.update(w, Pitch::group_first(Pitch::kRideHeights), Pitch::group_count(Pitch::kRideHeights));
+      if (correct(Pitch::kRideHeights, y, now_us, instant_us, w)) {
         const S speed = health_.speed_fresh() ? decoder_.speed_mps() : S(-1);
         const Forces instant = config_.estimate_payload ? pitch_.payload_from_static(y) : Forces::Zero();
         if (payload_.update(now_us, pitch_.payload_forces(), pitch_.static_loads_N(), instant, speed)) {
@@ -364,17 +369,20 @@ class EcuApp {
         }
       }
     }
-    if (decoder_.take_tractor_imu()) {
+    if (decoder_.take_tractor_rates(instant_us)) {
       y[observer::pitch_meas::kTractorRollRate] = decoder_.tractor_roll_rate_radps();
       y[observer::pitch_meas::kTractorPitchRate] = decoder_.tractor_pitch_rate_radps();
-      y[observer::pitch_meas::kTractorVertical] = decoder_.tractor_vertical_mps2() - S(9.80665);
-      if (pitch_.correct(Pitch::kTractorImu, y, w)) integrity_.update(w, Pitch::group_first(Pitch::kTractorImu), Pitch::group_count(Pitch::kTractorImu));
+      correct(Pitch::kTractorRates, y, now_us, instant_us, w);
     }
-    if (config_.semitrailer_imu && decoder_.take_trailer_imu()) {
+    if (decoder_.take_tractor_accel(instant_us)) {
+      y[observer::pitch_meas::kTractorVertical] = decoder_.tractor_vertical_mps2() - S(9.80665);
+      correct(Pitch::kTractorAccel, y, now_us, instant_us, w);
+    }
+    if (decoder_.take_trailer_imu(instant_us) && config_.semitrailer_imu) {
       y[observer::pitch_meas::kTrailerRollRate] = decoder_.trailer_roll_rate_radps();
       y[observer::pitch_meas::kTrailerPitchRate] = decoder_.trailer_pitch_rate_radps();
       y[observer::pitch_meas::kTrailerVertical] = decoder_.trailer_vertical_mps2() - S(9.80665);
-      if (pitch_.correct(Pitch::kTrailerImu, y, w)) integrity_.update(w, Pitch::group_first(Pitch::kTrailerImu), Pitch::group_count(Pitch::kTrailerImu));
+      correct(Pitch::kTrailerImu, y, now_us, instant_us, w);
     }
     x1_.setZero();
     x2_.setZero();
@@ -391,6 +399,33 @@ class EcuApp {
       ++counters_.observer_restarts;
       integrity_.restart();
     }
+  }
+
+  static constexpr std::uint32_t kMaxPredictionsPerStep = 50;
+
+  // One group's sample, measured at instant_us, into the estimator: its delay in ticks from the
+  // present (now_us, the state the step's predictions reached), the correction, the integrity
+  // monitor; a sample outside the history (too old, or from the future) counts as late. True
+  // when the sample was used.
+  bool correct(typename Pitch::Group group, const typename Pitch::Meas& y, std::uint64_t now_us, std::uint64_t instant_us,
+               typename Pitch::Meas& w) {
+    const std::int64_t age_us = static_cast<std::int64_t>(now_us - instant_us);
+    const std::int64_t horizon_us = static_cast<std::int64_t>(Pitch::kMaxLatencyTicks + 1) * config_.tick_us;
+    int delay = 0;
+    if (age_us < -static_cast<std::int64_t>(config_.tick_us / 2)) {
+      delay = -1;
+    } else if (age_us > horizon_us) {
+      delay = Pitch::kMaxLatencyTicks + 1;
+    } else {
+      // Within the history: a 32-bit division (a 64-bit one is a library call on a Cortex-M).
+      const std::uint32_t a = static_cast<std::uint32_t>(age_us < 0 ? 0 : age_us);
+      delay = static_cast<int>((a + config_.tick_us / 2) / config_.tick_us);
+    }
+    const typename Pitch::SampleUse use = pitch_.correct_at(group, y, delay, w);
+    if (use == Pitch::SampleUse::kTooOld || use == Pitch::SampleUse::kFuture) ++counters_.late_samples;
+    if (use != Pitch::SampleUse::kCorrected) return false;
+    integrity_.update(w, Pitch::group_first(group), Pitch::group_count(group));
+    return true;
   }
 
   // What the estimator's covariance cannot know, added to each wheel's band: the declared
@@ -423,7 +458,7 @@ class EcuApp {
   // outer two, averaged over a second (the road's part averages out), is a sensor off its
   // calibration, which the payload states would otherwise take for a load (issue 15).
   void check_ride_height_line() {
-    const S a = S(config_.sensor_period_us) * S(1e-6);  // per second of averaging
+    const S a = S(config_.ride_height_period_us) * S(1e-6);  // per second of averaging
     bool in_line = true;
     for (int j = 0, first = 0; j < observer::kAxleCount; first += geometry_.axles_in_group[j], ++j) {
       if (geometry_.axles_in_group[j] != 3) continue;
@@ -448,7 +483,10 @@ class EcuApp {
   const Vector& x2_out() const { return config_.estimator == EstimatorKind::kSeed8Dof ? observer_.x2() : x2_; }
 
   static bool same_design(const observer::PitchEstimatorTuning& a, const observer::PitchEstimatorTuning& b) {
-    return a.tick_s == b.tick_s && a.update_ticks == b.update_ticks &&
+    return a.tick_s == b.tick_s && a.ride_height_period_ticks == b.ride_height_period_ticks &&
+           a.tractor_rate_period_ticks == b.tractor_rate_period_ticks &&
+           a.tractor_accel_period_ticks == b.tractor_accel_period_ticks &&
+           a.trailer_imu_period_ticks == b.trailer_imu_period_ticks &&
            a.ride_height_latency_ticks == b.ride_height_latency_ticks && a.imu_latency_ticks == b.imu_latency_ticks &&
            a.semitrailer_imu == b.semitrailer_imu && a.ride_height_sigma_m == b.ride_height_sigma_m &&
            a.gyro_sigma_radps == b.gyro_sigma_radps && a.accel_sigma_mps2 == b.accel_sigma_mps2 &&
@@ -465,7 +503,11 @@ class EcuApp {
   static observer::PitchEstimatorTuning pitch_tuning(const EcuConfig& c) {
     observer::PitchEstimatorTuning t;
     t.tick_s = static_cast<double>(c.tick_us) * 1e-6;
-    t.update_ticks = static_cast<std::uint16_t>(c.sensor_period_us / c.tick_us);
+    const auto ticks = [&](std::uint32_t period_us) { return static_cast<std::uint16_t>(period_us / c.tick_us); };
+    t.ride_height_period_ticks = ticks(c.ride_height_period_us);
+    t.tractor_rate_period_ticks = ticks(c.tractor_rate_period_us);
+    t.tractor_accel_period_ticks = ticks(c.tractor_accel_period_us);
+    t.trailer_imu_period_ticks = ticks(c.trailer_imu_period_us);
     t.ride_height_latency_ticks = static_cast<std::uint16_t>((c.ride_height_latency_us + c.tick_us / 2) / c.tick_us);
     t.imu_latency_ticks = static_cast<std::uint16_t>((c.imu_latency_us + c.tick_us / 2) / c.tick_us);
     t.semitrailer_imu = c.semitrailer_imu;
@@ -487,12 +529,12 @@ class EcuApp {
   // The seed's observer corrects every tick, the pitch estimators every sensor period: the
   // window and the dwell are given in sensor periods and counted in corrections.
   static std::uint16_t integrity_window(const EcuConfig& c) {
-    const std::uint32_t per = c.estimator == EstimatorKind::kSeed8Dof ? c.sensor_period_us / c.tick_us : 1u;
+    const std::uint32_t per = c.estimator == EstimatorKind::kSeed8Dof ? c.ride_height_period_us / c.tick_us : 1u;
     const std::uint32_t n = c.integrity_window * per;
     return static_cast<std::uint16_t>(n > 0xFFFFu ? 0xFFFFu : n);
   }
   static std::uint16_t integrity_lost(const EcuConfig& c) {
-    const std::uint32_t per = c.estimator == EstimatorKind::kSeed8Dof ? c.sensor_period_us / c.tick_us : 1u;
+    const std::uint32_t per = c.estimator == EstimatorKind::kSeed8Dof ? c.ride_height_period_us / c.tick_us : 1u;
     const std::uint32_t n = c.integrity_lost_corrections * per;
     return static_cast<std::uint16_t>(n > 0xFFFFu ? 0xFFFFu : n);
   }

@@ -2,11 +2,19 @@
 /// The firmware application's configuration (EcuConfig: loop, inputs, timeouts, observer
 /// tuning) and its validation (config_problem). A port fills an EcuConfig, checks it with
 /// config_problem() and hands it to EcuApp, which keeps its own copy.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
+// The bus profiles (helper proto's header, issue 16): apply_bus_profile() once it exists.
+#if __has_include("wheelload/protocol/bus_profiles.hpp")
+#include "wheelload/protocol/bus_profiles.hpp"
+#define WHEELLOAD_HAVE_BUS_PROFILES 1
+#else
+#define WHEELLOAD_HAVE_BUS_PROFILES 0
+#endif
 
 namespace wheelload::app {
 
@@ -68,16 +76,28 @@ struct EcuConfig {
   float start_offset_roll_rad = 0.0f;
 
   // ---- the pitch estimators (estimator kPitchKalman / kPitchSlidingMode)
-  /// The truck sensor frames: a group (the three ride-height frames; ARI and ACCS; the
-  /// semitrailer IMU) older than its timeout stops the estimate like a missing deflection.
+  /// The truck sensor frames: a group (the three ride-height frames; ARI; ACCS; the semitrailer
+  /// IMU) older than its timeout stops the estimate like a missing deflection. At least one
+  /// period plus the latency (apply_bus_profile(): 3 periods + the latency, at least 50 ms).
   std::uint32_t ride_height_timeout_us = 50000;
-  std::uint32_t imu_timeout_us = 50000;
+  std::uint32_t imu_timeout_us = 65000;  ///< ARI, ACCS and the semitrailer IMU
   bool semitrailer_imu = true;  ///< the optional semitrailer IMU is fitted and required
-  /// How old a reading is when its frame arrives (the sensor's filter and message delay).
+  /// How old a reading is when its frame arrives (the sensor's filter and message delay): a
+  /// sample's instant is its frame's receive time minus this (docs/model.md "Multi-rate,
+  /// time-stamped corrections"). At most 16 ticks.
   std::uint32_t ride_height_latency_us = 10000;
-  std::uint32_t imu_latency_us = 5000;
-  std::uint32_t sensor_period_us = 10000;  ///< period of the truck sensor frames
-  /// The sensors' one-sigma noise the filter is designed for (docs/sensors.md).
+  std::uint32_t imu_latency_us = 5000;  ///< ARI, ACCS and the semitrailer IMU
+  /// The period each sensor group sends at (whole multiples of tick_us, 1..200 ticks, their
+  /// least common multiple at most 1000 ticks): the filter's gains are designed for this
+  /// schedule; a sample at another instant is still used at its own time. Defaults: the
+  /// j1939-500k bus profile (apply_bus_profile() sets them from a profile).
+  std::uint32_t ride_height_period_us = 10000;   ///< WL_RIDE_HEIGHT_A/B/C (one sample)
+  std::uint32_t tractor_rate_period_us = 10000;  ///< ARI
+  std::uint32_t tractor_accel_period_us = 20000; ///< ACCS
+  std::uint32_t trailer_imu_period_us = 20000;   ///< WL_SEMITRAILER_IMU
+  std::uint32_t road_period_us = 10000;          ///< WL_ROAD_PREVIEW (or WL_ROAD_WHEEL_B)
+  /// The sensors' one-sigma noise the filter is designed for, per sample at the group's period
+  /// (docs/sensors.md: an averaging sensor at a lower rate has a smaller per-sample sigma).
   float ride_height_sigma_m = 3e-4f;
   float gyro_sigma_radps = 1.75e-3f;
   float accel_sigma_mps2 = 0.02f;
@@ -87,7 +107,7 @@ struct EcuConfig {
   float wheel_psd = 0.1f;
   /// Integrity (observer/integrity_monitor.hpp): LoadsValid needs the windowed mean of the
   /// whitened innovations squared below integrity_limit (1 while the model holds).
-  std::uint16_t integrity_window = 20;          ///< sensor periods (0.2 s at 100 Hz)
+  std::uint16_t integrity_window = 20;          ///< ride-height periods (0.2 s at 100 Hz)
   float integrity_limit = 25.0f;
   std::uint16_t integrity_lost_corrections = 10;
   /// The one-sigma load band adds to the filter's own covariance what it cannot know: the
@@ -118,6 +138,52 @@ inline EcuConfig default_ecu_config() {
     c.allowed_count[m] = 1;
   }
   return c;
+}
+
+/// The least common multiple of the sensor groups' periods in ticks (the schedule the gains are
+/// designed over; the semitrailer IMU's only when fitted); 0 when a period is not a whole
+/// multiple of tick_us.
+inline std::uint32_t sensor_hyperperiod_ticks(const EcuConfig& c) {
+  const std::uint32_t periods[4] = {c.ride_height_period_us, c.tractor_rate_period_us, c.tractor_accel_period_us,
+                                    c.semitrailer_imu ? c.trailer_imu_period_us : c.ride_height_period_us};
+  std::uint64_t h = 1;
+  for (std::uint32_t p_us : periods) {
+    if (c.tick_us == 0 || p_us < c.tick_us || p_us % c.tick_us != 0) return 0;
+    std::uint64_t a = h, b = p_us / c.tick_us;
+    while (b != 0) {
+      const std::uint64_t r = a % b;
+      a = b;
+      b = r;
+    }
+    h = h / a * (p_us / c.tick_us);
+    if (h > 0xFFFFFFFFu) return 0xFFFFFFFFu;
+  }
+  return static_cast<std::uint32_t>(h);
+}
+
+/// The longest sensor schedule accepted (ticks): the pitch estimator's design iterates over it
+/// at start-up (observer::PitchEstimator::kMaxHyperperiodTicks).
+inline constexpr std::uint32_t kMaxSensorHyperperiodTicks = 1000;
+
+/// What is wrong with the sensor groups' and the road's periods; nullptr when they are usable.
+inline const char* sensor_period_problem(const EcuConfig& c) {
+  const struct {
+    std::uint32_t period_us;
+    const char* problem;
+  } fields[5] = {
+      {c.ride_height_period_us, "ride_height_period_us not a whole multiple (1..200) of tick_us"},
+      {c.tractor_rate_period_us, "tractor_rate_period_us not a whole multiple (1..200) of tick_us"},
+      {c.tractor_accel_period_us, "tractor_accel_period_us not a whole multiple (1..200) of tick_us"},
+      {c.trailer_imu_period_us, "trailer_imu_period_us not a whole multiple (1..200) of tick_us"},
+      {c.road_period_us, "road_period_us not a whole multiple (1..200) of tick_us"},
+  };
+  for (const auto& f : fields) {
+    if (f.period_us < c.tick_us || f.period_us % c.tick_us != 0 || f.period_us / c.tick_us > 200) return f.problem;
+  }
+  if (sensor_hyperperiod_ticks(c) > kMaxSensorHyperperiodTicks)
+    return "the sensor periods' least common multiple is above 1000 ticks (ride_height_period_us, tractor_rate_period_us, "
+           "tractor_accel_period_us, trailer_imu_period_us: choose periods with a common schedule)";
+  return nullptr;
 }
 
 /// What is wrong with a configuration, naming the field; nullptr when it is usable. A port
@@ -162,17 +228,23 @@ inline const char* config_problem(const EcuConfig& c) {
       c.estimator != EstimatorKind::kSeed8Dof)
     return "estimator not one of pitch-ekf, pitch-smo, seed-8dof";
   if (c.ride_height_timeout_us < c.tick_us || c.imu_timeout_us < c.tick_us) return "a truck sensor timeout shorter than one tick";
-  if (c.sensor_period_us < c.tick_us || c.sensor_period_us % c.tick_us != 0 || c.sensor_period_us / c.tick_us > 100)
-    return "sensor_period_us not a whole multiple (1..100) of tick_us";
+  if (const char* why = sensor_period_problem(c)) return why;
   if (c.ride_height_latency_us > 16 * c.tick_us || c.imu_latency_us > 16 * c.tick_us)
     return "a sensor latency above 16 ticks (the estimator's measurement history)";
+  if (c.ride_height_timeout_us < c.ride_height_period_us + c.ride_height_latency_us)
+    return "ride_height_timeout_us shorter than ride_height_period_us + ride_height_latency_us (it would time out between samples)";
+  if (c.imu_timeout_us < std::max({c.tractor_rate_period_us, c.tractor_accel_period_us,
+                                   c.semitrailer_imu ? c.trailer_imu_period_us : 0u}) + c.imu_latency_us)
+    return "imu_timeout_us shorter than an IMU period + imu_latency_us (it would time out between samples)";
+  if (c.road_timeout_us < c.road_period_us) return "road_timeout_us shorter than road_period_us (it would time out between samples)";
   if (!finite(c.ride_height_sigma_m) || c.ride_height_sigma_m <= 0.0f || !finite(c.gyro_sigma_radps) ||
       c.gyro_sigma_radps <= 0.0f || !finite(c.accel_sigma_mps2) || c.accel_sigma_mps2 <= 0.0f)
     return "a sensor sigma not positive";
   if (!finite(c.payload_force_psd) || c.payload_force_psd <= 0.0f || !finite(c.payload_moment_psd) ||
       c.payload_moment_psd <= 0.0f)
     return "a payload psd not positive";
-  if (c.payload_learn_us < c.sensor_period_us || c.payload_learn_us > 60000000u) return "payload_learn_us not in one sensor period..60 s";
+  if (c.payload_learn_us < c.ride_height_period_us || c.payload_learn_us > 60000000u)
+    return "payload_learn_us not in one ride-height period..60 s";
   if (!finite(c.payload_settle_kg) || c.payload_settle_kg <= 0.0f) return "payload_settle_kg not positive";
   if (!finite(c.payload_jump_kg) || c.payload_jump_kg <= 0.0f) return "payload_jump_kg not positive";
   if (!finite(c.standstill_speed_mps) || c.standstill_speed_mps < 0.0f || c.standstill_speed_mps > 5.0f)
@@ -190,6 +262,41 @@ inline const char* config_problem(const EcuConfig& c) {
     return "a load_sigma fraction not in [0, 1]";
   return nullptr;
 }
+
+/// Sets the sensor groups' periods and the input timeouts from the periods the truck's nodes send
+/// at: `period_ms[m]` for each input message m (a bus profile's table; 0: the message is not sent
+/// on its own, its signals come in the FD sensor frame every `fd_sample_period_ms`). Timeouts:
+/// a sensor group 3 periods plus its latency (at least 50 ms, the classic default), the road 2
+/// periods (at least 20 ms). The noise sigmas stay: they are per sample at the group's rate and
+/// the user's to set (docs/sensors.md). config_problem() judges the result.
+inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[protocol::kMessageCount],
+                                std::uint16_t fd_sample_period_ms) {
+  const auto period_us = [&](protocol::MessageId id) {
+    const std::uint32_t ms = period_ms[id] != 0 ? period_ms[id] : fd_sample_period_ms;
+    return ms * 1000u;
+  };
+  const auto at_least = [](std::uint32_t v, std::uint32_t floor) { return v > floor ? v : floor; };
+  c.ride_height_period_us = period_us(protocol::kMsgRideHeightA);
+  c.tractor_rate_period_us = period_us(protocol::kMsgAri);
+  c.tractor_accel_period_us = period_us(protocol::kMsgAccs);
+  c.trailer_imu_period_us = period_us(protocol::kMsgSemitrailerImu);
+  c.road_period_us = period_us(protocol::kMsgRoadPreview);
+  c.ride_height_timeout_us = at_least(3u * c.ride_height_period_us + c.ride_height_latency_us, 50000u);
+  std::uint32_t imu = c.tractor_rate_period_us > c.tractor_accel_period_us ? c.tractor_rate_period_us : c.tractor_accel_period_us;
+  if (c.semitrailer_imu && c.trailer_imu_period_us > imu) imu = c.trailer_imu_period_us;
+  c.imu_timeout_us = at_least(3u * imu + c.imu_latency_us, 50000u);
+  c.road_timeout_us = at_least(2u * c.road_period_us, 20000u);
+}
+
+#if WHEELLOAD_HAVE_BUS_PROFILES
+/// The bus profile `id` (protocol/bus_profiles.hpp): its name in EcuConfig::bus_profile, the
+/// sensor periods and input timeouts from its input periods (apply_input_periods()).
+inline void apply_bus_profile(EcuConfig& c, protocol::BusProfileId id) {
+  const protocol::BusProfile& profile = protocol::bus_profile(id);
+  c.bus_profile = id;
+  apply_input_periods(c, profile.period_ms, profile.period_ms[protocol::kMsgSensorFd]);
+}
+#endif
 
 /// The defaults, with the own address and road mode of `c` (both always usable): what EcuApp
 /// runs on when config_problem(c) refuses `c`.

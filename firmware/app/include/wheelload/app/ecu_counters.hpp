@@ -22,6 +22,10 @@ struct EcuCounters {
   std::uint32_t observer_steps = 0;
   std::uint32_t observer_restarts = 0;
   std::uint32_t observer_rejected_steps = 0;
+  /// Truck sensor samples not used because their instant (receive time minus latency) lay
+  /// outside the estimator's history: older than PitchEstimator::kMaxLatencyTicks, or after the
+  /// present (a sensor latency configured too long, a frame held up in a queue).
+  std::uint32_t late_samples = 0;
   /// J1939 requests (RQST) to this ECU or global: for a message it sends (answered at the next
   /// step; several in one step share one answer), NACKed (addressed to it, a PGN it does not
   /// send), NACKs dropped because PendingRequests::kMaxNacks were already due in the step.

@@ -282,13 +282,24 @@ class InputDecoder {
   }
   S wheel_road_m(int wheel) const { return wheel_road_m_[wheel]; }
 
-  /// The truck's own sensor set (docs/sensors.md), newest values. Groups: the three ride-height
-  /// frames, the tractor IMU (ARI and ACCS), the semitrailer IMU.
+  /// The truck's own sensor set (docs/sensors.md), newest values. Groups, one per sensor
+  /// message: the three ride-height frames (one sample), ARI, ACCS, the semitrailer IMU.
   enum TruckFrame : std::uint8_t { kRideA = 0, kRideB, kRideC, kAri, kAccs, kTrailerImu, kTruckFrameCount };
-  /// Every frame of the group arrived since the group was last taken: hands it over once.
-  bool take_ride_heights() { return take_group(kRideA, kRideC); }
-  bool take_tractor_imu() { return take_group(kAri, kAccs); }
-  bool take_trailer_imu() { return take_group(kTrailerImu, kTrailerImu); }
+  /// Every frame of the group arrived since the group was last taken: hands the sample over
+  /// once, with its instant (instant_us: when the sensor measured it, the receive time of the
+  /// sample's first frame minus the group's latency, EcuConfig::*_latency_us; 0 at the latest).
+  bool take_ride_heights(std::uint64_t& instant_us) {
+    return take_group(kRideA, kRideC, config_.ride_height_latency_us, instant_us);
+  }
+  bool take_tractor_rates(std::uint64_t& instant_us) { return take_group(kAri, kAri, config_.imu_latency_us, instant_us); }
+  bool take_tractor_accel(std::uint64_t& instant_us) { return take_group(kAccs, kAccs, config_.imu_latency_us, instant_us); }
+  bool take_trailer_imu(std::uint64_t& instant_us) {
+    return take_group(kTrailerImu, kTrailerImu, config_.imu_latency_us, instant_us);
+  }
+  /// Drops whatever samples are pending (a (re)start: what arrived before it is history).
+  void drop_truck_samples() {
+    for (bool& p : truck_pending_) p = false;
+  }
   bool ride_heights_fresh(std::uint64_t now_us) const { return group_fresh(kRideA, kRideC, now_us); }
   bool tractor_imu_fresh(std::uint64_t now_us) const { return group_fresh(kAri, kAccs, now_us); }
   bool trailer_imu_fresh(std::uint64_t now_us) const { return group_fresh(kTrailerImu, kTrailerImu, now_us); }
@@ -372,10 +383,15 @@ class InputDecoder {
     truck_rx_[frame] = now_us;
     truck_pending_[frame] = true;
   }
-  bool take_group(int first, int last) {
+  bool take_group(int first, int last, std::uint32_t latency_us, std::uint64_t& instant_us) {
     for (int k = first; k <= last; ++k)
       if (!truck_pending_[k]) return false;
-    for (int k = first; k <= last; ++k) truck_pending_[k] = false;
+    std::uint64_t rx = truck_rx_[first];
+    for (int k = first; k <= last; ++k) {
+      truck_pending_[k] = false;
+      if (truck_rx_[k] < rx) rx = truck_rx_[k];
+    }
+    instant_us = rx > latency_us ? rx - latency_us : 0;
     return true;
   }
   bool group_fresh(int first, int last, std::uint64_t now_us) const {

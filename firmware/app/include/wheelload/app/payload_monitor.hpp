@@ -46,7 +46,7 @@ class PayloadMonitor {
         settle_kg_(S(c.payload_settle_kg)),
         jump_kg_(S(c.payload_jump_kg)),
         standstill_mps_(S(c.standstill_speed_mps)),
-        window_(static_cast<std::uint32_t>(c.weights_window_s * 1e6f / static_cast<float>(c.sensor_period_us))) {
+        window_(static_cast<std::uint32_t>(c.weights_window_s * 1e6f / static_cast<float>(c.ride_height_period_us))) {
     for (int j = 0; j < observer::kAxleCount; ++j) axles_in_group_[j] = d.geometry.axles_in_group[j];
     if (window_ == 0) window_ = 1;
   }

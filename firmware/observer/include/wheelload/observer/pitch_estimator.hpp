@@ -7,8 +7,9 @@
 /// State x = [q; q'] (24) of the model with pitch. The model is linear with constant
 /// coefficients, so its discrete form x+ = Phi x + Gamma u over one tick and the measurement
 /// y = C x + D u are formed once, at construction, and the steady-state gain K of the Kalman
-/// filter for measurements every `update_ticks` ticks is found there by iterating the Riccati
-/// recursion: an extended Kalman filter of this model would linearise to the same matrices at
+/// filter for the sensors' schedule (each measurement group at its own period, the Riccati
+/// recursion iterated over the groups' hyperperiod until every group's gain repeats from cycle to
+/// cycle; docs/model.md "Multi-rate, time-stamped corrections") is found there: an extended Kalman filter of this model would linearise to the same matrices at
 /// every state, so the steady-state filter is that EKF at a fraction of its cost. The
 /// covariance it converges to also gives the one-sigma band of each load and the innovation
 /// covariance S the integrity monitor (integrity_monitor.hpp) whitens the innovations with.
@@ -21,10 +22,14 @@
 ///    `boundary_sigmas` innovation sigmas (sat, or the seed's pure sign): linear, so identical to
 ///    the Kalman filter, inside the layer; a bounded injection outside it.
 ///
-/// Delayed measurements: a ride-height or IMU reading describes the truck `latency` ticks ago;
-/// the estimator keeps the measurement it predicted at each of the last ticks and corrects the
-/// present with Phi^d K (the delayed-state form, exact for a linear model when the latency is at
-/// most the update period).
+/// Time-stamped measurements: a sample describes the truck d ticks ago (its instant, which the
+/// caller knows from the frame's receive time and the sensor's latency); the estimator keeps the
+/// measurement it predicted at each of the last kMaxLatencyTicks ticks, compares the sample with
+/// the prediction for its instant and corrects the present with Phi^d K (the delayed-state form,
+/// exact for a linear model when d is at most the group's period). The gain is stored delayed by
+/// the group's nominal latency (the common case costs one product); any other d propagates the
+/// correction the difference in steps. A sample older than the history or from the future is
+/// not used (correct_at says which).
 ///
 /// Payload (issue 15): three more states carry what the semitrailer's payload adds to the design
 /// payload as constant generalised forces on the semitrailer body (its weight on the heave, its
@@ -65,8 +70,12 @@ inline constexpr int kTrailerRollRate = 9;
 inline constexpr int kTrailerPitchRate = 10;
 inline constexpr int kTrailerVertical = 11;
 inline constexpr int kCount = 12;
-/// The two groups that arrive (and are corrected with) separately.
+/// The groups that arrive (and are corrected with) separately, one per sensor message: the ride
+/// heights (WL_RIDE_HEIGHT_A/B/C, one sample), the tractor's rates (ARI), its vertical specific
+/// force (ACCS), the semitrailer IMU. kTractorImu* spans ARI and ACCS together.
 inline constexpr int kRideHeightFirst = 0, kRideHeightCount = 6;
+inline constexpr int kTractorRateFirst = 6, kTractorRateCount = 2;
+inline constexpr int kTractorAccelFirst = 8, kTractorAccelCount = 1;
 inline constexpr int kTractorImuFirst = 6, kTractorImuCount = 3;
 inline constexpr int kTrailerImuFirst = 9, kTrailerImuCount = 3;
 }  // namespace pitch_meas
@@ -93,9 +102,19 @@ enum class PitchCorrection : std::uint8_t { kKalman, kSlidingMode };
 /// the linear model leaves out: progressive springs, bump/rebound damping, the road's error).
 struct PitchEstimatorTuning {
   double tick_s = 1e-3;               ///< prediction step
-  std::uint16_t update_ticks = 10;    ///< ticks between two measurement sets (100 Hz sensors)
+  /// Each group's sample period in ticks (the gain is designed for this schedule; samples that
+  /// come at other instants are still used at their time, at some cost in optimality). The
+  /// defaults: the j1939-500k bus profile at 1 kHz (ride heights and ARI 100 Hz, ACCS and the
+  /// semitrailer IMU 50 Hz). Their least common multiple (the hyperperiod) must not exceed
+  /// kMaxHyperperiodTicks.
+  std::uint16_t ride_height_period_ticks = 10;
+  std::uint16_t tractor_rate_period_ticks = 10;
+  std::uint16_t tractor_accel_period_ticks = 20;
+  std::uint16_t trailer_imu_period_ticks = 20;
+  /// The nominal age of a sample when it is corrected with (correct() without a delay uses it;
+  /// the stored gain is delayed by it, so a sample at this delay costs least).
   std::uint16_t ride_height_latency_ticks = 10;
-  std::uint16_t imu_latency_ticks = 5;
+  std::uint16_t imu_latency_ticks = 5;  ///< ARI, ACCS and the semitrailer IMU
   bool semitrailer_imu = true;        ///< the optional semitrailer IMU is fitted and used
   // Measurement noise (one sigma).
   double ride_height_sigma_m = 3e-4;  ///< each of the 12 sensors
@@ -115,9 +134,9 @@ struct PitchEstimatorTuning {
   PitchCorrection correction = PitchCorrection::kKalman;
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
-  /// Upper bound on the Riccati recursion's update periods (the reference truck converges in
-  /// about 500 with the payload states, whose slow random walks take the longest); a design that
-  /// has not converged by then is refused.
+  /// Upper bound on the Riccati recursion's hyperperiods (the reference truck converges in some
+  /// 250 of 20 ms with the payload states, whose slow random walks take the longest); a design
+  /// that has not converged by then is refused.
   std::uint16_t riccati_iterations = 3000;
   /// Estimate the payload (issue 15): random walks of these densities on the payload states,
   /// N^2/s and (N m)^2/s; false keeps the design payload (the states stay 0).
@@ -210,49 +229,102 @@ class PitchEstimator {
     return true;
   }
 
-  /// The measurement groups, each arriving in its own frames and corrected on its own.
-  enum Group : std::uint8_t { kRideHeights = 0, kTractorImu = 1, kTrailerImu = 2 };
+  /// The measurement groups, each arriving in its own frames at its own rate and corrected on
+  /// its own (sequentially: independent noise blocks). kTractorImu is not a group of its own:
+  /// correct() takes it for kTractorRates then kTractorAccel (ARI and ACCS at the same instant).
+  enum Group : std::uint8_t { kRideHeights = 0, kTractorRates = 1, kTractorAccel = 2, kTrailerImu = 3, kTractorImu = 4 };
+  static constexpr int kGroupCount = 4;
+  /// The longest schedule the gain design iterates over (ticks; 1 s at 1 kHz): its cost at
+  /// start-up grows with hyperperiod / gcd of the periods (one covariance propagation each).
+  static constexpr int kMaxHyperperiodTicks = 1000;
   static constexpr int group_first(int g) {
-    return g == kRideHeights ? pitch_meas::kRideHeightFirst
-                             : (g == kTractorImu ? pitch_meas::kTractorImuFirst : pitch_meas::kTrailerImuFirst);
+    return g == kRideHeights    ? pitch_meas::kRideHeightFirst
+           : g == kTractorRates ? pitch_meas::kTractorRateFirst
+           : g == kTractorAccel ? pitch_meas::kTractorAccelFirst
+           : g == kTrailerImu   ? pitch_meas::kTrailerImuFirst
+                                : pitch_meas::kTractorImuFirst;
   }
   static constexpr int group_count(int g) {
-    return g == kRideHeights ? pitch_meas::kRideHeightCount
-                             : (g == kTractorImu ? pitch_meas::kTractorImuCount : pitch_meas::kTrailerImuCount);
+    return g == kRideHeights    ? pitch_meas::kRideHeightCount
+           : g == kTractorRates ? pitch_meas::kTractorRateCount
+           : g == kTractorAccel ? pitch_meas::kTractorAccelCount
+           : g == kTrailerImu   ? pitch_meas::kTrailerImuCount
+                                : pitch_meas::kTractorImuCount;
   }
+  /// A group's sample period and nominal latency in ticks (the tuning's).
+  int group_period_ticks(int g) const {
+    return g == kRideHeights ? tuning_.ride_height_period_ticks
+                             : (g == kTractorRates ? tuning_.tractor_rate_period_ticks
+                                                   : (g == kTractorAccel ? tuning_.tractor_accel_period_ticks
+                                                                         : tuning_.trailer_imu_period_ticks));
+  }
+  int group_latency_ticks(int g) const {
+    return g == kRideHeights ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
+  }
+  /// The schedule's hyperperiod (ticks) the gains were designed over; 0 when the periods were
+  /// refused (a period of 0, or a hyperperiod above kMaxHyperperiodTicks).
+  int hyperperiod_ticks() const { return hyperperiod_ticks_; }
 
-  /// Corrects with one group's measurements in y (the group's entries; the others are not
-  /// read), which describe the truck the group's latency ago. Writes the group's whitened
-  /// innovation (unit variance per entry while the model holds) into whitened and returns true;
-  /// false (nothing changed) when a value is not finite, the group is not used (the semitrailer
-  /// IMU when not fitted) or the history does not reach back that far yet.
-  bool correct(Group group, const Meas& y, Meas& whitened) {
+  /// What correct_at() did with a sample.
+  enum class SampleUse : std::uint8_t {
+    kCorrected,  ///< used
+    kNotUsed,    ///< not finite, the group not fitted, no design, or the history not yet that long
+    kTooOld,     ///< older than the history (kMaxLatencyTicks): dropped
+    kFuture,     ///< an instant after the present (delay < 0): dropped
+  };
+
+  /// Corrects with one group's sample in y (the group's entries; the others are not read), which
+  /// describes the truck `delay_ticks` ticks before the present (the last predict()): compared
+  /// with the prediction for that instant, the correction Phi^d K nu is added to the present.
+  /// Writes the group's whitened innovation (unit variance per entry while the model holds) into
+  /// whitened. Nothing changes unless it returns kCorrected.
+  SampleUse correct_at(Group group, const Meas& y, int delay_ticks, Meas& whitened) {
+    if (group == kTractorImu) {
+      const SampleUse a = correct_at(kTractorRates, y, delay_ticks, whitened);
+      const SampleUse b = correct_at(kTractorAccel, y, delay_ticks, whitened);
+      return a == SampleUse::kCorrected || b == SampleUse::kCorrected ? SampleUse::kCorrected : a;
+    }
+    if (delay_ticks < 0) return SampleUse::kFuture;
+    if (delay_ticks > kMaxLatencyTicks) return SampleUse::kTooOld;
     const int first = group_first(group), count = group_count(group);
-    const int latency = group == kRideHeights ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
-    if (!design_ok_ || latency >= filled_ || (group == kTrailerImu && !tuning_.semitrailer_imu)) return false;
+    if (!design_ok_ || delay_ticks >= filled_ || (group == kTrailerImu && !tuning_.semitrailer_imu)) return SampleUse::kNotUsed;
     for (int i = first; i < first + count; ++i)
-      if (!std::isfinite(y[i])) return false;
-    const int idx = (head_ + kHistory - latency) % kHistory;
+      if (!std::isfinite(y[i])) return SampleUse::kNotUsed;
+    const int idx = (head_ + kHistory - delay_ticks) % kHistory;
     Meas nu = Meas::Zero();
     for (int i = first; i < first + count; ++i) nu[i] = y[i] - history_[idx][i];
+    // The gain is stored delayed by the nominal latency L: Phi^L K. A later sample propagates
+    // that on by d - L steps, an earlier one the undelayed K by d steps.
+    const int nominal = group_latency_ticks(group);
+    const bool from_nominal = delay_ticks >= nominal;
     State dx = State::Zero();
     for (int i = first; i < first + count; ++i) {
       const S injected = tuning_.correction == PitchCorrection::kSlidingMode ? switched(nu[i], boundary_[i]) : nu[i];
-      dx += gain_.col(i) * injected;
+      dx += (from_nominal ? gain_.col(i) : gain0_.col(i)) * injected;
+    }
+    for (int k = from_nominal ? nominal : 0; k < delay_ticks; ++k) {
+      const State next = phi_.lazyProduct(dx);
+      dx = next;
     }
     if (payload_held_) dx.template tail<payload_state::kCount>().setZero();
     x_ += dx;
-    // The stored predictions later corrections compare with do not include this correction:
-    // shift them by its effect now (first order; exact when the latency is one update period).
+    // The stored predictions later samples compare with do not include this correction: shift
+    // them by its effect now (first order; exact for the instants near the present).
     const Meas dy = c_ * dx;
     for (int k = 0; k < kHistory; ++k) history_[k] += dy;
     whiten(nu, first, count, whitened);
     if (!x_.allFinite()) {
       reset();
       ++resets_;
-      return false;
+      return SampleUse::kNotUsed;
     }
-    return true;
+    return SampleUse::kCorrected;
+  }
+
+  /// correct_at() at the group's nominal latency (tuning): true when the sample was used.
+  bool correct(Group group, const Meas& y, Meas& whitened) {
+    const int latency = group_latency_ticks(group == kTractorImu ? kTractorRates : group);
+    return correct_at(group, y, latency, whitened) == SampleUse::kCorrected;
   }
 
   /// Loads and LTRs of the present state under the inputs of the last tick, with each wheel's
@@ -334,6 +406,8 @@ class PitchEstimator {
   /// The semitrailer's design weight (N) whose change kHeaveForce carries.
   S trailer_weight_N() const { return trailer_weight_N_; }
   const State& state() const { return x_; }
+  /// What the sensors should read now (C x + D u after the last predict(), corrections included).
+  const Meas& predicted_measurement() const { return history_[head_]; }
   bool design_ok() const { return design_ok_; }
   int riccati_iterations_used() const { return riccati_used_; }
   std::uint32_t resets() const { return resets_; }
@@ -595,11 +669,42 @@ class PitchEstimator {
 
   }
 
-  // The steady-state gain for measurement sets every update_ticks ticks: the Riccati recursion
-  // over whole update periods (P <- Phi^n P Phi^nT + Q_n, then the update) until the gain stops
-  // changing. Storage: four 24 x 24 matrices and the update's small ones (some 12 KiB of stack
-  // in float, below the design's own frame), so that it fits a Cortex-M's 16 KiB stack.
+  static int gcd(int a, int b) {
+    while (b != 0) {
+      const int r = a % b;
+      a = b;
+      b = r;
+    }
+    return a;
+  }
+
+  // The steady-state gains for the groups' schedule: every group samples at its own period
+  // (ticks), all of them at tick 0 of the hyperperiod H (their least common multiple); between
+  // two instants at which some group samples (multiples of the periods' gcd G) the covariance
+  // propagates with Phi^G and its process noise, at each such instant the groups due update it
+  // one after the other (independent R blocks: the sequential form of the joint update). The
+  // recursion runs cycle after cycle until every group's gain at the cycle's end (where they all
+  // sample) repeats; that gain is the group's. Storage: four 27 x 27 matrices and one group's
+  // small ones (below the design's own frame), so that it fits a Cortex-M's stack.
   WHEELLOAD_NOINLINE void riccati() {
+    gain_.setZero();
+    gain0_.setZero();
+    design_ok_ = false;
+    riccati_used_ = 0;
+    hyperperiod_ticks_ = 0;
+    const bool used[kGroupCount] = {true, true, true, tuning_.semitrailer_imu};
+    int g_ticks = 0;
+    long h_ticks = 1;
+    for (int grp = 0; grp < kGroupCount; ++grp) {
+      if (!used[grp]) continue;
+      const int per = group_period_ticks(grp);
+      if (per <= 0) return;
+      g_ticks = gcd(g_ticks, per);
+      h_ticks = h_ticks / gcd(static_cast<int>(h_ticks), per) * per;
+      if (h_ticks > kMaxHyperperiodTicks) return;
+    }
+    hyperperiod_ticks_ = static_cast<int>(h_ticks);
+
     Meas r_diag;
     const S rh = S(tuning_.ride_height_sigma_m);
     for (int j = 0; j < kAxleCount; ++j) {
@@ -614,8 +719,6 @@ class PitchEstimator {
     const S g = S(tuning_.gyro_sigma_radps), acc = S(tuning_.accel_sigma_mps2);
     r_diag[6] = r_diag[7] = r_diag[9] = r_diag[10] = g * g;
     r_diag[8] = r_diag[11] = acc * acc;
-    const int m_used = tuning_.semitrailer_imu ? kMeas : pitch_meas::kTrailerImuFirst;
-    for (int i = m_used; i < kMeas; ++i) r_diag[i] = S(1);
 
     // White acceleration of density psd on each coordinate over one tick: velocity variance
     // psd dt, position psd dt^3 / 3, their covariance psd dt^2 / 2.
@@ -640,61 +743,44 @@ class PitchEstimator {
       }
     };
 
-    // Over one update period: Phi^n and the process noise it accumulates, sum Phi^k Qd Phi^kT.
+    // Over G ticks: Phi^G and the process noise it accumulates, sum Phi^k Qd Phi^kT.
     StateMatrix p = StateMatrix::Zero(), t, phin = StateMatrix::Identity(), qn = StateMatrix::Zero();
-    for (int k = 0; k < tuning_.update_ticks; ++k) {
+    for (int k = 0; k < g_ticks; ++k) {
       t.noalias() = phi_.lazyProduct(qn);
       qn.noalias() = t.lazyProduct(phi_.transpose());
       add_qd(qn);
       t.noalias() = phi_.lazyProduct(phin);
       phin = t;
     }
-    Eigen::Matrix<S, kStates, kMeas> pht;
-    Eigen::Matrix<S, kMeas, kMeas> s_cov, l;
-    gain_.setZero();
-    design_ok_ = false;
-    riccati_used_ = 0;
+    const int steps = hyperperiod_ticks_ / g_ticks;
+    S s_end[kMeas];  // each measurement's innovation variance at the cycle's end
     bool converged = false;
     for (int it = 0; it < tuning_.riccati_iterations; ++it) {
-      t.noalias() = phin.lazyProduct(p);
-      p.noalias() = t.lazyProduct(phin.transpose());
-      p += qn;
-      // p is the covariance before an update: the load bands come from it (the wider end of
-      // the period), and the innovation covariance S = H P H^T + R.
-      for (int i = 0; i < kWheelCount; ++i) {
-        const S v = load_x_.row(i).dot(p.lazyProduct(load_x_.row(i).transpose()).col(0));
-        load_sigma_N_[i] = v > S(0) ? std::sqrt(v) : S(0);
-      }
-      pht.noalias() = p.lazyProduct(c_.transpose());
-      for (int i = m_used; i < kMeas; ++i) pht.col(i).setZero();
-      s_cov.noalias() = c_.lazyProduct(pht);
-      for (int i = 0; i < kMeas; ++i) {
-        for (int j = 0; j < kMeas; ++j) {
-          if (i >= m_used || j >= m_used) s_cov(i, j) = S(0);
-        }
-        s_cov(i, i) += r_diag[i];
-      }
-      if (!cholesky(s_cov, l)) return;
-      // K = P H^T S^-1, row by row: K^T = S^-1 (P H^T)^T, two triangular solves per column.
       S change = S(0), scale = S(0);
-      for (int row = 0; row < kStates; ++row) {
-        Meas v = pht.row(row).transpose();
-        solve_lower(l, v);
-        solve_upper_transposed(l, v);
-        for (int i = 0; i < kMeas; ++i) {
-          const S d = v[i] - gain_(row, i);
-          change = std::max(change, d < S(0) ? -d : d);
-          scale = std::max(scale, v[i] < S(0) ? -v[i] : v[i]);
-          gain_(row, i) = v[i];
+      WheelVector<S> band_var = WheelVector<S>::Zero();
+      for (int step = 1; step <= steps; ++step) {
+        t.noalias() = phin.lazyProduct(p);
+        p.noalias() = t.lazyProduct(phin.transpose());
+        p += qn;
+        const int tick = step * g_ticks;
+        bool first_due = true;
+        for (int grp = 0; grp < kGroupCount; ++grp) {
+          if (!used[grp] || tick % group_period_ticks(grp) != 0) continue;
+          if (first_due) {
+            // p is the covariance before an update: the load bands come from the widest one in
+            // the cycle.
+            for (int i = 0; i < kWheelCount; ++i) {
+              const S v = load_x_.row(i).dot(p.lazyProduct(load_x_.row(i).transpose()).col(0));
+              band_var[i] = std::max(band_var[i], v);
+            }
+            first_due = false;
+          }
+          if (!update_group(grp, r_diag, step == steps, p, t, change, scale, s_end)) return;
         }
       }
-      // P <- P - K (H P) = P - K (P H^T)^T, kept symmetric.
-      t.noalias() = gain_.lazyProduct(pht.transpose());
-      p -= t;
-      t = S(0.5) * (p + p.transpose());
-      p = t;
+      for (int i = 0; i < kWheelCount; ++i) load_sigma_N_[i] = band_var[i] > S(0) ? std::sqrt(band_var[i]) : S(0);
       riccati_used_ = it + 1;
-      if (!gain_.allFinite()) return;
+      if (!gain0_.allFinite()) return;
       if (it > 20 && change <= S(1e-6) * scale) {
         converged = true;
         break;
@@ -703,42 +789,83 @@ class PitchEstimator {
     // A gain that has not settled within the bound is not the steady state: refused (the
     // application then reports no valid loads and says why), never used half-designed.
     if (!converged) return;
-    for (int i = m_used; i < kMeas; ++i) gain_.col(i).setZero();
-    // Whitening: each group's block of S, factored (chol_ keeps the three diagonal blocks).
-    chol_.setZero();
-    const int firsts[3] = {pitch_meas::kRideHeightFirst, pitch_meas::kTractorImuFirst, pitch_meas::kTrailerImuFirst};
-    const int counts[3] = {pitch_meas::kRideHeightCount, pitch_meas::kTractorImuCount, pitch_meas::kTrailerImuCount};
-    for (int gidx = 0; gidx < 3; ++gidx) {
-      const int f = firsts[gidx], n = counts[gidx];
-      for (int i = f; i < f + n; ++i) {
-        for (int j = f; j <= i; ++j) {
-          S sum = s_cov(i, j);
-          for (int k = f; k < j; ++k) sum -= chol_(i, k) * chol_(j, k);
-          if (i == j) {
-            chol_(i, i) = sum > S(0) ? std::sqrt(sum) : S(1);
-          } else {
-            chol_(i, j) = sum / chol_(j, j);
-          }
-        }
-      }
-    }
     for (int i = 0; i < kMeas; ++i) {
-      innovation_sigma_[i] = std::sqrt(s_cov(i, i));
+      innovation_sigma_[i] = std::sqrt(s_end[i]);
       boundary_[i] = S(tuning_.boundary_sigmas) * innovation_sigma_[i];
     }
-    // A delayed group corrects the present with Phi^latency K (the delayed-state form).
-    for (int grp = 0; grp < 2; ++grp) {
-      const int first = grp == 0 ? 0 : pitch_meas::kTractorImuFirst;
-      const int last = grp == 0 ? pitch_meas::kRideHeightCount : kMeas;
-      const int latency = grp == 0 ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
-      for (int k = 0; k < latency; ++k) {
-        for (int i = first; i < last; ++i) {
+    // The stored gain: delayed by each group's nominal latency, Phi^L K (the delayed-state form).
+    gain_ = gain0_;
+    for (int grp = 0; grp < kGroupCount; ++grp) {
+      for (int k = 0; k < group_latency_ticks(grp); ++k) {
+        for (int i = group_first(grp); i < group_first(grp) + group_count(grp); ++i) {
           const State c = phi_.lazyProduct(gain_.col(i));
           gain_.col(i) = c;
         }
       }
     }
     design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
+  }
+
+  // One group's update of the covariance p (t: scratch): K = P H^T S^-1, P <- P - K (P H^T)^T.
+  // At the cycle's end (`keep`) the gain goes into gain0_ (change and scale say how much it
+  // moved from the last cycle's), S's factor into chol_ and its diagonal into s_end.
+  static constexpr int kMaxGroupCount = pitch_meas::kRideHeightCount;
+  bool update_group(int grp, const Meas& r_diag, bool keep, StateMatrix& p, StateMatrix& t, S& change, S& scale,
+                    S (&s_end)[kMeas]) {
+    using Small = Eigen::Matrix<S, kMaxGroupCount, kMaxGroupCount>;
+    const int first = group_first(grp), n = group_count(grp);
+    Eigen::Matrix<S, kStates, kMaxGroupCount> pht = Eigen::Matrix<S, kStates, kMaxGroupCount>::Zero();
+    for (int i = 0; i < n; ++i) pht.col(i).noalias() = p.lazyProduct(c_.row(first + i).transpose());
+    Small s_cov = Small::Identity(), l = Small::Zero();
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) s_cov(i, j) = c_.row(first + i).dot(pht.col(j));
+      s_cov(i, i) += r_diag[first + i];
+    }
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        S sum = s_cov(i, j);
+        for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
+        if (i == j) {
+          if (!(sum > S(0))) return false;
+          l(i, i) = std::sqrt(sum);
+        } else {
+          l(i, j) = sum / l(j, j);
+        }
+      }
+    }
+    // K^T = S^-1 (P H^T)^T, row by row: two triangular solves per state.
+    Eigen::Matrix<S, kStates, kMaxGroupCount> k = Eigen::Matrix<S, kStates, kMaxGroupCount>::Zero();
+    for (int row = 0; row < kStates; ++row) {
+      S v[kMaxGroupCount];
+      for (int i = 0; i < n; ++i) {
+        S sum = pht(row, i);
+        for (int q = 0; q < i; ++q) sum -= l(i, q) * v[q];
+        v[i] = sum / l(i, i);
+      }
+      for (int i = n - 1; i >= 0; --i) {
+        S sum = v[i];
+        for (int q = i + 1; q < n; ++q) sum -= l(q, i) * v[q];
+        v[i] = sum / l(i, i);
+      }
+      for (int i = 0; i < n; ++i) k(row, i) = v[i];
+    }
+    if (keep) {
+      for (int i = 0; i < n; ++i) {
+        for (int row = 0; row < kStates; ++row) {
+          const S d = k(row, i) - gain0_(row, first + i);
+          change = std::max(change, d < S(0) ? -d : d);
+          scale = std::max(scale, k(row, i) < S(0) ? -k(row, i) : k(row, i));
+          gain0_(row, first + i) = k(row, i);
+        }
+        s_end[first + i] = s_cov(i, i);
+        for (int j = 0; j <= i; ++j) chol_(first + i, first + j) = l(i, j);
+      }
+    }
+    t.noalias() = k.lazyProduct(pht.transpose());
+    p -= t;
+    t = S(0.5) * (p + p.transpose());
+    p = t;
+    return true;
   }
 
   // The static response to the payload states: 0 = A_qq q + A_qw w (the acceleration rows at
@@ -805,38 +932,6 @@ class PitchEstimator {
     return x;
   }
 
-  // Cholesky factor of a symmetric positive definite matrix (lower); false when it is not.
-  static bool cholesky(const Eigen::Matrix<S, kMeas, kMeas>& a, Eigen::Matrix<S, kMeas, kMeas>& l) {
-    l.setZero();
-    for (int i = 0; i < kMeas; ++i) {
-      for (int j = 0; j <= i; ++j) {
-        S sum = a(i, j);
-        for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
-        if (i == j) {
-          if (!(sum > S(0))) return false;
-          l(i, i) = std::sqrt(sum);
-        } else {
-          l(i, j) = sum / l(j, j);
-        }
-      }
-    }
-    return true;
-  }
-  static void solve_lower(const Eigen::Matrix<S, kMeas, kMeas>& l, Meas& v) {
-    for (int i = 0; i < kMeas; ++i) {
-      S sum = v[i];
-      for (int k = 0; k < i; ++k) sum -= l(i, k) * v[k];
-      v[i] = sum / l(i, i);
-    }
-  }
-  static void solve_upper_transposed(const Eigen::Matrix<S, kMeas, kMeas>& l, Meas& v) {
-    for (int i = kMeas - 1; i >= 0; --i) {
-      S sum = v[i];
-      for (int k = i + 1; k < kMeas; ++k) sum -= l(k, i) * v[k];
-      v[i] = sum / l(i, i);
-    }
-  }
-
   PitchEstimatorTuning tuning_;
   TruckSensorGeometry geo_;
   StateMatrix phi_;
@@ -854,8 +949,9 @@ class PitchEstimator {
   S dev_m_[kRideHeightCount] = {}, dev_rate_mps_[kRideHeightCount] = {};
   Eigen::Matrix<S, kMeas, kStates> c_;
   Eigen::Matrix<S, kMeas, kInputs> d_;
-  Eigen::Matrix<S, kStates, kMeas> gain_;
-  Eigen::Matrix<S, kMeas, kMeas> chol_;
+  Eigen::Matrix<S, kStates, kMeas> gain_;   ///< Phi^L K: delayed by each group's nominal latency
+  Eigen::Matrix<S, kStates, kMeas> gain0_;  ///< K: at the sample's instant
+  Eigen::Matrix<S, kMeas, kMeas> chol_ = Eigen::Matrix<S, kMeas, kMeas>::Identity();
   Eigen::Matrix<S, kWheelCount, kStates> load_x_;
   Eigen::Matrix<S, kWheelCount, kInputs> load_u_;
   WheelVector<S> load_static_N_, load_sigma_N_;
@@ -868,6 +964,7 @@ class PitchEstimator {
   bool design_ok_ = false;
   bool payload_held_ = false;
   int riccati_used_ = 0;
+  int hyperperiod_ticks_ = 0;
   std::uint32_t resets_ = 0;
 };
 
