@@ -742,15 +742,17 @@ namespace {
 // ticks it only receives (the frames get their receive time), then one step catches up.
 class StallingEcu final : public wh::Estimator {
  public:
-  StallingEcu(const wheelload::scenario::Scenario& s, wa::EcuConfig c, int stall_ticks)
-      : hub_(2, 256), config_(c), app_(config_, wo::reference_vehicle(), hub_.node(1)), stall_ticks_(stall_ticks) {}
+  StallingEcu(const wheelload::scenario::Scenario&, wa::EcuConfig c, int stall_ticks,
+              wh::SensorNodeOptions nodes = wh::SensorNodeOptions{})
+      : hub_(2, 256), config_(c), app_(config_, wo::reference_vehicle(), hub_.node(1)), stall_ticks_(stall_ticks),
+        nodes_(nodes) {}
   std::string name() const override { return "ecu-stalling-test"; }
   void start(const wh::SensorSample&) override {}
   wh::Estimate estimate(const wh::SensorSample& now) override {
     const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
     hub_.set_time_us(t_us);
     auto& tx = hub_.node(0);
-    for (const CanFrame& f : wh::sensor_frames(now, wh::SensorNodeOptions{})) tx.send(f);
+    for (const CanFrame& f : wh::sensor_frames(now, nodes_)) tx.send(f);
     // From 2 s on, every 50th tick starts a stall.
     const bool stalled = stall_ticks_ > 0 && now.t_s >= 2.0 && (k_ % 50) < stall_ticks_;
     app_.receive(t_us);
@@ -771,6 +773,7 @@ class StallingEcu final : public wh::Estimator {
   wa::EcuApp<float> app_;
   wh::EcuReport report_;
   int stall_ticks_;
+  wh::SensorNodeOptions nodes_;
   long long k_ = 0;
 };
 
@@ -811,3 +814,4 @@ TEST(TimeStampedSamples, ASampleOlderThanTheHistoryIsDroppedAndCountedAndTheEsti
   EXPECT_EQ(stall_run(16000, 0).counters.late_samples, 0u);
   EXPECT_EQ(stall_run(10000, 3).counters.late_samples, 0u);
 }
+

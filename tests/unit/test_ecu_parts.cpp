@@ -3,7 +3,9 @@
 // status frame carries the same health bits EcuApp reports.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
+#include <string>
 #include <deque>
 #include <vector>
 
@@ -256,4 +258,82 @@ TEST(EcuApp, TheStatusFrameCarriesTheHealthBits) {
   EXPECT_EQ(s.loads_valid, h.loads_valid() ? 1.0f : 0.0f);
   EXPECT_EQ(s.deflection_plausible, h.deflection_plausible() ? 1.0f : 0.0f);
   EXPECT_EQ(s.observer_converged, h.converged() ? 1.0f : 0.0f);
+}
+
+TEST(InputDecoder, EachTruckSampleIsHandedOverWithItsInstant) {
+  // GIVEN the default latencies (ride heights 10 ms, IMUs 5 ms) and a sample's frames received
+  // at 50 ms (the ride heights' first frame at 49 ms)
+  const wa::EcuConfig config = wa::default_ecu_config();
+  wa::InputDecoder<float> dec(config);
+  wa::EcuCounters c;
+  dec.handle(frame_of(wp::RideHeightA<double>{0.01, -0.01, 0.02, -0.02}), 49000, c);
+  dec.handle(frame_of(wp::RideHeightB<double>{0.01, -0.01, 0.02, -0.02}), 50000, c);
+  dec.handle(frame_of(wp::RideHeightC<double>{0.01, -0.01, 0.02, -0.02}), 50000, c);
+  dec.handle(frame_of(wp::Ari<double>{1.5, -2.0, 3.25}), 50000, c);
+  dec.handle(frame_of(wp::Accs<double>{-1.2, 0.4, 9.81}), 52000, c);
+  // THEN each group's instant is when its sensor measured: the receive time of the sample's
+  // first frame minus the group's latency
+  std::uint64_t instant_us = 0;
+  ASSERT_TRUE(dec.take_ride_heights(instant_us));
+  EXPECT_EQ(instant_us, 39000u);
+  ASSERT_TRUE(dec.take_tractor_rates(instant_us));
+  EXPECT_EQ(instant_us, 45000u);
+  ASSERT_TRUE(dec.take_tractor_accel(instant_us));
+  EXPECT_EQ(instant_us, 47000u);
+  // AND a group that did not come is not handed over
+  EXPECT_FALSE(dec.take_trailer_imu(instant_us));
+}
+
+TEST(EcuConfig, TheInputPeriodsOfABusProfileSetTheSensorPeriodsAndTimeouts) {
+  // GIVEN the input periods of issue 16's three profiles (ms; 0: in the FD sensor frame)
+  const auto table = [](std::uint16_t rh, std::uint16_t ari, std::uint16_t accs, std::uint16_t trailer,
+                        std::uint16_t road) {
+    std::array<std::uint16_t, wp::kMessageCount> t{};
+    for (int m = 0; m < wp::kMessageCount; ++m) t[m] = wp::kMessages[m].period_ms;
+    t[wp::kMsgRideHeightA] = t[wp::kMsgRideHeightB] = t[wp::kMsgRideHeightC] = rh;
+    t[wp::kMsgAri] = ari;
+    t[wp::kMsgAccs] = accs;
+    t[wp::kMsgSemitrailerImu] = trailer;
+    t[wp::kMsgRoadPreview] = road;
+    return t;
+  };
+  const auto apply = [](const std::array<std::uint16_t, wp::kMessageCount>& t, std::uint16_t fd_ms) {
+    wa::EcuConfig c = wa::default_ecu_config();
+    std::uint16_t raw[wp::kMessageCount];
+    for (int m = 0; m < wp::kMessageCount; ++m) raw[m] = t[m];
+    wa::apply_input_periods(c, raw, fd_ms);
+    return c;
+  };
+  // WHEN the j1939-500k periods are applied THEN they are the defaults, periods and timeouts
+  const wa::EcuConfig d = wa::default_ecu_config();
+  const wa::EcuConfig c500 = apply(table(10, 10, 20, 20, 10), 0);
+  EXPECT_EQ(c500.ride_height_period_us, d.ride_height_period_us);
+  EXPECT_EQ(c500.tractor_rate_period_us, d.tractor_rate_period_us);
+  EXPECT_EQ(c500.tractor_accel_period_us, d.tractor_accel_period_us);
+  EXPECT_EQ(c500.trailer_imu_period_us, d.trailer_imu_period_us);
+  EXPECT_EQ(c500.road_period_us, d.road_period_us);
+  EXPECT_EQ(c500.ride_height_timeout_us, d.ride_height_timeout_us);
+  EXPECT_EQ(c500.imu_timeout_us, d.imu_timeout_us);
+  EXPECT_EQ(c500.road_timeout_us, d.road_timeout_us);
+  // AND at 250 kbit/s (everything at 50 Hz) each timeout covers 3 periods and the latency
+  const wa::EcuConfig c250 = apply(table(20, 20, 20, 20, 20), 0);
+  EXPECT_EQ(c250.ride_height_period_us, 20000u);
+  EXPECT_EQ(c250.tractor_rate_period_us, 20000u);
+  EXPECT_GE(c250.ride_height_timeout_us, 3u * 20000u + c250.ride_height_latency_us);
+  EXPECT_GE(c250.imu_timeout_us, 3u * 20000u + c250.imu_latency_us);
+  EXPECT_GE(c250.road_timeout_us, 2u * 20000u);
+  // AND on CAN FD the sensor frame's 1 ms carries ride heights, ARI, ACCS and the road
+  const wa::EcuConfig cfd = apply(table(0, 0, 0, 10, 0), 1);
+  EXPECT_EQ(cfd.ride_height_period_us, 1000u);
+  EXPECT_EQ(cfd.tractor_accel_period_us, 1000u);
+  EXPECT_EQ(cfd.trailer_imu_period_us, 10000u);
+  EXPECT_EQ(cfd.road_period_us, 1000u);
+  // AND each is a configuration the firmware runs with
+  EXPECT_EQ(wa::config_problem(c500), nullptr);
+  EXPECT_EQ(wa::config_problem(c250), nullptr);
+  EXPECT_EQ(wa::config_problem(cfd), nullptr);
+  // AND a message in neither its own frame nor an FD frame is refused, the field named
+  const char* why = wa::config_problem(apply(table(0, 10, 20, 20, 10), 0));
+  ASSERT_NE(why, nullptr);
+  EXPECT_NE(std::string(why).find("ride_height_period_us"), std::string::npos) << why;
 }

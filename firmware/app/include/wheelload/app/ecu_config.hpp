@@ -289,11 +289,11 @@ inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[p
 }
 
 #if WHEELLOAD_HAVE_BUS_PROFILES
-/// The bus profile `id` (protocol/bus_profiles.hpp): its name in EcuConfig::bus_profile, the
-/// sensor periods and input timeouts from its input periods (apply_input_periods()).
+/// The bus profile `id` (protocol/bus_profiles.hpp): the sensor periods and input timeouts from
+/// its input periods (apply_input_periods()). EcuConfig::bus_profile (helper proto's field, the
+/// output periods) is set by the caller.
 inline void apply_bus_profile(EcuConfig& c, protocol::BusProfileId id) {
   const protocol::BusProfile& profile = protocol::bus_profile(id);
-  c.bus_profile = id;
   apply_input_periods(c, profile.period_ms, profile.period_ms[protocol::kMsgSensorFd]);
 }
 #endif

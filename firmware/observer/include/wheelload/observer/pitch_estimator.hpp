@@ -25,11 +25,11 @@
 /// Time-stamped measurements: a sample describes the truck d ticks ago (its instant, which the
 /// caller knows from the frame's receive time and the sensor's latency); the estimator keeps the
 /// measurement it predicted at each of the last kMaxLatencyTicks ticks, compares the sample with
-/// the prediction for its instant and corrects the present with Phi^d K (the delayed-state form,
-/// exact for a linear model when d is at most the group's period). The gain is stored delayed by
-/// the group's nominal latency (the common case costs one product); any other d propagates the
-/// correction the difference in steps. A sample older than the history or from the future is
-/// not used (correct_at says which).
+/// the prediction for its instant and corrects the present with Phi^d K (the delayed-state form):
+/// the correction K nu at the instant is propagated d steps, the stored predictions from the
+/// instant on taking its effect at their own times (so that samples at a higher rate than their
+/// latency, several in flight at once, are each compared with the right prediction). A sample
+/// older than the history or from the future is not used (correct_at says which).
 ///
 /// Payload (issue 15): three more states carry what the semitrailer's payload adds to the design
 /// payload as constant generalised forces on the semitrailer body (its weight on the heave, its
@@ -111,8 +111,7 @@ struct PitchEstimatorTuning {
   std::uint16_t tractor_rate_period_ticks = 10;
   std::uint16_t tractor_accel_period_ticks = 20;
   std::uint16_t trailer_imu_period_ticks = 20;
-  /// The nominal age of a sample when it is corrected with (correct() without a delay uses it;
-  /// the stored gain is delayed by it, so a sample at this delay costs least).
+  /// The nominal age of a sample when it is corrected with (correct() without a delay uses it).
   std::uint16_t ride_height_latency_ticks = 10;
   std::uint16_t imu_latency_ticks = 5;  ///< ARI, ACCS and the semitrailer IMU
   bool semitrailer_imu = true;        ///< the optional semitrailer IMU is fitted and used
@@ -134,9 +133,10 @@ struct PitchEstimatorTuning {
   PitchCorrection correction = PitchCorrection::kKalman;
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
-  /// Upper bound on the Riccati recursion's hyperperiods (the reference truck converges in some
-  /// 250 of 20 ms with the payload states, whose slow random walks take the longest); a design
-  /// that has not converged by then is refused.
+  /// Upper bound on the schedule's time the Riccati recursion may run through, in units of
+  /// 10 ms (the reference truck converges in some 5 s of it with the payload states, whose slow
+  /// random walks take the longest, whatever the sensors' rates); a design that has not
+  /// converged by then is refused.
   std::uint16_t riccati_iterations = 3000;
   /// Estimate the payload (issue 15): random walks of these densities on the payload states,
   /// N^2/s and (N m)^2/s; false keeps the design payload (the states stay 0).
@@ -275,7 +275,8 @@ class PitchEstimator {
 
   /// Corrects with one group's sample in y (the group's entries; the others are not read), which
   /// describes the truck `delay_ticks` ticks before the present (the last predict()): compared
-  /// with the prediction for that instant, the correction Phi^d K nu is added to the present.
+  /// with the prediction for that instant, the correction Phi^d K nu is added to the present
+  /// (cost: d products of Phi with a state vector).
   /// Writes the group's whitened innovation (unit variance per entry while the model holds) into
   /// whitened. Nothing changes unless it returns kCorrected.
   SampleUse correct_at(Group group, const Meas& y, int delay_ticks, Meas& whitened) {
@@ -293,25 +294,28 @@ class PitchEstimator {
     const int idx = (head_ + kHistory - delay_ticks) % kHistory;
     Meas nu = Meas::Zero();
     for (int i = first; i < first + count; ++i) nu[i] = y[i] - history_[idx][i];
-    // The gain is stored delayed by the nominal latency L: Phi^L K. A later sample propagates
-    // that on by d - L steps, an earlier one the undelayed K by d steps.
-    const int nominal = group_latency_ticks(group);
-    const bool from_nominal = delay_ticks >= nominal;
+    // The correction at the sample's instant, K nu, propagated to the present step by step:
+    // Phi^d K nu. On the way, each stored prediction from the instant on takes the correction's
+    // effect at its own time (C Phi^k K nu), so that a later sample of any group is compared
+    // with the prediction this correction made for its instant; older ones take the effect at
+    // the instant (first order: their own correction comes later).
     State dx = State::Zero();
     for (int i = first; i < first + count; ++i) {
       const S injected = tuning_.correction == PitchCorrection::kSlidingMode ? switched(nu[i], boundary_[i]) : nu[i];
-      dx += (from_nominal ? gain_.col(i) : gain0_.col(i)) * injected;
+      dx += gain_.col(i) * injected;
     }
-    for (int k = from_nominal ? nominal : 0; k < delay_ticks; ++k) {
+    if (payload_held_) dx.template tail<payload_state::kCount>().setZero();
+    {
+      const Meas dy0 = c_ * dx;
+      for (int k = delay_ticks + 1; k < filled_ && k < kHistory; ++k) history_[(head_ + kHistory - k) % kHistory] += dy0;
+    }
+    for (int k = delay_ticks; k > 0; --k) {
+      history_[(head_ + kHistory - k) % kHistory] += c_ * dx;
       const State next = phi_.lazyProduct(dx);
       dx = next;
     }
-    if (payload_held_) dx.template tail<payload_state::kCount>().setZero();
+    history_[head_] += c_ * dx;
     x_ += dx;
-    // The stored predictions later samples compare with do not include this correction: shift
-    // them by its effect now (first order; exact for the instants near the present).
-    const Meas dy = c_ * dx;
-    for (int k = 0; k < kHistory; ++k) history_[k] += dy;
     whiten(nu, first, count, whitened);
     if (!x_.allFinite()) {
       reset();
@@ -409,6 +413,7 @@ class PitchEstimator {
   /// What the sensors should read now (C x + D u after the last predict(), corrections included).
   const Meas& predicted_measurement() const { return history_[head_]; }
   bool design_ok() const { return design_ok_; }
+  /// Cycles of the schedule (hyperperiod_ticks()) the Riccati recursion ran to converge.
   int riccati_iterations_used() const { return riccati_used_; }
   std::uint32_t resets() const { return resets_; }
   const PitchEstimatorTuning& tuning() const { return tuning_; }
@@ -688,7 +693,6 @@ class PitchEstimator {
   // small ones (below the design's own frame), so that it fits a Cortex-M's stack.
   WHEELLOAD_NOINLINE void riccati() {
     gain_.setZero();
-    gain0_.setZero();
     design_ok_ = false;
     riccati_used_ = 0;
     hyperperiod_ticks_ = 0;
@@ -755,7 +759,16 @@ class PitchEstimator {
     const int steps = hyperperiod_ticks_ / g_ticks;
     S s_end[kMeas];  // each measurement's innovation variance at the cycle's end
     bool converged = false;
-    for (int it = 0; it < tuning_.riccati_iterations; ++it) {
+    // The bound in cycles: riccati_iterations x 10 ms of the schedule, at least 21 cycles.
+    const double cycle_s = static_cast<double>(hyperperiod_ticks_) * tuning_.tick_s;
+    const double max_cycles = static_cast<double>(tuning_.riccati_iterations) * 0.01 / (cycle_s > 0.0 ? cycle_s : 1.0);
+    const int cycles = max_cycles > 1e6 ? 1000000 : (max_cycles < 22.0 ? 22 : static_cast<int>(max_cycles));
+    // Convergence is judged over blocks of at least 10 ms of the schedule (a 1 ms cycle changes
+    // the gain by little even far from the steady state): the gain at a block's end against the
+    // one at its start.
+    const int block = cycle_s >= 0.01 ? 1 : static_cast<int>(0.01 / cycle_s + 0.999);
+    Eigen::Matrix<S, kStates, kMeas> block_start = Eigen::Matrix<S, kStates, kMeas>::Zero();
+    for (int it = 0; it < cycles; ++it) {
       S change = S(0), scale = S(0);
       WheelVector<S> band_var = WheelVector<S>::Zero();
       for (int step = 1; step <= steps; ++step) {
@@ -780,8 +793,16 @@ class PitchEstimator {
       }
       for (int i = 0; i < kWheelCount; ++i) load_sigma_N_[i] = band_var[i] > S(0) ? std::sqrt(band_var[i]) : S(0);
       riccati_used_ = it + 1;
-      if (!gain0_.allFinite()) return;
-      if (it > 20 && change <= S(1e-6) * scale) {
+      if (!gain_.allFinite()) return;
+      if (block > 1) {
+        if ((it + 1) % block != 0) continue;
+        change = S(0);
+        for (int c = 0; c < kMeas; ++c) {
+          for (int r = 0; r < kStates; ++r) change = std::max(change, std::abs(gain_(r, c) - block_start(r, c)));
+        }
+        block_start = gain_;
+      }
+      if (it + 1 > 20 * block && change <= S(1e-6) * scale) {
         converged = true;
         break;
       }
@@ -793,21 +814,11 @@ class PitchEstimator {
       innovation_sigma_[i] = std::sqrt(s_end[i]);
       boundary_[i] = S(tuning_.boundary_sigmas) * innovation_sigma_[i];
     }
-    // The stored gain: delayed by each group's nominal latency, Phi^L K (the delayed-state form).
-    gain_ = gain0_;
-    for (int grp = 0; grp < kGroupCount; ++grp) {
-      for (int k = 0; k < group_latency_ticks(grp); ++k) {
-        for (int i = group_first(grp); i < group_first(grp) + group_count(grp); ++i) {
-          const State c = phi_.lazyProduct(gain_.col(i));
-          gain_.col(i) = c;
-        }
-      }
-    }
     design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
   }
 
   // One group's update of the covariance p (t: scratch): K = P H^T S^-1, P <- P - K (P H^T)^T.
-  // At the cycle's end (`keep`) the gain goes into gain0_ (change and scale say how much it
+  // At the cycle's end (`keep`) the gain goes into gain_ (change and scale say how much it
   // moved from the last cycle's), S's factor into chol_ and its diagonal into s_end.
   static constexpr int kMaxGroupCount = pitch_meas::kRideHeightCount;
   bool update_group(int grp, const Meas& r_diag, bool keep, StateMatrix& p, StateMatrix& t, S& change, S& scale,
@@ -852,10 +863,10 @@ class PitchEstimator {
     if (keep) {
       for (int i = 0; i < n; ++i) {
         for (int row = 0; row < kStates; ++row) {
-          const S d = k(row, i) - gain0_(row, first + i);
+          const S d = k(row, i) - gain_(row, first + i);
           change = std::max(change, d < S(0) ? -d : d);
           scale = std::max(scale, k(row, i) < S(0) ? -k(row, i) : k(row, i));
-          gain0_(row, first + i) = k(row, i);
+          gain_(row, first + i) = k(row, i);
         }
         s_end[first + i] = s_cov(i, i);
         for (int j = 0; j <= i; ++j) chol_(first + i, first + j) = l(i, j);
@@ -949,8 +960,7 @@ class PitchEstimator {
   S dev_m_[kRideHeightCount] = {}, dev_rate_mps_[kRideHeightCount] = {};
   Eigen::Matrix<S, kMeas, kStates> c_;
   Eigen::Matrix<S, kMeas, kInputs> d_;
-  Eigen::Matrix<S, kStates, kMeas> gain_;   ///< Phi^L K: delayed by each group's nominal latency
-  Eigen::Matrix<S, kStates, kMeas> gain0_;  ///< K: at the sample's instant
+  Eigen::Matrix<S, kStates, kMeas> gain_;  ///< K: the correction at the sample's instant
   Eigen::Matrix<S, kMeas, kMeas> chol_ = Eigen::Matrix<S, kMeas, kMeas>::Identity();
   Eigen::Matrix<S, kWheelCount, kStates> load_x_;
   Eigen::Matrix<S, kWheelCount, kInputs> load_u_;
