@@ -270,10 +270,14 @@ TEST(SensorFdInput, AnFdSampleDecodesToTheSameValuesAsTheClassicFrames) {
   EXPECT_TRUE(from_fd.ride_heights_fresh(1000));
   EXPECT_TRUE(from_fd.tractor_imu_fresh(1000));
   EXPECT_TRUE(from_fd.preview_fresh(1000));
-  EXPECT_TRUE(from_fd.take_ride_heights()) << "one FD frame is a whole ride-height set";
-  EXPECT_TRUE(from_fd.take_tractor_imu());
-  EXPECT_TRUE(from_classic.take_ride_heights());
-  EXPECT_TRUE(from_classic.take_tractor_imu());
+  std::uint64_t fd_at = 0, classic_at = 0;
+  EXPECT_TRUE(from_fd.take_ride_heights(fd_at)) << "one FD frame is a whole ride-height set";
+  EXPECT_TRUE(from_classic.take_ride_heights(classic_at));
+  EXPECT_EQ(fd_at, classic_at) << "the same sample has the same instant in either format";
+  EXPECT_TRUE(from_fd.take_tractor_rates(fd_at));
+  EXPECT_TRUE(from_fd.take_tractor_accel(fd_at));
+  EXPECT_TRUE(from_classic.take_tractor_rates(classic_at));
+  EXPECT_TRUE(from_classic.take_tractor_accel(classic_at));
   float l_fd = 0, r_fd = 0, l_c = 0, r_c = 0;
   ASSERT_TRUE(from_fd.take_preview(l_fd, r_fd));
   ASSERT_TRUE(from_classic.take_preview(l_c, r_c));

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "wheelload/harness/bus_profile_inputs.hpp"
+#include "wheelload/protocol/bus_profiles.hpp"
 
 namespace wheelload::harness {
 
@@ -52,27 +53,43 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   else c.estimator = app::EstimatorKind::kPitchKalman;
   // The pitch estimators are designed for the truck sensor set's noise (a floor of the quantum
   // for ideal sensors, so the filter never trusts a reading beyond its resolution).
-  const auto sigma = [&](const scenario::TruckChannelSpec& ch) {
-    const double sg = s.sensors.noise_on ? s.sensors.noise_scale * ch.sigma : 0.0;
+  // The truck's sensors as the scenario's bus profile has them (the rates the nodes send at).
+  const scenario::SensorSpec rates = truck_sensors_for(s);
+  // The filter's noise per sample at each channel's rate: the sensors average their internal
+  // 1 kHz samples over their period (truck_sensors.hpp), so the 1 kHz sigma the scenario gives
+  // shrinks with the square root of the rate (docs/sensors.md); never below the quantum's.
+  // With a bus profile the estimator corrects each group at its period (apply_bus_profile: an FD
+  // group averages fd_average_samples frames in the ECU, which shrinks the noise alike).
+  const auto sigma = [&](const scenario::TruckChannelSpec& ch, double correction_rate_hz) {
+    const double per_sample = std::sqrt(std::min(1.0, correction_rate_hz / 1000.0));
+    const double sg = s.sensors.noise_on ? s.sensors.noise_scale * ch.sigma * per_sample : 0.0;
     return static_cast<float>(std::max(sg, ch.quantum / std::sqrt(12.0)));
   };
-  c.ride_height_sigma_m = sigma(s.sensors.truck.ride_height_m);
-  c.gyro_sigma_radps = sigma(s.sensors.truck.angular_rate_radps);
-  c.accel_sigma_mps2 = sigma(s.sensors.truck.specific_force_mps2);
   c.semitrailer_imu = s.sensors.truck.semitrailer_imu;
   if (!s.bus_profile.empty()) {
-    // The profile's sensor period and the latencies the sensors really have: their own plus the
-    // boxcar's half period (bus_profile_inputs.hpp). The estimator keeps 16 ticks of history: a
-    // longer latency is taken as 16 ticks (250k's ride heights: 19.5 ms).
-    const scenario::SensorSpec rates = truck_sensors_for(s);
-    const double rh_period_us = 1e6 / rates.truck.ride_height_m.rate_hz;
-    c.sensor_period_us = static_cast<std::uint32_t>(std::lround(rh_period_us / c.tick_us)) * c.tick_us;
+    protocol::BusProfileId id{};
+    if (!protocol::find_bus_profile(s.bus_profile.c_str(), id)) {
+      throw scenario::ScenarioError("bus.profile: \"" + s.bus_profile + "\" is not a bus profile");
+    }
+    // The latencies the sensors really have: their own plus the boxcar's half period
+    // (bus_profile_inputs.hpp). The estimator keeps 16 ticks of history: a longer latency is
+    // taken as 16 ticks (the sample's own time stamp still places it).
     const auto clamp16 = [&](double us) {
       return static_cast<std::uint32_t>(std::min(std::llround(us), 16LL * c.tick_us));
     };
     c.ride_height_latency_us = clamp16(effective_latency_us(rates.truck.ride_height_m));
     c.imu_latency_us = clamp16(effective_latency_us(rates.truck.angular_rate_radps));
+    c.road_latency_us = static_cast<std::uint32_t>(std::llround(effective_latency_us(rates.truck.road_preview_m)));
+    app::apply_bus_profile(c, id);
   }
+  c.ride_height_sigma_m = sigma(rates.truck.ride_height_m,
+                                s.bus_profile.empty() ? rates.truck.ride_height_m.rate_hz : 1e6 / c.ride_height_period_us);
+  c.gyro_sigma_radps = sigma(rates.truck.angular_rate_radps,
+                             s.bus_profile.empty() ? rates.truck.angular_rate_radps.rate_hz : 1e6 / c.tractor_rate_period_us);
+  c.accel_sigma_mps2 = sigma(rates.truck.specific_force_mps2,
+                             s.bus_profile.empty() ? rates.truck.specific_force_mps2.rate_hz : 1e6 / c.tractor_accel_period_us);
+  // The harness scores the estimated state too: it asks for the diagnostics with the loads.
+  c.periodic_diagnostics = true;
   // Ideal sensors (noise off: only the 0.05 mm quantum) on a smooth road hold one value for more
   // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
   // the check is for real sensors, off for ideal ones.

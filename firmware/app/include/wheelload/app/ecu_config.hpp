@@ -9,13 +9,6 @@
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
-// The bus profiles (helper proto's header, issue 16): apply_bus_profile() once it exists.
-#if __has_include("wheelload/protocol/bus_profiles.hpp")
-#include "wheelload/protocol/bus_profiles.hpp"
-#define WHEELLOAD_HAVE_BUS_PROFILES 1
-#else
-#define WHEELLOAD_HAVE_BUS_PROFILES 0
-#endif
 
 namespace wheelload::app {
 
@@ -57,6 +50,14 @@ struct EcuConfig {
   /// (OutputEncoder: each message at the profile's period, 0 = only on request), and with it
   /// the frame set (j1939-fd: WL_OUTPUT_FD instead of WL_LOADS_A/B, WL_LTR, WL_LOAD_SIGMA).
   protocol::BusProfileId bus_profile = protocol::kDefaultBusProfile;
+  /// Send the diagnostics (WL_RATES_A/B, WL_STATE_A/B) with the load frames, at their period,
+  /// instead of on request only: for a bench or a simulation that scores the estimated state
+  /// (the harness sets it), never on a truck's bus, whose budget (the profile) leaves them out.
+  bool periodic_diagnostics = false;
+  /// WL_SENSOR_FD (the j1939-fd profile): the ride heights and the tractor IMU are handed to the
+  /// estimator as the mean of this many frames (10: 100 Hz corrections from a 1 kHz stream; the
+  /// per-sample sigmas are then the 1 kHz ones over sqrt(10)); the road takes every frame.
+  std::uint8_t fd_average_samples = 10;
   /// Source addresses accepted for each input message (up to 4; default: the table's).
   std::uint8_t allowed_sources[protocol::kMessageCount][4] = {};
   std::uint8_t allowed_count[protocol::kMessageCount] = {};
@@ -92,6 +93,11 @@ struct EcuConfig {
   /// time-stamped corrections"). At most 16 ticks.
   std::uint32_t ride_height_latency_us = 10000;
   std::uint32_t imu_latency_us = 5000;  ///< ARI, ACCS and the semitrailer IMU
+  /// How old the road preview's reading is when its frame arrives: the sample is put into the
+  /// delay line where the preview point was at its instant (receive time minus this), not where
+  /// it is at the step, so a slower or filtered profile sensor does not shift the road along the
+  /// path by speed x age (22 cm at 80 km/h for a 10 ms age). At most 100 ms.
+  std::uint32_t road_latency_us = 1000;
   /// The period each sensor group sends at (whole multiples of tick_us, 1..200 ticks, their
   /// least common multiple at most 1000 ticks): the filter's gains are designed for this
   /// schedule; a sample at another instant is still used at its own time. Defaults: the
@@ -235,6 +241,7 @@ inline const char* config_problem(const EcuConfig& c) {
     return "estimator not one of pitch-ekf, pitch-smo, seed-8dof";
   if (c.ride_height_timeout_us < c.tick_us || c.imu_timeout_us < c.tick_us) return "a truck sensor timeout shorter than one tick";
   if (const char* why = sensor_period_problem(c)) return why;
+  if (c.road_latency_us > 100000u) return "road_latency_us above 100 ms";
   if (c.ride_height_latency_us > 16 * c.tick_us || c.imu_latency_us > 16 * c.tick_us)
     return "a sensor latency above 16 ticks (the estimator's measurement history)";
   if (c.ride_height_timeout_us < c.ride_height_period_us + c.ride_height_latency_us)
@@ -277,9 +284,12 @@ inline const char* config_problem(const EcuConfig& c) {
 /// the user's to set (docs/sensors.md). config_problem() judges the result.
 inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[protocol::kMessageCount],
                                 std::uint16_t fd_sample_period_ms) {
+  // A sensor group carried in the FD frame is corrected with the mean of fd_average_samples
+  // frames (input_decoder.hpp): its period is theirs together; the road takes each frame.
   const auto period_us = [&](protocol::MessageId id) {
-    const std::uint32_t ms = period_ms[id] != 0 ? period_ms[id] : fd_sample_period_ms;
-    return ms * 1000u;
+    if (period_ms[id] != 0) return period_ms[id] * 1000u;
+    const std::uint32_t n = id == protocol::kMsgRoadPreview || c.fd_average_samples == 0 ? 1u : c.fd_average_samples;
+    return fd_sample_period_ms * 1000u * n;
   };
   const auto at_least = [](std::uint32_t v, std::uint32_t floor) { return v > floor ? v : floor; };
   c.ride_height_period_us = period_us(protocol::kMsgRideHeightA);
@@ -294,15 +304,13 @@ inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[p
   c.road_timeout_us = at_least(2u * c.road_period_us, 20000u);
 }
 
-#if WHEELLOAD_HAVE_BUS_PROFILES
-/// The bus profile `id` (protocol/bus_profiles.hpp): the sensor periods and input timeouts from
-/// its input periods (apply_input_periods()). EcuConfig::bus_profile (helper proto's field, the
-/// output periods) is set by the caller.
+/// The bus profile `id` (protocol/bus_profiles.hpp): the output periods (EcuConfig::bus_profile)
+/// and the sensor periods and input timeouts from its input periods (apply_input_periods()).
 inline void apply_bus_profile(EcuConfig& c, protocol::BusProfileId id) {
+  c.bus_profile = id;
   const protocol::BusProfile& profile = protocol::bus_profile(id);
   apply_input_periods(c, profile.period_ms, profile.period_ms[protocol::kMsgSensorFd]);
 }
-#endif
 
 /// The defaults, with the own address and road mode of `c` (both always usable): what EcuApp
 /// runs on when config_problem(c) refuses `c`.

@@ -246,16 +246,32 @@ class InputDecoder {
             static_cast<protocol::FieldMask>(protocol::every_field<V>() & ~protocol::field_bit(&V::sample_counter) & ~road);
         const protocol::FieldMask wanted = static_cast<protocol::FieldMask>(sensors | (preview ? road : 0u));
         if ((preview && stale(counter, preview_rx_, now_us, counters)) || !usable(v, valid, wanted, counters)) break;
-        for (int k = 0; k < 12; ++k) set_ride_height(k, v.*V::kRideHeights[k], now_us);
-        arrived(kRideA, now_us);
-        arrived(kRideB, now_us);
-        arrived(kRideC, now_us);
-        tractor_roll_rate_radps_ = v.roll_rate_degps * kRadPerDeg;
-        tractor_pitch_rate_radps_ = v.pitch_rate_degps * kRadPerDeg;
-        arrived(kAri, now_us);
+        // The sensor groups get the mean of fd_average_samples frames, at the mean of their
+        // receive times: the estimator corrects at the classic rate with the noise of all the
+        // samples averaged out (docs/firmware.md "Bus profiles": correcting with every 1 kHz
+        // sample through the delayed-state filter was measured worse). The stuck check sees
+        // every sample; the longitudinal force (an input) and the road are the newest.
+        for (int k = 0; k < 12; ++k) {
+          ride_stuck_.note(k, v.*V::kRideHeights[k], now_us);
+          fd_sum_[k] += v.*V::kRideHeights[k];
+        }
+        fd_sum_[12] += v.roll_rate_degps * kRadPerDeg;
+        fd_sum_[13] += v.pitch_rate_degps * kRadPerDeg;
+        fd_sum_[14] += v.vertical_mps2;
+        fd_rx_sum_us_ += now_us - (fd_count_ == 0 ? (fd_rx_base_us_ = now_us) : fd_rx_base_us_);
         tractor_longitudinal_mps2_ = v.longitudinal_mps2;
-        tractor_vertical_mps2_ = v.vertical_mps2;
-        arrived(kAccs, now_us);
+        if (++fd_count_ >= (config_.fd_average_samples == 0 ? 1u : config_.fd_average_samples)) {
+          const S n = S(fd_count_);
+          for (int k = 0; k < 12; ++k) ride_height_m_[k] = fd_sum_[k] / n;
+          tractor_roll_rate_radps_ = fd_sum_[12] / n;
+          tractor_pitch_rate_radps_ = fd_sum_[13] / n;
+          tractor_vertical_mps2_ = fd_sum_[14] / n;
+          const std::uint64_t mean_rx_us = fd_rx_base_us_ + fd_rx_sum_us_ / fd_count_;
+          for (int g : {int(kRideA), int(kRideB), int(kRideC), int(kAri), int(kAccs)}) arrived(g, mean_rx_us);
+          for (S& x : fd_sum_) x = S(0);
+          fd_rx_sum_us_ = 0;
+          fd_count_ = 0;
+        }
         if (preview) {
           preview_left_m_ = v.road_left_m;
           preview_right_m_ = v.road_right_m;
@@ -307,6 +323,8 @@ class InputDecoder {
   /// The road preview input is fresh (kPreview).
   bool preview_fresh(std::uint64_t now_us) const { return fresh(preview_rx_, config_.road_timeout_us, now_us); }
   /// A preview sample arrived since the last take: hands it over once.
+  /// When the newest preview frame arrived (us; meaningful once preview_fresh()).
+  std::uint64_t preview_rx_us() const { return preview_rx_; }
   bool take_preview(S& left_m, S& right_m) {
     if (!preview_pending_) return false;
     left_m = preview_left_m_;
@@ -413,6 +431,11 @@ class InputDecoder {
 
   static constexpr S kRadPerDeg = S(0.017453292519943295);
 
+  // WL_SENSOR_FD's running sums (12 ride heights, roll rate, pitch rate, vertical force) and
+  // receive times (from the first frame of the set) until fd_average_samples frames are in.
+  S fd_sum_[15] = {};
+  std::uint64_t fd_rx_base_us_ = 0, fd_rx_sum_us_ = 0;
+  std::uint32_t fd_count_ = 0;
   void set_ride_height(int i, S value, std::uint64_t now_us) {
     ride_height_m_[i] = value;
     ride_stuck_.note(i, value, now_us);

@@ -158,6 +158,13 @@ class OutputEncoder {
       // frame set does not have); a period shorter than a tick: every step.
       period_steps_[m] = period_ms == 0 ? 0 : (ticks == 0 ? 1 : ticks);
     }
+    // A bench or a simulation that scores the estimated state asks for the diagnostics with
+    // the loads (EcuConfig::periodic_diagnostics); a truck's bus has them on request only.
+    if (config_.periodic_diagnostics) {
+      const std::uint32_t loads = period_steps_[fd_bus_ ? protocol::kMsgOutputFd : protocol::kMsgLoadsA];
+      for (protocol::MessageId m : {protocol::kMsgRatesA, protocol::kMsgRatesB, protocol::kMsgStateA, protocol::kMsgStateB})
+        period_steps_[m] = loads;
+    }
   }
 
   /// Sends the frames due at this step, then counts the step. Counts every frame sent or

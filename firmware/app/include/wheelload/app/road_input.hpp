@@ -74,7 +74,15 @@ class RoadInput {
       road_.rebase();
     }
     S left_m, right_m;
-    if (decoder.take_preview(left_m, right_m)) road_.write(distance_m_ + S(config.preview_distance_m), left_m, right_m);
+    if (decoder.take_preview(left_m, right_m)) {
+      // Where the preview point was at the sample's instant (its frame's receive time minus the
+      // sensor's latency): behind where it is now by the distance travelled since. A 32-bit age
+      // (a 64-bit division is a library call on a Cortex-M); a stale frame is not fresh anyway.
+      const std::uint64_t rx_us = decoder.preview_rx_us();
+      const std::uint64_t age64_us = (now_us > rx_us ? now_us - rx_us : 0u) + config.road_latency_us;
+      const S age_s = static_cast<S>(static_cast<std::uint32_t>(age64_us > 1000000u ? 1000000u : age64_us)) * S(1e-6);
+      road_.write(distance_m_ + S(config.preview_distance_m) - speed_mps * age_s, left_m, right_m);
+    }
     // Central difference over one bin each side: the road ahead of each axle is already known.
     const S h = RoadDelayLine<S>::kSpacing_m;
     if (real_axles_) {
