@@ -89,7 +89,7 @@ PY
     ;;
   ecu-outputs)
     # GIVEN the default estimator (the firmware behind the in-memory bus) WHEN 2 s run THEN the
-    # rows come at the ECU's 100 Hz output rate, the estimate columns are empty until the road
+    # rows come at the ECU's 50 Hz load output rate (the default bus profile), the estimate columns are empty until the road
     # under every axle is known and the integrity monitor's window has filled, then filled; and
     # the run is deterministic.
     "$sim" --scenario default --duration 2 --out "$work/out" --quiet || fail "run failed"
@@ -99,13 +99,14 @@ PY
 import csv, json, sys
 d = sys.argv[1]
 rows = list(csv.DictReader(open(d + "/timeseries.csv")))
-assert len(rows) == 201, len(rows)
+assert len(rows) == 101, len(rows)
 first = [r for r in rows if r["est_load1_N"] != ""]
 assert first, "no estimate at all"
 t0 = float(first[0]["t_s"])
 # (8.94 m to the last real axle + 2 m preview) / 22.2 m/s = 0.49 s, then the payload's learning
-# interval (0.3 s; the integrity monitor's 20 sensor periods fill within it) and its first check
-assert 0.75 < t0 < 0.9, t0
+# interval (0.3 s; the integrity monitor's 20 sensor periods fill within it) and its first check;
+# 1.12 s on the default bus profile (the road preview at 100 Hz)
+assert 0.75 < t0 < 1.2, t0
 assert all(r["est_load1_N"] == "" for r in rows if float(r["t_s"]) < t0)
 assert all(r["est_load6_N"] != "" for r in rows if float(r["t_s"]) >= t0)
 s = json.load(open(d + "/summary.json"))
@@ -280,7 +281,8 @@ PY
     wait $pid || fail "long run failed"
     [ $grew -eq 1 ] || fail "no timeseries.csv.partial growing during the run"
     [ -e "$work/out/timeseries.csv.partial" ] && fail "partial file left after a good run"
-    [ "$(tail -n +2 "$work/out/timeseries.csv" | wc -l)" -eq $((long_s * 100 + 1)) ] || fail "rows: $(wc -l < "$work/out/timeseries.csv")"
+    # (one row per ECU load output: every 20 ms on the default bus profile)
+    [ "$(tail -n +2 "$work/out/timeseries.csv" | wc -l)" -eq $((long_s * 50 + 1)) ] || fail "rows: $(wc -l < "$work/out/timeseries.csv")"
     if [ -x /usr/bin/time ] && [ -z "${WHEELLOAD_SANITIZED:-}" ]; then
       /usr/bin/time -f '%M' -o "$work/rss" "$sim" --duration 300 --out "$work/out2" --quiet || fail "measured run failed"
       rss_kb=$(tail -1 "$work/rss")
@@ -289,7 +291,7 @@ PY
   summary-names)
     # the per-wheel arrays say which wheel each entry is, the 8-element arrays which coordinate
     # and in which unit (m, rad; m/s, rad/s for the rates)
-    "$sim" --duration 1 --out "$work/out" --quiet || fail "run failed"
+    "$sim" --duration 2 --out "$work/out" --quiet || fail "run failed"
     $py - "$work/out/summary.json" <<'PY' || exit 1
 import json, sys
 s = json.load(open(sys.argv[1]))

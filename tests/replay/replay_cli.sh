@@ -47,7 +47,7 @@ expect_stat() {  # expect_stat FILE VALUE KEY [SUBKEY]
 }
 
 # Frames in the 3 s default recording the cases share (see the record case).
-recorded_frames=11442
+recorded_frames=2139
 # The recording without the truck sensor set's frames (ARI, ACCS, SSI, ride height A-C, the
 # semitrailer IMU): the legacy traffic the older cases count lines of.
 legacy_traffic() { grep -vE ' (0CF02AE2|0CF02DE2|0CF013E2|0CFF152F|0CFF162F|0CFF172F|0CFF18E3)#' "$rec/bus.log"; }
@@ -59,16 +59,16 @@ record)
   grep -q "recorded .* sensor frames" "$out/record.txt" || fail "no recording message: $(cat "$out/record.txt")"
   for f in bus.log truth.csv scenario.json; do [ -s "$rec/$f" ] || fail "missing $rec/$f"; done
   ls -a "$rec" | grep -qE '\.partial$|\.tmp$' && fail "a temporary file was left behind"
-  # 3001 samples of 3 frames (road preview, the legacy suspension frames), VDC2 every 10 ms (301),
-  # CCVS every 100 ms (31), and the truck sensor set's 7 frames every 10 ms (ride height A-C,
-  # ARI, ACCS, SSI, the semitrailer IMU: 2107).
+  # The default bus profile (j1939-500k) over 3 s: CCVS every 100 ms (31), VDC2, the road
+  # preview, ARI and the three ride-height frames every 10 ms (6 x 301), ACCS and the semitrailer
+  # IMU every 20 ms (2 x 151); no SSI (not read), no legacy suspension frames.
   lines=$(wc -l < "$rec/bus.log")
   [ "$lines" -eq $recorded_frames ] || fail "bus.log has $lines lines, expected $recorded_frames"
   head -1 "$rec/bus.log" | grep -qx '(1700000000.000000) vcan0 18FEF100#[0-9A-F]\{16\}' || fail "first line: $(head -1 "$rec/bus.log")"
-  tail -1 "$rec/bus.log" | grep -q '^(1700000003.000000) vcan0 0CFF112F#' || fail "last line: $(tail -1 "$rec/bus.log")"
+  tail -1 "$rec/bus.log" | grep -q '^(1700000003.000000) vcan0 0CFF1230#' || fail "last line: $(tail -1 "$rec/bus.log")"
   grep -v '^(17000000[0-9][0-9]\.[0-9]\{6\}) vcan0 [0-9A-F]\{8\}#[0-9A-F]\{16\}$' "$rec/bus.log" | head -3 | grep . && fail "lines not in candump -l format"
   rows=$(($(wc -l < "$rec/truth.csv") - 1))
-  [ "$rows" -eq 301 ] || fail "truth.csv has $rows rows, expected 301 (the 200 Hz rows with a fresh estimate)"
+  [ "$rows" -eq 151 ] || fail "truth.csv has $rows rows, expected 151 (the rows with a fresh estimate: the loads every 20 ms)"
   head -1 "$rec/truth.csv" | grep -q '^t_s,true_load1_N,.*,true_ltr,true_q1_m,.*,direct_load6_N$' || fail "truth.csv header: $(head -1 "$rec/truth.csv")"
   # Firmware estimators only: the observer alone sends no frames.
   "$sim" --scenario default --duration 1 --estimator observer --out "$work-x" --record "$work-x" 2> "$out/record.err" \

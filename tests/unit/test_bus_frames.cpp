@@ -172,9 +172,10 @@ TEST(LoadSigmaFrame, ModelConsistentIsNotAvailableWhileTheObserverIsNotRunning) 
   EXPECT_EQ(step.report.model_consistent, -1);
 }
 
-TEST(LoadSigmaFrame, GoesOutWithTheLoadFramesAtTheirPeriod) {
-  // GIVEN 1 kHz ticks over 50 ms THEN WL_LOAD_SIGMA goes out at exactly the steps WL_LOADS_A does,
-  // and right after WL_LOADS_B (before WL_LTR: a bus reader has the bands with the loads)
+TEST(LoadSigmaFrame, GoesOutWithALoadSetAtItsOwnPeriod) {
+  // GIVEN 1 kHz ticks over 50 ms on the default profile THEN WL_LOAD_SIGMA goes out at its 100 ms
+  // period on a step WL_LOADS_A does, right after WL_LOADS_B (before WL_LTR: a bus reader has
+  // the bands with the loads)
   const wa::EcuConfig config = wa::default_ecu_config();
   CaptureBus bus;
   wa::OutputEncoder<float> encoder(config, bus);
@@ -200,8 +201,10 @@ TEST(LoadSigmaFrame, GoesOutWithTheLoadFramesAtTheirPeriod) {
       previous = id;
     }
   }
-  EXPECT_EQ(sigma_steps, loads_steps);
-  EXPECT_EQ(sigma_steps.size(), 5u);
+  // The default profile sends the loads every 20 ms and the bands every 100 ms, each band frame
+  // with a load set (the steps' periods divide: 100 ms is every fifth load set).
+  EXPECT_EQ(loads_steps, (std::vector<int>{0, 20, 40}));
+  EXPECT_EQ(sigma_steps, (std::vector<int>{0}));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -108,16 +108,31 @@ TEST(LoopSchedule, CountsThePeriodsReallyElapsed) {
 
 TEST(LoopSchedule, TheSampleCounterGivesThePeriodsAcrossItsWrap) {
   std::uint32_t periods = 1, missed = 0;
-  wa::periods_from_sample_counter(1, wp::kSampleCounterModulo - 2, periods, missed);
-  EXPECT_EQ(periods, 3u) << "248 -> 1 is three samples";
+  wa::periods_from_sample_counter(1, wp::kSampleCounterModulo - 2, 1, periods, missed);
+  EXPECT_EQ(periods, 3u) << "198 -> 1 is three samples";
   EXPECT_EQ(missed, 2u);
   periods = 1;
   missed = 0;
-  wa::periods_from_sample_counter(100, 10, periods, missed);
+  wa::periods_from_sample_counter(100, 10, 1, periods, missed);
   EXPECT_EQ(periods, 1u) << "90 samples in one period: not trusted";
   EXPECT_EQ(missed, 0u);
-  wa::periods_from_sample_counter(-1, 10, periods, missed);
+  wa::periods_from_sample_counter(-1, 10, 1, periods, missed);
   EXPECT_EQ(periods, 1u) << "no counter: the clock's periods stay";
+}
+
+TEST(LoopSchedule, ASlowerRoadSampleStandsForItsPeriodInTicks) {
+  // GIVEN road frames every 10 ms paced steps of a 1 kHz observer WHEN the counter moves by one
+  // THEN the step stands for 10 periods, none missed (it used to count one period per sample:
+  // the road delay line then advanced a tenth of the distance travelled)
+  std::uint32_t periods = 10, missed = 9;
+  wa::periods_from_sample_counter(8, 7, 10, periods, missed);
+  EXPECT_EQ(periods, 10u);
+  EXPECT_EQ(missed, 0u);
+  // AND a lost frame (the counter moves by two, 20 ms on the clock) is 20 periods, 10 missed
+  periods = 20;
+  wa::periods_from_sample_counter(9, 7, 10, periods, missed);
+  EXPECT_EQ(periods, 20u);
+  EXPECT_EQ(missed, 10u);
 }
 
 TEST(InputDecoder, DecodesTheTypedSampleAndCountsWhatItRefuses) {
@@ -322,10 +337,11 @@ TEST(EcuConfig, TheInputPeriodsOfABusProfileSetTheSensorPeriodsAndTimeouts) {
   EXPECT_GE(c250.ride_height_timeout_us, 3u * 20000u + c250.ride_height_latency_us);
   EXPECT_GE(c250.imu_timeout_us, 3u * 20000u + c250.imu_latency_us);
   EXPECT_GE(c250.road_timeout_us, 2u * 20000u);
-  // AND on CAN FD the sensor frame's 1 ms carries ride heights, ARI, ACCS and the road
+  // AND on CAN FD the sensor frame's 1 ms carries ride heights, ARI, ACCS and the road: the
+  // groups are corrected with the mean of fd_average_samples frames, the road with each
   const wa::EcuConfig cfd = apply(table(0, 0, 0, 10, 0), 1);
-  EXPECT_EQ(cfd.ride_height_period_us, 1000u);
-  EXPECT_EQ(cfd.tractor_accel_period_us, 1000u);
+  EXPECT_EQ(cfd.ride_height_period_us, 1000u * cfd.fd_average_samples);
+  EXPECT_EQ(cfd.tractor_accel_period_us, 1000u * cfd.fd_average_samples);
   EXPECT_EQ(cfd.trailer_imu_period_us, 10000u);
   EXPECT_EQ(cfd.road_period_us, 1000u);
   // AND each is a configuration the firmware runs with

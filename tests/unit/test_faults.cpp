@@ -1002,7 +1002,9 @@ TEST(BusFaults, AFullTransmitQueueDropsOutputFramesWithoutBlockingOrChangingTheE
   // (the load frames after the fault are those of the fault-free run), and a consumer sees the
   // silence as its own timeout
   const std::uint32_t failures = run->steps.back().counters.send_failures;
-  EXPECT_GT(failures, 100u);
+  // The default profile sends a load set (WL_LOADS_A/B, WL_LTR) and, for the harness, the four
+  // diagnostics every 20 ms: 70 frames in the 200 ms, the bands and status frames besides.
+  EXPECT_GT(failures, 65u);
   EXPECT_EQ(failures + run->steps.back().counters.frames_sent, run->reference->steps.back().counters.frames_sent);
   for (const wh::Row& r : run->result.rows) {
     if (r.t_s >= kFaultStart_s + 0.25) {

@@ -235,7 +235,8 @@ TEST(SensorFdInput, AnFdSampleDecodesToTheSameValuesAsTheClassicFrames) {
   // WL_RIDE_HEIGHT_A/B/C, ARI, ACCS and WL_ROAD_PREVIEW in another THEN both decoders hold the
   // same ride heights, rates, specific forces, road preview and sample counter, and both
   // report a whole ride-height set and tractor IMU sample.
-  const wa::EcuConfig config = wa::default_ecu_config();
+  wa::EcuConfig config = wa::default_ecu_config();
+  config.fd_average_samples = 1;  // one frame, one sample set (the averaging has its own test)
   wa::InputDecoder<float> from_fd(config), from_classic(config);
   wa::EcuCounters c_fd, c_classic;
   float rh[12];
@@ -307,4 +308,43 @@ TEST(SensorFdInput, WrongFrameFormatOrAMissingFieldIsRejectedWhole) {
   EXPECT_FALSE(d.ride_heights_fresh(2000));
   EXPECT_FALSE(d.tractor_imu_fresh(2000));
   EXPECT_EQ(d.ride_heights_m()[0], 0.0f);
+}
+
+TEST(SensorFdInput, TheGroupsGetTheMeanOfTheAveragedFramesAtTheirMeanInstant) {
+  // GIVEN the default of 10 WL_SENSOR_FD frames per correction, 1 ms apart, each ride height
+  // rising by 0.1 mm a frame WHEN nine have arrived THEN no ride-height set is handed over yet;
+  // WHEN the tenth arrives THEN the set is the ten frames' mean, its instant the mean receive
+  // time less the latency, and the road takes every frame.
+  wa::EcuConfig config = wa::default_ecu_config();
+  ASSERT_EQ(config.fd_average_samples, 10);
+  wa::InputDecoder<float> decoder(config);
+  wa::EcuCounters counters;
+  std::uint64_t instant_us = 0;
+  for (int n = 0; n < 10; ++n) {
+    wp::SensorFd<float> s;
+    for (int k = 0; k < 12; ++k) s.*wp::SensorFd<float>::kRideHeights[k] = 0.0100f + 1e-4f * static_cast<float>(n);
+    s.roll_rate_degps = static_cast<float>(n);
+    s.pitch_rate_degps = 0.0f;
+    s.vertical_mps2 = 9.81f;
+    s.longitudinal_mps2 = 0.0f;
+    s.road_left_m = 0.001f * static_cast<float>(n);
+    s.road_right_m = 0.0f;
+    s.sample_counter = static_cast<float>(n);
+    wheelload::hal::CanFrame f;
+    f.id = wp::make_j1939_id(3, wp::kMessages[wp::kMsgSensorFd].pgn, wp::kMessages[wp::kMsgSensorFd].default_source);
+    f.dlc = wp::kMessages[wp::kMsgSensorFd].dlc;
+    f.fd = f.brs = true;
+    wp::encode_view(s, f.data);
+    decoder.handle(f, 100000u + 1000u * static_cast<std::uint64_t>(n), counters);
+    float l = 0, r = 0;
+    ASSERT_TRUE(decoder.take_preview(l, r)) << "the road takes frame " << n;
+    EXPECT_NEAR(l, 0.001f * static_cast<float>(n), 1e-7f);
+    if (n < 9) EXPECT_FALSE(decoder.take_ride_heights(instant_us)) << "after " << n + 1 << " frames";
+  }
+  ASSERT_TRUE(decoder.take_ride_heights(instant_us));
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(decoder.ride_heights_m()[k], 0.01045f, 3e-5f) << k;  // 13-bit 0.05 mm grid
+  EXPECT_NEAR(decoder.tractor_roll_rate_radps(), 4.5f * 3.14159265f / 180.0f, 1e-4f);
+  EXPECT_EQ(instant_us, 104500u - config.ride_height_latency_us);
+  ASSERT_TRUE(decoder.take_tractor_rates(instant_us));
+  EXPECT_EQ(instant_us, 104500u - config.imu_latency_us);
 }

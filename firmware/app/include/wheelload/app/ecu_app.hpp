@@ -136,7 +136,13 @@ class EcuApp {
   void step(std::uint64_t now_us) {
     std::uint32_t missed = 0;
     std::uint32_t periods = schedule_.periods_since_last_step(now_us, config_.tick_us, missed);
-    if (config_.sync_to_sensor) periods_from_sample_counter(decoder_.pending_counter(), sample_counter_, periods, missed);
+    if (config_.sync_to_sensor) {
+      // The road frame paces the steps and carries the counter: its period in ticks (the seed's
+      // 1 kHz suspension feed: one). A 32-bit division, once a step.
+      const std::uint32_t ticks_per_sample =
+          config_.estimator == EstimatorKind::kSeed8Dof ? 1u : (config_.road_period_us + config_.tick_us / 2) / config_.tick_us;
+      periods_from_sample_counter(decoder_.pending_counter(), sample_counter_, ticks_per_sample, periods, missed);
+    }
     counters_.missed_periods += missed;
     sample_counter_ = decoder_.pending_counter();  // the sample this step answers (-1: no counter)
     decoder_.begin_step();

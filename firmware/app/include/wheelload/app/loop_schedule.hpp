@@ -62,18 +62,22 @@ class LoopSchedule {
 
 /// In the sensor-synchronous loop the sensor's clock is the step's: with a sample counter in
 /// this sample (`this_sample`) and the one before (`last_sample`, both -1 when absent), the
-/// samples between them are the periods, whatever the ECU's clock says (a clock stepped by NTP
-/// on a bench PC, a sample whose frame was lost). Trusted only when the time roughly agrees
-/// (at most `periods` + 2 samples): a reordered or repeated counter is not a quarter of a second
-/// of travel. Replaces `periods` and `missed` when trusted.
-inline void periods_from_sample_counter(std::int16_t this_sample, std::int16_t last_sample, std::uint32_t& periods,
-                                        std::uint32_t& missed) {
+/// samples between them, each `ticks_per_sample` observer periods long (the road sample's
+/// period over the tick: 10 for 100 Hz road frames and a 1 kHz observer), are the periods,
+/// whatever the ECU's clock says (a clock stepped by NTP on a bench PC, a sample whose frame was
+/// lost). Trusted only when the time roughly agrees (at most `periods` + 2 samples): a reordered
+/// or repeated counter is not a quarter of a second of travel. Replaces `periods` and `missed`
+/// (the periods of the samples that did not come) when trusted.
+inline void periods_from_sample_counter(std::int16_t this_sample, std::int16_t last_sample, std::uint32_t ticks_per_sample,
+                                        std::uint32_t& periods, std::uint32_t& missed) {
   if (this_sample < 0 || last_sample < 0) return;
+  if (ticks_per_sample == 0) ticks_per_sample = 1;
   std::int32_t samples = this_sample - last_sample;
   if (samples <= 0) samples += protocol::kSampleCounterModulo;
-  if (static_cast<std::uint32_t>(samples) <= periods + 2u) {
-    periods = static_cast<std::uint32_t>(samples);
-    missed = periods - 1;
+  const std::uint32_t ticks = static_cast<std::uint32_t>(samples) * ticks_per_sample;
+  if (ticks <= periods + 2u * ticks_per_sample) {
+    periods = ticks;
+    missed = ticks - ticks_per_sample;
   }
 }
 
