@@ -440,13 +440,17 @@ int main(int argc, char** argv) {
     // Warnings: a replay that runs but does not fit its options.
     const std::uint64_t log_period_us = median_us(sample_intervals_us);
     if (log_period_us > 0) {
-      const double ratio = static_cast<double>(log_period_us) / static_cast<double>(cfg.tick_us);
+      // The pacing sample: the seed's suspension pair every tick; the pitch estimators' road
+      // frame every road_period_us (the bus profile's, each step then running its ticks).
+      const std::uint32_t expected_us = cfg.estimator == wheelload::app::EstimatorKind::kSeed8Dof ? cfg.tick_us : cfg.road_period_us;
+      const double ratio = static_cast<double>(log_period_us) / static_cast<double>(expected_us);
       if (ratio < 0.95 || ratio > 1.05) {
         fmt::print(stderr,
                    "wheelload-replay: warning: the log's sensor samples come every {:.3f} ms ({:.1f} Hz) but the "
-                   "firmware runs at {:.1f} Hz ({}): its observer steps with the wrong period\n",
+                   "firmware expects them every {:.3f} ms at {:.1f} Hz ({}): its observer steps with the wrong period\n",
                    1e-3 * static_cast<double>(log_period_us), 1e6 / static_cast<double>(log_period_us),
-                   observer_rate_hz, ecu_options.rate_given() ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
+                   1e-3 * static_cast<double>(expected_us), observer_rate_hz,
+                   ecu_options.rate_given() ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
       }
     }
 

@@ -84,7 +84,8 @@ determinism)
   done
   cmp "$work/out1.log" "$work/out2.log" || fail "two replays of the same log differ"
   cmp "$work/out1.csv" "$work/out2.csv" || fail "two replays of the same log give different CSVs"
-  [ "$(grep -c '^(' "$work/out1.log")" -gt 2000 ] || fail "only $(grep -c '^(' "$work/out1.log") frames out"
+  # (3 s of the default profile's outputs: the loads and LTR every 20 ms, bands, status, weights)
+  [ "$(grep -c '^(' "$work/out1.log")" -gt 500 ] || fail "only $(grep -c '^(' "$work/out1.log") frames out"
   grep -v '^(17000000[0-9][0-9]\.[0-9]\{6\}) vcan0 [0-9A-F]\{5\}[0-9A-F]3A#[0-9A-F]\{16\}$' "$work/out1.log" | head -3 | grep . \
     && fail "output lines not in candump -l format or not from source 0x3A"
   # The recording is deterministic too: record again, compare.
@@ -98,7 +99,7 @@ reproduces-sim)
   need_rec
   "$replay" --in "$rec/bus.log" --out "$work/out.log" --scenario "$rec/scenario.json" --truth "$rec/truth.csv" \
       --summary "$work/summary.json" > "$work/stdout" || fail "replay failed"
-  grep -q "scored 301 outputs against 301 truth rows (0 without a truth row)" "$work/stdout" || fail "scoring: $(cat "$work/stdout")"
+  grep -q "scored 151 outputs against 151 truth rows (0 without a truth row)" "$work/stdout" || fail "scoring: $(cat "$work/stdout")"
   $py - "$out/rec-sim/summary.json" "$work/summary.json" <<'PY' || exit 1
 import json, sys
 sim, rep = (json.load(open(p)) for p in sys.argv[1:3])
@@ -204,15 +205,15 @@ messy)
 
 truck-frames)
   need_rec
-  # The clean 0.7 s log and the same with the truck sensor set's seven frames after every tenth
-  # WL_SUSPENSION_A (the 10 ms rate of a 1 kHz log), stamped like it: ARI 1.5 / -0.75 / 2.25
+  # The clean 0.7 s log and the same with the truck sensor set's seven frames after every
+  # WL_ROAD_PREVIEW (10 ms on the default bus profile), stamped like it: ARI 1.5 / -0.75 / 2.25
   # deg/s; ACCS -1.2 / 0.4 / 9.81 m/s^2; SSI 0.5 / -1 deg, pitch rate not available; ride
   # heights 4 / -3 / 2 / -1 mm; semitrailer IMU 0.5 / -0.25 deg/s, 1 / 9.8 m/s^2.
   # (the recording already carries the truck frames the simulator sends: taken out here, so the
   # clean log is the legacy traffic alone and the added frames are known values)
-  legacy_traffic | head -n 2200 > "$work/clean.log"
+  legacy_traffic | awk '{ if (substr($1, 2, 17) + 0 < 1700000000.7) print }' > "$work/clean.log"
   awk '{ print }
-       / 0CFF102F#/ && ++n % 10 == 0 {
+       / 0CFF1230#/ {
          ts = $1; ifc = $2
          print ts, ifc, "0CF02AE2#C07DA07C207EFFFF"
          print ts, ifc, "0CF02DE2#887C287DD580FFFF"

@@ -306,11 +306,27 @@ class EcuApp {
     health_.set(InputHealth::kLateralFresh, decoder_.lateral_fresh(now_us));
     health_.set(InputHealth::kDeflectionPlausible, ride_heights_plausible(now_us));
     typename Model::Inputs in;
-    health_.set(InputHealth::kRoadFresh,
-                road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, periods, in));
+    // A step standing for several periods (a late step, or one road sample's in the
+    // sensor-synchronous loop) predicts tick by tick, each tick with the road under the axles
+    // there: the first tick's road now, the rest's in the prediction loop.
+    const std::uint32_t predictions = periods < kMaxPredictionsPerStep ? periods : kMaxPredictionsPerStep;
+    const std::uint32_t first_periods = predictions > 1 ? 1u : periods;
+    health_.set(InputHealth::kRoadFresh, road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, first_periods,
+                                                      in, periods - first_periods));
+    std::uint32_t advanced = first_periods;
+    // However the step ends, the travelled distance reaches now_us (a stopped estimator's road
+    // must still move with the truck, or the road would never reach the axles).
+    const auto finish_distance = [&]() {
+      if (advanced < periods) {
+        typename Model::Inputs rest;
+        static_cast<void>(road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, periods - advanced, rest));
+        advanced = periods;
+      }
+    };
     in.lateral_accel_mps2 = health_.lateral_fresh() ? decoder_.lateral_accel_mps2() : S(0);
     if (!health_.deflection_fresh() || !health_.road_fresh() || !health_.deflection_plausible() ||
         config_error_ != nullptr) {
+      finish_distance();
       running_ = false;
       health_.set(InputHealth::kLoadsValid, false);
       return;
@@ -348,13 +364,24 @@ class EcuApp {
     // One prediction per tick that passed (a late step, or a step per road sample in the
     // sensor-synchronous loop, catches up with the inputs of this step), at most
     // kMaxPredictionsPerStep: a longer stall counts as missed periods and the state jumps.
-    const std::uint32_t predictions = periods < kMaxPredictionsPerStep ? periods : kMaxPredictionsPerStep;
     for (std::uint32_t k = 0; k < predictions; ++k) {
+      if (k > 0) {
+        // The next tick's road (the last prediction takes the periods beyond the bound too).
+        const std::uint32_t advance = k + 1 == predictions ? periods - advanced : 1u;
+        advanced += advance;
+        if (!road_.inputs(config_, decoder_, health_.speed_fresh(), now_us, dt, advance, in)) break;
+        for (int i = 0; i < observer::kWheelCount; ++i) {
+          u[i] = in.road_m[i];
+          u[observer::kWheelCount + i] = in.road_rate_mps[i];
+        }
+      }
       if (!pitch_.predict(u, road_.group_road(), &road_.real_axle_road())) {
         ++counters_.observer_rejected_steps;
+        finish_distance();
         return;
       }
     }
+    finish_distance();
     typename Pitch::Meas y = Pitch::Meas::Zero(), w = Pitch::Meas::Zero();
     {
       const bool moving = !health_.speed_fresh() || decoder_.speed_mps() >= S(config_.standstill_speed_mps);

@@ -43,8 +43,11 @@ class RoadInput {
   /// `periods` is how many observer periods of dt have passed since the last step (1 unless
   /// late, LoopSchedule): the travelled distance advances by them. `speed_fresh` is the
   /// decoder's speed freshness at now_us.
+  /// `pending_periods`: periods beyond these that the caller will advance before now_us is
+  /// reached (a sensor-synchronous step predicting tick by tick): a preview sample taken now is
+  /// placed against the distance at now_us.
   bool inputs(const EcuConfig& config, InputDecoder<S>& decoder, bool speed_fresh, std::uint64_t now_us, S dt,
-              std::uint32_t periods, typename Model::Inputs& in) {
+              std::uint32_t periods, typename Model::Inputs& in, std::uint32_t pending_periods = 0) {
     if (config.road_mode == RoadMode::kPerWheel) {
       const bool ok = decoder.wheel_road_fresh(now_us);
       for (int i = 0; i < observer::kWheelCount; ++i) {
@@ -81,7 +84,8 @@ class RoadInput {
       const std::uint64_t rx_us = decoder.preview_rx_us();
       const std::uint64_t age64_us = (now_us > rx_us ? now_us - rx_us : 0u) + config.road_latency_us;
       const S age_s = static_cast<S>(static_cast<std::uint32_t>(age64_us > 1000000u ? 1000000u : age64_us)) * S(1e-6);
-      road_.write(distance_m_ + S(config.preview_distance_m) - speed_mps * age_s, left_m, right_m);
+      const S ahead_m = speed_mps * dt * static_cast<S>(pending_periods);
+      road_.write(distance_m_ + ahead_m + S(config.preview_distance_m) - speed_mps * age_s, left_m, right_m);
     }
     // Central difference over one bin each side: the road ahead of each axle is already known.
     const S h = RoadDelayLine<S>::kSpacing_m;
