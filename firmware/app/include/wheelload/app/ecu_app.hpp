@@ -347,9 +347,6 @@ class EcuApp {
       ++counters_.observer_restarts;
       decoder_.drop_truck_samples();  // what arrived before the start is history
     }
-    loads_ = pitch_.loads();
-    add_declared_sigma();
-    health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent() && payload_.settled());
     typename Pitch::Input u;
     for (int i = 0; i < observer::kWheelCount; ++i) {
       u[i] = in.road_m[i];
@@ -417,6 +414,12 @@ class EcuApp {
       y[observer::pitch_meas::kTrailerVertical] = decoder_.trailer_vertical_mps2() - S(9.80665);
       correct(Pitch::kTrailerImu, y, now_us, instant_us, w);
     }
+    // The loads of the present state, after this step's predictions and corrections: a step
+    // that stands for several periods (a 100 Hz road sample's) would otherwise send the state of
+    // the step before, a whole road period old.
+    loads_ = pitch_.loads();
+    add_declared_sigma();
+    health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent() && payload_.settled());
     x1_.setZero();
     x2_.setZero();
     for (int i = 0; i < observer::kWheelCount; ++i) {
