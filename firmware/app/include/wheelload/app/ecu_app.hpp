@@ -373,7 +373,9 @@ class EcuApp {
         }
       }
       if (!pitch_.predict(u, road_.group_road(), &road_.real_axle_road())) {
+        // The loads held are the step before's: not this instant's, so not valid now.
         ++counters_.observer_rejected_steps;
+        health_.set(InputHealth::kLoadsValid, false);
         finish_distance();
         return;
       }
