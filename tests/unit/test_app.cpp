@@ -38,6 +38,7 @@ const double kSpeed_mps = 80.0 / 3.6;
 wa::EcuConfig seed_config() {
   wa::EcuConfig c = wa::default_ecu_config();
   c.estimator = wa::EstimatorKind::kSeed8Dof;
+  c.road_period_us = c.tick_us;  // the seed's bench feed: a road frame with every 1 kHz sample
   return c;
 }
 

@@ -147,6 +147,9 @@ class FaultyBusEcu final : public wh::Estimator {
 
   static wa::EcuConfig config_for(const ws::Scenario& s, const Faults& f) {
     wa::EcuConfig c = wh::ecu_config_for(s);
+    // The nodes below send the seed's bench feed, a road frame with every 1 kHz sample (its
+    // SampleCounter counts them), not the profile's 100 Hz road frames.
+    c.road_period_us = c.tick_us;
     if (f.configure) f.configure(c);
     return c;
   }

@@ -36,7 +36,7 @@ wp::MessageId id_of(const wh::CanFrame& f) { return wp::find_message(wp::pgn_of(
 
 struct EncoderBench {
   explicit EncoderBench(wp::BusProfileId profile) : config(wa::default_ecu_config()) {
-    config.bus_profile = profile;
+    wa::apply_bus_profile(config, profile);
   }
   wa::EcuConfig config;
   RecordingBus bus;
@@ -54,10 +54,13 @@ struct EncoderBench {
   }
 };
 
-/// Frames per message over `steps` 1 ms steps with the sample counter running.
+/// Frames per message over `steps` 1 ms steps with the sample counter running: one count per
+/// road frame, at the profile's road period (the steps between carry no counter, as in the ECU).
 std::vector<int> count_frames(wa::OutputEncoder<float>& enc, EncoderBench& b, int steps) {
+  const int ticks = static_cast<int>(wa::sample_counter_ticks(b.config));
   for (int k = 0; k < steps; ++k) {
-    enc.send_due(b.snapshot(static_cast<std::int16_t>(k % wp::kSampleCounterModulo)), b.counters);
+    const int counter = k % ticks == 0 ? (k / ticks) % wp::kSampleCounterModulo : -1;
+    enc.send_due(b.snapshot(static_cast<std::int16_t>(counter)), b.counters);
   }
   std::vector<int> n(wp::kMessageCount, 0);
   for (const wh::CanFrame& f : b.bus.frames) {

@@ -18,6 +18,12 @@
 namespace wheelload::harness {
 namespace {
 
+// A SampleCounter value from a count (a negative phase included): 0 .. modulo - 1.
+int wrap_counter(long long k) {
+  const long long m = protocol::kSampleCounterModulo;
+  return static_cast<int>(((k % m) + m) % m);
+}
+
 using protocol::MessageId;
 
 // Sends one sample's frames (sensor_nodes.hpp: WL_SUSPENSION_B, which completes a sample for a
@@ -107,8 +113,13 @@ class RemoteEcuEstimator final : public Estimator {
     // frame's period): the sample an output at this step answers.
     // (CAN FD: WL_SENSOR_FD's, every sample.)
     const int counter_ms = !nodes_.profile ? 0 : (nodes_.profile->fd ? nodes_.profile->sensor_fd_ms : nodes_.profile->road_preview_ms);
-    if (counter_ms == 0 || now.step % std::max(1LL, nodes_.steps_per_10ms * counter_ms / 10) == 0)
-      newest_counter_ = static_cast<int>(now.step % protocol::kSampleCounterModulo);
+    // (it counts the carrying message's frames: one per counter_ms)
+    const long long steps_per_count = std::max(1LL, nodes_.steps_per_10ms * counter_ms / 10);
+    if (counter_ms == 0) {
+      newest_counter_ = wrap_counter(now.step + nodes_.sample_counter_phase);
+    } else if (now.step % steps_per_count == 0) {
+      newest_counter_ = wrap_counter(now.step / steps_per_count + nodes_.sample_counter_phase);
+    }
     const long before = report_.load_frames;
     const bool output_due = now.step % report_steps_ == 0;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s_);

@@ -29,8 +29,17 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
     out.message[out.count] = std::decay_t<decltype(view)>::kId;
     ++out.count;
   };
-  const long long n = (s.step + o.sample_counter_phase) % kCounterModulo;
-  const double counter = o.sample_counter ? static_cast<double>(n < 0 ? n + kCounterModulo : n) : kNaN;
+  const ProfileInputs* p = o.profile ? &*o.profile : nullptr;
+  // The SampleCounter counts the frames of the message that carries it, as a J1939 message
+  // counter does: one per WL_ROAD_PREVIEW at its profile period (100 Hz on j1939-500k), one per
+  // WL_SENSOR_FD, one per step without a profile. The ECU's sensor-synchronous loop reads a step
+  // of one count as one road period (docs/protocol.md "SampleCounter").
+  const auto counter_of_period = [&](int period_ms) {
+    long long k = s.step;
+    if (p != nullptr && period_ms > 0) k = s.step * 10 / (static_cast<long long>(period_ms) * o.steps_per_10ms);
+    const long long n = (k + o.sample_counter_phase) % kCounterModulo;
+    return o.sample_counter ? static_cast<double>(n < 0 ? n + kCounterModulo : n) : kNaN;
+  };
 
   const bool truck = s.has_truck;
   const TruckReadings& tr = s.truck;
@@ -40,7 +49,6 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
     return period_ms > 0 && (s.step * 10) % (static_cast<long long>(period_ms) * o.steps_per_10ms) == 0;
   };
   const bool every_10ms = s.step % o.steps_per_10ms == 0;
-  const ProfileInputs* p = o.profile ? &*o.profile : nullptr;
   if (o.speed && (p ? due(p->ccvs_ms) : s.step % (10 * o.steps_per_10ms) == 0)) {
     protocol::Ccvs<double> v;
     v.speed_kmh = (truck ? tr.speed_mps : s.speed_mps) * 3.6;
@@ -86,15 +94,16 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
     v.longitudinal_mps2 = tr.tractor_imu.accel_x_mps2;
     v.road_left_m = tr.preview_left_m;
     v.road_right_m = tr.preview_right_m;
-    v.sample_counter = counter;
+    v.sample_counter = counter_of_period(p->sensor_fd_ms);
     put(v);
   }
   if (o.road == RoadFrames::kPreview && (p ? due(p->road_preview_ms) : true)) {
     put(protocol::RoadPreview<double>{truck ? tr.preview_left_m : s.preview_left_m,
-                                      truck ? tr.preview_right_m : s.preview_right_m, counter});
+                                      truck ? tr.preview_right_m : s.preview_right_m,
+                                      counter_of_period(p ? p->road_preview_ms : 0)});
   } else if (o.road == RoadFrames::kPerWheel) {
     put(protocol::RoadWheelA<double>{s.road_m[0], s.road_m[1], s.road_m[2], s.road_m[3]});
-    put(protocol::RoadWheelB<double>{s.road_m[4], s.road_m[5], counter});
+    put(protocol::RoadWheelB<double>{s.road_m[4], s.road_m[5], counter_of_period(0)});
   }
   if (o.suspension) {
     put(protocol::SuspensionA<double>{s.y[0], s.y[1], s.y[2], s.y[3]});

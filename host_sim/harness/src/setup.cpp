@@ -81,6 +81,9 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
     c.imu_latency_us = clamp16(effective_latency_us(rates.truck.angular_rate_radps));
     c.road_latency_us = static_cast<std::uint32_t>(std::llround(effective_latency_us(rates.truck.road_preview_m)));
     app::apply_bus_profile(c, id);
+  } else {
+    // Without a profile the nodes send the road frame with every step (the 1 kHz bench feed).
+    c.road_period_us = c.tick_us;
   }
   c.ride_height_sigma_m = sigma(rates.truck.ride_height_m,
                                 s.bus_profile.empty() ? rates.truck.ride_height_m.rate_hz : 1e6 / c.ride_height_period_us);

@@ -140,7 +140,7 @@ class EcuApp {
       // The road frame paces the steps and carries the counter: its period in ticks (the seed's
       // 1 kHz suspension feed: one). A 32-bit division, once a step.
       const std::uint32_t ticks_per_sample =
-          config_.estimator == EstimatorKind::kSeed8Dof ? 1u : (config_.road_period_us + config_.tick_us / 2) / config_.tick_us;
+          config_.estimator == EstimatorKind::kSeed8Dof ? 1u : sample_counter_ticks(config_);
       periods_from_sample_counter(decoder_.pending_counter(), sample_counter_, ticks_per_sample, periods, missed);
     }
     counters_.missed_periods += missed;

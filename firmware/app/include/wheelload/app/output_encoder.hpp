@@ -148,7 +148,8 @@ class OutputEncoder {
 
   /// Keeps a reference to `config` and `bus` (the caller's, which outlive the encoder).
   OutputEncoder(const EcuConfig& config, hal::CanBus& bus)
-      : config_(config), bus_(bus), fd_bus_(protocol::bus_profile(config.bus_profile).fd) {
+      : config_(config), bus_(bus), fd_bus_(protocol::bus_profile(config.bus_profile).fd),
+        counter_ticks_(sample_counter_ticks(config)) {
     const protocol::BusProfile& profile = protocol::bus_profile(config_.bus_profile);
     for (int m = 0; m < protocol::kMessageCount; ++m) {
       if (protocol::kMessages[m].direction != protocol::Direction::kFromEcu) continue;
@@ -300,6 +301,10 @@ class OutputEncoder {
     // NACKs to requests addressed to this ECU for PGNs it does not send (J1939-21: to global,
     // the requester named in the data).
     for (std::uint8_t k = 0; k < rq.nack_count; ++k) send_nack(rq.nacks[k], counters);
+    if (sample >= 0) {
+      have_counter_ = true;
+      last_counter_step_ = step_count_;
+    }
     ++step_count_;
   }
 
@@ -307,13 +312,25 @@ class OutputEncoder {
   // With a sample counter, the fast frames go out in phase with it (the counter's modulo is a
   // multiple of their period in ticks), so a lockstep peer knows which sample each answer
   // belongs to.
+  // The counter counts the road frames (one per counter_ticks_ ticks): the frame is due on the
+  // sample whose period holds a multiple of the frame's period (with 20 ms road samples and
+  // 50 ms loads: the samples at 60, 100, 160, 200 ms, on average every 50 ms).
   bool due(protocol::MessageId id, std::int16_t sample_counter) const {
     const std::uint32_t period = period_steps_[id];
     if (period == 0) return false;  // on event only
-    if (sample_counter >= 0 && static_cast<std::uint32_t>(protocol::kSampleCounterModulo) % period == 0) {
-      return static_cast<std::uint32_t>(sample_counter) % period == 0;
+    const bool phased = (static_cast<std::uint32_t>(protocol::kSampleCounterModulo) * counter_ticks_) % period == 0;
+    if (phased && sample_counter >= 0) {
+      return (static_cast<std::uint32_t>(sample_counter) * counter_ticks_) % period < counter_ticks_;
     }
+    // The ticks between the road frames of a counting stream (the timer loop) send nothing of
+    // what the counter phases: the next frame with a counter does.
+    if (phased && counter_recent()) return false;
     return step_count_ % period == 0;
+  }
+
+  // A road frame with a counter came within the last two road periods.
+  bool counter_recent() const {
+    return have_counter_ && step_count_ - last_counter_step_ <= 2u * counter_ticks_;
   }
 
   bool due_or_requested(protocol::MessageId id, std::int16_t sample_counter, const PendingRequests& rq) const {
@@ -369,6 +386,9 @@ class OutputEncoder {
   hal::CanBus& bus_;
   bool fd_bus_ = false;  ///< the profile's bus is CAN FD: the FD frames may go out
   std::uint32_t period_steps_[protocol::kMessageCount] = {};
+  std::uint32_t counter_ticks_ = 1;  ///< ticks per SampleCounter count
+  bool have_counter_ = false;        ///< a step has carried a counter
+  std::uint32_t last_counter_step_ = 0;  ///< step_count_ of the last step with a counter
   std::uint32_t step_count_ = 0;
   std::uint32_t status_sequence_ = 0;
   std::uint32_t status_step_ = 0;  ///< step_count_ at the last status frame
