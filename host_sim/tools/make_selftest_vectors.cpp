@@ -47,7 +47,7 @@ using protocol::MessageId;
 // The header packs a frame's message index into the low 5 bits of a byte and the ticks since the
 // previous frame into the top 3 (see the header's own comment).
 constexpr unsigned kMessageBits = 5;
-constexpr unsigned kMaxTickAdvance = 7;
+constexpr unsigned kMaxTickAdvance = 255;  // one byte: the profiles' 100 Hz frames come 10 ticks apart
 
 struct SensorFrame {
   long long tick;
@@ -72,7 +72,8 @@ class Recorder final : public harness::Estimator {
         app_(config_, p, hub_.node(kEcu)),
         first_step_(first_step),
         ticks_(ticks),
-        steps_10ms_(std::max(1LL, static_cast<long long>(std::llround(0.01 * s.observer.rate_hz)))) {}
+        steps_10ms_(std::max(1LL, static_cast<long long>(std::llround(0.01 * s.observer.rate_hz)))),
+        profile_(s.bus_profile) {}
 
   std::string name() const override { return "selftest-recorder"; }
   void start(const harness::SensorSample&) override {}
@@ -123,6 +124,11 @@ class Recorder final : public harness::Estimator {
   void send_sample(const harness::SensorSample& s, long long tick) {
     harness::SensorNodeOptions o;
     o.steps_per_10ms = steps_10ms_;
+    // The nodes at the scenario's bus profile rates, as the harness sends them (bus_estimator.cpp).
+    if (!profile_.empty()) {
+      o.profile = harness::profile_inputs(profile_);
+      o.suspension = config_.estimator == app::EstimatorKind::kSeed8Dof;
+    }
     const harness::SensorFrames sent = harness::sensor_frames(s, o);
     for (std::size_t i = 0; i < sent.size(); ++i) {
       const hal::CanFrame& f = sent.frame[i];
@@ -145,6 +151,7 @@ class Recorder final : public harness::Estimator {
   app::EcuConfig config_;
   app::EcuApp<double> app_;
   long long first_step_, ticks_, steps_10ms_;
+  std::string profile_;  ///< the scenario's bus profile (empty: the 1 kHz bench feed)
   std::uint64_t start_us_ = 0;
   std::vector<SensorFrame> frames_;
   std::vector<HostLoads> loads_;
@@ -188,11 +195,12 @@ std::string header(const Recorder& r, double start_s, double duration_s, long lo
     << fmt::format("inline constexpr std::uint32_t kTickUs = {};\n", c.tick_us)
     << fmt::format("inline constexpr std::uint32_t kTickCount = {};\n", ticks)
     << "\n"
-       "/// One sensor frame, 9 bytes: `code` holds the protocol::MessageId in its low 5 bits (the\n"
-       "/// identifier, DLC and flags are that message's table defaults) and, in its top 3 bits, how many\n"
-       "/// ticks after the previous frame's tick this one arrives (the first frame counts from tick 0).\n"
+       "/// One sensor frame, 10 bytes: `code` holds the protocol::MessageId in its low bits (the\n"
+       "/// identifier, DLC and flags are that message's table defaults), `advance` how many ticks after\n"
+       "/// the previous frame's tick this one arrives (the first frame counts from tick 0).\n"
        "struct SensorFrame {\n"
        "  std::uint8_t code;\n"
+       "  std::uint8_t advance;\n"
        "  std::uint8_t data[8];\n"
        "};\n"
     << fmt::format("inline constexpr unsigned kMessageBits = {};\n", kMessageBits)
@@ -204,8 +212,8 @@ std::string header(const Recorder& r, double start_s, double duration_s, long lo
     const long long advance = f.tick - previous_tick;
     if (advance < 0 || advance > kMaxTickAdvance) throw std::runtime_error("gap between sensor frames too long to pack");
     previous_tick = f.tick;
-    const unsigned code = static_cast<unsigned>(f.message) | (static_cast<unsigned>(advance) << kMessageBits);
-    o << fmt::format("    {{0x{:02X},{}}},\n", code, bytes(f.data));
+    const unsigned code = static_cast<unsigned>(f.message);
+    o << fmt::format("    {{0x{:02X},{},{}}},\n", code, advance, bytes(f.data));
   }
   o << "};\n"
        "\n"

@@ -120,9 +120,13 @@ if mismatches:
     for text in mismatches[:30]:
         print("MISMATCH " + text, file=sys.stderr)
     fail("%d differences between canmatrix's decode of %s and %s" % (len(mismatches), log_path, csv_path))
-for m in ("WL_LOADS_A", "WL_LOADS_B", "WL_LTR", "WL_RATES_A", "WL_RATES_B", "WL_STATE_A", "WL_STATE_B", "VW", "CVW", "WL_STATUS", "WL_STATUS_B"):
+for m in ("WL_LOADS_A", "WL_LOADS_B", "WL_LTR", "WL_LOAD_SIGMA", "VW", "CVW", "WL_STATUS", "WL_STATUS_B"):
     if not per_message.get(m):
         fail("no %s frame in %s" % (m, log_path))
+# The diagnostics go out on request only on a truck's bus (bus profiles, issue 16): none here.
+for m in ("WL_RATES_A", "WL_RATES_B", "WL_STATE_A", "WL_STATE_B"):
+    if per_message.get(m):
+        fail("%d %s frames in %s: the diagnostics are sent on request only" % (per_message[m], m, log_path))
 if valid < compared // 2:
     fail("only %d of %d values are valid: the comparison says little" % (valid, compared))
 print("%d frames decoded by canmatrix; %d CSV rows x %d columns agree (%d valid values, the rest not available)"

@@ -286,7 +286,7 @@ void replay(std::uint32_t per_tick) {
     // The RX interrupt of a real controller: this tick's frames into the RX FIFO.
     while (next_frame < vectors::kSensorFrameCount) {
       const vectors::SensorFrame& packed = vectors::kSensorFrames[next_frame];
-      const std::uint32_t at = frame_tick + (packed.code >> vectors::kMessageBits);
+      const std::uint32_t at = frame_tick + packed.advance;
       if (at != k) {
         break;
       }
