@@ -321,6 +321,10 @@ int main(int argc, char** argv) {
                    samples, outputs);
       }
     };
+    // A gap: no pacing sample for longer than the input that paces the steps times out after
+    // (the seed's suspension pair; the pitch estimators' road frame).
+    const std::uint64_t gap_after_us =
+        cfg.estimator == wheelload::app::EstimatorKind::kSeed8Dof ? cfg.deflection_timeout_us : cfg.road_timeout_us;
     // One firmware step at replay time `eff`; its frames are stamped with the log's clock there.
     const auto step_at = [&](std::uint64_t eff, bool sample) {
       const std::uint64_t stamp = eff - offset;
@@ -380,7 +384,7 @@ int main(int argc, char** argv) {
       }
       // No sample for longer than the suspension timeout: step on the timer through the silence
       // (at most kGapFillMaxUs), as a timer-driven ECU would, so the outputs show it.
-      if (have_step && (in_gap || t > last_step_eff + cfg.deflection_timeout_us)) {
+      if (have_step && (in_gap || t > last_step_eff + gap_after_us)) {
         if (!in_gap) {
           in_gap = true;
           ++gaps;
@@ -543,7 +547,7 @@ int main(int argc, char** argv) {
       fmt::print("  time: {} s of log; {} out-of-order timestamps (held at the latest, up to {} s back); {} clock "
                  "steps back (largest {} s); {} gaps over {} ms (longest {} s, {} timer steps)\n",
                  seconds(span_us), out_of_order, seconds(max_backwards_us), clock_steps, seconds(largest_clock_step_us),
-                 gaps, cfg.deflection_timeout_us / 1000, seconds(longest_gap_us), gap_steps);
+                 gaps, gap_after_us / 1000, seconds(longest_gap_us), gap_steps);
       fmt::print("  samples {}, steps {}, output sets {}, frames written {}; ECU: observer steps {}, restarts {}, "
                  "missed periods {}, {}\n",
                  samples, steps, outputs, writer.counters().lines_written, ec.observer_steps, ec.observer_restarts,

@@ -71,6 +71,10 @@ TEST(InputHealth, FreshMeansReceivedWithinTheTimeout) {
   EXPECT_FALSE(wa::fresh(wa::kNever, 1000, 5000));
   EXPECT_TRUE(wa::fresh(4000, 1000, 5000));
   EXPECT_FALSE(wa::fresh(3999, 1000, 5000));
+  // A frame taken after the step's time (a replay's timer step back-filling a gap) is not old:
+  // the unsigned age used to wrap and call every input stale, stopping the estimator.
+  EXPECT_TRUE(wa::fresh(5001, 1000, 5000));
+  EXPECT_TRUE(wa::fresh(60000, 1000, 5000));
 }
 
 TEST(StuckDetector, AValueFrozenWhileMovingIsFoundAfterTheTimeout) {

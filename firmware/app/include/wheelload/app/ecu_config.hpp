@@ -280,7 +280,7 @@ inline const char* config_problem(const EcuConfig& c) {
 /// at: `period_ms[m]` for each input message m (a bus profile's table; 0: the message is not sent
 /// on its own, its signals come in the FD sensor frame every `fd_sample_period_ms`). Timeouts:
 /// a sensor group 3 periods plus its latency (at least 50 ms, the classic default), the road 3
-/// periods (at least 20 ms). The noise sigmas stay: they are per sample at the group's rate and
+/// periods (at least 50 ms). The noise sigmas stay: they are per sample at the group's rate and
 /// the user's to set (docs/sensors.md). config_problem() judges the result.
 inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[protocol::kMessageCount],
                                 std::uint16_t fd_sample_period_ms) {
@@ -301,7 +301,9 @@ inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[p
   std::uint32_t imu = c.tractor_rate_period_us > c.tractor_accel_period_us ? c.tractor_rate_period_us : c.tractor_accel_period_us;
   if (c.semitrailer_imu && c.trailer_imu_period_us > imu) imu = c.trailer_imu_period_us;
   c.imu_timeout_us = at_least(3u * imu + c.imu_latency_us, 50000u);
-  c.road_timeout_us = at_least(3u * c.road_period_us, 20000u);  // a lost frame (or two) is no silence
+  // A lost frame or two is no silence (at 100 Hz two in a row come some 3 times in 300 frames at
+  // 10 % loss): the delay line interpolates over them; as the sensor groups, at least 50 ms.
+  c.road_timeout_us = at_least(3u * c.road_period_us, 50000u);
 }
 
 /// The ticks one count of the SampleCounter stands for: the counter counts the frames of the

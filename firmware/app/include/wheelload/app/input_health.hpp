@@ -10,9 +10,11 @@ namespace wheelload::app {
 /// The arrival time of an input that has never arrived.
 inline constexpr std::uint64_t kNever = ~std::uint64_t(0);
 
-/// An input received at rx_us is fresh at now_us while at most timeout_us old.
+/// An input received at rx_us is fresh at now_us while at most timeout_us old; one received
+/// after now_us (a step stamped before frames already taken, as a replay's timer steps through
+/// a gap are) is not old at all.
 constexpr bool fresh(std::uint64_t rx_us, std::uint32_t timeout_us, std::uint64_t now_us) {
-  return rx_us != kNever && now_us - rx_us <= timeout_us;
+  return rx_us != kNever && (now_us < rx_us || now_us - rx_us <= timeout_us);
 }
 
 /// The health flags, bit by bit. The bit positions are part of nothing outside the firmware
