@@ -286,7 +286,8 @@ inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[p
                                 std::uint16_t fd_sample_period_ms) {
   // A sensor group carried in the FD frame is corrected with the mean of fd_average_samples
   // frames (input_decoder.hpp): its period is theirs together; the road takes each frame.
-  const auto period_us = [&](protocol::MessageId id) {
+  // std::uint32_t is unsigned long on arm-none-eabi: the return type is spelled out.
+  const auto period_us = [&](protocol::MessageId id) -> std::uint32_t {
     if (period_ms[id] != 0) return period_ms[id] * 1000u;
     const std::uint32_t n = id == protocol::kMsgRoadPreview || c.fd_average_samples == 0 ? 1u : c.fd_average_samples;
     return fd_sample_period_ms * 1000u * n;
