@@ -424,6 +424,31 @@ TEST(RoadDelayLine, ForgetsBeyondItsCapacityAndSurvivesARebase) {
   EXPECT_NEAR(u, 0.02f, 1e-5f);
 }
 
+TEST(RoadDelayLine, AFootprintReadAsOneRunIsTheSameAsReadPointByPoint) {
+  // GIVEN a rough road stored past a ring boundary (1024 bins), at distances that are not on bins
+  wa::RoadDelayLine<float> line;
+  for (int k = 0; k < 1500; ++k) {
+    const float s = 0.0173f * static_cast<float>(k);
+    line.write(s, 0.004f * std::sin(0.7f * static_cast<float>(k)), 0.003f * std::cos(1.3f * static_cast<float>(k)));
+  }
+  for (float s0 : {6.0f, 10.2345f, 17.6543f, 20.47f}) {  // 20.47 m: the run wraps the ring's end
+    for (int side = 0; side < 2; ++side) {
+      float run[11];
+      ASSERT_TRUE(line.read_run(s0, side, 11, run)) << s0;
+      for (int k = 0; k < 11; ++k) {
+        float one = 0.0f;
+        ASSERT_TRUE(line.read(s0 + 0.02f * static_cast<float>(k), side, one));
+        // THEN each point is read()'s, up to float rounding of the distance (1e-4 of a bin)
+        EXPECT_NEAR(run[k], one, 1e-6f) << s0 << " point " << k;
+      }
+    }
+  }
+  // AND a run reaching past what is stored is refused, as its last point's read() is
+  float run[11];
+  EXPECT_FALSE(line.read_run(25.8f, 0, 11, run));
+  EXPECT_FALSE(line.read_run(1.0f, 0, 11, run));  // forgotten
+}
+
 TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSample) {
   // GIVEN an ECU that has been ticking for a while (its own tick count is at some arbitrary
   // phase) and sensor frames that start carrying a rolling sample counter from 3

@@ -240,3 +240,103 @@ TEST(PitchMultiRate, GroupsAtCoPrimeRatesWork) {
   EXPECT_LT(res.rms_error_pct, 2.0);
   EXPECT_LT(res.rms_error_pct, 1.5 * ref.rms_error_pct);
 }
+
+namespace {
+
+// Two estimators of the same design driven alike, then given the same samples in the same
+// order: one corrects each at once (correct_at), the other defers them (defer_correction_at)
+// and settles once, as EcuApp does with a step's samples.
+template <typename S>
+struct DeferredPair {
+  using E = wo::PitchEstimator<S>;
+  E now, deferred;
+  explicit DeferredPair(const wo::PitchEstimatorTuning& t)
+      : now(wo::reference_vehicle(), {}, {}, t), deferred(wo::reference_vehicle(), {}, {}, t) {
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (int k = 0; k < 200; ++k) {
+      typename E::Input u = E::Input::Zero();
+      for (int i = 0; i < 6; ++i) u[i] = S(0.004 * std::sin(0.05 * k + i) + 0.001 * n(rng));
+      now.predict(u);
+      deferred.predict(u);
+    }
+  }
+  static typename E::Meas sample(unsigned seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n(0.0, 1.0);
+    typename E::Meas y;
+    for (int i = 0; i < 6; ++i) y[i] = S(0.002 * n(rng));
+    for (int i = 6; i < 12; ++i) y[i] = S(0.02 * n(rng));
+    return y;
+  }
+  // Each (group, delay) in turn; the whitened innovations must agree too.
+  void both(typename E::Group g, int delay, unsigned seed) {
+    const typename E::Meas y = sample(seed);
+    typename E::Meas w_now = E::Meas::Zero(), w_deferred = E::Meas::Zero();
+    const auto a = now.correct_at(g, y, delay, w_now);
+    const auto b = deferred.defer_correction_at(g, y, delay, w_deferred);
+    EXPECT_EQ(a, b);
+    EXPECT_TRUE(w_now.isApprox(w_deferred, S(1e-4)) || (w_now - w_deferred).norm() < S(1e-5)) << "group " << int(g) << " delay " << delay;
+  }
+};
+
+template <typename S>
+void expect_same_after_settle(DeferredPair<S>& p, double rel) {
+  using E = wo::PitchEstimator<S>;
+  p.deferred.settle();
+  const typename E::State a = p.now.state(), b = p.deferred.state();
+  EXPECT_LE(double((a - b).norm()), rel * double(a.norm()));
+  EXPECT_LE(double((p.now.predicted_measurement() - p.deferred.predicted_measurement()).norm()),
+            rel * double(p.now.predicted_measurement().norm()) + 1e-12);
+  // AND the stored predictions the next samples compare with agree (a sample at each age)
+  for (int d = 0; d <= E::kMaxLatencyTicks; ++d) {
+    typename E::Meas y = E::Meas::Zero(), w1, w2;
+    E n1 = p.now, n2 = p.deferred;
+    n1.correct_at(E::kRideHeights, y, d, w1);
+    n2.correct_at(E::kRideHeights, y, d, w2);
+    EXPECT_LE(double((n1.state() - n2.state()).norm()), rel * double(n1.state().norm()) + 1e-12) << "age " << d;
+  }
+}
+
+}  // namespace
+
+TEST(PitchMultiRate, DeferredCorrectionsSettledTogetherEqualThemOneByOne) {
+  // GIVEN a step's samples at several instants, oldest first, younger first, two at one instant
+  DeferredPair<double> p(tuning(Rates{}));
+  ASSERT_TRUE(p.now.design_ok());
+  p.both(DeferredPair<double>::E::kRideHeights, 10, 1);
+  p.both(DeferredPair<double>::E::kTractorRates, 5, 2);
+  p.both(DeferredPair<double>::E::kTractorAccel, 5, 3);
+  p.both(DeferredPair<double>::E::kTrailerImu, 7, 4);   // older than the walk's position
+  p.both(DeferredPair<double>::E::kRideHeights, 0, 5);  // the present
+  p.both(DeferredPair<double>::E::kTractorRates, 16, 6);  // the oldest the history keeps
+  // THEN, settled, the state and every stored prediction are those of correcting one by one
+  expect_same_after_settle(p, 1e-9);
+}
+
+TEST(PitchMultiRate, DeferredCorrectionsInFloatAgreeToFloatRounding) {
+  DeferredPair<float> p(tuning(Rates{}));
+  ASSERT_TRUE(p.now.design_ok());
+  p.both(DeferredPair<float>::E::kRideHeights, 10, 1);
+  p.both(DeferredPair<float>::E::kTractorImu, 5, 2);
+  p.both(DeferredPair<float>::E::kTrailerImu, 5, 3);
+  expect_same_after_settle(p, 1e-4);
+}
+
+TEST(PitchMultiRate, APendingCorrectionIsInThePayloadAtOnceAndInTheStateAfterSettling) {
+  // GIVEN a deferred ride-height sample
+  DeferredPair<double> p(tuning(Rates{}));
+  using E = DeferredPair<double>::E;
+  const E::State before = p.deferred.state();
+  E::Meas w;
+  ASSERT_EQ(p.deferred.defer_correction_at(E::kRideHeights, E::Meas::Constant(0.003), 10, w), E::SampleUse::kCorrected);
+  ASSERT_EQ(p.now.correct_at(E::kRideHeights, E::Meas::Constant(0.003), 10, w), E::SampleUse::kCorrected);
+  // THEN the payload forces (a caller weighs with them between samples) already hold it
+  EXPECT_LE((p.deferred.payload_forces() - p.now.payload_forces()).norm(), 1e-9 * p.now.payload_forces().norm() + 1e-9);
+  // AND the state takes it at settle(), or at the next predict()
+  EXPECT_EQ(p.deferred.state(), before);
+  E copy = p.deferred;
+  copy.predict(E::Input::Zero());
+  p.now.predict(E::Input::Zero());
+  EXPECT_LE((copy.state() - p.now.state()).norm(), 1e-9 * p.now.state().norm());
+}

@@ -416,6 +416,9 @@ class EcuApp {
       y[observer::pitch_meas::kTrailerVertical] = decoder_.trailer_vertical_mps2() - S(9.80665);
       correct(Pitch::kTrailerImu, y, now_us, instant_us, w);
     }
+    // The step's corrections share one walk through the stored predictions (correct() defers
+    // them): the present state takes them here.
+    pitch_.settle();
     // The loads of the present state, after this step's predictions and corrections: a step
     // that stands for several periods (a 100 Hz road sample's) would otherwise send the state of
     // the step before, a whole road period old.
@@ -442,9 +445,9 @@ class EcuApp {
   static constexpr std::uint32_t kMaxPredictionsPerStep = 50;
 
   // One group's sample, measured at instant_us, into the estimator: its delay in ticks from the
-  // present (now_us, the state the step's predictions reached), the correction, the integrity
-  // monitor; a sample outside the history (too old, or from the future) counts as late. True
-  // when the sample was used.
+  // present (now_us, the state the step's predictions reached), the correction (deferred: the
+  // step settles them all at once), the integrity monitor; a sample outside the history (too
+  // old, or from the future) counts as late. True when the sample was used.
   bool correct(typename Pitch::Group group, const typename Pitch::Meas& y, std::uint64_t now_us, std::uint64_t instant_us,
                typename Pitch::Meas& w) {
     const std::int64_t age_us = static_cast<std::int64_t>(now_us - instant_us);
@@ -459,7 +462,7 @@ class EcuApp {
       const std::uint32_t a = static_cast<std::uint32_t>(age_us < 0 ? 0 : age_us);
       delay = static_cast<int>((a + config_.tick_us / 2) / config_.tick_us);
     }
-    const typename Pitch::SampleUse use = pitch_.correct_at(group, y, delay, w);
+    const typename Pitch::SampleUse use = pitch_.defer_correction_at(group, y, delay, w);
     if (use == Pitch::SampleUse::kTooOld || use == Pitch::SampleUse::kFuture) ++counters_.late_samples;
     if (use != Pitch::SampleUse::kCorrected) return false;
     integrity_.update(w, Pitch::group_first(group), Pitch::group_count(group));

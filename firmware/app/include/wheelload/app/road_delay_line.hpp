@@ -71,6 +71,29 @@ class RoadDelayLine {
     return true;
   }
 
+  /// read() at n points one bin apart from s0_m (out[k] at s0_m + k kSpacing_m), false when
+  /// any of them is outside what is stored. One division and floor for the run instead of one
+  /// per point (the points share their offset within a bin, up to float rounding of the
+  /// distances): a tyre's footprint is read this way every tick.
+  bool read_run(S s0_m, int track, int n, S* out_m) const {
+    if (!have_ || n <= 0) return false;
+    const S pos = s0_m / kSpacing_m;
+    const std::int32_t b0 = floor_bin(pos);
+    if (b0 < first_bin_ || b0 + n > last_bin_) return false;
+    const S f = pos - static_cast<S>(b0);
+    const float* bins = track == 0 ? left_ : right_;
+    int k0 = slot(b0);
+    S a = static_cast<S>(bins[k0]);
+    for (int k = 0; k < n; ++k) {
+      const int k1 = k0 + 1 == kCapacity ? 0 : k0 + 1;
+      const S c = static_cast<S>(bins[k1]);
+      out_m[k] = a + f * (c - a);
+      a = c;
+      k0 = k1;
+    }
+    return true;
+  }
+
   /// Distance a caller should subtract from its own distance (and pass here) once it exceeds
   /// rebase_threshold_m(), so float distances never lose resolution on a long drive. A whole
   /// number of rings, so every stored sample keeps its slot.

@@ -101,10 +101,11 @@ class RoadInput {
           // sample) would otherwise go straight into the tyre force, and its difference
           // quotient into the tyre damper's; a tyre envelopes the road over its contact length
           // anyway (docs/model.md section 14).
+          S footprint[2 * kFootprintHalfBins + 1];
+          if (!road_.read_run(s - S(kFootprintHalfBins) * h, side, 2 * kFootprintHalfBins + 1, footprint)) return false;
           S sum = S(0), moment = S(0);
           for (int k = -kFootprintHalfBins; k <= kFootprintHalfBins; ++k) {
-            S v;
-            if (!road_.read(s + S(k) * h, side, v)) return false;
+            const S v = footprint[k + kFootprintHalfBins];
             sum += v;
             moment += S(k) * v;
           }

@@ -41,6 +41,8 @@
 /// the caller steps); never returns a non-finite estimate (a step that would make one restarts
 /// the state and says so).
 #include <algorithm>
+#include <iterator>
+#include <type_traits>
 #include <cmath>
 #include <cstdint>
 
@@ -50,6 +52,13 @@
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
+
+// Cortex-M with a single-precision FPU (GCC): PitchEstimator<float>'s walk through the history
+// runs its product with Phi in an assembly kernel (propagate()).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && \
+    ((__ARM_FP & 4) != 0)
+#define WHEELLOAD_VFP_PHI_KERNEL 1
+#endif
 
 // The design's two steps each keep their own large temporaries: not inlined into one frame.
 #if defined(__GNUC__)
@@ -195,27 +204,38 @@ class PitchEstimator {
     for (int k = 0; k < kHistory; ++k) history_[k].setZero();
     head_ = 0;
     filled_ = 0;
+    pending_age_ = -1;
   }
 
   /// One prediction tick with the inputs u (road, road rate, lateral and longitudinal specific
   /// force). Returns false (state untouched) on a non-finite input.
   bool predict(const Input& u, const AxleGroupRoad<S>& group_road = AxleGroupRoad<S>{},
                const RealAxleRoad<S>* real_road = nullptr) {
+    settle();
     if (!u.allFinite()) return false;
     if (real_road != nullptr && tuning_.nonlinear_suspension) step_axle_deviations(u, *real_road);
-    State next = phi_ * x_ + gamma_ * u;
     Eigen::Matrix<S, 2 * kAxleCount, 1> g;
     for (int j = 0; j < kAxleCount; ++j) {
       g[j] = group_road.moment_m2[j];
       g[kAxleCount + j] = group_road.moment_rate_m2ps[j];
     }
     if (!g.allFinite()) return false;
-    next += gamma_group_ * g;
-    if (tuning_.nonlinear_suspension) next += gamma_susp_ * suspension_nonlinearity_N();
     // The payload beyond the design's also feels the path's accelerations: its share of the
     // semitrailer body's inertial loads (as if it sat at the body's CG).
     const S extra_mass_share = -x_[kPayload0 + payload_state::kHeaveForce] / trailer_weight_N_;
-    next += gamma_payload_ * (extra_mass_share * (trailer_inertial_q_.col(0) * u[12] + trailer_inertial_q_.col(1) * u[13]));
+    const PayloadVector inertial =
+        extra_mass_share * (trailer_inertial_q_.col(0) * u[12] + trailer_inertial_q_.col(1) * u[13]);
+    // next = Phi x + Gamma u + Gamma_g g (+ Gamma_s n) + Gamma_w w, one running sum per state.
+    State phi_x = x_;
+    propagate(phi_x);
+    S acc[kStates];
+    for (int i = 0; i < kStates; ++i) acc[i] = phi_x[i];
+    add_columns(acc, gamma_, u);
+    add_columns(acc, gamma_group_, g);
+    if (tuning_.nonlinear_suspension) add_columns(acc, gamma_susp_, suspension_nonlinearity_N());
+    add_columns(acc, gamma_payload_, inertial);
+    State next;
+    for (int i = 0; i < kStates; ++i) next[i] = acc[i];
     if (!next.allFinite()) {
       reset();
       ++resets_;
@@ -224,7 +244,7 @@ class PitchEstimator {
     x_ = next;
     u_ = u;
     head_ = (head_ + 1) % kHistory;
-    history_[head_] = c_ * x_ + d_ * u_;  // what the sensors should read now
+    history_[head_] = measurement_of(x_) + d_.lazyProduct(u_);  // what the sensors should read now
     if (filled_ < kHistory) ++filled_;
     return true;
   }
@@ -276,13 +296,27 @@ class PitchEstimator {
   /// Corrects with one group's sample in y (the group's entries; the others are not read), which
   /// describes the truck `delay_ticks` ticks before the present (the last predict()): compared
   /// with the prediction for that instant, the correction Phi^d K nu is added to the present
-  /// (cost: d products of Phi with a state vector).
+  /// (cost: d products of Phi with a state vector). defer_correction_at() then settle().
   /// Writes the group's whitened innovation (unit variance per entry while the model holds) into
   /// whitened. Nothing changes unless it returns kCorrected.
   SampleUse correct_at(Group group, const Meas& y, int delay_ticks, Meas& whitened) {
+    const SampleUse use = defer_correction_at(group, y, delay_ticks, whitened);
+    settle();
+    return use;
+  }
+
+  /// correct_at() for a caller with several samples in one tick: the same corrections in the
+  /// same order (each sample compared with the prediction the corrections before it left for its
+  /// instant), but the walk that carries them to the present is shared: the samples of a tick
+  /// cost the oldest one's delay in products of Phi, not the sum of their delays. The present
+  /// state takes them at settle() (predict() settles first); until then state(), loads() and
+  /// predicted_measurement() are those before the deferred corrections, payload_forces() and
+  /// static_loads_N() those after (the payload states are random walks: a correction's part in
+  /// them is the same at the present as at its instant).
+  SampleUse defer_correction_at(Group group, const Meas& y, int delay_ticks, Meas& whitened) {
     if (group == kTractorImu) {
-      const SampleUse a = correct_at(kTractorRates, y, delay_ticks, whitened);
-      const SampleUse b = correct_at(kTractorAccel, y, delay_ticks, whitened);
+      const SampleUse a = defer_correction_at(kTractorRates, y, delay_ticks, whitened);
+      const SampleUse b = defer_correction_at(kTractorAccel, y, delay_ticks, whitened);
       return a == SampleUse::kCorrected || b == SampleUse::kCorrected ? SampleUse::kCorrected : a;
     }
     if (delay_ticks < 0) return SampleUse::kFuture;
@@ -291,7 +325,10 @@ class PitchEstimator {
     if (!design_ok_ || delay_ticks >= filled_ || (group == kTrailerImu && !tuning_.semitrailer_imu)) return SampleUse::kNotUsed;
     for (int i = first; i < first + count; ++i)
       if (!std::isfinite(y[i])) return SampleUse::kNotUsed;
-    const int idx = (head_ + kHistory - delay_ticks) % kHistory;
+    // The stored predictions from the pending correction's instant on hold its effect; a sample
+    // younger than that instant needs the walk carried down to its own first.
+    if (pending_age_ > delay_ticks) walk_pending_to(delay_ticks);
+    const int idx = entry(delay_ticks);
     Meas nu = Meas::Zero();
     for (int i = first; i < first + count; ++i) nu[i] = y[i] - history_[idx][i];
     // The correction at the sample's instant, K nu, propagated to the present step by step:
@@ -306,23 +343,47 @@ class PitchEstimator {
     }
     if (payload_held_) dx.template tail<payload_state::kCount>().setZero();
     {
-      const Meas dy0 = c_ * dx;
-      for (int k = delay_ticks + 1; k < filled_ && k < kHistory; ++k) history_[(head_ + kHistory - k) % kHistory] += dy0;
+      const Meas dy0 = measurement_of(dx);
+      const int end = filled_ < kHistory ? filled_ : kHistory;
+      int slot = entry(delay_ticks);
+      for (int k = delay_ticks; k < end; ++k) {
+        S* h = history_[slot].data();
+        for (int i = 0; i < kMeas; ++i) h[i] += dy0[i];
+        slot = slot == 0 ? kHistory - 1 : slot - 1;
+      }
     }
-    for (int k = delay_ticks; k > 0; --k) {
-      history_[(head_ + kHistory - k) % kHistory] += c_ * dx;
-      const State next = phi_.lazyProduct(dx);
-      dx = next;
+    // Joined to the pending correction at its instant; a sample older than it walks its own
+    // correction down to there first.
+    if (pending_age_ < 0) {
+      pending_ = dx;
+      pending_age_ = delay_ticks;
+    } else {
+      for (int k = delay_ticks - 1; k >= pending_age_; --k) {
+        propagate(dx);
+        history_[entry(k)] += measurement_of(dx);
+      }
+      pending_ += dx;
     }
-    history_[head_] += c_ * dx;
-    x_ += dx;
     whiten(nu, first, count, whitened);
-    if (!x_.allFinite()) {
+    if (!pending_.allFinite()) {
       reset();
       ++resets_;
       return SampleUse::kNotUsed;
     }
     return SampleUse::kCorrected;
+  }
+
+  /// Carries the corrections defer_correction_at() left to the present state (nothing when there
+  /// are none). Restarts the state (resets()) if that made it non-finite.
+  void settle() {
+    if (pending_age_ < 0) return;
+    walk_pending_to(0);
+    x_ += pending_;
+    pending_age_ = -1;
+    if (!x_.allFinite()) {
+      reset();
+      ++resets_;
+    }
   }
 
   /// correct_at() at the group's nominal latency (tuning): true when the sample was used.
@@ -375,11 +436,14 @@ class PitchEstimator {
   }
 
   /// The estimated suspension extension of lumped wheel station i (m, + = rebound) and its rate.
-  S extension_m(int i) const { return c_.row(i).dot(x_); }
+  S extension_m(int i) const { return extension_of(i, x_); }
   S extension_rate_mps(int i) const { return c_.row(i).template head<kDof>().dot(x_.template segment<kDof>(kDof)); }
 
   /// The payload states (payload_state): generalised forces beyond the design payload's.
-  PayloadVector payload_forces() const { return x_.template tail<payload_state::kCount>(); }
+  PayloadVector payload_forces() const {
+    if (pending_age_ < 0) return x_.template tail<payload_state::kCount>();
+    return x_.template tail<payload_state::kCount>() + pending_.template tail<payload_state::kCount>();
+  }
   /// The static tyre load of each lumped station with the estimated payload (the design's
   /// statics plus the payload states' static response): what an axle weighs.
   WheelVector<S> static_loads_N() const { return load_static_N_ + static_load_w_ * payload_forces(); }
@@ -423,6 +487,204 @@ class PitchEstimator {
   S static_load_N(int i) const { return load_static_N_[i]; }
 
  private:
+  // v <- Phi v. The payload states' rows of Phi are the identity's (random walks: nothing drives
+  // them), so only the other rows are multiplied (phi_rows_ says how many: all if the design
+  // found otherwise).
+  void propagate(State& v) const {
+#if defined(WHEELLOAD_VFP_PHI_KERNEL)
+    if constexpr (std::is_same<S, float>::value && kPayload0 == 24 && kStates == 27) {
+      if (phi_rows_ == kPayload0) {
+        vfp_phi24_times_in_place(phi_.data(), v.data());
+        return;
+      }
+    }
+#endif
+    if (phi_rows_ == kPayload0) {
+      times_in_place<kPayload0>(phi_, v);
+    } else {
+      times_in_place<kStates>(phi_, v);
+    }
+  }
+#if defined(WHEELLOAD_VFP_PHI_KERNEL)
+  // v[0..24) <- the first 24 rows of the 27 x 27 column-major m times v (the payload rows are
+  // the identity's: v[24..27) stays). The 24 running sums in s0-s23, each column's entries
+  // loaded seven at a time (vldmia): 32 instructions a column where the C++ loop takes about 50.
+  // Same operations in the same order as times_in_place (a product, then fused multiply-adds
+  // column by column), so the same result.
+  static void vfp_phi24_times_in_place(const float* m, float* v) {
+    const float* c = m;
+    const float* x = v;
+    float* out = v;
+    int columns = 26;
+    asm volatile(
+        "vldmia %[x]!, {s24}\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vmul.f32 s0, s25, s24\n\t"
+        "vmul.f32 s1, s26, s24\n\t"
+        "vmul.f32 s2, s27, s24\n\t"
+        "vmul.f32 s3, s28, s24\n\t"
+        "vmul.f32 s4, s29, s24\n\t"
+        "vmul.f32 s5, s30, s24\n\t"
+        "vmul.f32 s6, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vmul.f32 s7, s25, s24\n\t"
+        "vmul.f32 s8, s26, s24\n\t"
+        "vmul.f32 s9, s27, s24\n\t"
+        "vmul.f32 s10, s28, s24\n\t"
+        "vmul.f32 s11, s29, s24\n\t"
+        "vmul.f32 s12, s30, s24\n\t"
+        "vmul.f32 s13, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vmul.f32 s14, s25, s24\n\t"
+        "vmul.f32 s15, s26, s24\n\t"
+        "vmul.f32 s16, s27, s24\n\t"
+        "vmul.f32 s17, s28, s24\n\t"
+        "vmul.f32 s18, s29, s24\n\t"
+        "vmul.f32 s19, s30, s24\n\t"
+        "vmul.f32 s20, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s27}\n\t"
+        "vmul.f32 s21, s25, s24\n\t"
+        "vmul.f32 s22, s26, s24\n\t"
+        "vmul.f32 s23, s27, s24\n\t"
+        "add %[c], %[c], #12\n\t"
+        "1:\n\t"
+        "vldmia %[x]!, {s24}\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vfma.f32 s0, s25, s24\n\t"
+        "vfma.f32 s1, s26, s24\n\t"
+        "vfma.f32 s2, s27, s24\n\t"
+        "vfma.f32 s3, s28, s24\n\t"
+        "vfma.f32 s4, s29, s24\n\t"
+        "vfma.f32 s5, s30, s24\n\t"
+        "vfma.f32 s6, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vfma.f32 s7, s25, s24\n\t"
+        "vfma.f32 s8, s26, s24\n\t"
+        "vfma.f32 s9, s27, s24\n\t"
+        "vfma.f32 s10, s28, s24\n\t"
+        "vfma.f32 s11, s29, s24\n\t"
+        "vfma.f32 s12, s30, s24\n\t"
+        "vfma.f32 s13, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vfma.f32 s14, s25, s24\n\t"
+        "vfma.f32 s15, s26, s24\n\t"
+        "vfma.f32 s16, s27, s24\n\t"
+        "vfma.f32 s17, s28, s24\n\t"
+        "vfma.f32 s18, s29, s24\n\t"
+        "vfma.f32 s19, s30, s24\n\t"
+        "vfma.f32 s20, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s27}\n\t"
+        "vfma.f32 s21, s25, s24\n\t"
+        "vfma.f32 s22, s26, s24\n\t"
+        "vfma.f32 s23, s27, s24\n\t"
+        "add %[c], %[c], #12\n\t"
+        "subs %[n], %[n], #1\n\t"
+        "bne 1b\n\t"
+        "vstmia %[out], {s0-s23}\n\t"
+        // out in-out too: as an input it could share x's register (both start as v).
+        : [c] "+r"(c), [x] "+r"(x), [n] "+r"(columns), [out] "+r"(out)
+        :
+        : "cc", "memory", "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
+          "s14", "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26", "s27", "s28",
+          "s29", "s30", "s31");
+  }
+#endif
+  // acc += m v, column by column (as top_rows_times(): the sums stay in registers).
+  template <int Cols>
+#if defined(__GNUC__)
+  __attribute__((always_inline))
+#endif
+  static inline void add_columns(S (&acc)[kStates], const Eigen::Matrix<S, kStates, Cols>& m,
+                                 const Eigen::Matrix<S, Cols, 1>& v) {
+    for (int j = 0; j < Cols; ++j) {
+      const S vj = v[j];
+      const S* col = m.data() + j * kStates;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 32
+#endif
+      for (int i = 0; i < kStates; ++i) acc[i] += col[i] * vj;
+    }
+  }
+  // v[0..R) <- the first R rows of m times v, as R running sums over m's columns (column-major:
+  // each column read once, in order; v is written once all of it is read). Unrolled over the
+  // rows, the sums stay in the FPU's registers on a Cortex-M4F (two instructions a term; Eigen's
+  // product loads and stores a sum per term there).
+  template <int R>
+  static void times_in_place(const StateMatrix& m, State& v) {
+    constexpr int Cols = kStates;
+    State& out = v;
+    S acc[R];
+    for (int i = 0; i < R; ++i) acc[i] = S(0);
+    for (int j = 0; j < Cols; ++j) {
+      const S vj = v[j];
+      const S* col = m.data() + j * kStates;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 32
+#endif
+      for (int i = 0; i < R; ++i) acc[i] += col[i] * vj;
+    }
+    for (int i = 0; i < R; ++i) out[i] = acc[i];
+  }
+  // C v. C's structure (design(); c_structured_ says it holds): the ride heights see the
+  // coordinates only, each rate one velocity; the specific forces all of the state. The sums run
+  // over the nonzero entries, in registers (as top_rows_times()).
+  Meas measurement_of(const State& v) const {
+    Meas out;
+    if (!c_structured_) {
+      for (int r = 0; r < kMeas; ++r) out[r] = c_.row(r).dot(v);
+      return out;
+    }
+    constexpr int kRh = pitch_meas::kRideHeightCount;
+    S rh[kRh];
+    for (int i = 0; i < kRh; ++i) rh[i] = S(0);
+    S tv = S(0), sv = S(0);
+    const S* c = c_.data();
+    for (int j = 0; j < kDof; ++j) {
+      const S vj = v[j];
+      const S* col = c + j * kMeas;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 8
+#endif
+      for (int i = 0; i < kRh; ++i) rh[i] += col[pitch_meas::kRideHeightFirst + i] * vj;
+      tv += col[pitch_meas::kTractorVertical] * vj;
+      sv += col[pitch_meas::kTrailerVertical] * vj;
+    }
+    for (int j = kDof; j < kStates; ++j) {
+      const S* col = c + j * kMeas;
+      tv += col[pitch_meas::kTractorVertical] * v[j];
+      sv += col[pitch_meas::kTrailerVertical] * v[j];
+    }
+    for (int i = 0; i < kRh; ++i) out[pitch_meas::kRideHeightFirst + i] = rh[i];
+    out[pitch_meas::kTractorVertical] = tv;
+    out[pitch_meas::kTrailerVertical] = sv;
+    for (int k = 0; k < 4; ++k) {
+      const int r = kSingleRows[k];
+      out[r] = c_(r, c_first_[r]) * v[c_first_[r]];
+    }
+    return out;
+  }
+  static constexpr int kSingleRows[4] = {pitch_meas::kTractorRollRate, pitch_meas::kTractorPitchRate,
+                                         pitch_meas::kTrailerRollRate, pitch_meas::kTrailerPitchRate};
+  // The slot of the prediction stored `age` ticks ago (0 <= age < kHistory).
+  int entry(int age) const {
+    const int slot = head_ - age;
+    return slot < 0 ? slot + kHistory : slot;
+  }
+  // Row i (a ride height) of C v: over the coordinates only when C has its structure.
+  S extension_of(int i, const State& v) const {
+    if (!c_structured_) return c_.row(i).dot(v);
+    return c_.row(i).template head<kDof>().dot(v.template head<kDof>());
+  }
+  // The pending correction carried down from its instant to `age` ticks ago, each stored
+  // prediction on the way taking its effect.
+  void walk_pending_to(int age) {
+    for (int k = pending_age_ - 1; k >= age; --k) {
+      propagate(pending_);
+      history_[entry(k)] += measurement_of(pending_);
+    }
+    pending_age_ = age;
+  }
+
   // What the progressive springs and the asymmetric dampers add to the linear model's
   // suspension force at each station (N, compression positive), from the state's extension.
   // The springs sit at their spacing s, inside the stations' track t: a spring compresses by
@@ -430,7 +692,7 @@ class PitchEstimator {
   // lever s, which the stations' lever t carries as s / t of the pair's half difference.
   WheelVector<S> suspension_nonlinearity_N() const {
     WheelVector<S> c_station, c_spring, spring_df;
-    for (int i = 0; i < kWheelCount; ++i) c_station[i] = -(c_.row(i).dot(x_));  // compression at the track
+    for (int i = 0; i < kWheelCount; ++i) c_station[i] = -extension_of(i, x_);  // compression at the track
     for (int j = 0; j < kAxleCount; ++j) {
       const S mean = S(0.5) * (c_station[2 * j] + c_station[2 * j + 1]);
       const S half = S(0.5) * (c_station[2 * j] - c_station[2 * j + 1]) / track_over_spring_[j];
@@ -471,12 +733,14 @@ class PitchEstimator {
     // states took that mean compression for weight).
     // Per real axle again: a tandem's axles hop apart, and each damper packs down on its own rate.
     if (tuning_.asymmetric_dampers) {
+      WheelVector<S> station_rate;
+      for (int i = 0; i < kWheelCount; ++i) station_rate[i] = extension_rate_mps(i);
       for (int a = 0; a < kRealAxleCount; ++a) {
         const int j = group_of_real_axle(geo_, a);
         const S n = S(geo_.axles_in_group[j]);
         for (int side = 0; side < 2; ++side) {
           const int i = 2 * j + side;
-          const S v = -(c_.row(i).template head<kDof>().dot(x_.template segment<kDof>(kDof))) + dev_rate_mps_[2 * a + side];
+          const S v = -station_rate[i] + dev_rate_mps_[2 * a + side];
           const S c = v > S(0) ? damper_bump_[i] : damper_rebound_[i];
           df[i] += (c - S(0.5) * (damper_bump_[i] + damper_rebound_[i])) * v / n;
         }
@@ -659,6 +923,21 @@ class PitchEstimator {
     phi_.noalias() = a.lazyProduct(t);
     phi_ *= dt;
     phi_ += StateMatrix::Identity();
+    // The structure the corrections' walk skips (propagate(), measurement_of()).
+    phi_rows_ = phi_.template bottomRows<kStates - kPayload0>() ==
+                        StateMatrix::Identity().template bottomRows<kStates - kPayload0>()
+                    ? kPayload0
+                    : kStates;
+    c_structured_ = true;
+    for (int r = 0; r < kMeas; ++r) {
+      int lo = 0, hi = kStates;
+      while (lo < kStates && c_(r, lo) == S(0)) ++lo;
+      while (hi > lo && c_(r, hi - 1) == S(0)) --hi;
+      c_first_[r] = static_cast<std::uint8_t>(lo < kStates ? lo : 0);
+      const bool ride = r >= pitch_meas::kRideHeightFirst && r < pitch_meas::kRideHeightFirst + pitch_meas::kRideHeightCount;
+      const bool single = std::find(std::begin(kSingleRows), std::end(kSingleRows), r) != std::end(kSingleRows);
+      if ((ride && hi > kDof) || (single && hi - lo > 1)) c_structured_ = false;
+    }
 
     // Loads: F = F_static + J_x x + J_u u (linear model).
     const generated::PitchLoads<S> f0 = generated::pitch_tyre_loads(p, zero, zero, u0);
@@ -971,6 +1250,13 @@ class PitchEstimator {
   Input u_ = Input::Zero();
   Meas history_[kHistory];
   int head_ = 0, filled_ = 0;
+  // A correction defer_correction_at() made, carried down to pending_age_ ticks ago (the stored
+  // predictions from there on hold it; the younger ones and the state not yet); -1: none.
+  State pending_ = State::Zero();
+  int pending_age_ = -1;
+  int phi_rows_ = kStates;  ///< Phi's rows that are not the identity's, from the top
+  std::uint8_t c_first_[kMeas] = {};  ///< each row of C: its first nonzero column
+  bool c_structured_ = false;         ///< C has the structure measurement_of() skips
   bool design_ok_ = false;
   bool payload_held_ = false;
   int riccati_used_ = 0;
