@@ -272,6 +272,22 @@ std::string header(const Recorder& r, double start_s, double duration_s, long lo
     << fmt::format("  c.ride_height_sigma_m = {};\n", f32(c.ride_height_sigma_m))
     << fmt::format("  c.gyro_sigma_radps = {};\n", f32(c.gyro_sigma_radps))
     << fmt::format("  c.accel_sigma_mps2 = {};\n", f32(c.accel_sigma_mps2))
+    // The bus profile's periods, timeouts and the sensors' latencies (ecu_config_for() sets them
+    // from the scenario's profile: the estimator's corrections depend on every one).
+    << fmt::format("  c.bus_profile = static_cast<protocol::BusProfileId>({});\n", static_cast<int>(c.bus_profile))
+    << fmt::format("  c.ride_height_period_us = {};\n", c.ride_height_period_us)
+    << fmt::format("  c.tractor_rate_period_us = {};\n", c.tractor_rate_period_us)
+    << fmt::format("  c.tractor_accel_period_us = {};\n", c.tractor_accel_period_us)
+    << fmt::format("  c.trailer_imu_period_us = {};\n", c.trailer_imu_period_us)
+    << fmt::format("  c.road_period_us = {};\n", c.road_period_us)
+    << fmt::format("  c.ride_height_timeout_us = {};\n", c.ride_height_timeout_us)
+    << fmt::format("  c.imu_timeout_us = {};\n", c.imu_timeout_us)
+    << fmt::format("  c.ride_height_latency_us = {};\n", c.ride_height_latency_us)
+    << fmt::format("  c.imu_latency_us = {};\n", c.imu_latency_us)
+    << fmt::format("  c.road_latency_us = {};\n", c.road_latency_us)
+    << fmt::format("  c.fd_average_samples = {};\n", c.fd_average_samples)
+    << fmt::format("  c.stuck_timeout_us = {};\n", c.stuck_timeout_us)
+    << fmt::format("  c.periodic_diagnostics = {};\n", c.periodic_diagnostics ? "true" : "false")
     << "  return c;\n"
        "}\n"
        "\n"

@@ -1955,7 +1955,7 @@ inline app::EcuConfig ecu_config() {
   c.road_mode = app::RoadMode::kPreview;
   c.preview_distance_m = 2.0f;
   c.deflection_timeout_us = 20000;
-  c.road_timeout_us = 20000;
+  c.road_timeout_us = 50000;
   c.lateral_timeout_us = 50000;
   c.speed_timeout_us = 300000;
   c.own_source = 0x3A;
@@ -1974,6 +1974,20 @@ inline app::EcuConfig ecu_config() {
   c.ride_height_sigma_m = 9.48683301e-05f;
   c.gyro_sigma_radps = 0.000553398568f;
   c.accel_sigma_mps2 = 0.00447213603f;
+  c.bus_profile = static_cast<protocol::BusProfileId>(0);
+  c.ride_height_period_us = 10000;
+  c.tractor_rate_period_us = 10000;
+  c.tractor_accel_period_us = 20000;
+  c.trailer_imu_period_us = 20000;
+  c.road_period_us = 10000;
+  c.ride_height_timeout_us = 50000;
+  c.imu_timeout_us = 69500;
+  c.ride_height_latency_us = 14500;
+  c.imu_latency_us = 9500;
+  c.road_latency_us = 5500;
+  c.fd_average_samples = 10;
+  c.stuck_timeout_us = 100000;
+  c.periodic_diagnostics = true;
   return c;
 }
 
