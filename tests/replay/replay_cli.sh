@@ -6,8 +6,8 @@
 #   determinism     the same log gives byte-identical output logs and CSVs; so does re-recording
 #   reproduces-sim  replaying a recording with its scenario reproduces wheelload-sim's summary.json
 #   reference       the committed reference input replays to the committed reference output
-#   truck-frames    the truck sensor set's frames (ARI, ACCS, SSI, ride heights, semitrailer IMU)
-#                   mixed in: accepted as known but unused, the estimate unchanged, the DBC decodes them
+#   truck-frames    the truck sensor set's frames carry the estimate; SSI mixed in is known but
+#                   unused (estimate unchanged); the legacy traffic alone gives no loads; DBC decodes
 #   messy           comments, blanks, CRLF, FD / remote / error frames, other traffic, a malformed
 #                   line, out-of-order and repeated timestamps, a truncated last line
 #   strict          --strict stops at the first malformed line: exit status 3, no output
@@ -155,8 +155,8 @@ messy)
   need_rec
   # A clean 0.7 s log and the same with everything a real log holds mixed in. Junk carries the
   # timestamps of its neighbours (one DM1 is stamped 5 ms early: out of order).
-  # the legacy traffic (the recording's truck sensor frames out: the line numbers below count it)
-  legacy_traffic | head -n 2200 > "$work/clean.log"
+  # (the whole 3 s recording: its loads are valid from 1.12 s)
+  cp "$rec/bus.log" "$work/clean.log"
   {
     printf '# bench log written by a logger, with a header comment\n'
     printf '\n'
@@ -175,9 +175,10 @@ messy)
     printf '%s vcan0 0CFF2055#0000000000000000\n' "$ts"                   # another node claims our PGN: rejected (source)
     printf '%s vcan0 0CFF102F#01020G\n' "$ts"                             # malformed: line 52
     sed -n 41,45p "$work/clean.log"
-    printf '(1700000000.008000) vcan0 18FECA00#0000000000000000\n'        # 5 ms back in time: out of order
+    ts=$(sed -n 45p "$work/clean.log" | cut -c2-18)
+    awk -v t="$ts" 'BEGIN { printf "(%.6f) vcan0 18FECA00#0000000000000000\n", t - 0.005 }'  # 5 ms back in time: out of order
     sed -n '46,$p' "$work/clean.log"
-    printf '(1700000000.700000) vcan0 0CFF1230#A979'                      # cut off mid-write: line 2214
+    printf '(1700000003.000000) vcan0 0CFF1230#A979'                      # cut off mid-write: the last line
   } > "$work/messy.log"
   sed -n 52p "$work/messy.log" | grep -q '#01020G' || fail "test set-up: the malformed line is not line 52"
   "$replay" --in "$work/clean.log" --out "$work/clean.out.log" --quiet || fail "replay of the clean log failed"
@@ -186,7 +187,8 @@ messy)
   rc=$?
   [ $rc -eq 0 ] || fail "exit status $rc on the messy log: $(cat "$work/stderr")"
   grep -qF "messy.log:52: bad data '01020G': not a hex digit (line skipped)" "$work/stderr" || fail "stderr: $(cat "$work/stderr")"
-  grep -qF "messy.log:2214: truncated last line" "$work/stderr" || fail "no truncated-line message: $(cat "$work/stderr")"
+  last_line=$(( $(wc -l < "$work/messy.log") + 1 ))
+  grep -qF "messy.log:$last_line: truncated last line" "$work/stderr" || fail "no truncated-line message: $(cat "$work/stderr")"
   s="$work/stats.json"
   expect_stat "$s" 2 comments
   expect_stat "$s" 2 blank_lines
@@ -199,7 +201,7 @@ messy)
   expect_stat "$s" 5 ecu frames_ignored     # 11-bit, the 11-bit FD frame, 2 x DM1, our own looped-back output
   expect_stat "$s" 1 ecu rejected_source
   expect_stat "$s" 1 ecu rejected_total
-  expect_stat "$s" 2206 frames_to_firmware  # 2200 clean + 6 junk frames the firmware sees (FD included)
+  expect_stat "$s" $(( $(grep -c . "$work/clean.log") + 6 )) frames_to_firmware  # + 6 junk frames the firmware sees (FD included)
   expect_stat "$s" 0 ecu missed_periods
   grep -q "malformed 2" "$work/stdout" || fail "no malformed count printed: $(cat "$work/stdout")"
   grep -q "CAN FD frames replayed: 1" "$work/stdout" || fail "no FD count printed: $(cat "$work/stdout")"
@@ -207,7 +209,8 @@ messy)
   # None of it changes the estimate: the load and LTR frames are those of the clean log.
   grep -E '0CFF2[0-2]3A#' "$work/clean.out.log" > "$work/clean.loads"
   grep -E '0CFF2[0-2]3A#' "$work/messy.out.log" > "$work/messy.loads"
-  [ "$(grep -c . "$work/clean.loads")" -gt 150 ] || fail "too few load frames"
+  valued=$(grep -c '0CFF203A#' "$work/clean.loads"); valued=$(( valued - $(grep -c '0CFF203A#FFFF' "$work/clean.loads") ))
+  [ "$valued" -ge 50 ] || fail "only $valued load frames with values"
   cmp "$work/clean.loads" "$work/messy.loads" || fail "the messy log changed the load frames"
   # The status frames count the one rejected frame.
   grep -q '18FF2F3A#....0100' "$work/messy.out.log" || fail "no status frame reports 1 rejected frame"
@@ -216,48 +219,40 @@ messy)
 
 truck-frames)
   need_rec
-  # The clean 0.7 s log and the same with the truck sensor set's seven frames after every
-  # WL_ROAD_PREVIEW (10 ms on the default bus profile), stamped like it: ARI 1.5 / -0.75 / 2.25
-  # deg/s; ACCS -1.2 / 0.4 / 9.81 m/s^2; SSI 0.5 / -1 deg, pitch rate not available; ride
-  # heights 4 / -3 / 2 / -1 mm; semitrailer IMU 0.5 / -0.25 deg/s, 1 / 9.8 m/s^2.
-  # (the recording already carries the truck frames the simulator sends: taken out here, so the
-  # clean log is the legacy traffic alone and the added frames are known values)
-  legacy_traffic | awk '{ if (substr($1, 2, 17) + 0 < 1700000000.7) print }' > "$work/clean.log"
-  awk '{ print }
-       / 0CFF1230#/ {
-         ts = $1; ifc = $2
-         print ts, ifc, "0CF02AE2#C07DA07C207EFFFF"
-         print ts, ifc, "0CF02DE2#887C287DD580FFFF"
-         print ts, ifc, "0CF013E2#FA7D0C7BFFFFFFFF"
-         print ts, ifc, "0CFF152F#907ED47BC87D9C7C"
-         print ts, ifc, "0CFF162F#907ED47BC87D9C7C"
-         print ts, ifc, "0CFF172F#907ED47BC87D9C7C"
-         print ts, ifc, "0CFF18E3#407DE07C647DD480"
-       }' "$work/clean.log" > "$work/truck.log"
-  added=$(( $(grep -c . "$work/truck.log") - $(grep -c . "$work/clean.log") ))
-  [ "$added" -ge 350 ] || fail "test set-up: only $added truck frames added"
-  "$replay" --in "$work/clean.log" --out "$work/clean.out.log" --stats-json "$work/clean.json" --quiet ||
-    fail "replay of the clean log failed"
-  "$replay" --in "$work/truck.log" --out "$work/truck.out.log" --stats-json "$work/truck.json" --quiet \
-      2> "$work/stderr" || fail "replay of the log with the truck frames failed: $(cat "$work/stderr")"
-  s="$work/truck.json"
+  # The recording (the truck sensor set at the default profile's rates: the default estimator's
+  # inputs) and the same with SSI frames added after every WL_ROAD_PREVIEW, stamped like it
+  # (-0.5 / 1 deg: the slope sensor, known to the table but not read: the estimator takes its
+  # attitude from the rates). And the legacy traffic alone (no ride heights, no IMU).
+  awk '{ print } / 0CFF1230#/ { print $1, $2, "0CF013E2#FA7D0C7BFFFFFFFF" }' "$rec/bus.log" > "$work/ssi.log"
+  added=$(( $(grep -c . "$work/ssi.log") - $(grep -c . "$rec/bus.log") ))
+  [ "$added" -ge 250 ] || fail "test set-up: only $added SSI frames added"
+  legacy_traffic > "$work/legacy.log"
+  for n in full ssi legacy; do
+    in="$rec/bus.log"; [ $n = full ] || in="$work/$n.log"
+    "$replay" --in "$in" --out "$work/$n.out.log" --stats-json "$work/$n.json" --quiet 2> "$work/$n.err" ||
+      fail "replay of the $n log failed: $(cat "$work/$n.err")"
+    grep -E '0CFF2[0-2]3A#' "$work/$n.out.log" > "$work/$n.loads"
+  done
+  s="$work/ssi.json"
   expect_stat "$s" 0 ecu rejected_total
-  ignored=$(( $(json_get "$s" ecu frames_ignored) - $(json_get "$work/clean.json" ecu frames_ignored) ))
-  # (the truck frames are the default estimator's inputs now: only SSI, one in seven, whose
-  # attitude carries the road's grade, is known but unused)
-  [ "$ignored" -eq $(( added / 7 )) ] || fail "$ignored more frames ignored, expected the $(( added / 7 )) SSI frames"
-  expect_stat "$s" $(( $(json_get "$work/clean.json" frames_to_firmware) + added )) frames_to_firmware
-  # The seed observer does not use them: the load and LTR frames are those of the clean log.
-  grep -E '0CFF2[0-2]3A#' "$work/clean.out.log" > "$work/clean.loads"
-  grep -E '0CFF2[0-2]3A#' "$work/truck.out.log" > "$work/truck.loads"
-  [ "$(grep -c . "$work/clean.loads")" -gt 150 ] || fail "too few load frames"
-  cmp "$work/clean.loads" "$work/truck.loads" || fail "the truck frames changed the load frames"
+  ignored=$(( $(json_get "$s" ecu frames_ignored) - $(json_get "$work/full.json" ecu frames_ignored) ))
+  [ "$ignored" -eq "$added" ] || fail "$ignored more frames ignored, expected the $added SSI frames"
+  expect_stat "$s" $(( $(json_get "$work/full.json" frames_to_firmware) + added )) frames_to_firmware
+  # The truck frames carry the estimate: the full log's loads have values (a WL_LOADS_A whose
+  # first load is not 0xFFFF), the SSI frames change none of them.
+  valued=$(grep -c '0CFF203A#' "$work/full.loads"); valued=$(( valued - $(grep -c '0CFF203A#FFFF' "$work/full.loads") ))
+  [ "$valued" -ge 50 ] || fail "only $valued load frames with values from the full log"
+  cmp "$work/full.loads" "$work/ssi.loads" || fail "the SSI frames changed the load frames"
+  # Without them (the legacy traffic alone) the ECU sends its loads as not available.
+  [ "$(grep -c . "$work/legacy.loads")" -gt 50 ] || fail "too few load frames from the legacy traffic"
+  grep '0CFF203A#' "$work/legacy.loads" | grep -qv '#FFFFFFFFFFFFFFFF' && fail "loads sent without the truck sensor set"
   # And canmatrix, with the committed DBC, decodes every frame of the log, the truck frames too.
-  $py "$decode" --dbc "$dbc" --log "$work/truck.log" --strict --summary > "$work/decode.txt" 2>&1 ||
+  $py "$decode" --dbc "$dbc" --log "$work/ssi.log" --strict --summary > "$work/decode.txt" 2>&1 ||
     fail "the DBC does not decode the log: $(cat "$work/decode.txt")"
-  grep -q "ARI: $(( added / 7 )) frames" "$work/decode.txt" || fail "ARI frames not decoded: $(cat "$work/decode.txt")"
-  grep -q "WL_SEMITRAILER_IMU: $(( added / 7 )) frames" "$work/decode.txt" || fail "no semitrailer IMU frames decoded: $(cat "$work/decode.txt")"
-  echo "truck frames: $added accepted as known but unused, none rejected, load frames unchanged, all decoded by the DBC"
+  grep -q "SSI: $added frames" "$work/decode.txt" || fail "SSI frames not decoded: $(cat "$work/decode.txt")"
+  grep -q "ARI: 301 frames" "$work/decode.txt" || fail "ARI frames not decoded: $(cat "$work/decode.txt")"
+  grep -q "WL_SEMITRAILER_IMU: 151 frames" "$work/decode.txt" || fail "no semitrailer IMU frames decoded: $(cat "$work/decode.txt")"
+  echo "truck frames: $valued load frames with values, $added SSI frames known but unused (none rejected, loads unchanged), legacy traffic alone: loads not available; all decoded by the DBC"
   ;;
 strict)
   need_rec
