@@ -54,11 +54,12 @@ SensorNodeOptions node_options(const scenario::Scenario& s) {
   return o;
 }
 
-// Observer steps between two load outputs of the ECU (the profile's load period; 10 ms without one).
+// Observer steps between two load outputs of the ECU: its profile's load period (without a
+// scenario profile, the legacy plants' bench feed, the ECU still sends at its default profile's).
 long long report_steps(const scenario::Scenario& s) {
   const long long per_10ms = steps_per_10ms(s);
-  if (s.bus_profile.empty()) return per_10ms;
-  return std::max(1LL, per_10ms * profile_inputs(s.bus_profile).loads_ms / 10);
+  const std::string profile = s.bus_profile.empty() ? protocol::bus_profile(protocol::kDefaultBusProfile).name : s.bus_profile;
+  return std::max(1LL, per_10ms * profile_inputs(profile).loads_ms / 10);
 }
 
 class InProcessEcuEstimator final : public Estimator {

@@ -84,6 +84,7 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   } else {
     // Without a profile the nodes send the road frame with every step (the 1 kHz bench feed).
     c.road_period_us = c.tick_us;
+    c.road_latency_us = 0;  // and its preview sample is the step's own
   }
   c.ride_height_sigma_m = sigma(rates.truck.ride_height_m,
                                 s.bus_profile.empty() ? rates.truck.ride_height_m.rate_hz : 1e6 / c.ride_height_period_us);
