@@ -1955,7 +1955,7 @@ inline app::EcuConfig ecu_config() {
   c.road_mode = app::RoadMode::kPreview;
   c.preview_distance_m = 2.0f;
   c.deflection_timeout_us = 20000;
-  c.road_timeout_us = 50000;
+  c.road_timeout_us = 30000;
   c.lateral_timeout_us = 50000;
   c.speed_timeout_us = 300000;
   c.own_source = 0x3A;

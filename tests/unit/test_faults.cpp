@@ -150,6 +150,7 @@ class FaultyBusEcu final : public wh::Estimator {
     // The nodes below send the seed's bench feed, a road frame with every 1 kHz sample (its
     // SampleCounter counts them), not the profile's 100 Hz road frames.
     c.road_period_us = c.tick_us;
+    c.road_latency_us = 0;  // (the bench feed's preview is the step's own sample)
     if (f.configure) f.configure(c);
     return c;
   }

@@ -32,7 +32,7 @@ struct EcuConfig {
   RoadMode road_mode = RoadMode::kPreview;
   float preview_distance_m = 2.0f;           ///< profile sensor ahead of the front axle
   std::uint32_t deflection_timeout_us = 20000;
-  std::uint32_t road_timeout_us = 20000;
+  std::uint32_t road_timeout_us = 30000;       ///< 3 road periods of j1939-500k (apply_input_periods)
   std::uint32_t lateral_timeout_us = 50000;
   std::uint32_t speed_timeout_us = 300000;
   /// A measured coordinate (a deflection, the heave or the roll) that has not changed by one bit
@@ -280,7 +280,7 @@ inline const char* config_problem(const EcuConfig& c) {
 /// at: `period_ms[m]` for each input message m (a bus profile's table; 0: the message is not sent
 /// on its own, its signals come in the FD sensor frame every `fd_sample_period_ms`). Timeouts:
 /// a sensor group 3 periods plus its latency (at least 50 ms, the classic default), the road 3
-/// periods (at least 50 ms). The noise sigmas stay: they are per sample at the group's rate and
+/// periods (at least 20 ms). The noise sigmas stay: they are per sample at the group's rate and
 /// the user's to set (docs/sensors.md). config_problem() judges the result.
 inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[protocol::kMessageCount],
                                 std::uint16_t fd_sample_period_ms) {
@@ -303,8 +303,10 @@ inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[p
   if (c.semitrailer_imu && c.trailer_imu_period_us > imu) imu = c.trailer_imu_period_us;
   c.imu_timeout_us = at_least(3u * imu + c.imu_latency_us, 50000u);
   // A lost frame or two is no silence (at 100 Hz two in a row come some 3 times in 300 frames at
-  // 10 % loss): the delay line interpolates over them; as the sensor groups, at least 50 ms.
-  c.road_timeout_us = at_least(3u * c.road_period_us, 50000u);
+  // 10 % loss): the delay line interpolates over them (0.66 m at 80 km/h at most). A longer
+  // hole is a timeout: interpolated over 0.9 m, the road under the axles gave valid loads 49 %
+  // off when it got there (BusFaults, a 40 ms burst), so the estimator restarts instead.
+  c.road_timeout_us = at_least(3u * c.road_period_us, 20000u);
 }
 
 /// The ticks one count of the SampleCounter stands for: the counter counts the frames of the
