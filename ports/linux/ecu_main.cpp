@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   double idle_exit_s = 0.0;
   std::string stats_path;
   std::string vehicle_path;
+  bool diagnostics = false;
   app_cli.add_option("--can", iface, "CAN interface (can0, vcan0)")->required();
   app_cli.add_option("--tick", tick_mode,
                  "timer: fixed-rate loop on the monotonic clock; sensor: one step per sensor sample "
@@ -68,6 +69,9 @@ int main(int argc, char** argv) {
   app_cli.add_option("--stats-json", stats_path, "write the counters to this file on exit");
   app_cli.add_option("--vehicle", vehicle_path,
                      "vehicle description file (docs/vehicles.md) the firmware runs on; default: the reference vehicle");
+  app_cli.add_flag("--diagnostics", diagnostics,
+                   "send the diagnostics (WL_RATES_A/B, WL_STATE_A/B) with every load frame set (a bench's "
+                   "setting: on a truck's bus they go out on request only)");
   cli::add_standard_options(app_cli, kTool);
   if (const auto rc = cli::parse(app_cli, kTool, argc, argv)) return *rc;
   if (!stats_path.empty()) {
@@ -88,6 +92,7 @@ int main(int argc, char** argv) {
   wheelload::app::EcuConfig cfg = wheelload::app::default_ecu_config();
   ecu_options.apply(cfg);
   cfg.sync_to_sensor = tick_mode == "sensor";
+  cfg.periodic_diagnostics = diagnostics;
 
   if (const char* problem = wheelload::app::config_problem(cfg)) {
     return cli::fail(kTool, cli::Exit::kUsage, std::string("the firmware cannot run with these options: ") + problem);
@@ -116,6 +121,11 @@ int main(int argc, char** argv) {
   // Sensor-synchronous time: one period per sample, wall time only while samples are missing,
   // so a lockstep peer may run slower or faster than real time without "missed periods".
   std::uint64_t virtual_us = 0, last_step_wall_us = start_us;
+  // A sample stands for its road period (the pacing frame's: the seed's suspension pair every
+  // tick, WL_ROAD_PREVIEW every 10 ms on j1939-500k): its frames are stamped with its own time.
+  const std::uint64_t sample_us =
+      cfg.estimator == wheelload::app::EstimatorKind::kSeed8Dof ? cfg.tick_us
+                                                                : wheelload::app::sample_counter_ticks(cfg) * std::uint64_t{cfg.tick_us};
   // Long enough that a peer stalled by its scheduler (a slow VM) is not taken for silent sensors.
   constexpr std::uint64_t kSilenceUs = 1000000;
 
@@ -139,10 +149,10 @@ int main(int argc, char** argv) {
     }
     pollfd pfd{bus->native_handle(), POLLIN, 0};
     poll(&pfd, 1, static_cast<int>(2 * period_us / 1000 + 1));
-    app.receive(virtual_us);
+    app.receive(virtual_us + sample_us);
     const std::uint64_t wall = monotonic_now_us();
     if (app.sample_ready()) {
-      virtual_us += period_us;
+      virtual_us += sample_us;
       app.step(virtual_us);
       last_step_wall_us = wall;
     } else if (wall - last_step_wall_us >= kSilenceUs) {

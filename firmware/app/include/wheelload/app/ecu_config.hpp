@@ -86,18 +86,20 @@ struct EcuConfig {
   /// IMU) older than its timeout stops the estimate like a missing deflection. At least one
   /// period plus the latency (apply_bus_profile(): 3 periods + the latency, at least 50 ms).
   std::uint32_t ride_height_timeout_us = 50000;
-  std::uint32_t imu_timeout_us = 65000;  ///< ARI, ACCS and the semitrailer IMU
+  std::uint32_t imu_timeout_us = 69500;  ///< ARI, ACCS and the semitrailer IMU (3 x 20 ms + latency)
   bool semitrailer_imu = true;  ///< the optional semitrailer IMU is fitted and required
   /// How old a reading is when its frame arrives (the sensor's filter and message delay): a
   /// sample's instant is its frame's receive time minus this (docs/model.md "Multi-rate,
   /// time-stamped corrections"). At most 16 ticks.
-  std::uint32_t ride_height_latency_us = 10000;
-  std::uint32_t imu_latency_us = 5000;  ///< ARI, ACCS and the semitrailer IMU
+  /// Defaults: the reference sensor set (docs/sensors.md) at j1939-500k: its own latency plus
+  /// the half period of the boxcar over its 1 kHz internal samples.
+  std::uint32_t ride_height_latency_us = 14500;
+  std::uint32_t imu_latency_us = 9500;  ///< ARI, ACCS and the semitrailer IMU
   /// How old the road preview's reading is when its frame arrives: the sample is put into the
   /// delay line where the preview point was at its instant (receive time minus this), not where
   /// it is at the step, so a slower or filtered profile sensor does not shift the road along the
   /// path by speed x age (22 cm at 80 km/h for a 10 ms age). At most 100 ms.
-  std::uint32_t road_latency_us = 1000;
+  std::uint32_t road_latency_us = 5500;
   /// The period each sensor group sends at (whole multiples of tick_us, 1..200 ticks, their
   /// least common multiple at most 1000 ticks): the filter's gains are designed for this
   /// schedule; a sample at another instant is still used at its own time. Defaults: the
@@ -109,9 +111,11 @@ struct EcuConfig {
   std::uint32_t road_period_us = 10000;          ///< WL_ROAD_PREVIEW (or WL_ROAD_WHEEL_B)
   /// The sensors' one-sigma noise the filter is designed for, per sample at the group's period
   /// (docs/sensors.md: an averaging sensor at a lower rate has a smaller per-sample sigma).
-  float ride_height_sigma_m = 3e-4f;
-  float gyro_sigma_radps = 1.75e-3f;
-  float accel_sigma_mps2 = 0.02f;
+  /// Defaults: the reference sensors' 1 kHz sigmas (0.3 mm, 1.75 mrad/s, 0.02 m/s^2) averaged
+  /// over their j1939-500k periods (ride heights and gyros 10 ms, accelerometers 20 ms: / sqrt(n)).
+  float ride_height_sigma_m = 9.48683301e-05f;
+  float gyro_sigma_radps = 0.000553398568f;
+  float accel_sigma_mps2 = 0.00447213603f;
   /// Process noise: white acceleration densities on body heave, body angles, wheel stations.
   float body_heave_psd = 1e-3f;
   float body_angle_psd = 1e-4f;
