@@ -280,9 +280,11 @@ TEST(EcuApp, TheStatusFrameCarriesTheHealthBits) {
 }
 
 TEST(InputDecoder, EachTruckSampleIsHandedOverWithItsInstant) {
-  // GIVEN the default latencies (ride heights 10 ms, IMUs 5 ms) and a sample's frames received
-  // at 50 ms (the ride heights' first frame at 49 ms)
-  const wa::EcuConfig config = wa::default_ecu_config();
+  // GIVEN latencies of 10 ms (ride heights) and 5 ms (IMUs) and a sample's frames received at
+  // 50 ms (the ride heights' first frame at 49 ms)
+  wa::EcuConfig config = wa::default_ecu_config();
+  config.ride_height_latency_us = 10000;
+  config.imu_latency_us = 5000;
   wa::InputDecoder<float> dec(config);
   wa::EcuCounters c;
   dec.handle(frame_of(wp::RideHeightA<double>{0.01, -0.01, 0.02, -0.02}), 49000, c);
