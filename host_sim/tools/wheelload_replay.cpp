@@ -321,6 +321,10 @@ int main(int argc, char** argv) {
                    samples, outputs);
       }
     };
+    // A gap: no pacing sample for longer than the input that paces the steps times out after
+    // (the seed's suspension pair; the pitch estimators' road frame).
+    const std::uint64_t gap_after_us =
+        cfg.estimator == wheelload::app::EstimatorKind::kSeed8Dof ? cfg.deflection_timeout_us : cfg.road_timeout_us;
     // One firmware step at replay time `eff`; its frames are stamped with the log's clock there.
     const auto step_at = [&](std::uint64_t eff, bool sample) {
       const std::uint64_t stamp = eff - offset;
@@ -380,7 +384,7 @@ int main(int argc, char** argv) {
       }
       // No sample for longer than the suspension timeout: step on the timer through the silence
       // (at most kGapFillMaxUs), as a timer-driven ECU would, so the outputs show it.
-      if (have_step && (in_gap || t > last_step_eff + cfg.deflection_timeout_us)) {
+      if (have_step && (in_gap || t > last_step_eff + gap_after_us)) {
         if (!in_gap) {
           in_gap = true;
           ++gaps;
@@ -440,13 +444,17 @@ int main(int argc, char** argv) {
     // Warnings: a replay that runs but does not fit its options.
     const std::uint64_t log_period_us = median_us(sample_intervals_us);
     if (log_period_us > 0) {
-      const double ratio = static_cast<double>(log_period_us) / static_cast<double>(cfg.tick_us);
+      // The pacing sample: the seed's suspension pair every tick; the pitch estimators' road
+      // frame every road_period_us (the bus profile's, each step then running its ticks).
+      const std::uint32_t expected_us = cfg.estimator == wheelload::app::EstimatorKind::kSeed8Dof ? cfg.tick_us : cfg.road_period_us;
+      const double ratio = static_cast<double>(log_period_us) / static_cast<double>(expected_us);
       if (ratio < 0.95 || ratio > 1.05) {
         fmt::print(stderr,
                    "wheelload-replay: warning: the log's sensor samples come every {:.3f} ms ({:.1f} Hz) but the "
-                   "firmware runs at {:.1f} Hz ({}): its observer steps with the wrong period\n",
+                   "firmware expects them every {:.3f} ms at {:.1f} Hz ({}): its observer steps with the wrong period\n",
                    1e-3 * static_cast<double>(log_period_us), 1e6 / static_cast<double>(log_period_us),
-                   observer_rate_hz, ecu_options.rate_given() ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
+                   1e-3 * static_cast<double>(expected_us), observer_rate_hz,
+                   ecu_options.rate_given() ? "--rate-hz" : scen ? "the scenario's rate" : "the default");
       }
     }
 
@@ -539,7 +547,7 @@ int main(int argc, char** argv) {
       fmt::print("  time: {} s of log; {} out-of-order timestamps (held at the latest, up to {} s back); {} clock "
                  "steps back (largest {} s); {} gaps over {} ms (longest {} s, {} timer steps)\n",
                  seconds(span_us), out_of_order, seconds(max_backwards_us), clock_steps, seconds(largest_clock_step_us),
-                 gaps, cfg.deflection_timeout_us / 1000, seconds(longest_gap_us), gap_steps);
+                 gaps, gap_after_us / 1000, seconds(longest_gap_us), gap_steps);
       fmt::print("  samples {}, steps {}, output sets {}, frames written {}; ECU: observer steps {}, restarts {}, "
                  "missed periods {}, {}\n",
                  samples, steps, outputs, writer.counters().lines_written, ec.observer_steps, ec.observer_restarts,

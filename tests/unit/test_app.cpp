@@ -38,6 +38,7 @@ const double kSpeed_mps = 80.0 / 3.6;
 wa::EcuConfig seed_config() {
   wa::EcuConfig c = wa::default_ecu_config();
   c.estimator = wa::EstimatorKind::kSeed8Dof;
+  c.road_period_us = c.tick_us;  // the seed's bench feed: a road frame with every 1 kHz sample
   return c;
 }
 
@@ -132,11 +133,12 @@ TEST_F(EcuOnBus, StaticTruckOnAFlatRoadReportsItsStaticLoads) {
 TEST_F(EcuOnBus, FramesGoOutAtTheirPeriods) {
   // WHEN it runs for exactly 2 s
   run_ms(2000);
-  // THEN each frame was sent at its table period, and the status sequence counts up
-  EXPECT_EQ(sent_[wp::kMsgLoadsA], 200);
-  EXPECT_EQ(sent_[wp::kMsgLoadsB], 200);
-  EXPECT_EQ(sent_[wp::kMsgLtr], 200);
-  EXPECT_EQ(sent_[wp::kMsgStateB], 200);
+  // THEN each frame was sent at its period in the default bus profile (issue 16: the loads and
+  // LTR every 20 ms, the diagnostics only on request), and the status sequence counts up
+  EXPECT_EQ(sent_[wp::kMsgLoadsA], 100);
+  EXPECT_EQ(sent_[wp::kMsgLoadsB], 100);
+  EXPECT_EQ(sent_[wp::kMsgLtr], 100);
+  EXPECT_EQ(sent_[wp::kMsgStateB], 0);
   // (the status frame: 20 at its period, and one more at once when the road under the last axle
   // became known, 0.43 s in, one when the observer was found converged 50 steps later, and one
   // when the integrity window had filled and the loads became valid; none more once nothing
@@ -423,6 +425,31 @@ TEST(RoadDelayLine, ForgetsBeyondItsCapacityAndSurvivesARebase) {
   EXPECT_NEAR(u, 0.02f, 1e-5f);
 }
 
+TEST(RoadDelayLine, AFootprintReadAsOneRunIsTheSameAsReadPointByPoint) {
+  // GIVEN a rough road stored past a ring boundary (1024 bins), at distances that are not on bins
+  wa::RoadDelayLine<float> line;
+  for (int k = 0; k < 1500; ++k) {
+    const float s = 0.0173f * static_cast<float>(k);
+    line.write(s, 0.004f * std::sin(0.7f * static_cast<float>(k)), 0.003f * std::cos(1.3f * static_cast<float>(k)));
+  }
+  for (float s0 : {6.0f, 10.2345f, 17.6543f, 20.47f}) {  // 20.47 m: the run wraps the ring's end
+    for (int side = 0; side < 2; ++side) {
+      float run[11];
+      ASSERT_TRUE(line.read_run(s0, side, 11, run)) << s0;
+      for (int k = 0; k < 11; ++k) {
+        float one = 0.0f;
+        ASSERT_TRUE(line.read(s0 + 0.02f * static_cast<float>(k), side, one));
+        // THEN each point is read()'s, up to float rounding of the distance (1e-4 of a bin)
+        EXPECT_NEAR(run[k], one, 1e-6f) << s0 << " point " << k;
+      }
+    }
+  }
+  // AND a run reaching past what is stored is refused, as its last point's read() is
+  float run[11];
+  EXPECT_FALSE(line.read_run(25.8f, 0, 11, run));
+  EXPECT_FALSE(line.read_run(1.0f, 0, 11, run));  // forgotten
+}
+
 TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSample) {
   // GIVEN an ECU that has been ticking for a while (its own tick count is at some arbitrary
   // phase) and sensor frames that start carrying a rolling sample counter from 3
@@ -431,7 +458,7 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
   for (int k = 0; k < 7; ++k) app.tick(static_cast<std::uint64_t>(k) * 1000);
   std::vector<int> answered_at, answered;
   for (int n = 0; n < 1500; ++n) {
-    const int counter = (3 + n) % 250;
+    const int counter = (3 + n) % wp::kSampleCounterModulo;
     const std::uint64_t t_us = static_cast<std::uint64_t>(7 + n) * 1000;
     hub.set_time_us(t_us);
     wh::SensorSample s;  // at 80 km/h on a flat road
@@ -450,10 +477,11 @@ TEST(EcuSampleCounter, FastFramesGoOutInPhaseWithTheSampleCounterAndNameTheSampl
       }
     }
   }
-  // THEN every WL_LOADS_B goes out on a sample whose counter is a multiple of 10 and names it
-  ASSERT_GT(answered.size(), 100u);
+  // THEN every WL_LOADS_B goes out on a sample whose counter is a multiple of its period in
+  // ticks (20 in the default bus profile, issue 16) and names it
+  ASSERT_GT(answered.size(), 50u);
   for (std::size_t i = 0; i < answered.size(); ++i) {
-    EXPECT_EQ(answered_at[i] % 10, 0);
+    EXPECT_EQ(answered_at[i] % 20, 0);
     EXPECT_EQ(answered[i], answered_at[i]);
   }
 }
@@ -733,3 +761,86 @@ TEST(ObserverConverged, DropsOnALargeSustainedSensorFaultButNotOnABriefGlitch) {
   EXPECT_EQ(ecu.share(drop_s, 6.5), 0.0);
   EXPECT_LT(ecu.first(true, 6.5), 7.5);
 }
+
+// ---------------------------------------------------------------- time-stamped truck samples
+
+namespace {
+
+// The default firmware on the truck plant, its loop stalling now and then: for `stall_ticks`
+// ticks it only receives (the frames get their receive time), then one step catches up.
+class StallingEcu final : public wh::Estimator {
+ public:
+  StallingEcu(const wheelload::scenario::Scenario&, wa::EcuConfig c, int stall_ticks,
+              wh::SensorNodeOptions nodes = wh::SensorNodeOptions{})
+      : hub_(2, 256), config_(c), app_(config_, wo::reference_vehicle(), hub_.node(1)), stall_ticks_(stall_ticks),
+        nodes_(nodes) {}
+  std::string name() const override { return "ecu-stalling-test"; }
+  void start(const wh::SensorSample&) override {}
+  wh::Estimate estimate(const wh::SensorSample& now) override {
+    const auto t_us = static_cast<std::uint64_t>(std::llround(now.t_s * 1e6));
+    hub_.set_time_us(t_us);
+    auto& tx = hub_.node(0);
+    for (const CanFrame& f : wh::sensor_frames(now, nodes_)) tx.send(f);
+    // From 2 s on, every 50th tick starts a stall.
+    const bool stalled = stall_ticks_ > 0 && now.t_s >= 2.0 && (k_ % 50) < stall_ticks_;
+    app_.receive(t_us);
+    if (!stalled) app_.step(t_us);
+    ++k_;
+    const long before = report_.load_frames;
+    CanFrame f;
+    while (tx.receive(f) == CanStatus::kOk) wh::absorb_ecu_frame(f, report_);
+    return wh::estimate_from_report(report_, report_.load_frames != before);
+  }
+  void update(const wh::SensorSample&, double) override {}
+  int report_every_steps() const override { return 10; }
+  const wa::EcuApp<float>& app() const { return app_; }
+
+ private:
+  MemoryCanBus hub_;
+  wa::EcuConfig config_;
+  wa::EcuApp<float> app_;
+  wh::EcuReport report_;
+  int stall_ticks_;
+  wh::SensorNodeOptions nodes_;
+  long long k_ = 0;
+};
+
+struct StallRun {
+  wh::RunResult result;
+  wa::EcuCounters counters;
+};
+
+StallRun stall_run(std::uint32_t latency_us, int stall_ticks) {
+  wheelload::scenario::Scenario s = wheelload::scenario::builtin_scenario("default");
+  s.duration_s = 4.0;
+  wa::EcuConfig c = wh::ecu_config_for(s);
+  c.ride_height_latency_us = latency_us;
+  c.imu_latency_us = latency_us;
+  StallingEcu ecu(s, c, stall_ticks);
+  StallRun r;
+  r.result = wh::run(s, wo::reference_vehicle(), ecu);
+  r.counters = ecu.app().counters();
+  return r;
+}
+
+}  // namespace
+
+TEST(TimeStampedSamples, ASampleOlderThanTheHistoryIsDroppedAndCountedAndTheEstimateGoesOn) {
+  // GIVEN the sensors' latency at the history's 16 ticks, and the loop stalling 3 ticks in 50
+  const StallRun stalled = stall_run(16000, 3);
+  // THEN the samples that waited through a stall (older than 16 ticks at the step) are dropped
+  // and counted
+  std::cout << "[ late samples ] " << stalled.counters.late_samples << " dropped, load error %";
+  for (double e : stalled.result.summary.wheel_load_rms_error_pct) std::cout << " " << e;
+  std::cout << "\n";
+  EXPECT_GT(stalled.counters.late_samples, 10u);
+  // AND the estimate goes on: valid most of the time, every wheel within the default drive's bound
+  EXPECT_GT(stalled.result.summary.estimate_availability, 0.7);
+  // (5.5-6.0 % measured with the stalls, 3.1-5.4 % without: the dropped samples cost accuracy)
+  for (double e : stalled.result.summary.wheel_load_rms_error_pct) EXPECT_LT(e, 6.5);
+  // AND without the stalls, or with the stalls and a shorter latency (the samples then still in
+  // the history, used at their instant), nothing is dropped
+  EXPECT_EQ(stall_run(16000, 0).counters.late_samples, 0u);
+  EXPECT_EQ(stall_run(10000, 3).counters.late_samples, 0u);
+}
+

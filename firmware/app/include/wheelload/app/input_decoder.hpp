@@ -69,7 +69,9 @@ class InputDecoder {
       ++counters.rejected_source;
       return;
     }
-    if (f.dlc != msg.dlc) {
+    // An FD message in a classic frame or a classic one in an FD frame is not the table's
+    // frame (issue 16): refused like a wrong length.
+    if (f.dlc != msg.dlc || f.fd != msg.fd) {
       ++counters.rejected_dlc;
       return;
     }
@@ -228,6 +230,58 @@ class InputDecoder {
         }
         break;
       }
+      case protocol::kMsgSensorFd: {
+        // The CAN FD profile's whole sensor sample (issue 16): the same newest-value slots and
+        // arrival bookkeeping the ride-height, ARI, ACCS and road-preview cases set, all at
+        // once, so the estimator sees one whole sample with one time stamp. Every field is
+        // required but the counter (optional, as in WL_ROAD_PREVIEW), and the road only in
+        // preview mode: a frame with any unusable required field is rejected whole.
+        using V = protocol::SensorFd<S>;
+        V v;
+        const protocol::FieldMask valid = protocol::decode_view(f.data, v);
+        const std::int16_t counter = counter_of(v, valid, &V::sample_counter);
+        constexpr protocol::FieldMask road = protocol::field_bit(&V::road_left_m) | protocol::field_bit(&V::road_right_m);
+        const bool preview = config_.road_mode == RoadMode::kPreview;
+        constexpr protocol::FieldMask sensors =
+            static_cast<protocol::FieldMask>(protocol::every_field<V>() & ~protocol::field_bit(&V::sample_counter) & ~road);
+        const protocol::FieldMask wanted = static_cast<protocol::FieldMask>(sensors | (preview ? road : 0u));
+        if ((preview && stale(counter, preview_rx_, now_us, counters)) || !usable(v, valid, wanted, counters)) break;
+        // The sensor groups get the mean of fd_average_samples frames, at the mean of their
+        // receive times: the estimator corrects at the classic rate with the noise of all the
+        // samples averaged out (docs/firmware.md "Bus profiles": correcting with every 1 kHz
+        // sample through the delayed-state filter was measured worse). The stuck check sees
+        // every sample; the longitudinal force (an input) and the road are the newest.
+        for (int k = 0; k < 12; ++k) {
+          ride_stuck_.note(k, v.*V::kRideHeights[k], now_us);
+          fd_sum_[k] += v.*V::kRideHeights[k];
+        }
+        fd_sum_[12] += v.roll_rate_degps * kRadPerDeg;
+        fd_sum_[13] += v.pitch_rate_degps * kRadPerDeg;
+        fd_sum_[14] += v.vertical_mps2;
+        fd_rx_sum_us_ += now_us - (fd_count_ == 0 ? (fd_rx_base_us_ = now_us) : fd_rx_base_us_);
+        tractor_longitudinal_mps2_ = v.longitudinal_mps2;
+        if (++fd_count_ >= (config_.fd_average_samples == 0 ? 1u : config_.fd_average_samples)) {
+          const S n = S(fd_count_);
+          for (int k = 0; k < 12; ++k) ride_height_m_[k] = fd_sum_[k] / n;
+          tractor_roll_rate_radps_ = fd_sum_[12] / n;
+          tractor_pitch_rate_radps_ = fd_sum_[13] / n;
+          tractor_vertical_mps2_ = fd_sum_[14] / n;
+          const std::uint64_t mean_rx_us = fd_rx_base_us_ + fd_rx_sum_us_ / fd_count_;
+          for (int g : {int(kRideA), int(kRideB), int(kRideC), int(kAri), int(kAccs)}) arrived(g, mean_rx_us);
+          for (S& x : fd_sum_) x = S(0);
+          fd_rx_sum_us_ = 0;
+          fd_count_ = 0;
+        }
+        if (preview) {
+          preview_left_m_ = v.road_left_m;
+          preview_right_m_ = v.road_right_m;
+          preview_rx_ = now_us;
+          preview_pending_ = true;
+          got_road_since_step_ = true;
+          take_counter(counter);
+        }
+        break;
+      }
       case protocol::kMsgSsi:
         // The slope sensor's attitude includes the road's grade and cross-slope, which no
         // estimator state carries: checked like every input, not used.
@@ -269,6 +323,8 @@ class InputDecoder {
   /// The road preview input is fresh (kPreview).
   bool preview_fresh(std::uint64_t now_us) const { return fresh(preview_rx_, config_.road_timeout_us, now_us); }
   /// A preview sample arrived since the last take: hands it over once.
+  /// When the newest preview frame arrived (us; meaningful once preview_fresh()).
+  std::uint64_t preview_rx_us() const { return preview_rx_; }
   bool take_preview(S& left_m, S& right_m) {
     if (!preview_pending_) return false;
     left_m = preview_left_m_;
@@ -282,13 +338,24 @@ class InputDecoder {
   }
   S wheel_road_m(int wheel) const { return wheel_road_m_[wheel]; }
 
-  /// The truck's own sensor set (docs/sensors.md), newest values. Groups: the three ride-height
-  /// frames, the tractor IMU (ARI and ACCS), the semitrailer IMU.
+  /// The truck's own sensor set (docs/sensors.md), newest values. Groups, one per sensor
+  /// message: the three ride-height frames (one sample), ARI, ACCS, the semitrailer IMU.
   enum TruckFrame : std::uint8_t { kRideA = 0, kRideB, kRideC, kAri, kAccs, kTrailerImu, kTruckFrameCount };
-  /// Every frame of the group arrived since the group was last taken: hands it over once.
-  bool take_ride_heights() { return take_group(kRideA, kRideC); }
-  bool take_tractor_imu() { return take_group(kAri, kAccs); }
-  bool take_trailer_imu() { return take_group(kTrailerImu, kTrailerImu); }
+  /// Every frame of the group arrived since the group was last taken: hands the sample over
+  /// once, with its instant (instant_us: when the sensor measured it, the receive time of the
+  /// sample's first frame minus the group's latency, EcuConfig::*_latency_us; 0 at the latest).
+  bool take_ride_heights(std::uint64_t& instant_us) {
+    return take_group(kRideA, kRideC, config_.ride_height_latency_us, instant_us);
+  }
+  bool take_tractor_rates(std::uint64_t& instant_us) { return take_group(kAri, kAri, config_.imu_latency_us, instant_us); }
+  bool take_tractor_accel(std::uint64_t& instant_us) { return take_group(kAccs, kAccs, config_.imu_latency_us, instant_us); }
+  bool take_trailer_imu(std::uint64_t& instant_us) {
+    return take_group(kTrailerImu, kTrailerImu, config_.imu_latency_us, instant_us);
+  }
+  /// Drops whatever samples are pending (a (re)start: what arrived before it is history).
+  void drop_truck_samples() {
+    for (bool& p : truck_pending_) p = false;
+  }
   bool ride_heights_fresh(std::uint64_t now_us) const { return group_fresh(kRideA, kRideC, now_us); }
   bool tractor_imu_fresh(std::uint64_t now_us) const { return group_fresh(kAri, kAccs, now_us); }
   bool trailer_imu_fresh(std::uint64_t now_us) const { return group_fresh(kTrailerImu, kTrailerImu, now_us); }
@@ -364,6 +431,11 @@ class InputDecoder {
 
   static constexpr S kRadPerDeg = S(0.017453292519943295);
 
+  // WL_SENSOR_FD's running sums (12 ride heights, roll rate, pitch rate, vertical force) and
+  // receive times (from the first frame of the set) until fd_average_samples frames are in.
+  S fd_sum_[15] = {};
+  std::uint64_t fd_rx_base_us_ = 0, fd_rx_sum_us_ = 0;
+  std::uint32_t fd_count_ = 0;
   void set_ride_height(int i, S value, std::uint64_t now_us) {
     ride_height_m_[i] = value;
     ride_stuck_.note(i, value, now_us);
@@ -372,10 +444,15 @@ class InputDecoder {
     truck_rx_[frame] = now_us;
     truck_pending_[frame] = true;
   }
-  bool take_group(int first, int last) {
+  bool take_group(int first, int last, std::uint32_t latency_us, std::uint64_t& instant_us) {
     for (int k = first; k <= last; ++k)
       if (!truck_pending_[k]) return false;
-    for (int k = first; k <= last; ++k) truck_pending_[k] = false;
+    std::uint64_t rx = truck_rx_[first];
+    for (int k = first; k <= last; ++k) {
+      truck_pending_[k] = false;
+      if (truck_rx_[k] < rx) rx = truck_rx_[k];
+    }
+    instant_us = rx > latency_us ? rx - latency_us : 0;
     return true;
   }
   bool group_fresh(int first, int last, std::uint64_t now_us) const {

@@ -43,8 +43,11 @@ class RoadInput {
   /// `periods` is how many observer periods of dt have passed since the last step (1 unless
   /// late, LoopSchedule): the travelled distance advances by them. `speed_fresh` is the
   /// decoder's speed freshness at now_us.
+  /// `pending_periods`: periods beyond these that the caller will advance before now_us is
+  /// reached (a sensor-synchronous step predicting tick by tick): a preview sample taken now is
+  /// placed against the distance at now_us.
   bool inputs(const EcuConfig& config, InputDecoder<S>& decoder, bool speed_fresh, std::uint64_t now_us, S dt,
-              std::uint32_t periods, typename Model::Inputs& in) {
+              std::uint32_t periods, typename Model::Inputs& in, std::uint32_t pending_periods = 0) {
     if (config.road_mode == RoadMode::kPerWheel) {
       const bool ok = decoder.wheel_road_fresh(now_us);
       for (int i = 0; i < observer::kWheelCount; ++i) {
@@ -74,7 +77,16 @@ class RoadInput {
       road_.rebase();
     }
     S left_m, right_m;
-    if (decoder.take_preview(left_m, right_m)) road_.write(distance_m_ + S(config.preview_distance_m), left_m, right_m);
+    if (decoder.take_preview(left_m, right_m)) {
+      // Where the preview point was at the sample's instant (its frame's receive time minus the
+      // sensor's latency): behind where it is now by the distance travelled since. A 32-bit age
+      // (a 64-bit division is a library call on a Cortex-M); a stale frame is not fresh anyway.
+      const std::uint64_t rx_us = decoder.preview_rx_us();
+      const std::uint64_t age64_us = (now_us > rx_us ? now_us - rx_us : 0u) + config.road_latency_us;
+      const S age_s = static_cast<S>(static_cast<std::uint32_t>(age64_us > 1000000u ? 1000000u : age64_us)) * S(1e-6);
+      const S ahead_m = speed_mps * dt * static_cast<S>(pending_periods);
+      road_.write(distance_m_ + ahead_m + S(config.preview_distance_m) - speed_mps * age_s, left_m, right_m);
+    }
     // Central difference over one bin each side: the road ahead of each axle is already known.
     const S h = RoadDelayLine<S>::kSpacing_m;
     if (real_axles_) {
@@ -89,10 +101,11 @@ class RoadInput {
           // sample) would otherwise go straight into the tyre force, and its difference
           // quotient into the tyre damper's; a tyre envelopes the road over its contact length
           // anyway (docs/model.md section 14).
+          S footprint[2 * kFootprintHalfBins + 1];
+          if (!road_.read_run(s - S(kFootprintHalfBins) * h, side, 2 * kFootprintHalfBins + 1, footprint)) return false;
           S sum = S(0), moment = S(0);
           for (int k = -kFootprintHalfBins; k <= kFootprintHalfBins; ++k) {
-            S v;
-            if (!road_.read(s + S(k) * h, side, v)) return false;
+            const S v = footprint[k + kFootprintHalfBins];
             sum += v;
             moment += S(k) * v;
           }

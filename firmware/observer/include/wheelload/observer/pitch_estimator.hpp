@@ -7,8 +7,9 @@
 /// State x = [q; q'] (24) of the model with pitch. The model is linear with constant
 /// coefficients, so its discrete form x+ = Phi x + Gamma u over one tick and the measurement
 /// y = C x + D u are formed once, at construction, and the steady-state gain K of the Kalman
-/// filter for measurements every `update_ticks` ticks is found there by iterating the Riccati
-/// recursion: an extended Kalman filter of this model would linearise to the same matrices at
+/// filter for the sensors' schedule (each measurement group at its own period, the Riccati
+/// recursion iterated over the groups' hyperperiod until every group's gain repeats from cycle to
+/// cycle; docs/model.md "Multi-rate, time-stamped corrections") is found there: an extended Kalman filter of this model would linearise to the same matrices at
 /// every state, so the steady-state filter is that EKF at a fraction of its cost. The
 /// covariance it converges to also gives the one-sigma band of each load and the innovation
 /// covariance S the integrity monitor (integrity_monitor.hpp) whitens the innovations with.
@@ -21,10 +22,14 @@
 ///    `boundary_sigmas` innovation sigmas (sat, or the seed's pure sign): linear, so identical to
 ///    the Kalman filter, inside the layer; a bounded injection outside it.
 ///
-/// Delayed measurements: a ride-height or IMU reading describes the truck `latency` ticks ago;
-/// the estimator keeps the measurement it predicted at each of the last ticks and corrects the
-/// present with Phi^d K (the delayed-state form, exact for a linear model when the latency is at
-/// most the update period).
+/// Time-stamped measurements: a sample describes the truck d ticks ago (its instant, which the
+/// caller knows from the frame's receive time and the sensor's latency); the estimator keeps the
+/// measurement it predicted at each of the last kMaxLatencyTicks ticks, compares the sample with
+/// the prediction for its instant and corrects the present with Phi^d K (the delayed-state form):
+/// the correction K nu at the instant is propagated d steps, the stored predictions from the
+/// instant on taking its effect at their own times (so that samples at a higher rate than their
+/// latency, several in flight at once, are each compared with the right prediction). A sample
+/// older than the history or from the future is not used (correct_at says which).
 ///
 /// Payload (issue 15): three more states carry what the semitrailer's payload adds to the design
 /// payload as constant generalised forces on the semitrailer body (its weight on the heave, its
@@ -36,6 +41,8 @@
 /// the caller steps); never returns a non-finite estimate (a step that would make one restarts
 /// the state and says so).
 #include <algorithm>
+#include <iterator>
+#include <type_traits>
 #include <cmath>
 #include <cstdint>
 
@@ -45,6 +52,13 @@
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
+
+// Cortex-M with a single-precision FPU (GCC): PitchEstimator<float>'s walk through the history
+// runs its product with Phi in an assembly kernel (propagate()).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__) && defined(__thumb2__) && defined(__ARM_FP) && \
+    ((__ARM_FP & 4) != 0)
+#define WHEELLOAD_VFP_PHI_KERNEL 1
+#endif
 
 // The design's two steps each keep their own large temporaries: not inlined into one frame.
 #if defined(__GNUC__)
@@ -65,8 +79,12 @@ inline constexpr int kTrailerRollRate = 9;
 inline constexpr int kTrailerPitchRate = 10;
 inline constexpr int kTrailerVertical = 11;
 inline constexpr int kCount = 12;
-/// The two groups that arrive (and are corrected with) separately.
+/// The groups that arrive (and are corrected with) separately, one per sensor message: the ride
+/// heights (WL_RIDE_HEIGHT_A/B/C, one sample), the tractor's rates (ARI), its vertical specific
+/// force (ACCS), the semitrailer IMU. kTractorImu* spans ARI and ACCS together.
 inline constexpr int kRideHeightFirst = 0, kRideHeightCount = 6;
+inline constexpr int kTractorRateFirst = 6, kTractorRateCount = 2;
+inline constexpr int kTractorAccelFirst = 8, kTractorAccelCount = 1;
 inline constexpr int kTractorImuFirst = 6, kTractorImuCount = 3;
 inline constexpr int kTrailerImuFirst = 9, kTrailerImuCount = 3;
 }  // namespace pitch_meas
@@ -93,9 +111,18 @@ enum class PitchCorrection : std::uint8_t { kKalman, kSlidingMode };
 /// the linear model leaves out: progressive springs, bump/rebound damping, the road's error).
 struct PitchEstimatorTuning {
   double tick_s = 1e-3;               ///< prediction step
-  std::uint16_t update_ticks = 10;    ///< ticks between two measurement sets (100 Hz sensors)
+  /// Each group's sample period in ticks (the gain is designed for this schedule; samples that
+  /// come at other instants are still used at their time, at some cost in optimality). The
+  /// defaults: the j1939-500k bus profile at 1 kHz (ride heights and ARI 100 Hz, ACCS and the
+  /// semitrailer IMU 50 Hz). Their least common multiple (the hyperperiod) must not exceed
+  /// kMaxHyperperiodTicks.
+  std::uint16_t ride_height_period_ticks = 10;
+  std::uint16_t tractor_rate_period_ticks = 10;
+  std::uint16_t tractor_accel_period_ticks = 20;
+  std::uint16_t trailer_imu_period_ticks = 20;
+  /// The nominal age of a sample when it is corrected with (correct() without a delay uses it).
   std::uint16_t ride_height_latency_ticks = 10;
-  std::uint16_t imu_latency_ticks = 5;
+  std::uint16_t imu_latency_ticks = 5;  ///< ARI, ACCS and the semitrailer IMU
   bool semitrailer_imu = true;        ///< the optional semitrailer IMU is fitted and used
   // Measurement noise (one sigma).
   double ride_height_sigma_m = 3e-4;  ///< each of the 12 sensors
@@ -115,9 +142,10 @@ struct PitchEstimatorTuning {
   PitchCorrection correction = PitchCorrection::kKalman;
   SwitchFunction switching = SwitchFunction::kSaturation;
   double boundary_sigmas = 3.0;       ///< sliding mode: boundary layer in innovation sigmas
-  /// Upper bound on the Riccati recursion's update periods (the reference truck converges in
-  /// about 500 with the payload states, whose slow random walks take the longest); a design that
-  /// has not converged by then is refused.
+  /// Upper bound on the schedule's time the Riccati recursion may run through, in units of
+  /// 10 ms (the reference truck converges in some 5 s of it with the payload states, whose slow
+  /// random walks take the longest, whatever the sensors' rates); a design that has not
+  /// converged by then is refused.
   std::uint16_t riccati_iterations = 3000;
   /// Estimate the payload (issue 15): random walks of these densities on the payload states,
   /// N^2/s and (N m)^2/s; false keeps the design payload (the states stay 0).
@@ -176,27 +204,38 @@ class PitchEstimator {
     for (int k = 0; k < kHistory; ++k) history_[k].setZero();
     head_ = 0;
     filled_ = 0;
+    pending_age_ = -1;
   }
 
   /// One prediction tick with the inputs u (road, road rate, lateral and longitudinal specific
   /// force). Returns false (state untouched) on a non-finite input.
   bool predict(const Input& u, const AxleGroupRoad<S>& group_road = AxleGroupRoad<S>{},
                const RealAxleRoad<S>* real_road = nullptr) {
+    settle();
     if (!u.allFinite()) return false;
     if (real_road != nullptr && tuning_.nonlinear_suspension) step_axle_deviations(u, *real_road);
-    State next = phi_ * x_ + gamma_ * u;
     Eigen::Matrix<S, 2 * kAxleCount, 1> g;
     for (int j = 0; j < kAxleCount; ++j) {
       g[j] = group_road.moment_m2[j];
       g[kAxleCount + j] = group_road.moment_rate_m2ps[j];
     }
     if (!g.allFinite()) return false;
-    next += gamma_group_ * g;
-    if (tuning_.nonlinear_suspension) next += gamma_susp_ * suspension_nonlinearity_N();
     // The payload beyond the design's also feels the path's accelerations: its share of the
     // semitrailer body's inertial loads (as if it sat at the body's CG).
     const S extra_mass_share = -x_[kPayload0 + payload_state::kHeaveForce] / trailer_weight_N_;
-    next += gamma_payload_ * (extra_mass_share * (trailer_inertial_q_.col(0) * u[12] + trailer_inertial_q_.col(1) * u[13]));
+    const PayloadVector inertial =
+        extra_mass_share * (trailer_inertial_q_.col(0) * u[12] + trailer_inertial_q_.col(1) * u[13]);
+    // next = Phi x + Gamma u + Gamma_g g (+ Gamma_s n) + Gamma_w w, one running sum per state.
+    State phi_x = x_;
+    propagate(phi_x);
+    S acc[kStates];
+    for (int i = 0; i < kStates; ++i) acc[i] = phi_x[i];
+    add_columns(acc, gamma_, u);
+    add_columns(acc, gamma_group_, g);
+    if (tuning_.nonlinear_suspension) add_columns(acc, gamma_susp_, suspension_nonlinearity_N());
+    add_columns(acc, gamma_payload_, inertial);
+    State next;
+    for (int i = 0; i < kStates; ++i) next[i] = acc[i];
     if (!next.allFinite()) {
       reset();
       ++resets_;
@@ -205,54 +244,152 @@ class PitchEstimator {
     x_ = next;
     u_ = u;
     head_ = (head_ + 1) % kHistory;
-    history_[head_] = c_ * x_ + d_ * u_;  // what the sensors should read now
+    history_[head_] = measurement_of(x_) + d_.lazyProduct(u_);  // what the sensors should read now
     if (filled_ < kHistory) ++filled_;
     return true;
   }
 
-  /// The measurement groups, each arriving in its own frames and corrected on its own.
-  enum Group : std::uint8_t { kRideHeights = 0, kTractorImu = 1, kTrailerImu = 2 };
+  /// The measurement groups, each arriving in its own frames at its own rate and corrected on
+  /// its own (sequentially: independent noise blocks). kTractorImu is not a group of its own:
+  /// correct() takes it for kTractorRates then kTractorAccel (ARI and ACCS at the same instant).
+  enum Group : std::uint8_t { kRideHeights = 0, kTractorRates = 1, kTractorAccel = 2, kTrailerImu = 3, kTractorImu = 4 };
+  static constexpr int kGroupCount = 4;
+  /// The longest schedule the gain design iterates over (ticks; 1 s at 1 kHz): its cost at
+  /// start-up grows with hyperperiod / gcd of the periods (one covariance propagation each).
+  static constexpr int kMaxHyperperiodTicks = 1000;
   static constexpr int group_first(int g) {
-    return g == kRideHeights ? pitch_meas::kRideHeightFirst
-                             : (g == kTractorImu ? pitch_meas::kTractorImuFirst : pitch_meas::kTrailerImuFirst);
+    return g == kRideHeights    ? pitch_meas::kRideHeightFirst
+           : g == kTractorRates ? pitch_meas::kTractorRateFirst
+           : g == kTractorAccel ? pitch_meas::kTractorAccelFirst
+           : g == kTrailerImu   ? pitch_meas::kTrailerImuFirst
+                                : pitch_meas::kTractorImuFirst;
   }
   static constexpr int group_count(int g) {
-    return g == kRideHeights ? pitch_meas::kRideHeightCount
-                             : (g == kTractorImu ? pitch_meas::kTractorImuCount : pitch_meas::kTrailerImuCount);
+    return g == kRideHeights    ? pitch_meas::kRideHeightCount
+           : g == kTractorRates ? pitch_meas::kTractorRateCount
+           : g == kTractorAccel ? pitch_meas::kTractorAccelCount
+           : g == kTrailerImu   ? pitch_meas::kTrailerImuCount
+                                : pitch_meas::kTractorImuCount;
+  }
+  /// A group's sample period and nominal latency in ticks (the tuning's).
+  int group_period_ticks(int g) const {
+    return g == kRideHeights ? tuning_.ride_height_period_ticks
+                             : (g == kTractorRates ? tuning_.tractor_rate_period_ticks
+                                                   : (g == kTractorAccel ? tuning_.tractor_accel_period_ticks
+                                                                         : tuning_.trailer_imu_period_ticks));
+  }
+  int group_latency_ticks(int g) const {
+    return g == kRideHeights ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
+  }
+  /// The schedule's hyperperiod (ticks) the gains were designed over; 0 when the periods were
+  /// refused (a period of 0, or a hyperperiod above kMaxHyperperiodTicks).
+  int hyperperiod_ticks() const { return hyperperiod_ticks_; }
+
+  /// What correct_at() did with a sample.
+  enum class SampleUse : std::uint8_t {
+    kCorrected,  ///< used
+    kNotUsed,    ///< not finite, the group not fitted, no design, or the history not yet that long
+    kTooOld,     ///< older than the history (kMaxLatencyTicks): dropped
+    kFuture,     ///< an instant after the present (delay < 0): dropped
+  };
+
+  /// Corrects with one group's sample in y (the group's entries; the others are not read), which
+  /// describes the truck `delay_ticks` ticks before the present (the last predict()): compared
+  /// with the prediction for that instant, the correction Phi^d K nu is added to the present
+  /// (cost: d products of Phi with a state vector). defer_correction_at() then settle().
+  /// Writes the group's whitened innovation (unit variance per entry while the model holds) into
+  /// whitened. Nothing changes unless it returns kCorrected.
+  SampleUse correct_at(Group group, const Meas& y, int delay_ticks, Meas& whitened) {
+    const SampleUse use = defer_correction_at(group, y, delay_ticks, whitened);
+    settle();
+    return use;
   }
 
-  /// Corrects with one group's measurements in y (the group's entries; the others are not
-  /// read), which describe the truck the group's latency ago. Writes the group's whitened
-  /// innovation (unit variance per entry while the model holds) into whitened and returns true;
-  /// false (nothing changed) when a value is not finite, the group is not used (the semitrailer
-  /// IMU when not fitted) or the history does not reach back that far yet.
-  bool correct(Group group, const Meas& y, Meas& whitened) {
+  /// correct_at() for a caller with several samples in one tick: the same corrections in the
+  /// same order (each sample compared with the prediction the corrections before it left for its
+  /// instant), but the walk that carries them to the present is shared: the samples of a tick
+  /// cost the oldest one's delay in products of Phi, not the sum of their delays. The present
+  /// state takes them at settle() (predict() settles first); until then state(), loads() and
+  /// predicted_measurement() are those before the deferred corrections, payload_forces() and
+  /// static_loads_N() those after (the payload states are random walks: a correction's part in
+  /// them is the same at the present as at its instant).
+  SampleUse defer_correction_at(Group group, const Meas& y, int delay_ticks, Meas& whitened) {
+    if (group == kTractorImu) {
+      const SampleUse a = defer_correction_at(kTractorRates, y, delay_ticks, whitened);
+      const SampleUse b = defer_correction_at(kTractorAccel, y, delay_ticks, whitened);
+      return a == SampleUse::kCorrected || b == SampleUse::kCorrected ? SampleUse::kCorrected : a;
+    }
+    if (delay_ticks < 0) return SampleUse::kFuture;
+    if (delay_ticks > kMaxLatencyTicks) return SampleUse::kTooOld;
     const int first = group_first(group), count = group_count(group);
-    const int latency = group == kRideHeights ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
-    if (!design_ok_ || latency >= filled_ || (group == kTrailerImu && !tuning_.semitrailer_imu)) return false;
+    if (!design_ok_ || delay_ticks >= filled_ || (group == kTrailerImu && !tuning_.semitrailer_imu)) return SampleUse::kNotUsed;
     for (int i = first; i < first + count; ++i)
-      if (!std::isfinite(y[i])) return false;
-    const int idx = (head_ + kHistory - latency) % kHistory;
+      if (!std::isfinite(y[i])) return SampleUse::kNotUsed;
+    // The stored predictions from the pending correction's instant on hold its effect; a sample
+    // younger than that instant needs the walk carried down to its own first.
+    if (pending_age_ > delay_ticks) walk_pending_to(delay_ticks);
+    const int idx = entry(delay_ticks);
     Meas nu = Meas::Zero();
     for (int i = first; i < first + count; ++i) nu[i] = y[i] - history_[idx][i];
+    // The correction at the sample's instant, K nu, propagated to the present step by step:
+    // Phi^d K nu. On the way, each stored prediction from the instant on takes the correction's
+    // effect at its own time (C Phi^k K nu), so that a later sample of any group is compared
+    // with the prediction this correction made for its instant; older ones take the effect at
+    // the instant (first order: their own correction comes later).
     State dx = State::Zero();
     for (int i = first; i < first + count; ++i) {
       const S injected = tuning_.correction == PitchCorrection::kSlidingMode ? switched(nu[i], boundary_[i]) : nu[i];
       dx += gain_.col(i) * injected;
     }
     if (payload_held_) dx.template tail<payload_state::kCount>().setZero();
-    x_ += dx;
-    // The stored predictions later corrections compare with do not include this correction:
-    // shift them by its effect now (first order; exact when the latency is one update period).
-    const Meas dy = c_ * dx;
-    for (int k = 0; k < kHistory; ++k) history_[k] += dy;
+    {
+      const Meas dy0 = measurement_of(dx);
+      const int end = filled_ < kHistory ? filled_ : kHistory;
+      int slot = entry(delay_ticks);
+      for (int k = delay_ticks; k < end; ++k) {
+        S* h = history_[slot].data();
+        for (int i = 0; i < kMeas; ++i) h[i] += dy0[i];
+        slot = slot == 0 ? kHistory - 1 : slot - 1;
+      }
+    }
+    // Joined to the pending correction at its instant; a sample older than it walks its own
+    // correction down to there first.
+    if (pending_age_ < 0) {
+      pending_ = dx;
+      pending_age_ = delay_ticks;
+    } else {
+      for (int k = delay_ticks - 1; k >= pending_age_; --k) {
+        propagate(dx);
+        history_[entry(k)] += measurement_of(dx);
+      }
+      pending_ += dx;
+    }
     whiten(nu, first, count, whitened);
+    if (!pending_.allFinite()) {
+      reset();
+      ++resets_;
+      return SampleUse::kNotUsed;
+    }
+    return SampleUse::kCorrected;
+  }
+
+  /// Carries the corrections defer_correction_at() left to the present state (nothing when there
+  /// are none). Restarts the state (resets()) if that made it non-finite.
+  void settle() {
+    if (pending_age_ < 0) return;
+    walk_pending_to(0);
+    x_ += pending_;
+    pending_age_ = -1;
     if (!x_.allFinite()) {
       reset();
       ++resets_;
-      return false;
     }
-    return true;
+  }
+
+  /// correct_at() at the group's nominal latency (tuning): true when the sample was used.
+  bool correct(Group group, const Meas& y, Meas& whitened) {
+    const int latency = group_latency_ticks(group == kTractorImu ? kTractorRates : group);
+    return correct_at(group, y, latency, whitened) == SampleUse::kCorrected;
   }
 
   /// Loads and LTRs of the present state under the inputs of the last tick, with each wheel's
@@ -299,11 +436,14 @@ class PitchEstimator {
   }
 
   /// The estimated suspension extension of lumped wheel station i (m, + = rebound) and its rate.
-  S extension_m(int i) const { return c_.row(i).dot(x_); }
+  S extension_m(int i) const { return extension_of(i, x_); }
   S extension_rate_mps(int i) const { return c_.row(i).template head<kDof>().dot(x_.template segment<kDof>(kDof)); }
 
   /// The payload states (payload_state): generalised forces beyond the design payload's.
-  PayloadVector payload_forces() const { return x_.template tail<payload_state::kCount>(); }
+  PayloadVector payload_forces() const {
+    if (pending_age_ < 0) return x_.template tail<payload_state::kCount>();
+    return x_.template tail<payload_state::kCount>() + pending_.template tail<payload_state::kCount>();
+  }
   /// The static tyre load of each lumped station with the estimated payload (the design's
   /// statics plus the payload states' static response): what an axle weighs.
   WheelVector<S> static_loads_N() const { return load_static_N_ + static_load_w_ * payload_forces(); }
@@ -334,7 +474,10 @@ class PitchEstimator {
   /// The semitrailer's design weight (N) whose change kHeaveForce carries.
   S trailer_weight_N() const { return trailer_weight_N_; }
   const State& state() const { return x_; }
+  /// What the sensors should read now (C x + D u after the last predict(), corrections included).
+  const Meas& predicted_measurement() const { return history_[head_]; }
   bool design_ok() const { return design_ok_; }
+  /// Cycles of the schedule (hyperperiod_ticks()) the Riccati recursion ran to converge.
   int riccati_iterations_used() const { return riccati_used_; }
   std::uint32_t resets() const { return resets_; }
   const PitchEstimatorTuning& tuning() const { return tuning_; }
@@ -344,6 +487,204 @@ class PitchEstimator {
   S static_load_N(int i) const { return load_static_N_[i]; }
 
  private:
+  // v <- Phi v. The payload states' rows of Phi are the identity's (random walks: nothing drives
+  // them), so only the other rows are multiplied (phi_rows_ says how many: all if the design
+  // found otherwise).
+  void propagate(State& v) const {
+#if defined(WHEELLOAD_VFP_PHI_KERNEL)
+    if constexpr (std::is_same<S, float>::value && kPayload0 == 24 && kStates == 27) {
+      if (phi_rows_ == kPayload0) {
+        vfp_phi24_times_in_place(phi_.data(), v.data());
+        return;
+      }
+    }
+#endif
+    if (phi_rows_ == kPayload0) {
+      times_in_place<kPayload0>(phi_, v);
+    } else {
+      times_in_place<kStates>(phi_, v);
+    }
+  }
+#if defined(WHEELLOAD_VFP_PHI_KERNEL)
+  // v[0..24) <- the first 24 rows of the 27 x 27 column-major m times v (the payload rows are
+  // the identity's: v[24..27) stays). The 24 running sums in s0-s23, each column's entries
+  // loaded seven at a time (vldmia): 32 instructions a column where the C++ loop takes about 50.
+  // Same operations in the same order as times_in_place (a product, then fused multiply-adds
+  // column by column), so the same result.
+  static void vfp_phi24_times_in_place(const float* m, float* v) {
+    const float* c = m;
+    const float* x = v;
+    float* out = v;
+    int columns = 26;
+    asm volatile(
+        "vldmia %[x]!, {s24}\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vmul.f32 s0, s25, s24\n\t"
+        "vmul.f32 s1, s26, s24\n\t"
+        "vmul.f32 s2, s27, s24\n\t"
+        "vmul.f32 s3, s28, s24\n\t"
+        "vmul.f32 s4, s29, s24\n\t"
+        "vmul.f32 s5, s30, s24\n\t"
+        "vmul.f32 s6, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vmul.f32 s7, s25, s24\n\t"
+        "vmul.f32 s8, s26, s24\n\t"
+        "vmul.f32 s9, s27, s24\n\t"
+        "vmul.f32 s10, s28, s24\n\t"
+        "vmul.f32 s11, s29, s24\n\t"
+        "vmul.f32 s12, s30, s24\n\t"
+        "vmul.f32 s13, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vmul.f32 s14, s25, s24\n\t"
+        "vmul.f32 s15, s26, s24\n\t"
+        "vmul.f32 s16, s27, s24\n\t"
+        "vmul.f32 s17, s28, s24\n\t"
+        "vmul.f32 s18, s29, s24\n\t"
+        "vmul.f32 s19, s30, s24\n\t"
+        "vmul.f32 s20, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s27}\n\t"
+        "vmul.f32 s21, s25, s24\n\t"
+        "vmul.f32 s22, s26, s24\n\t"
+        "vmul.f32 s23, s27, s24\n\t"
+        "add %[c], %[c], #12\n\t"
+        "1:\n\t"
+        "vldmia %[x]!, {s24}\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vfma.f32 s0, s25, s24\n\t"
+        "vfma.f32 s1, s26, s24\n\t"
+        "vfma.f32 s2, s27, s24\n\t"
+        "vfma.f32 s3, s28, s24\n\t"
+        "vfma.f32 s4, s29, s24\n\t"
+        "vfma.f32 s5, s30, s24\n\t"
+        "vfma.f32 s6, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vfma.f32 s7, s25, s24\n\t"
+        "vfma.f32 s8, s26, s24\n\t"
+        "vfma.f32 s9, s27, s24\n\t"
+        "vfma.f32 s10, s28, s24\n\t"
+        "vfma.f32 s11, s29, s24\n\t"
+        "vfma.f32 s12, s30, s24\n\t"
+        "vfma.f32 s13, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s31}\n\t"
+        "vfma.f32 s14, s25, s24\n\t"
+        "vfma.f32 s15, s26, s24\n\t"
+        "vfma.f32 s16, s27, s24\n\t"
+        "vfma.f32 s17, s28, s24\n\t"
+        "vfma.f32 s18, s29, s24\n\t"
+        "vfma.f32 s19, s30, s24\n\t"
+        "vfma.f32 s20, s31, s24\n\t"
+        "vldmia %[c]!, {s25-s27}\n\t"
+        "vfma.f32 s21, s25, s24\n\t"
+        "vfma.f32 s22, s26, s24\n\t"
+        "vfma.f32 s23, s27, s24\n\t"
+        "add %[c], %[c], #12\n\t"
+        "subs %[n], %[n], #1\n\t"
+        "bne 1b\n\t"
+        "vstmia %[out], {s0-s23}\n\t"
+        // out in-out too: as an input it could share x's register (both start as v).
+        : [c] "+r"(c), [x] "+r"(x), [n] "+r"(columns), [out] "+r"(out)
+        :
+        : "cc", "memory", "s0", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "s9", "s10", "s11", "s12", "s13",
+          "s14", "s15", "s16", "s17", "s18", "s19", "s20", "s21", "s22", "s23", "s24", "s25", "s26", "s27", "s28",
+          "s29", "s30", "s31");
+  }
+#endif
+  // acc += m v, column by column (as top_rows_times(): the sums stay in registers).
+  template <int Cols>
+#if defined(__GNUC__)
+  __attribute__((always_inline))
+#endif
+  static inline void add_columns(S (&acc)[kStates], const Eigen::Matrix<S, kStates, Cols>& m,
+                                 const Eigen::Matrix<S, Cols, 1>& v) {
+    for (int j = 0; j < Cols; ++j) {
+      const S vj = v[j];
+      const S* col = m.data() + j * kStates;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 32
+#endif
+      for (int i = 0; i < kStates; ++i) acc[i] += col[i] * vj;
+    }
+  }
+  // v[0..R) <- the first R rows of m times v, as R running sums over m's columns (column-major:
+  // each column read once, in order; v is written once all of it is read). Unrolled over the
+  // rows, the sums stay in the FPU's registers on a Cortex-M4F (two instructions a term; Eigen's
+  // product loads and stores a sum per term there).
+  template <int R>
+  static void times_in_place(const StateMatrix& m, State& v) {
+    constexpr int Cols = kStates;
+    State& out = v;
+    S acc[R];
+    for (int i = 0; i < R; ++i) acc[i] = S(0);
+    for (int j = 0; j < Cols; ++j) {
+      const S vj = v[j];
+      const S* col = m.data() + j * kStates;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 32
+#endif
+      for (int i = 0; i < R; ++i) acc[i] += col[i] * vj;
+    }
+    for (int i = 0; i < R; ++i) out[i] = acc[i];
+  }
+  // C v. C's structure (design(); c_structured_ says it holds): the ride heights see the
+  // coordinates only, each rate one velocity; the specific forces all of the state. The sums run
+  // over the nonzero entries, in registers (as top_rows_times()).
+  Meas measurement_of(const State& v) const {
+    Meas out;
+    if (!c_structured_) {
+      for (int r = 0; r < kMeas; ++r) out[r] = c_.row(r).dot(v);
+      return out;
+    }
+    constexpr int kRh = pitch_meas::kRideHeightCount;
+    S rh[kRh];
+    for (int i = 0; i < kRh; ++i) rh[i] = S(0);
+    S tv = S(0), sv = S(0);
+    const S* c = c_.data();
+    for (int j = 0; j < kDof; ++j) {
+      const S vj = v[j];
+      const S* col = c + j * kMeas;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 8
+#endif
+      for (int i = 0; i < kRh; ++i) rh[i] += col[pitch_meas::kRideHeightFirst + i] * vj;
+      tv += col[pitch_meas::kTractorVertical] * vj;
+      sv += col[pitch_meas::kTrailerVertical] * vj;
+    }
+    for (int j = kDof; j < kStates; ++j) {
+      const S* col = c + j * kMeas;
+      tv += col[pitch_meas::kTractorVertical] * v[j];
+      sv += col[pitch_meas::kTrailerVertical] * v[j];
+    }
+    for (int i = 0; i < kRh; ++i) out[pitch_meas::kRideHeightFirst + i] = rh[i];
+    out[pitch_meas::kTractorVertical] = tv;
+    out[pitch_meas::kTrailerVertical] = sv;
+    for (int k = 0; k < 4; ++k) {
+      const int r = kSingleRows[k];
+      out[r] = c_(r, c_first_[r]) * v[c_first_[r]];
+    }
+    return out;
+  }
+  static constexpr int kSingleRows[4] = {pitch_meas::kTractorRollRate, pitch_meas::kTractorPitchRate,
+                                         pitch_meas::kTrailerRollRate, pitch_meas::kTrailerPitchRate};
+  // The slot of the prediction stored `age` ticks ago (0 <= age < kHistory).
+  int entry(int age) const {
+    const int slot = head_ - age;
+    return slot < 0 ? slot + kHistory : slot;
+  }
+  // Row i (a ride height) of C v: over the coordinates only when C has its structure.
+  S extension_of(int i, const State& v) const {
+    if (!c_structured_) return c_.row(i).dot(v);
+    return c_.row(i).template head<kDof>().dot(v.template head<kDof>());
+  }
+  // The pending correction carried down from its instant to `age` ticks ago, each stored
+  // prediction on the way taking its effect.
+  void walk_pending_to(int age) {
+    for (int k = pending_age_ - 1; k >= age; --k) {
+      propagate(pending_);
+      history_[entry(k)] += measurement_of(pending_);
+    }
+    pending_age_ = age;
+  }
+
   // What the progressive springs and the asymmetric dampers add to the linear model's
   // suspension force at each station (N, compression positive), from the state's extension.
   // The springs sit at their spacing s, inside the stations' track t: a spring compresses by
@@ -351,7 +692,7 @@ class PitchEstimator {
   // lever s, which the stations' lever t carries as s / t of the pair's half difference.
   WheelVector<S> suspension_nonlinearity_N() const {
     WheelVector<S> c_station, c_spring, spring_df;
-    for (int i = 0; i < kWheelCount; ++i) c_station[i] = -(c_.row(i).dot(x_));  // compression at the track
+    for (int i = 0; i < kWheelCount; ++i) c_station[i] = -extension_of(i, x_);  // compression at the track
     for (int j = 0; j < kAxleCount; ++j) {
       const S mean = S(0.5) * (c_station[2 * j] + c_station[2 * j + 1]);
       const S half = S(0.5) * (c_station[2 * j] - c_station[2 * j + 1]) / track_over_spring_[j];
@@ -392,12 +733,14 @@ class PitchEstimator {
     // states took that mean compression for weight).
     // Per real axle again: a tandem's axles hop apart, and each damper packs down on its own rate.
     if (tuning_.asymmetric_dampers) {
+      WheelVector<S> station_rate;
+      for (int i = 0; i < kWheelCount; ++i) station_rate[i] = extension_rate_mps(i);
       for (int a = 0; a < kRealAxleCount; ++a) {
         const int j = group_of_real_axle(geo_, a);
         const S n = S(geo_.axles_in_group[j]);
         for (int side = 0; side < 2; ++side) {
           const int i = 2 * j + side;
-          const S v = -(c_.row(i).template head<kDof>().dot(x_.template segment<kDof>(kDof))) + dev_rate_mps_[2 * a + side];
+          const S v = -station_rate[i] + dev_rate_mps_[2 * a + side];
           const S c = v > S(0) ? damper_bump_[i] : damper_rebound_[i];
           df[i] += (c - S(0.5) * (damper_bump_[i] + damper_rebound_[i])) * v / n;
         }
@@ -580,6 +923,21 @@ class PitchEstimator {
     phi_.noalias() = a.lazyProduct(t);
     phi_ *= dt;
     phi_ += StateMatrix::Identity();
+    // The structure the corrections' walk skips (propagate(), measurement_of()).
+    phi_rows_ = phi_.template bottomRows<kStates - kPayload0>() ==
+                        StateMatrix::Identity().template bottomRows<kStates - kPayload0>()
+                    ? kPayload0
+                    : kStates;
+    c_structured_ = true;
+    for (int r = 0; r < kMeas; ++r) {
+      int lo = 0, hi = kStates;
+      while (lo < kStates && c_(r, lo) == S(0)) ++lo;
+      while (hi > lo && c_(r, hi - 1) == S(0)) --hi;
+      c_first_[r] = static_cast<std::uint8_t>(lo < kStates ? lo : 0);
+      const bool ride = r >= pitch_meas::kRideHeightFirst && r < pitch_meas::kRideHeightFirst + pitch_meas::kRideHeightCount;
+      const bool single = std::find(std::begin(kSingleRows), std::end(kSingleRows), r) != std::end(kSingleRows);
+      if ((ride && hi > kDof) || (single && hi - lo > 1)) c_structured_ = false;
+    }
 
     // Loads: F = F_static + J_x x + J_u u (linear model).
     const generated::PitchLoads<S> f0 = generated::pitch_tyre_loads(p, zero, zero, u0);
@@ -595,11 +953,41 @@ class PitchEstimator {
 
   }
 
-  // The steady-state gain for measurement sets every update_ticks ticks: the Riccati recursion
-  // over whole update periods (P <- Phi^n P Phi^nT + Q_n, then the update) until the gain stops
-  // changing. Storage: four 24 x 24 matrices and the update's small ones (some 12 KiB of stack
-  // in float, below the design's own frame), so that it fits a Cortex-M's 16 KiB stack.
+  static int gcd(int a, int b) {
+    while (b != 0) {
+      const int r = a % b;
+      a = b;
+      b = r;
+    }
+    return a;
+  }
+
+  // The steady-state gains for the groups' schedule: every group samples at its own period
+  // (ticks), all of them at tick 0 of the hyperperiod H (their least common multiple); between
+  // two instants at which some group samples (multiples of the periods' gcd G) the covariance
+  // propagates with Phi^G and its process noise, at each such instant the groups due update it
+  // one after the other (independent R blocks: the sequential form of the joint update). The
+  // recursion runs cycle after cycle until every group's gain at the cycle's end (where they all
+  // sample) repeats; that gain is the group's. Storage: four 27 x 27 matrices and one group's
+  // small ones (below the design's own frame), so that it fits a Cortex-M's stack.
   WHEELLOAD_NOINLINE void riccati() {
+    gain_.setZero();
+    design_ok_ = false;
+    riccati_used_ = 0;
+    hyperperiod_ticks_ = 0;
+    const bool used[kGroupCount] = {true, true, true, tuning_.semitrailer_imu};
+    int g_ticks = 0;
+    long h_ticks = 1;
+    for (int grp = 0; grp < kGroupCount; ++grp) {
+      if (!used[grp]) continue;
+      const int per = group_period_ticks(grp);
+      if (per <= 0) return;
+      g_ticks = gcd(g_ticks, per);
+      h_ticks = h_ticks / gcd(static_cast<int>(h_ticks), per) * per;
+      if (h_ticks > kMaxHyperperiodTicks) return;
+    }
+    hyperperiod_ticks_ = static_cast<int>(h_ticks);
+
     Meas r_diag;
     const S rh = S(tuning_.ride_height_sigma_m);
     for (int j = 0; j < kAxleCount; ++j) {
@@ -614,8 +1002,6 @@ class PitchEstimator {
     const S g = S(tuning_.gyro_sigma_radps), acc = S(tuning_.accel_sigma_mps2);
     r_diag[6] = r_diag[7] = r_diag[9] = r_diag[10] = g * g;
     r_diag[8] = r_diag[11] = acc * acc;
-    const int m_used = tuning_.semitrailer_imu ? kMeas : pitch_meas::kTrailerImuFirst;
-    for (int i = m_used; i < kMeas; ++i) r_diag[i] = S(1);
 
     // White acceleration of density psd on each coordinate over one tick: velocity variance
     // psd dt, position psd dt^3 / 3, their covariance psd dt^2 / 2.
@@ -640,62 +1026,62 @@ class PitchEstimator {
       }
     };
 
-    // Over one update period: Phi^n and the process noise it accumulates, sum Phi^k Qd Phi^kT.
+    // Over G ticks: Phi^G and the process noise it accumulates, sum Phi^k Qd Phi^kT.
     StateMatrix p = StateMatrix::Zero(), t, phin = StateMatrix::Identity(), qn = StateMatrix::Zero();
-    for (int k = 0; k < tuning_.update_ticks; ++k) {
+    for (int k = 0; k < g_ticks; ++k) {
       t.noalias() = phi_.lazyProduct(qn);
       qn.noalias() = t.lazyProduct(phi_.transpose());
       add_qd(qn);
       t.noalias() = phi_.lazyProduct(phin);
       phin = t;
     }
-    Eigen::Matrix<S, kStates, kMeas> pht;
-    Eigen::Matrix<S, kMeas, kMeas> s_cov, l;
-    gain_.setZero();
-    design_ok_ = false;
-    riccati_used_ = 0;
+    const int steps = hyperperiod_ticks_ / g_ticks;
+    S s_end[kMeas];  // each measurement's innovation variance at the cycle's end
     bool converged = false;
-    for (int it = 0; it < tuning_.riccati_iterations; ++it) {
-      t.noalias() = phin.lazyProduct(p);
-      p.noalias() = t.lazyProduct(phin.transpose());
-      p += qn;
-      // p is the covariance before an update: the load bands come from it (the wider end of
-      // the period), and the innovation covariance S = H P H^T + R.
-      for (int i = 0; i < kWheelCount; ++i) {
-        const S v = load_x_.row(i).dot(p.lazyProduct(load_x_.row(i).transpose()).col(0));
-        load_sigma_N_[i] = v > S(0) ? std::sqrt(v) : S(0);
-      }
-      pht.noalias() = p.lazyProduct(c_.transpose());
-      for (int i = m_used; i < kMeas; ++i) pht.col(i).setZero();
-      s_cov.noalias() = c_.lazyProduct(pht);
-      for (int i = 0; i < kMeas; ++i) {
-        for (int j = 0; j < kMeas; ++j) {
-          if (i >= m_used || j >= m_used) s_cov(i, j) = S(0);
-        }
-        s_cov(i, i) += r_diag[i];
-      }
-      if (!cholesky(s_cov, l)) return;
-      // K = P H^T S^-1, row by row: K^T = S^-1 (P H^T)^T, two triangular solves per column.
+    // The bound in cycles: riccati_iterations x 10 ms of the schedule, at least 21 cycles.
+    const double cycle_s = static_cast<double>(hyperperiod_ticks_) * tuning_.tick_s;
+    const double max_cycles = static_cast<double>(tuning_.riccati_iterations) * 0.01 / (cycle_s > 0.0 ? cycle_s : 1.0);
+    const int cycles = max_cycles > 1e6 ? 1000000 : (max_cycles < 22.0 ? 22 : static_cast<int>(max_cycles));
+    // Convergence is judged over blocks of at least 10 ms of the schedule (a 1 ms cycle changes
+    // the gain by little even far from the steady state): the gain at a block's end against the
+    // one at its start.
+    const int block = cycle_s >= 0.01 ? 1 : static_cast<int>(0.01 / cycle_s + 0.999);
+    Eigen::Matrix<S, kStates, kMeas> block_start = Eigen::Matrix<S, kStates, kMeas>::Zero();
+    for (int it = 0; it < cycles; ++it) {
       S change = S(0), scale = S(0);
-      for (int row = 0; row < kStates; ++row) {
-        Meas v = pht.row(row).transpose();
-        solve_lower(l, v);
-        solve_upper_transposed(l, v);
-        for (int i = 0; i < kMeas; ++i) {
-          const S d = v[i] - gain_(row, i);
-          change = std::max(change, d < S(0) ? -d : d);
-          scale = std::max(scale, v[i] < S(0) ? -v[i] : v[i]);
-          gain_(row, i) = v[i];
+      WheelVector<S> band_var = WheelVector<S>::Zero();
+      for (int step = 1; step <= steps; ++step) {
+        t.noalias() = phin.lazyProduct(p);
+        p.noalias() = t.lazyProduct(phin.transpose());
+        p += qn;
+        const int tick = step * g_ticks;
+        bool first_due = true;
+        for (int grp = 0; grp < kGroupCount; ++grp) {
+          if (!used[grp] || tick % group_period_ticks(grp) != 0) continue;
+          if (first_due) {
+            // p is the covariance before an update: the load bands come from the widest one in
+            // the cycle.
+            for (int i = 0; i < kWheelCount; ++i) {
+              const S v = load_x_.row(i).dot(p.lazyProduct(load_x_.row(i).transpose()).col(0));
+              band_var[i] = std::max(band_var[i], v);
+            }
+            first_due = false;
+          }
+          if (!update_group(grp, r_diag, step == steps, p, t, change, scale, s_end)) return;
         }
       }
-      // P <- P - K (H P) = P - K (P H^T)^T, kept symmetric.
-      t.noalias() = gain_.lazyProduct(pht.transpose());
-      p -= t;
-      t = S(0.5) * (p + p.transpose());
-      p = t;
+      for (int i = 0; i < kWheelCount; ++i) load_sigma_N_[i] = band_var[i] > S(0) ? std::sqrt(band_var[i]) : S(0);
       riccati_used_ = it + 1;
       if (!gain_.allFinite()) return;
-      if (it > 20 && change <= S(1e-6) * scale) {
+      if (block > 1) {
+        if ((it + 1) % block != 0) continue;
+        change = S(0);
+        for (int c = 0; c < kMeas; ++c) {
+          for (int r = 0; r < kStates; ++r) change = std::max(change, std::abs(gain_(r, c) - block_start(r, c)));
+        }
+        block_start = gain_;
+      }
+      if (it + 1 > 20 * block && change <= S(1e-6) * scale) {
         converged = true;
         break;
       }
@@ -703,42 +1089,73 @@ class PitchEstimator {
     // A gain that has not settled within the bound is not the steady state: refused (the
     // application then reports no valid loads and says why), never used half-designed.
     if (!converged) return;
-    for (int i = m_used; i < kMeas; ++i) gain_.col(i).setZero();
-    // Whitening: each group's block of S, factored (chol_ keeps the three diagonal blocks).
-    chol_.setZero();
-    const int firsts[3] = {pitch_meas::kRideHeightFirst, pitch_meas::kTractorImuFirst, pitch_meas::kTrailerImuFirst};
-    const int counts[3] = {pitch_meas::kRideHeightCount, pitch_meas::kTractorImuCount, pitch_meas::kTrailerImuCount};
-    for (int gidx = 0; gidx < 3; ++gidx) {
-      const int f = firsts[gidx], n = counts[gidx];
-      for (int i = f; i < f + n; ++i) {
-        for (int j = f; j <= i; ++j) {
-          S sum = s_cov(i, j);
-          for (int k = f; k < j; ++k) sum -= chol_(i, k) * chol_(j, k);
-          if (i == j) {
-            chol_(i, i) = sum > S(0) ? std::sqrt(sum) : S(1);
-          } else {
-            chol_(i, j) = sum / chol_(j, j);
-          }
-        }
-      }
-    }
     for (int i = 0; i < kMeas; ++i) {
-      innovation_sigma_[i] = std::sqrt(s_cov(i, i));
+      innovation_sigma_[i] = std::sqrt(s_end[i]);
       boundary_[i] = S(tuning_.boundary_sigmas) * innovation_sigma_[i];
     }
-    // A delayed group corrects the present with Phi^latency K (the delayed-state form).
-    for (int grp = 0; grp < 2; ++grp) {
-      const int first = grp == 0 ? 0 : pitch_meas::kTractorImuFirst;
-      const int last = grp == 0 ? pitch_meas::kRideHeightCount : kMeas;
-      const int latency = grp == 0 ? tuning_.ride_height_latency_ticks : tuning_.imu_latency_ticks;
-      for (int k = 0; k < latency; ++k) {
-        for (int i = first; i < last; ++i) {
-          const State c = phi_.lazyProduct(gain_.col(i));
-          gain_.col(i) = c;
+    design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
+  }
+
+  // One group's update of the covariance p (t: scratch): K = P H^T S^-1, P <- P - K (P H^T)^T.
+  // At the cycle's end (`keep`) the gain goes into gain_ (change and scale say how much it
+  // moved from the last cycle's), S's factor into chol_ and its diagonal into s_end.
+  static constexpr int kMaxGroupCount = pitch_meas::kRideHeightCount;
+  bool update_group(int grp, const Meas& r_diag, bool keep, StateMatrix& p, StateMatrix& t, S& change, S& scale,
+                    S (&s_end)[kMeas]) {
+    using Small = Eigen::Matrix<S, kMaxGroupCount, kMaxGroupCount>;
+    const int first = group_first(grp), n = group_count(grp);
+    Eigen::Matrix<S, kStates, kMaxGroupCount> pht = Eigen::Matrix<S, kStates, kMaxGroupCount>::Zero();
+    for (int i = 0; i < n; ++i) pht.col(i).noalias() = p.lazyProduct(c_.row(first + i).transpose());
+    Small s_cov = Small::Identity(), l = Small::Zero();
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) s_cov(i, j) = c_.row(first + i).dot(pht.col(j));
+      s_cov(i, i) += r_diag[first + i];
+    }
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        S sum = s_cov(i, j);
+        for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
+        if (i == j) {
+          if (!(sum > S(0))) return false;
+          l(i, i) = std::sqrt(sum);
+        } else {
+          l(i, j) = sum / l(j, j);
         }
       }
     }
-    design_ok_ = gain_.allFinite() && load_sigma_N_.allFinite() && riccati_used_ > 0;
+    // K^T = S^-1 (P H^T)^T, row by row: two triangular solves per state.
+    Eigen::Matrix<S, kStates, kMaxGroupCount> k = Eigen::Matrix<S, kStates, kMaxGroupCount>::Zero();
+    for (int row = 0; row < kStates; ++row) {
+      S v[kMaxGroupCount];
+      for (int i = 0; i < n; ++i) {
+        S sum = pht(row, i);
+        for (int q = 0; q < i; ++q) sum -= l(i, q) * v[q];
+        v[i] = sum / l(i, i);
+      }
+      for (int i = n - 1; i >= 0; --i) {
+        S sum = v[i];
+        for (int q = i + 1; q < n; ++q) sum -= l(q, i) * v[q];
+        v[i] = sum / l(i, i);
+      }
+      for (int i = 0; i < n; ++i) k(row, i) = v[i];
+    }
+    if (keep) {
+      for (int i = 0; i < n; ++i) {
+        for (int row = 0; row < kStates; ++row) {
+          const S d = k(row, i) - gain_(row, first + i);
+          change = std::max(change, d < S(0) ? -d : d);
+          scale = std::max(scale, k(row, i) < S(0) ? -k(row, i) : k(row, i));
+          gain_(row, first + i) = k(row, i);
+        }
+        s_end[first + i] = s_cov(i, i);
+        for (int j = 0; j <= i; ++j) chol_(first + i, first + j) = l(i, j);
+      }
+    }
+    t.noalias() = k.lazyProduct(pht.transpose());
+    p -= t;
+    t = S(0.5) * (p + p.transpose());
+    p = t;
+    return true;
   }
 
   // The static response to the payload states: 0 = A_qq q + A_qw w (the acceleration rows at
@@ -805,38 +1222,6 @@ class PitchEstimator {
     return x;
   }
 
-  // Cholesky factor of a symmetric positive definite matrix (lower); false when it is not.
-  static bool cholesky(const Eigen::Matrix<S, kMeas, kMeas>& a, Eigen::Matrix<S, kMeas, kMeas>& l) {
-    l.setZero();
-    for (int i = 0; i < kMeas; ++i) {
-      for (int j = 0; j <= i; ++j) {
-        S sum = a(i, j);
-        for (int k = 0; k < j; ++k) sum -= l(i, k) * l(j, k);
-        if (i == j) {
-          if (!(sum > S(0))) return false;
-          l(i, i) = std::sqrt(sum);
-        } else {
-          l(i, j) = sum / l(j, j);
-        }
-      }
-    }
-    return true;
-  }
-  static void solve_lower(const Eigen::Matrix<S, kMeas, kMeas>& l, Meas& v) {
-    for (int i = 0; i < kMeas; ++i) {
-      S sum = v[i];
-      for (int k = 0; k < i; ++k) sum -= l(i, k) * v[k];
-      v[i] = sum / l(i, i);
-    }
-  }
-  static void solve_upper_transposed(const Eigen::Matrix<S, kMeas, kMeas>& l, Meas& v) {
-    for (int i = kMeas - 1; i >= 0; --i) {
-      S sum = v[i];
-      for (int k = i + 1; k < kMeas; ++k) sum -= l(k, i) * v[k];
-      v[i] = sum / l(i, i);
-    }
-  }
-
   PitchEstimatorTuning tuning_;
   TruckSensorGeometry geo_;
   StateMatrix phi_;
@@ -854,8 +1239,8 @@ class PitchEstimator {
   S dev_m_[kRideHeightCount] = {}, dev_rate_mps_[kRideHeightCount] = {};
   Eigen::Matrix<S, kMeas, kStates> c_;
   Eigen::Matrix<S, kMeas, kInputs> d_;
-  Eigen::Matrix<S, kStates, kMeas> gain_;
-  Eigen::Matrix<S, kMeas, kMeas> chol_;
+  Eigen::Matrix<S, kStates, kMeas> gain_;  ///< K: the correction at the sample's instant
+  Eigen::Matrix<S, kMeas, kMeas> chol_ = Eigen::Matrix<S, kMeas, kMeas>::Identity();
   Eigen::Matrix<S, kWheelCount, kStates> load_x_;
   Eigen::Matrix<S, kWheelCount, kInputs> load_u_;
   WheelVector<S> load_static_N_, load_sigma_N_;
@@ -865,9 +1250,17 @@ class PitchEstimator {
   Input u_ = Input::Zero();
   Meas history_[kHistory];
   int head_ = 0, filled_ = 0;
+  // A correction defer_correction_at() made, carried down to pending_age_ ticks ago (the stored
+  // predictions from there on hold it; the younger ones and the state not yet); -1: none.
+  State pending_ = State::Zero();
+  int pending_age_ = -1;
+  int phi_rows_ = kStates;  ///< Phi's rows that are not the identity's, from the top
+  std::uint8_t c_first_[kMeas] = {};  ///< each row of C: its first nonzero column
+  bool c_structured_ = false;         ///< C has the structure measurement_of() skips
   bool design_ok_ = false;
   bool payload_held_ = false;
   int riccati_used_ = 0;
+  int hyperperiod_ticks_ = 0;
   std::uint32_t resets_ = 0;
 };
 
