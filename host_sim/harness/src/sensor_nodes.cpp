@@ -33,7 +33,7 @@ SensorFrames sensor_frames(const SensorSample& s, const SensorNodeOptions& o) {
   // The SampleCounter counts the frames of the message that carries it, as a J1939 message
   // counter does: one per WL_ROAD_PREVIEW at its profile period (100 Hz on j1939-500k), one per
   // WL_SENSOR_FD, one per step without a profile. The ECU's sensor-synchronous loop reads a step
-  // of one count as one road period (docs/protocol.md "SampleCounter").
+  // of one count as one road period (docs/firmware.md "SampleCounter").
   const auto counter_of_period = [&](int period_ms) {
     long long k = s.step;
     if (p != nullptr && period_ms > 0) k = s.step * 10 / (static_cast<long long>(period_ms) * o.steps_per_10ms);

@@ -315,7 +315,7 @@ inline void apply_input_periods(EcuConfig& c, const std::uint16_t (&period_ms)[p
 
 /// The ticks one count of the SampleCounter stands for: the counter counts the frames of the
 /// road message that carries it (WL_ROAD_PREVIEW, WL_ROAD_WHEEL_B or WL_SENSOR_FD), one per
-/// road_period_us (docs/protocol.md "SampleCounter"); at least one.
+/// road_period_us (docs/firmware.md "SampleCounter"); at least one.
 inline std::uint32_t sample_counter_ticks(const EcuConfig& c) {
   if (c.tick_us == 0) return 1;
   const std::uint32_t t = (c.road_period_us + c.tick_us / 2) / c.tick_us;
