@@ -82,7 +82,10 @@ wheelload_add_fuzzer(NAME scenario MAX_LEN 4096
 # The truck's sensor nodes (harness/sensor_nodes.hpp) that drive the application targets; they
 # need only the harness's light types (harness/types.hpp) and the protocol.
 set(harness_sensor_sources ${src}/host_sim/harness/src/bus_frames.cpp ${src}/host_sim/harness/src/sensor_nodes.cpp)
-set(harness_sensor_includes ${src}/host_sim/harness/include ${src}/host_sim/common/include)
+# (sensor_nodes.hpp takes the profile inputs, bus_profile_inputs.hpp, which names scenario types:
+# their headers only, nothing of the scenario library is linked)
+set(harness_sensor_includes ${src}/host_sim/harness/include ${src}/host_sim/common/include
+    ${src}/host_sim/scenario/include ${src}/host_sim/road/include)
 
 # The firmware application (EcuApp<float>, header-only) over the in-memory bus.
 wheelload_add_fuzzer(NAME app MAX_LEN 4096

@@ -68,8 +68,11 @@ void check_decode(const wp::SignalDef& sig, const std::uint8_t* data) {
   check(wp::encode_signal<S>(sig, d.value) == raw);
 }
 
+// The most signals a message of the table has (a frame's fields fit a 32-bit FieldMask).
+constexpr std::size_t kMaxSignals = 32;
+
 void check_encode(const wp::MessageDef& msg, const double* values, const bool* available) {
-  std::uint8_t data[8];
+  std::uint8_t data[wheelload::hal::kCanFdMaxLength];  // the FD messages (WL_SENSOR_FD, WL_OUTPUT_FD) are 32 bytes
   wp::encode_message(msg, values, available, data);
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const wp::SignalDef& sig = msg.signals[k];
@@ -87,9 +90,9 @@ void check_encode(const wp::MessageDef& msg, const double* values, const bool* a
   }
   // And the float encoder (what the firmware runs) gives the same bits for the same value
   // where the value is a float already.
-  float fv[16];
+  float fv[kMaxSignals];
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) fv[k] = static_cast<float>(values[k]);
-  std::uint8_t fdata[8];
+  std::uint8_t fdata[wheelload::hal::kCanFdMaxLength];
   wp::encode_message(msg, fv, available, fdata);
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const wp::SignalDef& sig = msg.signals[k];
@@ -154,9 +157,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* in, std::size_t size) 
     const std::uint8_t* e = in + 14;
     const std::size_t left = size - 14;
     const wp::MessageDef& msg = wp::kMessages[e[0] % wp::kMessageCount];
-    const std::uint16_t mask = static_cast<std::uint16_t>(e[1] | (e[2] << 8));
-    double values[16] = {};
-    bool available[16] = {};
+    check(msg.signal_count <= kMaxSignals);
+    // (the two mask bytes twice: the FD messages have up to 32 signals)
+    const std::uint32_t mask = static_cast<std::uint32_t>(e[1] | (e[2] << 8)) * 0x10001u;
+    double values[kMaxSignals] = {};
+    bool available[kMaxSignals] = {};
     for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
       available[k] = ((mask >> k) & 1u) == 0;
       const std::size_t at = 3 + 8u * k;
