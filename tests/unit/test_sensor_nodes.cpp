@@ -470,7 +470,9 @@ TEST(SensorNodes, UnderABusProfileEachMessageGoesOutAtItsPeriod) {
     const bool is_fd = read(f).id == wp::kMsgSensorFd;
     EXPECT_EQ(f.fd, is_fd);
     EXPECT_EQ(f.brs, is_fd);
-    if (is_fd) EXPECT_EQ(f.dlc, 32);
+    if (is_fd) {
+      EXPECT_EQ(f.dlc, 32);
+    }
   }
   // AND the seed's 1 kHz suspension frames only when asked for (a seed-8dof ECU)
   EXPECT_EQ(frames_per_second("j1939-500k", true)[wp::kMsgSuspensionB], 1000);
