@@ -77,5 +77,6 @@ add_executable(protocol_frame_bits_table frame_bits_table.cpp)
 target_link_libraries(protocol_frame_bits_table PRIVATE wheelload::protocol)
 wheelload_warnings(protocol_frame_bits_table)
 add_test(NAME protocol_frame_bits_builder
-  COMMAND ${WHEELLOAD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/can_frame_bits.py $<TARGET_FILE:protocol_frame_bits_table>)
+  COMMAND ${WHEELLOAD_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/can_frame_bits.py ${CMAKE_CROSSCOMPILING_EMULATOR}
+          $<TARGET_FILE:protocol_frame_bits_table>)
 set_tests_properties(protocol_frame_bits_builder PROPERTIES LABELS protocol TIMEOUT 120)

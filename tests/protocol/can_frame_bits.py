@@ -155,11 +155,12 @@ def worst_pattern(length):
 
 
 def main():
-    if len(sys.argv) != 2:
+    if len(sys.argv) < 2:
         print(__doc__.strip().splitlines()[-1], file=sys.stderr)
         return 2
     table = {}
-    for line in subprocess.run([sys.argv[1]], check=True, capture_output=True, text=True).stdout.splitlines():
+    # argv[1:]: the table program, after its emulator in a cross build (qemu-aarch64 ...)
+    for line in subprocess.run(sys.argv[1:], check=True, capture_output=True, text=True).stdout.splitlines():
         kind, idf, n, un, ud, wn, wd = line.split()
         table[(kind == "fd", idf == "ext", int(n))] = (int(un), int(ud), int(wn), int(wd))
     failures = []
