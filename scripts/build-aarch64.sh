@@ -14,9 +14,12 @@
 #     instead fmt runs header-only (FMT_HEADER_ONLY) from the host's arch-independent headers,
 #     through a small package config written into the build folder.
 #   - Google Benchmark (bench/): x86-64 only; wheelload-bench is left out of the aarch64 build.
-# Run here: the tests labelled unit (GoogleTest cases carry unit-fast or unit-slow: cmake/test_tiers.cmake)
-# and protocol, whose executables ctest starts itself (through
-# the emulator). Not run: the tests whose shell scripts start an aarch64 tool directly (labels
+# Run here: the fast GoogleTest cases (label unit-fast: cmake/test_tiers.cmake) and the protocol
+# tests, whose executables ctest starts itself (through the emulator). Not the unit-slow cases
+# (test_faults, test_pitch_estimator, test_payload: whole plant runs, about 90 s each under qemu,
+# 20 of the stage's 25 minutes; the firmware they exercise is also checked on foreign instruction
+# sets by the Cortex-M self-test vectors, docs/targets.md), nor the architecture-independent
+# python checks labelled plain `unit` (the SymPy derivation). Not run: the tests whose shell scripts start an aarch64 tool directly (labels
 # cli, replay, accuracy...: that needs binfmt_misc, which containers do not mount) and the vcan
 # tests (they need a VM).
 #
@@ -79,7 +82,7 @@ built=$(date +%s)
 echo "=== aarch64: ctest under qemu-aarch64"
 status=0
 # One qemu-aarch64 process per test: as many at once as build jobs (the tests share no files).
-(cd "$build" && ctest --output-on-failure -j"$jobs" -L '^(unit|unit-fast|unit-slow|protocol)$' --timeout 600) || status=$?
+(cd "$build" && ctest --output-on-failure -j"$jobs" -L '^(unit-fast|protocol)$' --timeout 600) || status=$?
 file "$build/bin/wheelload-ecu" 2>/dev/null || true
 echo "build-aarch64: build $((built - start)) s, tests $(($(date +%s) - built)) s"
 if [ "$status" -ne 0 ]; then
