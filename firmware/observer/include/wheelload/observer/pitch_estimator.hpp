@@ -589,6 +589,24 @@ class PitchEstimator {
           "s29", "s30", "s31");
   }
 #endif
+  // acc[0..R) += the first R rows of the column-major m (leading dimension kStates, Cols
+  // columns) times v: each column read once, in order, the R running sums unrolled so that they
+  // stay in the FPU's registers on a Cortex-M4F (two instructions a term; Eigen's product loads
+  // and stores a sum per term there). The one kernel of add_columns() and times_in_place().
+  template <int R, int Cols>
+#if defined(__GNUC__)
+  __attribute__((always_inline))
+#endif
+  static inline void accumulate_columns(S (&acc)[R], const S* m, const S* v) {
+    for (int j = 0; j < Cols; ++j) {
+      const S vj = v[j];
+      const S* col = m + j * kStates;
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC unroll 32
+#endif
+      for (int i = 0; i < R; ++i) acc[i] += col[i] * vj;
+    }
+  }
   // acc += m v, column by column (as top_rows_times(): the sums stay in registers).
   template <int Cols>
 #if defined(__GNUC__)
@@ -596,34 +614,16 @@ class PitchEstimator {
 #endif
   static inline void add_columns(S (&acc)[kStates], const Eigen::Matrix<S, kStates, Cols>& m,
                                  const Eigen::Matrix<S, Cols, 1>& v) {
-    for (int j = 0; j < Cols; ++j) {
-      const S vj = v[j];
-      const S* col = m.data() + j * kStates;
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC unroll 32
-#endif
-      for (int i = 0; i < kStates; ++i) acc[i] += col[i] * vj;
-    }
+    accumulate_columns<kStates, Cols>(acc, m.data(), v.data());
   }
-  // v[0..R) <- the first R rows of m times v, as R running sums over m's columns (column-major:
-  // each column read once, in order; v is written once all of it is read). Unrolled over the
-  // rows, the sums stay in the FPU's registers on a Cortex-M4F (two instructions a term; Eigen's
-  // product loads and stores a sum per term there).
+  // v[0..R) <- the first R rows of m times v, as R running sums over m's columns (v is written
+  // once all of it is read).
   template <int R>
   static void times_in_place(const StateMatrix& m, State& v) {
-    constexpr int Cols = kStates;
-    State& out = v;
     S acc[R];
     for (int i = 0; i < R; ++i) acc[i] = S(0);
-    for (int j = 0; j < Cols; ++j) {
-      const S vj = v[j];
-      const S* col = m.data() + j * kStates;
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC unroll 32
-#endif
-      for (int i = 0; i < R; ++i) acc[i] += col[i] * vj;
-    }
-    for (int i = 0; i < R; ++i) out[i] = acc[i];
+    accumulate_columns<R, kStates>(acc, m.data(), v.data());
+    for (int i = 0; i < R; ++i) v[i] = acc[i];
   }
   // C v. C's structure (design(); c_structured_ says it holds): the ride heights see the
   // coordinates only, each rate one velocity; the specific forces all of the state. The sums run
