@@ -1,0 +1,381 @@
+#!/usr/bin/python3
+"""Rollover-warning benchmark (issue 17; a benchmark, not a timed test): runs the drives that lift
+a wheel and the normal-driving set through wheelload-sim (the firmware in process, the truck
+plant) and scores the warnings against the plant's truth. Writes the block `rollover-results` of
+docs/rollover.md; prints the same tables.
+
+Usage: scripts/rollover-bench.py [--build DIR] [--doc FILE] [--jobs N] [--normal-hours H]
+                                 [--keep DIR] [--quick]
+
+Lift set: steady-turn steering ramps to lift-off (payload 0.5 / 1.0 / 1.2 of the design, the
+payload's CG at its design height and 0.4 m higher), J-turns, fishhooks and single and double
+steering lane changes at rising speeds. A run counts in the lift figures when the plant lifts a
+wheel (summary.json first_wheel_lift_s); the others are listed as "no lift".
+Normal set: the accuracy matrix's drives (classes A..D x 40..100 km/h, straight and double lane
+change at 2 m/s^2), long curves (steering ramps to a held angle whose true |LTR| stays below 0.6)
+and roundabouts, until --normal-hours of driving; a run whose true |LTR| reaches 0.6 is not
+normal driving and is reported, not counted.
+
+Per lift run: the lead time of the first warning (level >= 2: warning or imminent) before the
+first true wheel lift, and that of the baseline (the lateral-acceleration trigger, scaled by the
+estimated load and CG height, that the firmware runs beside the predictor). Per normal hour:
+the warnings (level rises to >= 2) and advisories. The prediction error: the published LTR
+prediction (LtrPredicted, 0.5 s ahead) against the plant's true vehicle LTR 0.5 s later, RMS
+over every scored instant of every drive up to the first lift.
+"""
+import argparse
+import concurrent.futures
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, os.path.join(HERE, "lib"))
+from results_block import replace_block  # noqa: E402
+
+PREDICTION_AHEAD_S = 0.5
+WARNING = 2
+NORMAL_LTR_LIMIT = 0.6
+
+
+# The reference vehicle's design payload (vehicles/reference.json): 14 t, CG 2.443 m above the road.
+DESIGN_PAYLOAD = {"mass_kg": 14000.0, "cg_height_m": 2.443, "roll_inertia_kgm2": 12367.0,
+                  "pitch_inertia_kgm2": 202813.0}
+
+
+def payload_with_cg_raise(fraction, raise_m):
+    """The design payload scaled by `fraction` (mass and inertias), its CG raised by raise_m."""
+    return {"mass_kg": DESIGN_PAYLOAD["mass_kg"] * fraction,
+            "cg_height_m": DESIGN_PAYLOAD["cg_height_m"] + raise_m,
+            "roll_inertia_kgm2": DESIGN_PAYLOAD["roll_inertia_kgm2"] * fraction,
+            "pitch_inertia_kgm2": DESIGN_PAYLOAD["pitch_inertia_kgm2"] * fraction}
+
+
+def scenario(name, duration_s, speed_kmh, manoeuvre, payload_fraction=1.0, cg_raise_m=0.0,
+             road_class="B", seed=1, output_hz=200):
+    """A scenario file's dict: the truck plant at the reference bus profile, sensor noise on."""
+    plant = {"model": "truck", "payload_fraction": payload_fraction}
+    if cg_raise_m:
+        plant = {"model": "truck", "payload": payload_with_cg_raise(payload_fraction, cg_raise_m)}
+    return {
+        "name": name,
+        "duration_s": duration_s,
+        "plant": plant,
+        "speed": {"kmh": speed_kmh},
+        "manoeuvre": manoeuvre,
+        "road": {"type": "iso8608", "class": road_class, "seed": seed},
+        "seed": seed,
+        "output": {"rate_hz": output_hz, "metrics_start_s": 1.0},
+    }
+
+
+# The steering-driven manoeuvres (docs/scenarios.md, "Steering-driven manoeuvres"), each at a
+# fixed steering-wheel input, driven at rising speeds: the slower runs of a kind may lift no wheel
+# (they are listed, not counted), the faster ones lift one, as in a track test series.
+def steering_manoeuvre(kind):
+    if kind == "steer_ramp":  # quasi-steady: 0.1 rad/s of steering wheel, on to 4 rad
+        return {"type": "steer_ramp", "start_s": 2, "amplitude_rad": 4.0, "rate_radps": 0.1}, 45.0
+    if kind == "j_turn":      # 6 rad/s (344 deg/s) to 2.0 rad, held
+        return {"type": "j_turn", "start_s": 2, "amplitude_rad": 2.0, "rate_radps": 6.0}, 10.0
+    if kind == "fishhook":    # NHTSA-like: 12 rad/s to 1.6 rad, 0.5 s, to 1.6 rad the other way
+        return {"type": "fishhook", "start_s": 2, "amplitude_rad": 1.6, "rate_radps": 12.0, "hold_s": 0.5,
+                "counter_amplitude_rad": 1.6}, 10.0
+    if kind == "steer_lane_change":  # one 0.4 Hz sine of 1.4 rad
+        return {"type": "steer_lane_change", "start_s": 2, "amplitude_rad": 1.4, "period_s": 2.5, "sines": 1}, 10.0
+    if kind == "steer_double_lane_change":
+        return {"type": "steer_lane_change", "start_s": 2, "amplitude_rad": 1.4, "period_s": 2.5, "gap_s": 1.5,
+                "sines": 2}, 14.0
+    raise ValueError(kind)
+
+
+def steering_drive(kind, speed_kmh, payload_fraction, cg_raise_m, tag):
+    m, duration_s = steering_manoeuvre(kind)
+    name = f"{kind}-{speed_kmh}kmh-{tag}"
+    return name, scenario(name, duration_s, speed_kmh, m, payload_fraction, cg_raise_m)
+
+
+def roundabouts():
+    """Roundabouts at urban speeds, left (right-hand traffic) with the entry and exit swerves:
+    a steering-wheel sine to the right, the circle held to the left, a sine out."""
+    out = []
+    for v, amp in ((20, 4.0), (25, 3.0), (30, 2.2)):
+        out.append((f"roundabout-{v}", v, {"type": "j_turn", "start_s": 3, "amplitude_rad": amp, "rate_radps": 1.0}, "B"))
+    return out
+
+
+def lift_drives(quick):
+    """(name, scenario dict) of every drive meant to reach a wheel lift."""
+    drives = []
+    payloads = [1.0] if quick else [0.5, 1.0, 1.2]
+    cg_raises = [0.0] if quick else [0.0, 0.4]
+    for pf in payloads:
+        for dz in cg_raises:
+            tag = f"p{pf:g}-cg+{dz:g}"
+            for v in ([60] if quick else [50, 70]):
+                drives.append(steering_drive("steer_ramp", v, pf, dz, tag))
+            for v in ([70] if quick else [50, 60, 70, 80, 90]):
+                drives.append(steering_drive("j_turn", v, pf, dz, tag))
+                drives.append(steering_drive("fishhook", v, pf, dz, tag))
+            for v in ([90] if quick else [70, 80, 90, 100]):
+                drives.append(steering_drive("steer_lane_change", v, pf, dz, tag))
+                drives.append(steering_drive("steer_double_lane_change", v, pf, dz, tag))
+    return drives
+
+
+def normal_drives(hours, quick):
+    """The normal-driving set: (name, scenario dict), about `hours` of driving in all."""
+    cells = []
+    for cls in ("A", "B", "C", "D"):
+        for v in (40, 60, 80, 100):
+            cells.append((f"straight-{cls}-{v}", v, {"type": "straight"}, cls))
+            cells.append((f"dlc-{cls}-{v}", v, {"type": "double_lane_change", "start_s": 5, "period_s": 3,
+                                                   "gap_s": 2, "peak_mps2": 2.0}, cls))
+    # Long curves: a motorway bend and a rural curve, held (a_y 1.0 and 1.5 m/s^2, either side).
+    for v, ay in ((90, 1.0), (70, 1.5), (60, -1.5)):
+        cells.append((f"curve-{v}-{ay:g}", v, {"type": "steady_turn", "start_s": 3, "ramp_s": 4, "peak_mps2": ay}, "B"))
+    cells.extend(roundabouts())
+    if quick:
+        cells = cells[::8]
+    each_s = max(20.0, hours * 3600.0 / len(cells))
+    out = []
+    for i, (name, v, m, cls) in enumerate(cells):
+        out.append((name, scenario(name, each_s, v, m, road_class=cls, seed=i + 1, output_hz=50)))
+    return out
+# ------------------------------------------------------------------ running and scoring
+def run_sim(build, scenario, work):
+    os.makedirs(work, exist_ok=True)
+    path = os.path.join(work, "scenario-in.json")
+    with open(path, "w") as f:
+        json.dump(scenario, f, indent=1)
+    out = os.path.join(work, "out")
+    r = subprocess.run([os.path.join(build, "bin", "wheelload-sim"), "--scenario", path, "--out", out,
+                        "--estimator", "ecu", "--quiet"], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{scenario['name']}: wheelload-sim exit {r.returncode}: {r.stderr.strip()}")
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    rows = []
+    with open(os.path.join(out, "timeseries.csv")) as f:
+        for row in csv.DictReader(f):
+            rows.append(row)
+    return summary, rows
+
+
+def num(x):
+    if x is None or x == "":
+        return math.nan
+    return float(x)
+
+
+def score_run(name, scen, summary, rows):
+    """The figures of one run (pure function of the run's outputs)."""
+    t = [num(r["t_s"]) for r in rows]
+    # The firmware predicts the worst axle's LTR (signed): the truth to compare is the true
+    # worst axle's, of the three lumped axles (tractor front, tractor rear, semitrailer).
+    ltr_true = [max((num(r[f"true_ltr_axle{j}"]) for j in (1, 2, 3)), key=abs) for r in rows]
+    pred = [num(r.get("pred_ltr")) for r in rows]
+    level = [num(r.get("warning_level")) for r in rows]
+    base = [num(r.get("baseline_trigger")) for r in rows]
+    # The manoeuvre's start: the earliest a predictor can react to it.
+    onset = float(scen.get("manoeuvre", {}).get("start_s", 0.0))
+    lift = summary.get("first_wheel_lift_s")
+    end = lift if lift is not None else (t[-1] if t else 0.0)
+
+    def first(values, pred_fn):
+        for ti, v in zip(t, values):
+            if not math.isnan(v) and pred_fn(v):
+                return ti
+        return None
+
+    # Onsets: rises of the level to >= WARNING (a warning held for a whole curve is one).
+    warnings = advisories = 0
+    prev = 0
+    for v in level:
+        v = 0 if math.isnan(v) else int(v)
+        if v >= WARNING > prev:
+            warnings += 1
+        if v >= 1 > prev:
+            advisories += 1
+        prev = v
+    baseline_onsets = 0
+    prev = 0
+    for v in base:
+        v = 0 if math.isnan(v) else int(v)
+        if v and not prev:
+            baseline_onsets += 1
+        prev = v
+    # Prediction error: rows are at a fixed output rate; the truth PREDICTION_AHEAD_S later.
+    dt = (t[1] - t[0]) if len(t) > 1 else 0.005
+    k = int(round(PREDICTION_AHEAD_S / dt))
+    errs = []
+    for i in range(len(t) - k):
+        if t[i + k] > end or math.isnan(pred[i]) or math.isnan(ltr_true[i + k]):
+            continue
+        errs.append(pred[i] - ltr_true[i + k])
+    return {
+        "name": name,
+        "first_lift_s": lift,
+        "onset_s": onset,
+        "rolled_over_at_s": summary.get("rolled_over_at_s"),
+        "max_true_abs_ltr": max((abs(x) for x in ltr_true if not math.isnan(x)), default=math.nan),
+        "first_warning_s": first(level, lambda v: v >= WARNING),
+        "first_imminent_s": first(level, lambda v: v >= 3),
+        "first_baseline_s": first(base, lambda v: v >= 1),
+        "warnings": warnings,
+        "advisories": advisories,
+        "baseline_onsets": baseline_onsets,
+        "duration_s": t[-1] - t[0] if t else 0.0,
+        "sq_err": sum(e * e for e in errs),
+        "n_err": len(errs),
+    }
+
+
+def run_one(build, workroot, name, scen):
+    summary, rows = run_sim(build, scen, os.path.join(workroot, name))
+    return score_run(name, scen, summary, rows)
+
+
+def fmt_s(x):
+    return "—" if x is None else f"{x:.2f}"
+
+
+def median(xs):
+    xs = sorted(xs)
+    if not xs:
+        return None
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+
+def summarise(lift, normal):
+    lifted = [r for r in lift if r["first_lift_s"] is not None]
+    no_lift = [r for r in lift if r["first_lift_s"] is None]
+    leads, base_leads, gains = [], [], []
+    ok = 0
+    # Runs whose wheel lifts less than 1 s after the manoeuvre starts cannot be warned 1 s ahead
+    # by anything that reacts to the driver's input: counted apart as well.
+    feasible = [r for r in lifted if r["first_lift_s"] - r["onset_s"] >= 1.0]
+    ok_feasible = 0
+    for r in lifted:
+        lead = None if r["first_warning_s"] is None or r["first_warning_s"] > r["first_lift_s"] else \
+            r["first_lift_s"] - r["first_warning_s"]
+        blead = None if r["first_baseline_s"] is None or r["first_baseline_s"] > r["first_lift_s"] else \
+            r["first_lift_s"] - r["first_baseline_s"]
+        r["lead_s"], r["baseline_lead_s"] = lead, blead
+        if lead is not None:
+            leads.append(lead)
+            ok += lead >= 1.0
+            ok_feasible += lead >= 1.0 and r in feasible
+        if blead is not None:
+            base_leads.append(blead)
+        gains.append((lead or 0.0) - (blead or 0.0))
+    normal_ok = [r for r in normal if r["max_true_abs_ltr"] < NORMAL_LTR_LIMIT]
+    normal_h = sum(r["duration_s"] for r in normal_ok) / 3600.0
+    sq = sum(r["sq_err"] for r in lift + normal)
+    n = sum(r["n_err"] for r in lift + normal)
+    return {
+        "lift_runs": len(lift), "lifted": len(lifted), "no_lift": [r["name"] for r in no_lift],
+        "warned_1s_before": ok, "warned_1s_share": ok / len(lifted) if lifted else None,
+        "feasible": len(feasible), "warned_1s_feasible": ok_feasible,
+        "warned_1s_feasible_share": ok_feasible / len(feasible) if feasible else None,
+        "missed": [r["name"] for r in lifted if r["lead_s"] is None],
+        "lead_median_s": median(leads), "lead_min_s": min(leads) if leads else None,
+        "baseline_lead_median_s": median(base_leads), "baseline_missed": sum(r["baseline_lead_s"] is None for r in lifted),
+        "gain_median_s": median(gains), "gain_min_s": min(gains) if gains else None,
+        "gain_0p5_share": sum(g >= 0.5 for g in gains) / len(gains) if gains else None,
+        "normal_hours": normal_h, "normal_excluded": [r["name"] for r in normal if r not in normal_ok],
+        "normal_warnings": sum(r["warnings"] for r in normal_ok),
+        "normal_advisories": sum(r["advisories"] for r in normal_ok),
+        "normal_baseline_onsets": sum(r["baseline_onsets"] for r in normal_ok),
+        "normal_max_true_abs_ltr": max((r["max_true_abs_ltr"] for r in normal_ok), default=None),
+        "prediction_rms": math.sqrt(sq / n) if n else None, "prediction_samples": n,
+    }
+
+
+def tables(lift, agg):
+    lines = ["| drive | manoeuvre start (s) | first lift (s) | warning (s) | lead (s) | baseline (s) | baseline lead (s) |",
+             "|---|---|---|---|---|---|---|"]
+    for r in lift:
+        if r["first_lift_s"] is None:
+            continue
+        lines.append(f"| {r['name']} | {fmt_s(r['onset_s'])} | {fmt_s(r['first_lift_s'])} | {fmt_s(r['first_warning_s'])} | "
+                     f"{fmt_s(r.get('lead_s'))} | {fmt_s(r['first_baseline_s'])} | {fmt_s(r.get('baseline_lead_s'))} |")
+    share = agg["warned_1s_share"]
+    per10h = agg["normal_warnings"] / agg["normal_hours"] * 10.0 if agg["normal_hours"] else None
+    b10h = agg["normal_baseline_onsets"] / agg["normal_hours"] * 10.0 if agg["normal_hours"] else None
+    head = [
+        "| target | result | figure |",
+        "|---|---|---|",
+        f"| warning >= 1.0 s before the first lift in >= 95 % of lifting runs | "
+        f"{'met' if share is not None and share >= 0.95 else 'missed'} | "
+        f"{agg['warned_1s_before']} of {agg['lifted']} runs ({100 * (share or 0):.0f} %); lead median "
+        f"{fmt_s(agg['lead_median_s'])} s, least {fmt_s(agg['lead_min_s'])} s |",
+        f"| >= 0.5 s earlier than the lateral-acceleration baseline | "
+        f"{'met' if (agg['gain_0p5_share'] or 0) >= 0.95 else 'missed'} | median gain {fmt_s(agg['gain_median_s'])} s, "
+        f"least {fmt_s(agg['gain_min_s'])} s, >= 0.5 s in {100 * (agg['gain_0p5_share'] or 0):.0f} % of runs; "
+        f"baseline lead median {fmt_s(agg['baseline_lead_median_s'])} s, it missed {agg['baseline_missed']} |",
+        f"| at most one warning per 10 h of normal driving | "
+        f"{'met' if per10h is not None and per10h <= 1.0 else 'missed'} | {agg['normal_warnings']} warnings in "
+        f"{agg['normal_hours']:.2f} h ({fmt_s(per10h)} per 10 h; advisories {agg['normal_advisories']}; baseline "
+        f"{agg['normal_baseline_onsets']} = {fmt_s(b10h)} per 10 h); true |LTR| at most "
+        f"{fmt_s(agg['normal_max_true_abs_ltr'])} |",
+        f"| prediction error, LTR 0.5 s ahead | reported | RMS {agg['prediction_rms']:.4f} over "
+        f"{agg['prediction_samples']} instants |" if agg["prediction_rms"] is not None else
+        "| prediction error, LTR 0.5 s ahead | — | no prediction published |",
+    ]
+    extra = []
+    if agg["no_lift"]:
+        extra.append(f"Drives of the lift set that lifted no wheel (not counted): {', '.join(agg['no_lift'])}.")
+    if agg["missed"]:
+        extra.append(f"Lifting drives without a warning before the lift: {', '.join(agg['missed'])}.")
+    if agg["normal_excluded"]:
+        extra.append(f"Normal drives whose true |LTR| reached {NORMAL_LTR_LIMIT} (not counted): "
+                     f"{', '.join(agg['normal_excluded'])}.")
+    return head, lines, extra
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--doc", default=os.path.join(ROOT, "docs", "rollover.md"))
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--normal-hours", type=float, default=2.0)
+    ap.add_argument("--keep", help="keep every run's outputs in this folder")
+    ap.add_argument("--quick", action="store_true", help="a few drives only (a smoke run; the doc is not written)")
+    ap.add_argument("--json", help="also write every run's figures here")
+    a = ap.parse_args()
+    if a.normal_hours <= 0 or a.jobs < 1:
+        ap.error("--normal-hours must be > 0 and --jobs >= 1")
+    work = a.keep or tempfile.mkdtemp(prefix="rollover-bench-")
+    lift = lift_drives(a.quick)
+    normal = normal_drives(a.normal_hours, a.quick)
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        futs = {ex.submit(run_one, a.build, work, name, scen): (set_, name)
+                for set_, drives in (("lift", lift), ("normal", normal)) for name, scen in drives}
+        for f in concurrent.futures.as_completed(futs):
+            set_, name = futs[f]
+            results[(set_, name)] = f.result()
+            print(f"  {set_:6} {name}: lift {fmt_s(results[(set_, name)]['first_lift_s'])} "
+                  f"warning {fmt_s(results[(set_, name)]['first_warning_s'])}", file=sys.stderr)
+    lift_r = [results[("lift", n)] for n, _ in lift]
+    normal_r = [results[("normal", n)] for n, _ in normal]
+    agg = summarise(lift_r, normal_r)
+    head, per_run, extra = tables(lift_r, agg)
+    text = (["<!-- BEGIN rollover-results (generated by scripts/rollover-bench.py; do not edit) -->", ""] + head +
+            [""] + extra + ([""] if extra else []) + per_run + ["", "<!-- END rollover-results -->"])
+    print("\n".join(text))
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"summary": agg, "lift": lift_r, "normal": normal_r}, f, indent=1)
+    if not a.quick:
+        replace_block(a.doc, "rollover-results", text)
+
+
+if __name__ == "__main__":
+    main()
