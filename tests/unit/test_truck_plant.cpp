@@ -14,6 +14,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "wheelload/plant/plant.hpp"
 #include "wheelload/plant/truck_plant.hpp"
@@ -187,10 +190,13 @@ TEST(TruckPlant, WithoutDampingEnergyIsConserved) {
   wp::TruckDescription d = reference();
   for (auto& a : d.axle) a.damper_compression_Ns_per_m = a.damper_rebound_Ns_per_m = a.tyre_damping_Ns_per_m = 0.0;
   d.fifth_wheel_vertical_damping_Ns_per_m = d.fifth_wheel_roll_damping_Nms_per_rad = 0.0;
-  for (double ay : {0.0, 2.0}) {
+  // (tractor, semitrailer) lateral accelerations; NaN: the semitrailer shares the tractor's.
+  const double same = std::nan("");
+  for (const auto& [ay, ay2] : {std::pair{0.0, same}, std::pair{2.0, same}, std::pair{1.0, 3.0}}) {
     wp::TruckPlant p(d);
     wp::TruckInputs in;
     in.lateral_accel_mps2 = ay;  // a constant input keeps the system conservative
+    in.semitrailer_lateral_accel_mps2 = ay2;
     p.start_at_rest(in);
     wp::TruckVector q = p.q(), qd = wp::TruckVector::Zero();
     q[ti::heave(0)] += 0.03;
@@ -207,7 +213,7 @@ TEST(TruckPlant, WithoutDampingEnergyIsConserved) {
       p.step_rk4(2e-4, in, in, in);
       worst = std::max(worst, std::abs(p.energy_J(in) - E0));
     }
-    EXPECT_LT(worst, 1e-5 * E0) << "lateral accel " << ay;
+    EXPECT_LT(worst, 1e-5 * E0) << "lateral accel " << ay << ", semitrailer " << ay2;
     // And something moved: the energy passed between the bodies and the axles.
     EXPECT_GT(std::abs(p.q()[ti::heave(0)] - q[ti::heave(0)]), 1e-3);
   }
@@ -326,3 +332,105 @@ TEST(TruckPlant, RejectsADescriptionItCannotSimulate) {
   in.lateral_accel_mps2 = 9.0;
   EXPECT_THROW(p.start_at_rest(in), std::runtime_error);
 }
+
+// Each body with its own lateral acceleration (a yaw-plane model's tractor and semitrailer):
+// at rest in the steady state the tyres carry the weight, and the roll moments about the road
+// balance with each mass's d'Alembert force at its own body's acceleration (the internal
+// forces, the fifth wheel's included, cancel in the sum; the tyres' lateral forces act at the
+// road). The balance with one common acceleration must not hold: the test tells them apart.
+TEST(TruckPlant, SteadyTurnWithEachBodysOwnLateralAccelerationBalancesPerBody) {
+  const wp::TruckDescription d = reference();
+  wp::TruckPlant p(d);
+  wp::TruckInputs in;
+  in.lateral_accel_mps2 = 1.0;
+  in.semitrailer_lateral_accel_mps2 = 2.5;
+  p.start_at_rest(in);
+  const wp::TruckOutputs o = p.outputs(in);
+  const double W = total_mass_kg(d) * kG;
+  EXPECT_NEAR(sum(o.tyre_load_N), W, 1e-6 * W);
+  const auto roll_moment_residual = [&](double a_tractor, double a_trailer) {
+    double tyre_mx = 0.0, mass_mx = 0.0;
+    for (int st = 0; st < wp::kStationCount; ++st) tyre_mx += station_y(d, st) * o.tyre_load_N[st];
+    const std::vector<Mass> ms = masses(p);
+    for (std::size_t i = 0; i < ms.size(); ++i) {
+      // masses(): tractor, semitrailer, then the axles in order.
+      const int body = i < 2 ? static_cast<int>(i) : d.axle[i - 2].body;
+      const double fy = -(body == 0 ? a_tractor : a_trailer), fz = -kG;
+      mass_mx += ms[i].m * (ms[i].h * fy - ms[i].y * fz);
+    }
+    return tyre_mx - mass_mx;
+  };
+  double moment_scale = 0.0;
+  for (const Mass& m : masses(p)) moment_scale += m.m * m.h * 2.5;
+  EXPECT_NEAR(roll_moment_residual(1.0, 2.5), 0.0, 1e-3 * moment_scale);
+  EXPECT_GT(std::abs(roll_moment_residual(1.0, 1.0)), 0.1 * moment_scale);
+  EXPECT_GT(std::abs(roll_moment_residual(2.5, 2.5)), 0.02 * moment_scale);
+  // The semitrailer leans more than the tractor, and its axles take the larger load transfer.
+  EXPECT_GT(o.body_roll_rad[1], o.body_roll_rad[0]);
+  const auto ltr = [&](int j) {
+    return (o.tyre_load_N[2 * j + 1] - o.tyre_load_N[2 * j]) / (o.tyre_load_N[2 * j + 1] + o.tyre_load_N[2 * j]);
+  };
+  EXPECT_GT(ltr(4), ltr(0));
+  // Each IMU reads its own body's lateral specific force, tilted by its roll.
+  for (int b = 0; b < 2; ++b) {
+    const double a = b == 0 ? 1.0 : 2.5;
+    const wp::ImuTruth& imu = b == 0 ? o.tractor_imu : o.semitrailer_imu;
+    EXPECT_NEAR(imu.accel_y_mps2, a * std::cos(o.body_roll_rad[b]) + kG * std::sin(o.body_roll_rad[b]), 0.02) << "body " << b;
+  }
+  // The same a_y given twice is the one-a_y plant, bit for bit.
+  wp::TruckPlant one(d), twice(d);
+  wp::TruckInputs a, b;
+  a.lateral_accel_mps2 = b.lateral_accel_mps2 = 2.0;
+  b.semitrailer_lateral_accel_mps2 = 2.0;
+  one.start_at_rest(a);
+  twice.start_at_rest(b);
+  EXPECT_EQ(one.q(), twice.q());
+  EXPECT_EQ(one.accelerations(a), twice.accelerations(b));
+}
+
+// Past one axle's lift-off in a steady turn: the lifted tyres carry 0, the lifting axle's
+// outer side its whole load, and the tyres still carry the whole weight with the roll moments
+// in balance (the plant stays valid a little past wheel lift).
+TEST(TruckPlant, SteadyTurnPastAnAxlesLiftOffTheOuterSideCarriesTheAxle) {
+  const wp::TruckDescription d = reference();
+  const double W = total_mass_kg(d) * kG;
+  // Raise the lateral acceleration in steps of 0.05 m/s^2 until a station lifts: the first
+  // equilibrium with one lifted is at most one step past its lift-off.
+  double lifted_ay = 0.0;
+  wp::TruckOutputs lifted{};
+  std::vector<Mass> lifted_masses;
+  for (double ay = 2.0; ay < 6.0; ay += 0.05) {
+    wp::TruckPlant p(d);
+    wp::TruckInputs in;
+    in.lateral_accel_mps2 = ay;
+    try {
+      p.start_at_rest(in);
+    } catch (const std::runtime_error&) {
+      break;  // past the rollover threshold
+    }
+    const wp::TruckOutputs o = p.outputs(in);
+    if (*std::min_element(o.tyre_load_N.begin(), o.tyre_load_N.end()) <= 0.0) {
+      lifted_ay = ay;
+      lifted = o;
+      lifted_masses = masses(p);
+      break;
+    }
+  }
+  ASSERT_GT(lifted_ay, 0.0) << "no steady turn with a wheel lifted";
+  int lifted_stations = 0;
+  for (int st = 0; st < wp::kStationCount; ++st) {
+    EXPECT_GE(lifted.tyre_load_N[st], 0.0);
+    if (lifted.tyre_load_N[st] > 0.0) continue;
+    ++lifted_stations;
+    EXPECT_EQ(st % 2, 0) << "a left turn lifts the inner (left) side, station " << st;
+    EXPECT_GT(lifted.tyre_load_N[st + 1], 0.0);
+  }
+  EXPECT_GE(lifted_stations, 1);
+  EXPECT_NEAR(sum(lifted.tyre_load_N), W, 1e-6 * W);
+  double tyre_mx = 0.0, mass_mx = 0.0;
+  for (int st = 0; st < wp::kStationCount; ++st) tyre_mx += station_y(d, st) * lifted.tyre_load_N[st];
+  for (const Mass& m : lifted_masses) mass_mx += m.m * (m.h * -lifted_ay - m.y * -kG);
+  EXPECT_NEAR(tyre_mx, mass_mx, 1e-3 * std::abs(mass_mx));
+  std::printf("first steady lift: a_y %.2f m/s^2, %d station(s) lifted\n", lifted_ay, lifted_stations);
+}
+

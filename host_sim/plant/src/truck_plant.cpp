@@ -54,6 +54,16 @@ SpecificForce specific_force(const TruckInputs& in, double g) {
           -g * std::cos(in.grade_rad) * std::sin(in.cross_slope_rad) - in.lateral_accel_mps2,
           -g * std::cos(in.grade_rad) * std::cos(in.cross_slope_rad)};
 }
+/// Whether the semitrailer has its own lateral acceleration (else it shares the tractor's).
+bool own_semitrailer_accel(const TruckInputs& in) { return !std::isnan(in.semitrailer_lateral_accel_mps2); }
+/// The specific force body b (0 tractor, 1 semitrailer) and its axles feel.
+SpecificForce specific_force(const TruckInputs& in, double g, int body) {
+  SpecificForce f = specific_force(in, g);
+  if (body == 1 && own_semitrailer_accel(in)) {
+    f.y = -g * std::cos(in.grade_rad) * std::sin(in.cross_slope_rad) - in.semitrailer_lateral_accel_mps2;
+  }
+  return f;
+}
 
 }  // namespace
 
@@ -323,6 +333,34 @@ struct HorizontalForces {
 }  // namespace
 
 struct TruckPlant::Forces {
+  /// The split with each body's own lateral specific force (f[0] tractor, f[1] semitrailer);
+  /// the longitudinal one is common. The header and docs/plant.md state the rule.
+  static HorizontalForces horizontal(const TruckPlant& p, const std::array<SpecificForce, 2>& f) {
+    if (f[0].y == f[1].y) return horizontal(p, f[0]);
+    HorizontalForces h = horizontal(p, f[0]);  // the longitudinal forces: unchanged
+    double trailer_y = p.d_.semitrailer.mass_kg * f[1].y, tractor_side_y = p.d_.tractor.mass_kg * f[0].y;
+    double tractor_share = 0.0;
+    for (int j = 0; j < kRealAxleCount; ++j) {
+      const RealAxle& a = p.d_.axle[j];
+      const double fy = f[a.body].y;
+      if (a.body == 1) {
+        h.tyre_y_N[j] = -fy * p.total_mass_kg_ * p.static_axle_share_[j];
+        trailer_y += h.tyre_y_N[j] + 2.0 * a.unsprung_mass_kg * fy;
+      } else {
+        tractor_side_y += 2.0 * a.unsprung_mass_kg * fy;
+        tractor_share += p.static_axle_share_[j];
+      }
+    }
+    h.kingpin_y_N = -trailer_y;
+    // The tractor's tyres hold its own d'Alembert force and what the fifth wheel passes on.
+    const double tractor_tyres_y = h.kingpin_y_N - tractor_side_y;
+    for (int j = 0; j < kRealAxleCount; ++j) {
+      const RealAxle& a = p.d_.axle[j];
+      if (a.body == 0) h.tyre_y_N[j] = tractor_tyres_y * p.static_axle_share_[j] / tractor_share;
+      h.link_y_N[j] = -(h.tyre_y_N[j] + 2.0 * a.unsprung_mass_kg * f[a.body].y);
+    }
+    return h;
+  }
   static HorizontalForces horizontal(const TruckPlant& p, const SpecificForce& f) {
     HorizontalForces h;
     double trailer_y = p.d_.semitrailer.mass_kg * f.y, trailer_x = p.d_.semitrailer.mass_kg * f.x;
@@ -348,13 +386,14 @@ TruckVector TruckPlant::generalized_forces(const TruckVector& q, const TruckVect
                                            TruckOutputs* out) const {
   TruckVector Q = TruckVector::Zero();
   const double g = d_.gravity_mps2;
-  const SpecificForce f = specific_force(in, g);
-  const HorizontalForces h = Forces::horizontal(*this, f);
+  const std::array<SpecificForce, 2> fb{specific_force(in, g, 0), specific_force(in, g, 1)};
+  const HorizontalForces h = Forces::horizontal(*this, fb);
   const double hra = d_.roll_axis_height_m, rw = d_.wheel_centre_height_m;
 
   // Bodies: gravity and inertia at the CG.
   for (int b = 0; b < 2; ++b) {
     const TruckBody& body = b == 0 ? d_.tractor : d_.semitrailer;
+    const SpecificForce& f = fb[b];
     const PointMotion cg = body_point(d_, q, b, body.cg_x_m, body.cg_y_m, body.cg_height_m);
     add(Q, body.mass_kg * f.z, cg.dw);
     add(Q, body.mass_kg * f.y, cg.dv);
@@ -364,6 +403,7 @@ TruckVector TruckPlant::generalized_forces(const TruckVector& q, const TruckVect
   for (int j = 0; j < kRealAxleCount; ++j) {
     const RealAxle& a = d_.axle[j];
     const int b = a.body;
+    const SpecificForce& f = fb[b];
     // Axle gravity and inertia (its centre: only heave does work).
     Q[truck_index::axle_heave(j)] += 2.0 * a.unsprung_mass_kg * f.z;
     // Horizontal forces: tyres at the road, links at the roll axis, the axle's longitudinal
@@ -567,7 +607,7 @@ PointAccel body_point_accel(const TruckDescription& d, const TruckVector& q, con
 
 ImuTruth imu_at(const TruckDescription& d, const TruckVector& q, const TruckVector& qd, const TruckVector& qdd,
                 const TruckInputs& in, int b, const BodyPoint& p) {
-  const SpecificForce f = specific_force(in, d.gravity_mps2);
+  const SpecificForce f = specific_force(in, d.gravity_mps2, b);
   const PointAccel a = body_point_accel(d, q, qd, qdd, b, p.x_m, p.y_m, p.height_m);
   // Specific force in the path frame: the point's acceleration relative to the path minus f.
   const double sx = a.u - f.x, sy = a.v - f.y, sz = a.w - f.z;
@@ -633,20 +673,22 @@ TruckOutputs TruckPlant::outputs(const TruckInputs& in) const {
 double TruckPlant::energy_J(const TruckInputs& in) const {
   const TruckVector& q = q_;
   const double g = d_.gravity_mps2;
-  const SpecificForce f = specific_force(in, g);
-  const HorizontalForces h = Forces::horizontal(*this, f);
+  const std::array<SpecificForce, 2> fb{specific_force(in, g, 0), specific_force(in, g, 1)};
+  const HorizontalForces h = Forces::horizontal(*this, fb);
   const double hra = d_.roll_axis_height_m, rw = d_.wheel_centre_height_m;
   double E = 0.5 * qd_.dot(mass_diagonal(q).cwiseProduct(qd_));
   for (int b = 0; b < 2; ++b) E += heave_roll_coupling(q, b) * qd_[truck_index::heave(b)] * qd_[truck_index::roll(b)];
   // Potential of the uniform specific-force field and of the constant horizontal forces.
   for (int b = 0; b < 2; ++b) {
     const TruckBody& body = b == 0 ? d_.tractor : d_.semitrailer;
+    const SpecificForce& f = fb[b];
     const PointMotion cg = body_point(d_, q, b, body.cg_x_m, body.cg_y_m, body.cg_height_m);
     E -= body.mass_kg * (f.z * cg.w + f.y * cg.v + f.x * cg.u);
   }
   for (int j = 0; j < kRealAxleCount; ++j) {
     const RealAxle& a = d_.axle[j];
     const int b = a.body;
+    const SpecificForce& f = fb[b];
     E -= 2.0 * a.unsprung_mass_kg * f.z * q[truck_index::axle_heave(j)];
     E -= h.tyre_y_N[j] * axle_point(d_, q, j, 0.0, 0.0).v + h.link_y_N[j] * axle_point(d_, q, j, 0.0, hra).v;
     E += h.link_y_N[j] * body_point(d_, q, b, a.x_m, 0.0, hra).v;

@@ -21,7 +21,18 @@
 /// Inputs: the road under each wheel station, the vehicle's lateral and longitudinal
 /// acceleration along its path, road grade and cross-slope. The horizontal tyre forces that
 /// produce those accelerations are shared by the axles in proportion to their static load.
+///
+/// Each body may have its own lateral acceleration (TruckInputs::semitrailer_lateral_accel_mps2,
+/// from a yaw-plane model): each body and its axles then feel their own body's inertial load.
+/// The force split (docs/plant.md, "Lateral forces per body"): the semitrailer's axles carry
+/// -a_y2 times the semitrailer-side mass times their static load share (the same rule as one
+/// common a_y), the fifth wheel carries what the semitrailer's load leaves (its d'Alembert force
+/// minus its axles' tyre forces), and the tractor's axles carry the tractor's own load plus that
+/// fifth-wheel force, shared among them by their static loads. With one common a_y this is
+/// exactly the one-a_y rule; with semitrailer_lateral_accel_mps2 NaN the plant runs the one-a_y
+/// code itself (bit for bit what it did before the input existed).
 #include <array>
+#include <limits>
 #include <memory>
 
 #include <Eigen/Core>
@@ -47,6 +58,9 @@ struct TruckInputs {
   std::array<double, kStationCount> road_m{};         ///< road elevation under each wheel station
   std::array<double, kStationCount> road_rate_mps{};  ///< its rate of change
   double lateral_accel_mps2 = 0.0;       ///< of the vehicle along its path, + = left (a left turn)
+  /// The semitrailer's own lateral acceleration (at its CG, + = left); NaN: the same as the
+  /// tractor's (lateral_accel_mps2), every body and axle feeling the one acceleration.
+  double semitrailer_lateral_accel_mps2 = std::numeric_limits<double>::quiet_NaN();
   double longitudinal_accel_mps2 = 0.0;  ///< + = speeding up, - = braking
   double grade_rad = 0.0;                ///< road grade, + = uphill
   double cross_slope_rad = 0.0;          ///< road cross-slope, + = left side higher
