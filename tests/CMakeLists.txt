@@ -18,6 +18,7 @@ set(WHEELLOAD_TEST_LIBS_observer wheelload_plant)
 set(WHEELLOAD_TEST_LIBS_plant wheelload_plant wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_truck_plant wheelload_plant)
 set(WHEELLOAD_TEST_LIBS_yaw_plane wheelload_plant)
+set(WHEELLOAD_TEST_LIBS_steer_drives wheelload_harness wheelload_plant wheelload_scenario)
 set(WHEELLOAD_TEST_LIBS_truck_payload wheelload_plant wheelload_harness wheelload_scenario)
 # the generated model with pitch; the truck plant only for the cross-check
 set(WHEELLOAD_TEST_LIBS_pitch_model wheelload::observer wheelload_plant)
@@ -45,7 +46,7 @@ set(WHEELLOAD_TEST_LIBS_vehicle_file wheelload_vehicle wheelload::app wheelload_
 # command-line tests (wheelload-sim drives the plants), and building and running them with ASan
 # was most of that stage's half hour. The firmware, the HAL, the parsers and the harness's frame
 # code keep every test under the sanitizers.
-set(WHEELLOAD_SANITIZE_SKIPS plant truck_plant yaw_plane truck_payload model pitch_model road scorer payload)
+set(WHEELLOAD_SANITIZE_SKIPS plant truck_plant yaw_plane steer_drives truck_payload model pitch_model road scorer payload)
 
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${WHEELLOAD_UNIT_TESTS})

@@ -18,7 +18,7 @@ add_library(wheelload_harness_setup STATIC src/setup.cpp src/bus_profile_inputs.
 target_link_libraries(wheelload_harness_setup PUBLIC wheelload_scoring wheelload_scenario wheelload::app PRIVATE fmt::fmt)
 wheelload_warnings(wheelload_harness_setup)
 
-add_library(wheelload_harness STATIC src/simulation.cpp src/bus_estimator.cpp src/record_bus.cpp src/sensor_nodes.cpp
+add_library(wheelload_harness STATIC src/simulation.cpp src/bus_estimator.cpp src/record_bus.cpp src/sensor_nodes.cpp src/steer_drive.cpp
   src/truck_sensors.cpp)
 target_link_libraries(wheelload_harness PUBLIC wheelload_harness_setup wheelload_scoring wheelload_scenario wheelload_plant
   wheelload::observer wheelload::app wheelload::host_common

@@ -42,7 +42,9 @@ void check_valid(const ws::Scenario& s) {
   for (double t : {0.0, 0.5 * s.duration_s, s.duration_s, s.manoeuvre.start_s + 0.25 * s.manoeuvre.period_s}) {
     check(std::isfinite(ws::speed_mps(s.speed, t)));
     check(std::isfinite(ws::distance_m(s.speed, t)) && ws::distance_m(s.speed, t) >= 0.0);
-    check(std::isfinite(ws::lateral_accel_mps2(s.manoeuvre, t)));
+    // A steering-driven manoeuvre gives the steering-wheel angle (its a_y is the yaw-plane model's).
+    if (ws::steering_driven(s.manoeuvre)) check(std::isfinite(ws::steering_wheel_angle_rad(s.manoeuvre, t)));
+    else check(std::isfinite(ws::lateral_accel_mps2(s.manoeuvre, t)));
   }
   for (const auto& e : s.road.events) check(std::isfinite(e.position_m) && e.length_m > 0.0);
   if (s.road.kind == ws::RoadSpec::Kind::kCsv) check(!s.road.csv_path.empty());

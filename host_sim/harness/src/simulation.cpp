@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <stdexcept>
@@ -19,12 +20,14 @@
 #include "wheelload/harness/bus_profile_inputs.hpp"
 #include "wheelload/harness/payload.hpp"
 #include "wheelload/harness/scorer.hpp"
+#include "wheelload/harness/steer_drive.hpp"
 #include "wheelload/harness/truck_sensors.hpp"
 #include "wheelload/observer/pitch_estimator.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/plant/plant.hpp"
 #include "wheelload/plant/truck_plant.hpp"
+#include "wheelload/plant/yaw_plane.hpp"
 #include "wheelload/road/road_profile.hpp"
 
 namespace wheelload::harness {
@@ -288,9 +291,10 @@ class TruckTruth final : public TruthSource {
   // `described`: the vehicle as the estimators know it (its design payload and empty
   // semitrailer); `p`: the simulated truck's parameters (described.vehicle, or perturbed). The
   // semitrailer carries the scenario's payload.
-  TruckTruth(const scenario::Scenario& s, const observer::VehicleDescription& described, const observer::VehicleParams& p,
-             const road::RoadProfile& profile)
-      : s_(s), plant_(loaded_truck_for(s, described, p)), profile_(profile) {
+  // `drive`: the steering-driven drive's yaw-plane model (nullptr: the manoeuvre's a_y).
+  TruckTruth(const scenario::Scenario& s, const plant::TruckDescription& truck, const road::RoadProfile& profile,
+             const SteerDrive* drive)
+      : s_(s), plant_(truck), profile_(profile), drive_(drive) {
     plant_.start_at_rest(inputs(0.0));
   }
 
@@ -305,7 +309,14 @@ class TruckTruth final : public TruthSource {
       in.road_rate_mps[plant::station(j, 0)] = r.left_slope * v;
       in.road_rate_mps[plant::station(j, 1)] = r.right_slope * v;
     }
-    in.lateral_accel_mps2 = scenario::lateral_accel_mps2(s_.manoeuvre, t);
+    if (drive_ != nullptr) {
+      // Each body its own lateral acceleration, from the yaw-plane model.
+      const plant::YawPlaneOutputs y = drive_->at(t);
+      in.lateral_accel_mps2 = y.tractor_lateral_accel_mps2;
+      in.semitrailer_lateral_accel_mps2 = y.semitrailer_lateral_accel_mps2;
+    } else {
+      in.lateral_accel_mps2 = scenario::lateral_accel_mps2(s_.manoeuvre, t);
+    }
     in.longitudinal_accel_mps2 = longitudinal_accel_mps2(t);
     in.grade_rad = std::atan(s_.road.grade_pct / 100.0);
     in.cross_slope_rad = std::atan(s_.road.cross_slope_pct / 100.0);
@@ -348,20 +359,29 @@ class TruckTruth final : public TruthSource {
   const scenario::Scenario& s_;
   plant::TruckPlant plant_;
   const road::RoadProfile& profile_;
+  const SteerDrive* drive_;
 };
 
-// What the harness knows of the drive besides the plant: the path's yaw rate is its lateral
-// acceleration over its speed, and the steering-wheel angle the kinematic (low-slip) one for the
-// tractor's wheelbase (steer axle to the drive group's centre), times an overall steering ratio
-// of 20 (heavy trucks: 18-25).
-TruckKinematics truck_kinematics(const SensorSample& sample, double lateral_accel_mps2, double wheelbase_m) {
+// What the harness knows of the drive besides the plant. An a_y-driven drive: the path's yaw rate
+// is its lateral acceleration over its speed, and the steering-wheel angle the kinematic
+// (low-slip) one for the tractor's wheelbase (steer axle to the drive group's centre), times an
+// overall steering ratio of 20 (heavy trucks: 18-25; the yaw-plane model's too). A
+// steering-driven one (drive not null): the steering is the scenario's, the yaw rate the
+// yaw-plane model's.
+TruckKinematics truck_kinematics(const SensorSample& sample, double lateral_accel_mps2, double wheelbase_m,
+                                 const SteerDrive* drive) {
   constexpr double kSteeringRatio = 20.0;
   TruckKinematics k;
   k.speed_mps = sample.speed_mps;
-  const double v = std::max(sample.speed_mps, 0.5);  // below walking pace the path is not a curve
-  k.yaw_rate_radps = sample.speed_mps > 0.5 ? lateral_accel_mps2 / v : 0.0;
-  k.steering_wheel_angle_rad =
-      sample.speed_mps > 0.5 ? kSteeringRatio * std::atan(wheelbase_m * lateral_accel_mps2 / (v * v)) : 0.0;
+  if (drive != nullptr) {
+    k.yaw_rate_radps = drive->at(sample.t_s).tractor_yaw_rate_radps;
+    k.steering_wheel_angle_rad = drive->steering_wheel_angle_rad(sample.t_s);
+  } else {
+    const double v = std::max(sample.speed_mps, 0.5);  // below walking pace the path is not a curve
+    k.yaw_rate_radps = sample.speed_mps > 0.5 ? lateral_accel_mps2 / v : 0.0;
+    k.steering_wheel_angle_rad =
+        sample.speed_mps > 0.5 ? kSteeringRatio * std::atan(wheelbase_m * lateral_accel_mps2 / (v * v)) : 0.0;
+  }
   k.preview_left_m = sample.preview_left_m;
   k.preview_right_m = sample.preview_right_m;
   return k;
@@ -409,6 +429,32 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   const auto wall_start = std::chrono::steady_clock::now();
   const road::RoadProfile profile = build_road(s, p);
   const Model8 reference(p);  // for the direct baseline and wheel displacements of estimates
+  const double dt = 1.0 / s.observer.rate_hz;
+
+  // The truck simulated: the description the estimators have, or a truck that differs from it.
+  const observer::VehicleParams truck_params = plant_parameters(s, p);
+  // On the truck plant, the vehicle the truck is built from (its design payload, empty
+  // semitrailer, sensor layout: the --vehicle file or the reference description) with the
+  // parameters simulated (p, or a perturbed copy); the semitrailer carries the scenario's payload.
+  std::optional<plant::TruckDescription> truck_description;
+  if (s.plant == "truck") {
+    observer::VehicleDescription described =
+        options.plant_vehicle != nullptr ? *options.plant_vehicle : observer::reference_description();
+    described.vehicle = p;
+    truck_description = loaded_truck_for(s, described, truck_params);
+  }
+  // A steering-driven drive: the yaw-plane model of the truck simulated (on a legacy plant, the
+  // truck plant's description of its parameters), run once ahead of the plant.
+  std::optional<SteerDrive> drive;
+  if (scenario::steering_driven(s.manoeuvre)) {
+    const plant::TruckDescription d = truck_description ? *truck_description : plant::describe_truck(truck_params);
+    const plant::TruckPlant statics(d);
+    drive.emplace(s.manoeuvre, s.speed, plant::yaw_plane_params(d, statics.static_tyre_load_N()), s.duration_s, dt);
+  }
+  const SteerDrive* const drive_ptr = drive ? &*drive : nullptr;
+  const auto tractor_lateral_accel_mps2 = [&](double t) {
+    return drive_ptr != nullptr ? drive_ptr->at(t).tractor_lateral_accel_mps2 : scenario::lateral_accel_mps2(s.manoeuvre, t);
+  };
 
   const auto inputs_at = [&](double t) {
     plant::Plant::Inputs in;
@@ -420,25 +466,16 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       in.road_rate_mps[2 * j] = r.left_slope * v;
       in.road_rate_mps[2 * j + 1] = r.right_slope * v;
     }
-    in.lateral_accel_mps2 = scenario::lateral_accel_mps2(s.manoeuvre, t);
+    in.lateral_accel_mps2 = tractor_lateral_accel_mps2(t);
     return in;
   };
-  // The truck simulated: the description the estimators have, or a truck that differs from it.
-  const observer::VehicleParams truck_params = plant_parameters(s, p);
   std::unique_ptr<TruthSource> plant;
-  if (s.plant == "truck") {
-    // The vehicle the truck is built from (its design payload, empty semitrailer, sensor layout:
-    // the --vehicle file or the reference description) with the parameters simulated (p, or a
-    // perturbed copy); the semitrailer carries the scenario's payload.
-    observer::VehicleDescription described =
-        options.plant_vehicle != nullptr ? *options.plant_vehicle : observer::reference_description();
-    described.vehicle = p;
-    plant = std::make_unique<TruckTruth>(s, described, truck_params, profile);
+  if (truck_description) {
+    plant = std::make_unique<TruckTruth>(s, *truck_description, profile, drive_ptr);
   } else {
     plant = std::make_unique<LegacyTruth>(plant::parse_plant_kind(s.plant), truck_params, inputs_at);
   }
 
-  const double dt = 1.0 / s.observer.rate_hz;
   const int substeps = static_cast<int>(std::lround(s.plant_rate_hz / s.observer.rate_hz));
   const double dt_plant = dt / substeps;
   const long long steps = static_cast<long long>(std::floor(s.duration_s / dt + 1e-9));
@@ -474,6 +511,20 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     const plant::Plant::Inputs in = inputs_at(t);
     const Truth truth_now = plant->at(t);
     const plant::PlantOutputs& truth = truth_now.seed;
+    if (truth_now.has_truck) {
+      // Rolled over: the run ends here, cleanly, with the rows so far (past this the plant's
+      // state would run off to what doubles cannot hold, which is an error, below).
+      const auto& roll = truth_now.truck.body_roll_rad;
+      if (std::abs(roll[0]) > kRolledOverRoll_rad || std::abs(roll[1]) > kRolledOverRoll_rad) {
+        sum.rolled_over_at_s = t;
+        sum.duration_s = t;
+        break;
+      }
+      if (!sum.first_wheel_lift_s) {
+        const auto& load = truth_now.truck.tyre_load_N;
+        if (std::any_of(load.begin(), load.end(), [](double f) { return f <= 0.0; })) sum.first_wheel_lift_s = t;
+      }
+    }
     // A plant driven past what doubles hold (a road or parameters far out of range) must stop the
     // run with an error, not leave NaN scores in a summary that looks like a result.
     if (!truth.measured_q.allFinite() || !truth.load_N.allFinite()) {
@@ -519,7 +570,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       }
     }
     if (truck_sensors && truth_now.has_truck) {
-      sample.truck = truck_sensors->update(t, truth_now.truck, truck_kinematics(sample, in.lateral_accel_mps2, p.axle[0].x_m - p.axle[1].x_m));
+      sample.truck = truck_sensors->update(
+          t, truth_now.truck, truck_kinematics(sample, in.lateral_accel_mps2, p.axle[0].x_m - p.axle[1].x_m, drive_ptr));
       sample.has_truck = true;
     }
     if (k == 0) estimator.start(sample);
@@ -563,6 +615,13 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       r.wheel_disp_true_m = truth.wheel_displacement_m;
       for (int i = 0; i < kWheelCount; ++i) r.wheel_disp_est_m[i] = reference.wheel_displacement_m(est.q, i);
       r.load_true_N = truth.load_N;
+      if (truth_now.has_truck) {
+        for (int st = 0; st < plant::kStationCount; ++st) r.station_load_true_N[st] = truth_now.truck.tyre_load_N[st];
+      } else {
+        r.station_load_true_N.fill(std::numeric_limits<double>::quiet_NaN());
+      }
+      r.semitrailer_lateral_accel_mps2 =
+          drive_ptr != nullptr ? drive_ptr->at(t).semitrailer_lateral_accel_mps2 : in.lateral_accel_mps2;
       r.load_est_N = est.loads.load_N;
       r.load_direct_N = direct.load_N;
       r.load_sigma_N = est.loads.load_sigma_N;

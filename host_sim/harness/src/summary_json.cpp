@@ -62,6 +62,8 @@ std::string summary_to_json(const Summary& s) {
   j["settling_time_s"] = maybe(s.settling_time_s);
   j["stays_in_band_after_s"] = maybe(s.stays_in_band_after_s);
   j["first_estimate_s"] = maybe(s.first_estimate_s);
+  j["first_wheel_lift_s"] = maybe(s.first_wheel_lift_s);
+  j["rolled_over_at_s"] = maybe(s.rolled_over_at_s);
   j["estimate_availability"] = s.estimate_availability;
   j["scored_samples"] = s.scored_samples;
   j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -274,18 +275,35 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
 
   if (top.has("manoeuvre")) {
     Fields m = top.object("manoeuvre");
-    const std::string type =
-        m.text("type", "double_lane_change", {"straight", "steady_turn", "single_lane_change", "double_lane_change"});
+    const std::string type = m.text("type", "double_lane_change",
+                                    {"straight", "steady_turn", "single_lane_change", "double_lane_change", "steer_ramp",
+                                     "j_turn", "fishhook", "steer_lane_change"});
     Manoeuvre& mv = s.manoeuvre;
     mv.kind = type == "straight"             ? Manoeuvre::Kind::kStraight
               : type == "steady_turn"        ? Manoeuvre::Kind::kSteadyTurn
               : type == "single_lane_change" ? Manoeuvre::Kind::kSingleLaneChange
-                                             : Manoeuvre::Kind::kDoubleLaneChange;
+              : type == "double_lane_change" ? Manoeuvre::Kind::kDoubleLaneChange
+              : type == "steer_ramp"         ? Manoeuvre::Kind::kSteerRamp
+              : type == "j_turn"             ? Manoeuvre::Kind::kJTurn
+              : type == "fishhook"           ? Manoeuvre::Kind::kFishhook
+                                             : Manoeuvre::Kind::kSteerLaneChange;
     mv.start_s = m.number("start_s", mv.start_s, 0.0, 3600.0);
     mv.period_s = m.number("period_s", mv.period_s, 0.1, 60.0);
     mv.gap_s = m.number("gap_s", mv.gap_s, 0.0, 60.0);
     mv.ramp_s = m.number("ramp_s", mv.ramp_s, 0.0, 60.0);
     mv.peak_mps2 = m.number("peak_mps2", mv.peak_mps2, -6.0, 6.0);
+    // A heavy truck's steering wheel turns about 2.5 turns from the centre to each lock: 16 rad.
+    mv.amplitude_rad = m.number("amplitude_rad", mv.amplitude_rad, -16.0, 16.0);
+    mv.rate_radps = m.number("rate_radps", mv.rate_radps, 0.0, 30.0);
+    mv.hold_s = m.number("hold_s", mv.hold_s, 0.0, 60.0);
+    // The counter-steer's magnitude: the amplitude's unless given (NHTSA's fishhook is symmetric).
+    mv.counter_amplitude_rad = m.number("counter_amplitude_rad", std::abs(mv.amplitude_rad), 0.0, 16.0);
+    mv.sines = static_cast<int>(m.integer("sines", static_cast<std::uint64_t>(mv.sines)));
+    if (mv.sines < 1 || mv.sines > 2) m.fail("sines", "must be 1 (single) or 2 (double), is " + std::to_string(mv.sines));
+    const bool ramps = mv.kind == Manoeuvre::Kind::kSteerRamp || mv.kind == Manoeuvre::Kind::kJTurn ||
+                       mv.kind == Manoeuvre::Kind::kFishhook;
+    if (ramps && !(mv.rate_radps > 0.0)) m.fail("rate_radps", "a " + type + " needs a steering-wheel rate above 0");
+    if (steering_driven(mv) && mv.amplitude_rad == 0.0) m.fail("amplitude_rad", "a " + type + " needs an amplitude other than 0");
     m.finish();
   }
 
@@ -478,10 +496,20 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
   json prof = json::array();
   for (const auto& p : s.speed) prof.push_back({{"t_s", p.t_s}, {"kmh", p.speed_mps / kKmhToMps}});
   j["speed"] = {{"profile", prof}};
-  static const char* kinds[] = {"straight", "steady_turn", "single_lane_change", "double_lane_change"};
+  static const char* kinds[] = {"straight",   "steady_turn", "single_lane_change", "double_lane_change",
+                                "steer_ramp", "j_turn",      "fishhook",           "steer_lane_change"};
   j["manoeuvre"] = {{"type", kinds[static_cast<int>(s.manoeuvre.kind)]}, {"start_s", s.manoeuvre.start_s},
                     {"period_s", s.manoeuvre.period_s}, {"gap_s", s.manoeuvre.gap_s},
                     {"ramp_s", s.manoeuvre.ramp_s}, {"peak_mps2", s.manoeuvre.peak_mps2}};
+  // The steering fields only where they mean something (an a_y-driven scenario's file is as before).
+  if (steering_driven(s.manoeuvre)) {
+    json& m = j["manoeuvre"];
+    m["amplitude_rad"] = s.manoeuvre.amplitude_rad;
+    m["rate_radps"] = s.manoeuvre.rate_radps;
+    m["hold_s"] = s.manoeuvre.hold_s;
+    m["counter_amplitude_rad"] = s.manoeuvre.counter_amplitude_rad;
+    m["sines"] = s.manoeuvre.sines;
+  }
   static const char* road_kinds[] = {"iso8608", "csv", "flat"};
   json road = {{"type", road_kinds[static_cast<int>(s.road.kind)]},
                {"class", std::string(1, static_cast<char>('A' + static_cast<int>(s.road.road_class)))},
@@ -599,7 +627,54 @@ double distance_m(const std::vector<SpeedPoint>& speed, double t_s) {
   return x;
 }
 
+bool steering_driven(const Manoeuvre& m) {
+  switch (m.kind) {
+    case Manoeuvre::Kind::kSteerRamp:
+    case Manoeuvre::Kind::kJTurn:
+    case Manoeuvre::Kind::kFishhook:
+    case Manoeuvre::Kind::kSteerLaneChange:
+      return true;
+    default:
+      return false;
+  }
+}
+
+namespace {
+/// From `from` toward `to` at `rate` (> 0) over time t >= 0, then held at `to`.
+double ramp_to(double from, double to, double rate, double t) {
+  const double travel = std::abs(to - from);
+  if (t <= 0.0) return from;
+  if (rate * t >= travel) return to;
+  return from + (to > from ? 1.0 : -1.0) * rate * t;
+}
+}  // namespace
+
+double steering_wheel_angle_rad(const Manoeuvre& m, double t_s) {
+  const double t = t_s - m.start_s;
+  if (t <= 0.0) return 0.0;
+  switch (m.kind) {
+    case Manoeuvre::Kind::kSteerRamp:
+    case Manoeuvre::Kind::kJTurn:
+      return ramp_to(0.0, m.amplitude_rad, m.rate_radps, t);
+    case Manoeuvre::Kind::kFishhook: {
+      const double first_s = std::abs(m.amplitude_rad) / m.rate_radps;
+      if (t < first_s + m.hold_s) return ramp_to(0.0, m.amplitude_rad, m.rate_radps, t);
+      const double counter = (m.amplitude_rad > 0.0 ? -1.0 : 1.0) * m.counter_amplitude_rad;
+      return ramp_to(m.amplitude_rad, counter, m.rate_radps, t - first_s - m.hold_s);
+    }
+    case Manoeuvre::Kind::kSteerLaneChange: {
+      if (t < m.period_s) return m.amplitude_rad * std::sin(2.0 * kPi * t / m.period_s);
+      const double t2 = t - m.period_s - m.gap_s;  // back to the original lane: the mirror image
+      if (m.sines == 2 && t2 > 0.0 && t2 < m.period_s) return -m.amplitude_rad * std::sin(2.0 * kPi * t2 / m.period_s);
+      return 0.0;
+    }
+    default:
+      return 0.0;
+  }
+}
+
 double lateral_accel_mps2(const Manoeuvre& m, double t_s) {
+  if (steering_driven(m)) return std::numeric_limits<double>::quiet_NaN();
   const double t = t_s - m.start_s;
   switch (m.kind) {
     case Manoeuvre::Kind::kStraight:

@@ -79,6 +79,10 @@ class Estimator {
   virtual int report_every_steps() const { return 1; }
 };
 
+/// A body rolled this far (20 degrees) has rolled over: past every roll the suspension stops (a
+/// loaded semitrailer lifts its wheels at 4-7 degrees), the harness ends the run there.
+inline constexpr double kRolledOverRoll_rad = 20.0 * 3.14159265358979323846 / 180.0;
+
 /// One row of timeseries.csv.
 struct Row {
   bool est_valid;  ///< false: the estimator flagged its estimate (written as empty cells)
@@ -86,7 +90,14 @@ struct Row {
   WheelVector<double> road_m;
   Vec8 q_true, q_est, qd_true, qd_est, y_meas;
   WheelVector<double> wheel_disp_true_m, wheel_disp_est_m;
-  WheelVector<double> load_true_N, load_est_N, load_direct_N;
+  WheelVector<double> load_true_N;
+  /// The truck plant's tyre load at each real axle's side (plant::station order: axle by axle,
+  /// left before right; 0 = lifted); NaN on the legacy plants, which have no real axles.
+  std::array<double, 12> station_load_true_N;
+  /// The semitrailer's true lateral acceleration (m/s^2, + left): the yaw-plane model's on a
+  /// steering-driven drive, the tractor's (lateral_accel_mps2) on an a_y-driven one.
+  double semitrailer_lateral_accel_mps2;
+  WheelVector<double> load_est_N, load_direct_N;
   WheelVector<double> load_sigma_N;  ///< the estimate's one-sigma load band per wheel (0: none reported)
   std::array<double, 3> axle_ltr_true, axle_ltr_est;
   double ltr_true, ltr_est;
@@ -129,6 +140,12 @@ struct Summary {
   /// excursion late in a run (a bump, a lane change) moves it there.
   std::optional<double> stays_in_band_after_s;
   std::optional<double> first_estimate_s;  ///< when the estimator first gave valid loads; empty: never
+  /// The first observer instant at which any real axle side's tyre load is 0 (lifted), on the
+  /// truck plant; empty if none did (and always on the legacy plants).
+  std::optional<double> first_wheel_lift_s;
+  /// When either body's roll passed kRolledOverRoll_rad: the run ended there with the rows so
+  /// far (duration_s is then the time reached); empty if it did not.
+  std::optional<double> rolled_over_at_s;
   double estimate_availability = 1.0;  ///< share of scored instants with valid loads
   long long scored_samples = 0;        ///< instants that entered the error statistics
   Vec8 noise_band = Vec8::Zero();   ///< the band each |x~1_i| must stay under

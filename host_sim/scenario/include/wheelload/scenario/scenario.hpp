@@ -27,15 +27,41 @@ struct SpeedPoint {
   double speed_mps;
 };
 
+/// The drive. Two families (docs/scenarios.md, "manoeuvre"):
+/// - a_y-driven (straight, steady_turn, single_lane_change, double_lane_change): the lateral
+///   acceleration is given (lateral_accel_mps2()); the harness derives the yaw rate and the
+///   steering-wheel angle from it kinematically.
+/// - steering-driven (steer_ramp, j_turn, fishhook, steer_lane_change): the steering-wheel angle
+///   is given (steering_wheel_angle_rad()); the harness's yaw-plane model
+///   (plant/yaw_plane.hpp) turns it into each body's lateral acceleration and yaw rate.
+/// Angles are of the steering wheel, + = to the left (as J1939 VDC2 SteeringWheelAngle).
 struct Manoeuvre {
-  enum class Kind : std::uint8_t { kStraight, kSteadyTurn, kSingleLaneChange, kDoubleLaneChange };
+  enum class Kind : std::uint8_t {
+    kStraight,
+    kSteadyTurn,
+    kSingleLaneChange,
+    kDoubleLaneChange,
+    kSteerRamp,        ///< the steering wheel ramped at rate_radps to amplitude_rad, then held
+    kJTurn,            ///< a steer step at rate_radps to amplitude_rad, then held
+    kFishhook,         ///< to amplitude_rad, hold_s, at rate_radps to -counter_amplitude_rad, held
+    kSteerLaneChange,  ///< amplitude_rad sin(2 pi t / period_s); with sines 2, gap_s, then mirrored
+  };
   Kind kind = Kind::kStraight;
   double start_s = 0.0;
-  double period_s = 3.0;    ///< lane change: one full sine period of lateral acceleration
+  double period_s = 3.0;    ///< lane change: one full sine period of lateral acceleration (or steering)
   double gap_s = 2.0;       ///< double lane change: straight running between the two changes
   double ramp_s = 2.0;      ///< steady turn: linear ramp to the steady value
   double peak_mps2 = 2.0;   ///< peak (lane change) or steady (turn) lateral acceleration, + = left
+  // The steering-driven kinds' parameters (the a_y-driven ones ignore them).
+  double amplitude_rad = 0.0;          ///< steering-wheel angle held (ramp, J-turn, fishhook) or the sine's peak
+  double rate_radps = 0.0;             ///< steering-wheel rate of the ramps (> 0)
+  double hold_s = 0.0;                 ///< fishhook: held at amplitude_rad before the counter-steer
+  double counter_amplitude_rad = 0.0;  ///< fishhook: the counter-steer's magnitude (to the other side)
+  int sines = 1;                       ///< steer_lane_change: 1 single, 2 double (sine, gap_s, mirrored sine)
 };
+
+/// Whether `m` is a steering-driven kind (its lateral acceleration comes from the yaw-plane model).
+bool steering_driven(const Manoeuvre& m);
 
 /// One measured channel: y = quantise(truth + bias + N(0, sigma^2)).
 struct ChannelNoise {
@@ -226,7 +252,11 @@ void set_bus_profile(Scenario& s, const std::string& name, const std::string& op
 /// piecewise-linear profile.
 double distance_m(const std::vector<SpeedPoint>& speed, double t_s);
 double speed_mps(const std::vector<SpeedPoint>& speed, double t_s);
-/// Lateral acceleration (m/s^2) of the manoeuvre at time t.
+/// Lateral acceleration (m/s^2) of an a_y-driven manoeuvre at time t; NaN for a steering-driven
+/// one (the harness's yaw-plane model gives it).
 double lateral_accel_mps2(const Manoeuvre& m, double t_s);
+/// Steering-wheel angle (rad, + left) of a steering-driven manoeuvre at time t; 0 for an
+/// a_y-driven one (the harness derives that one from the lateral acceleration).
+double steering_wheel_angle_rad(const Manoeuvre& m, double t_s);
 
 }  // namespace wheelload::scenario
