@@ -67,6 +67,13 @@ bool is_dbc_identifier(const char* s) {
 
 double half_step(const wp::SignalDef& s) { return 0.5 * s.scale * (1.0 + 1e-9); }
 
+// The widths with J1939 error / not-available codes (j1939.hpp). J1939-73's DTC bit fields in
+// DM1/DM2 (SPN bits, FMI, occurrence count, conversion method: 1, 5, 7 bits) have none: every
+// raw value means something.
+bool has_codes(const wp::SignalDef& s) {
+  return s.bits == 2 || s.bits == 3 || s.bits == 8 || (s.bits >= 9 && s.bits <= 16) || s.bits == 24;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -83,7 +90,8 @@ TEST(ProtocolTable, MessagesAreWellFormed) {
     // issue 16) have no period (0).
     const bool request = std::strcmp(m.name, "RQST") == 0;
     const bool on_event = request || std::strcmp(m.name, "ACKM") == 0 || std::strncmp(m.name, "WL_RATES_", 9) == 0 ||
-                          std::strncmp(m.name, "WL_STATE_", 9) == 0;
+                          std::strncmp(m.name, "WL_STATE_", 9) == 0 || std::strcmp(m.name, "DM2") == 0 ||
+                          std::strcmp(m.name, "DM11") == 0 || std::strncmp(m.name, "TP_", 3) == 0;
     const bool fd = std::strcmp(m.name, "WL_SENSOR_FD") == 0 || std::strcmp(m.name, "WL_OUTPUT_FD") == 0;
     EXPECT_EQ(m.fd, fd);
     EXPECT_EQ(m.dlc, request ? 3 : (fd ? 32 : 8));
@@ -471,6 +479,7 @@ TEST(Codec, NonFiniteAndOutOfRangeValuesEncodeAsTheErrorCode) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
       SCOPED_TRACE(where(m, s));
+      if (!has_codes(s)) continue;
       const std::uint32_t err = wp::error_raw(s.bits);
       EXPECT_EQ(wp::encode_signal(s, nan), err);
       EXPECT_EQ(wp::encode_signal(s, inf), err);
@@ -502,6 +511,7 @@ TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
       const wp::SignalDef& s = m.signals[k];
       SCOPED_TRACE(where(m, s));
+      if (!has_codes(s)) continue;
       const wp::Decoded<double> got = wp::decode_signal<double>(s, d);
       if (available[k]) {
         EXPECT_EQ(got.status, wp::SignalStatus::kValid);
@@ -514,6 +524,7 @@ TEST(Codec, NotAvailableEncodesAndDecodesAsNotAvailable) {
     // A frame of all ones (what J1939 senders put in unused bytes) is all not available.
     std::memset(d, 0xFF, sizeof d);
     for (std::uint8_t k = 0; k < m.signal_count; ++k) {
+      if (!has_codes(m.signals[k])) continue;
       EXPECT_EQ(wp::decode_signal<float>(m.signals[k], d).status, wp::SignalStatus::kNotAvailable)
           << where(m, m.signals[k]);
     }
@@ -878,10 +889,11 @@ TEST(ProtocolTable, FdFramesAreLaidOutAsSpecified) {
     EXPECT_EQ(fd.min, twin->min) << fd.name;
     EXPECT_EQ(fd.max, twin->max) << fd.name;
   }
-  // The FD messages come after every older one, so the older ids keep their numbers.
+  // The FD messages come after every older one, so the older ids keep their numbers (issue
+  // 17's five J1939-73 / J1939-21 messages sit after ACKM, before them).
   EXPECT_EQ(static_cast<int>(wp::kMsgAcknowledgment), 27);
-  EXPECT_EQ(static_cast<int>(wp::kMsgSensorFd), 28);
-  EXPECT_EQ(static_cast<int>(wp::kMsgOutputFd), 29);
+  EXPECT_EQ(static_cast<int>(wp::kMsgSensorFd), 33);
+  EXPECT_EQ(static_cast<int>(wp::kMsgOutputFd), 34);
 }
 
 TEST(Codec, FdFrameRoundTripsAndNotAvailableFields) {
@@ -1048,11 +1060,12 @@ TEST(BusLoad, EachProfileMeetsItsTarget) {
   EXPECT_LE(l250.bus_share_pct, 40.0);
   EXPECT_LE(lfd.bus_share_pct, 40.0);
   // 500k: VDC2, road preview, ARI 100 each, ACCS 50, three ride heights 300, trailer IMU 50,
-  // CCVS 10, loads/LTR 150, sigma 10, VW 6, CVW 1, the two status frames 20.
-  EXPECT_NEAR(l500.frames_per_s, 897.0, 1e-9);
-  // Every classic frame here is 8 bytes extended (160 bits worst case): 897 x 160 / 500 k.
-  EXPECT_NEAR(l500.bus_share_pct, 100.0 * 897.0 * 160.0 / 500000.0, 1e-6);
-  EXPECT_NEAR(l250.frames_per_s, 100 + 50 + 50 + 50 + 150 + 50 + 10 + 60 + 10 + 6 + 1 + 20, 1e-9);
+  // CCVS 10, loads/LTR 150, sigma 10, VW 6, CVW 1, the two status frames 20, DM1 1 (issue 17:
+  // its single frame; a BAM of n DTCs adds 1 + (2 + 4 n) / 7 frames each second).
+  EXPECT_NEAR(l500.frames_per_s, 898.0, 1e-9);
+  // Every classic frame here is 8 bytes extended (160 bits worst case): 898 x 160 / 500 k.
+  EXPECT_NEAR(l500.bus_share_pct, 100.0 * 898.0 * 160.0 / 500000.0, 1e-6);
+  EXPECT_NEAR(l250.frames_per_s, 100 + 50 + 50 + 50 + 150 + 50 + 10 + 60 + 10 + 6 + 1 + 20 + 1, 1e-9);
   // WL_SENSOR_FD at 1 kHz is most of the FD bus: 57 nominal bits at 500 k and 358 data bits
   // at 2 M per frame, 29.3 %.
   double sensor_fd_pct = 0.0;

@@ -146,3 +146,17 @@ wheelload_add_vcan_test(NAME vcan_bus_load
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bus_load.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/vcan-out/bus-load
   OUT ${CMAKE_BINARY_DIR}/vcan-out/bus-load
   TIMEOUT 300)
+
+# J1939-73 diagnostics read by the kernel's own J1939 stack (issue 17; tests/vcan/dm1_over_j1939.py,
+# about 20 s in the guest): wheelload-ecu with only CCVS fed sends DM1 over TP.BAM, which a
+# CAN_J1939 socket receives reassembled and decodes to the missing inputs; DM2 and DM11 requested
+# over the kernel stack.
+if(TARGET wheelload-ecu)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/vcan-out/dm1-j1939)
+  wheelload_add_vcan_test(NAME vcan_dm1_j1939
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dm1_over_j1939.py ${CMAKE_BINARY_DIR}/bin
+            ${CMAKE_BINARY_DIR}/vcan-out/dm1-j1939
+    OUT ${CMAKE_BINARY_DIR}/vcan-out/dm1-j1939
+    TIMEOUT 300
+    LABELS vm)
+endif()

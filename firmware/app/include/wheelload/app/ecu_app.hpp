@@ -26,10 +26,13 @@
 ///   road_input.hpp      the road under every wheel (per wheel, or preview through the delay line)
 ///   output_encoder.hpp  the frames due at each step, the status frame
 ///   ecu_counters.hpp    what is counted
+///   diagnostic_trouble_codes.hpp, diagnostic_messages.hpp  every fault as a J1939 DTC; DM1/DM2/DM11, TP.BAM
 #include <cstdint>
 
 #include "wheelload/app/ecu_config.hpp"
 #include "wheelload/app/ecu_counters.hpp"
+#include "wheelload/app/diagnostic_messages.hpp"
+#include "wheelload/app/diagnostic_trouble_codes.hpp"
 #include "wheelload/app/input_decoder.hpp"
 #include "wheelload/app/input_health.hpp"
 #include "wheelload/app/loop_schedule.hpp"
@@ -122,7 +125,9 @@ class EcuApp {
   void receive(std::uint64_t now_us) {
     for (std::uint16_t n = 0; n < config_.max_frames_per_receive; ++n) {
       hal::CanFrame f;
-      if (bus_.receive(f) != hal::CanStatus::kOk) return;
+      const hal::CanStatus st = bus_.receive(f);
+      if (st == hal::CanStatus::kError) bus_error_ = true;  // bus off or I/O error: a DTC (BusOff)
+      if (st != hal::CanStatus::kOk) return;
       decoder_.handle(f, now_us, counters_);
       if (config_.sync_to_sensor && sample_ready()) return;
     }
@@ -156,11 +161,16 @@ class EcuApp {
     health_.set(InputHealth::kConverged, converged());
     const bool pitch = config_.estimator != EstimatorKind::kSeed8Dof;
     const PayloadState payload_state = pitch && running_ ? payload_.state() : PayloadState::kNotAvailable;
+    const PendingRequests requests = decoder_.take_requests();
     encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent(),
                        pitch ? payload_.weights(health_.loads_valid()) : seed_weights(), static_cast<std::uint8_t>(calibration_),
-                       static_cast<std::uint8_t>(payload_state), decoder_.take_requests()},
+                       static_cast<std::uint8_t>(payload_state), requests},
                       counters_);
+    update_diagnostics(now_us, requests);
   }
+
+  /// The DTCs (diagnostic_trouble_codes.hpp) as of the last step.
+  const DtcMonitor& dtcs() const { return dtcs_; }
 
   /// The ObserverConverged flag: the estimate has converged from its start-up error since the
   /// last (re)start and its innovations have not since stayed far outside their bands
@@ -491,6 +501,7 @@ class EcuApp {
     const bool moving = health_.speed_fresh() && decoder_.speed_mps() >= S(config_.stuck_min_speed_mps);
     const bool ok = decoder_.ride_height_stuck().plausible(now_us, moving, config_.stuck_timeout_us);
     if (!ok && health_.deflection_plausible()) ++counters_.stuck_detections;
+    sensor_frozen_ = !ok;
     return ok && ride_heights_in_line_;
   }
 
@@ -587,7 +598,48 @@ class EcuApp {
     const bool moving = health_.speed_fresh() && decoder_.speed_mps() >= S(config_.stuck_min_speed_mps);
     const bool ok = decoder_.stuck().plausible(now_us, moving, config_.stuck_timeout_us);
     if (!ok && health_.deflection_plausible()) ++counters_.stuck_detections;
+    sensor_frozen_ = !ok;
     return ok;
+  }
+
+  // Every fault of the DTC table judged at this step (after the outputs: the step's send
+  // failures count), then DM1/DM2/DM11 and the BAM in progress.
+  void update_diagnostics(std::uint64_t now_us, const PendingRequests& rq) {
+    const bool pitch = config_.estimator != EstimatorKind::kSeed8Dof;
+    DtcMask c = 0;
+    const auto set = [&c](DtcId id, bool on) {
+      if (on) c |= dtc_bit(id);
+    };
+    set(kDtcRideHeightsMissing, pitch ? !decoder_.ride_heights_fresh(now_us) : !decoder_.deflection_fresh(now_us));
+    set(kDtcSpeedMissing, !decoder_.speed_fresh(now_us));
+    set(kDtcLateralMissing, !decoder_.lateral_fresh(now_us));
+    set(kDtcRoadMissing, config_.road_mode == RoadMode::kPreview ? !decoder_.preview_fresh(now_us)
+                                                                  : !decoder_.wheel_road_fresh(now_us));
+    set(kDtcTractorImuMissing, pitch && !decoder_.tractor_imu_fresh(now_us));
+    set(kDtcTrailerImuMissing, pitch && config_.semitrailer_imu && !decoder_.trailer_imu_fresh(now_us));
+    set(kDtcRideHeightsStuck, sensor_frozen_);
+    set(kDtcRideHeightsOffLine, pitch && !ride_heights_in_line_);
+    set(kDtcCalibrationInvalid, calibration_ != CalibrationStatus::kOk);
+    set(kDtcConfigurationRefused, config_error_ != nullptr && calibration_ == CalibrationStatus::kOk);
+    set(kDtcIntegrityFailed, running_ && !integrity_.consistent() && integrity_.mean_nis() > integrity_.limit());
+    DtcMask e = 0;
+    const std::uint8_t rejects = decoder_.take_value_rejects();
+    using In = InputDecoder<S>;
+    const auto ev = [&e, rejects](DtcId id, std::uint8_t input) {
+      if (rejects & input) e |= dtc_bit(id);
+    };
+    ev(kDtcRideHeightsOutOfRange, In::kInputRideHeights);
+    ev(kDtcSpeedOutOfRange, In::kInputSpeed);
+    ev(kDtcLateralOutOfRange, In::kInputLateral);
+    ev(kDtcRoadOutOfRange, In::kInputRoad);
+    ev(kDtcTractorImuOutOfRange, In::kInputTractorImu);
+    ev(kDtcTrailerImuOutOfRange, In::kInputTrailerImu);
+    if (decoder_.take_bus_off_report() || bus_error_) e |= dtc_bit(kDtcBusOff);
+    bus_error_ = false;
+    if (counters_.send_failures != send_failures_seen_) e |= dtc_bit(kDtcTransmitOverrun);
+    const DtcMask changed = dtcs_.update(now_us, c, e);
+    diagnostics_.step(now_us, dtcs_, changed, rq, bus_, counters_);
+    send_failures_seen_ = counters_.send_failures;
   }
 
   void start_observer() {
@@ -630,6 +682,12 @@ class EcuApp {
   std::int16_t sample_counter_ = -1;  ///< the sample the last step answered (-1: no counter)
   bool running_ = false;
   observer::LoadEstimate<S> loads_;
+  // Issue 17: the DTCs and the J1939-73 messages.
+  DtcMonitor dtcs_;
+  DiagnosticMessages<S> diagnostics_{config_.own_source};
+  std::uint32_t send_failures_seen_ = 0;  ///< counters_.send_failures at the last DTC update
+  bool sensor_frozen_ = false;            ///< the stuck check's verdict of the last step
+  bool bus_error_ = false;                ///< receive() saw CanStatus::kError since the last step
 };
 
 }  // namespace wheelload::app

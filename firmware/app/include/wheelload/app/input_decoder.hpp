@@ -39,6 +39,8 @@ class InputDecoder {
     ++counters.frames_received;
     if (f.error) {
       ++counters.rejected_format;
+      // The error class in the identifier, SocketCAN's layout (the HAL's error frames carry it).
+      if ((f.id & kErrorClassBusOff) != 0) bus_off_reported_ = true;
       return;
     }
     if (!f.extended) {  // J1939 is 29-bit only: 11-bit frames belong to other protocols
@@ -53,12 +55,23 @@ class InputDecoder {
     const protocol::MessageDef& msg = protocol::kMessages[id];
     const std::uint8_t sa = protocol::source_of(f.id);
     if (msg.direction == protocol::Direction::kFromEcu) {
-      if (sa != config_.own_source) ++counters.rejected_source;  // someone else claims our outputs
-      else ++counters.frames_ignored;                            // our own frames, looped back
+      // Someone else claims our outputs; another node's DM1, transport or ACKM frames are its
+      // own (every J1939 node sends them).
+      if (sa != config_.own_source && !protocol::shared_j1939_service(id)) ++counters.rejected_source;
+      else ++counters.frames_ignored;  // our own frames, looped back
       return;
     }
     if (id == protocol::kMsgRequest) {  // any node may ask: no source allow-list
       take_request(f, counters);
+      return;
+    }
+    if (id == protocol::kMsgDm11) {  // any node may clear (J1939-73): no source allow-list
+      if (f.remote) {
+        ++counters.rejected_format;
+        return;
+      }
+      requests_.clear_dtcs = true;  // a broadcast: no acknowledgment
+      ++counters.requests_answered;
       return;
     }
     if (f.remote) {
@@ -75,6 +88,58 @@ class InputDecoder {
       ++counters.rejected_dlc;
       return;
     }
+    const std::uint32_t rejected_before = counters.rejected_value;
+    handle_input(f, id, now_us, counters);
+    if (counters.rejected_value != rejected_before) value_rejects_ |= input_bit(id);
+  }
+
+  /// The inputs (InputBit) that had a frame rejected for its values since the last take.
+  std::uint8_t take_value_rejects() {
+    const std::uint8_t r = value_rejects_;
+    value_rejects_ = 0;
+    return r;
+  }
+  /// A controller error frame said bus off since the last take.
+  bool take_bus_off_report() {
+    const bool r = bus_off_reported_;
+    bus_off_reported_ = false;
+    return r;
+  }
+  /// The inputs by sensor, as the DTC table names them.
+  enum InputBit : std::uint8_t {
+    kInputRideHeights = 1u << 0,
+    kInputSpeed = 1u << 1,
+    kInputLateral = 1u << 2,
+    kInputRoad = 1u << 3,
+    kInputTractorImu = 1u << 4,
+    kInputTrailerImu = 1u << 5,
+  };
+  /// SocketCAN's error class bit of a bus-off (CAN_ERR_BUSOFF, linux/can/error.h), in an error
+  /// frame's identifier.
+  static constexpr std::uint32_t kErrorClassBusOff = 0x40u;
+
+  static constexpr std::uint8_t input_bit(protocol::MessageId id) {
+    switch (id) {
+      case protocol::kMsgSuspensionA:
+      case protocol::kMsgSuspensionB:
+      case protocol::kMsgRideHeightA:
+      case protocol::kMsgRideHeightB:
+      case protocol::kMsgRideHeightC:
+      case protocol::kMsgSensorFd: return kInputRideHeights;
+      case protocol::kMsgCcvs: return kInputSpeed;
+      case protocol::kMsgVdc2: return kInputLateral;
+      case protocol::kMsgRoadPreview:
+      case protocol::kMsgRoadWheelA:
+      case protocol::kMsgRoadWheelB: return kInputRoad;
+      case protocol::kMsgAri:
+      case protocol::kMsgAccs: return kInputTractorImu;
+      case protocol::kMsgSemitrailerImu: return kInputTrailerImu;
+      default: return 0;
+    }
+  }
+
+ private:
+  void handle_input(const hal::CanFrame& f, protocol::MessageId id, std::uint64_t now_us, EcuCounters& counters) {
     switch (id) {
       case protocol::kMsgSuspensionA: {
         protocol::SuspensionA<S> v;
@@ -293,6 +358,7 @@ class InputDecoder {
     }
   }
 
+ public:
   /// Both suspension frames arrived since the last begin_step() (the seed's 8-dof estimator);
   /// for the pitch estimators, whose 100 Hz sensors cannot pace a 1 kHz loop, the road frame
   /// that completes a road sample (the preview frame, or WL_ROAD_WHEEL_B on a bench).
@@ -409,6 +475,13 @@ class InputDecoder {
     if (!usable(v, protocol::decode_view(f.data, v), protocol::kAllFields, counters)) return;
     const std::uint32_t pgn = static_cast<std::uint32_t>(v.requested_pgn);
     const protocol::MessageId asked = protocol::find_message(pgn);
+    if (asked == protocol::kMsgDm11) {
+      // J1939-73: DM11 is asked for with a Request; clear, and acknowledge one addressed to us.
+      requests_.clear_dtcs = true;
+      ++counters.requests_answered;
+      if (to_us && !requests_.add_clear_ack(requester, pgn)) ++counters.requests_dropped;
+      return;
+    }
     if (protocol::answers_request(asked)) {
       requests_.request(asked);
       ++counters.requests_answered;
@@ -520,6 +593,8 @@ class InputDecoder {
   std::int16_t road_counter_ = -1;  ///< the newest road frame's sample counter (-1: none yet)
   bool got_a_since_step_ = false, got_b_since_step_ = false, got_road_since_step_ = false;
   bool preview_pending_ = false;
+  bool bus_off_reported_ = false;
+  std::uint8_t value_rejects_ = 0;  ///< InputBit: frames rejected for their values since the last take
   PendingRequests requests_;
 };
 

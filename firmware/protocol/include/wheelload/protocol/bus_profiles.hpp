@@ -80,6 +80,11 @@ inline constexpr PeriodRow kPeriodRows[] = {
     {kMsgStatusB, {100, 100, 100}},
     {kMsgRequest, {0, 0, 0}},  // events
     {kMsgAcknowledgment, {0, 0, 0}},
+    {kMsgDm1, {1000, 1000, 1000}},  // J1939-73: every second (one frame; a BAM with more than one DTC)
+    {kMsgDm2, {0, 0, 0}},           // on request
+    {kMsgDm11, {0, 0, 0}},          // events
+    {kMsgTpCm, {0, 0, 0}},          // with a DM1/DM2 of more than one DTC
+    {kMsgTpDt, {0, 0, 0}},
     {kMsgSensorFd, {0, 0, 1}},
     {kMsgOutputFd, {0, 0, 20}},
 };

@@ -394,6 +394,81 @@ WL_VIEW_CHECK(Acknowledgment);
 /// ACKM's control byte values (J1939-21).
 enum class AckControl : std::uint8_t { kAck = 0, kNack = 1, kAccessDenied = 2, kCannotRespond = 3 };
 
+/// DM1 / DM2 (J1939-73) as the table describes them: the 8-byte single frame, lamps and the
+/// first DTC (app/diagnostic_messages.hpp sends them; protocol/j1939_transport.hpp packs the
+/// whole message with every DTC).
+template <typename S, MessageId Id>
+struct DmSingleFrame {
+  using Scalar = S;
+  static constexpr MessageId kId = Id;
+  S protect_lamp = S(0);        ///< ProtectLampStatus: 0 off, 1 on
+  S amber_warning_lamp = S(0);  ///< AmberWarningLampStatus
+  S red_stop_lamp = S(0);       ///< RedStopLampStatus
+  S mil = S(0);                 ///< MalfunctionIndicatorLampStatus
+  S flash_protect = S(0);       ///< FlashProtectLamp (3: do not flash, sent as not available)
+  S flash_amber = S(0);
+  S flash_red = S(0);
+  S flash_mil = S(0);
+  S spn_low = S(0);             ///< DTC1_SpnLow: SPN bits 0-15
+  S fmi = S(0);                 ///< DTC1_Fmi
+  S spn_bit16 = S(0);           ///< DTC1_SpnBit16: 0 or 65536
+  S spn_bit17 = S(0);           ///< DTC1_SpnBit17: 0 or 131072
+  S spn_bit18 = S(0);           ///< DTC1_SpnBit18: 0 or 262144
+  S occurrence_count = S(0);    ///< DTC1_OccurrenceCount
+  S conversion_method = S(0);   ///< DTC1_SpnConversionMethod
+  static constexpr S DmSingleFrame::*kFields[] = {
+      &DmSingleFrame::protect_lamp, &DmSingleFrame::amber_warning_lamp, &DmSingleFrame::red_stop_lamp,
+      &DmSingleFrame::mil,          &DmSingleFrame::flash_protect,      &DmSingleFrame::flash_amber,
+      &DmSingleFrame::flash_red,    &DmSingleFrame::flash_mil,          &DmSingleFrame::spn_low,
+      &DmSingleFrame::fmi,          &DmSingleFrame::spn_bit16,          &DmSingleFrame::spn_bit17,
+      &DmSingleFrame::spn_bit18,    &DmSingleFrame::occurrence_count,   &DmSingleFrame::conversion_method};
+  /// The first DTC's SPN: the four SPN signals added.
+  S spn() const { return spn_low + spn_bit16 + spn_bit17 + spn_bit18; }
+};
+template <typename S>
+using Dm1 = DmSingleFrame<S, kMsgDm1>;
+template <typename S>
+using Dm2 = DmSingleFrame<S, kMsgDm2>;
+WL_VIEW_CHECK(Dm1);
+WL_VIEW_CHECK(Dm2);
+
+/// DM11 (J1939-73 clear/reset of active DTCs): no data.
+template <typename S>
+struct Dm11 {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgDm11;
+  S reserved = S(0);  ///< Reserved (all ones on the bus)
+  static constexpr S Dm11::*kFields[] = {&Dm11::reserved};
+};
+WL_VIEW_CHECK(Dm11);
+
+/// TP_CM (J1939-21 connection management), as a BAM.
+template <typename S>
+struct TpCm {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgTpCm;
+  S control = S(0);          ///< ControlByte: 32 BAM
+  S message_size = S(0);     ///< MessageSize (bytes)
+  S total_packets = S(0);    ///< TotalPackets
+  S max_packets = S(0);      ///< MaxPacketsPerCts (all ones in a BAM)
+  S packeted_pgn = S(0);     ///< PacketedPgn
+  static constexpr S TpCm::*kFields[] = {&TpCm::control, &TpCm::message_size, &TpCm::total_packets,
+                                         &TpCm::max_packets, &TpCm::packeted_pgn};
+};
+WL_VIEW_CHECK(TpCm);
+
+/// TP_DT (J1939-21 data transfer): a sequence number and 7 data bytes.
+template <typename S>
+struct TpDt {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgTpDt;
+  S sequence = S(0);  ///< SequenceNumber, from 1
+  S d1 = S(0), d2 = S(0), d3 = S(0), d4 = S(0), d5 = S(0), d6 = S(0), d7 = S(0);  ///< Data1..Data7
+  static constexpr S TpDt::*kFields[] = {&TpDt::sequence, &TpDt::d1, &TpDt::d2, &TpDt::d3,
+                                         &TpDt::d4,       &TpDt::d5, &TpDt::d6, &TpDt::d7};
+};
+WL_VIEW_CHECK(TpDt);
+
 /// ARI (J1939 Angular Rate Information): the tractor IMU's rates, ISO 8855 signs.
 template <typename S>
 struct Ari {
@@ -616,6 +691,11 @@ template <typename S> struct ViewOf<kMsgCombinationWeight, S> { using type = Com
 template <typename S> struct ViewOf<kMsgStatusB, S> { using type = StatusB<S>; };
 template <typename S> struct ViewOf<kMsgRequest, S> { using type = Request<S>; };
 template <typename S> struct ViewOf<kMsgAcknowledgment, S> { using type = Acknowledgment<S>; };
+template <typename S> struct ViewOf<kMsgDm1, S> { using type = Dm1<S>; };
+template <typename S> struct ViewOf<kMsgDm2, S> { using type = Dm2<S>; };
+template <typename S> struct ViewOf<kMsgDm11, S> { using type = Dm11<S>; };
+template <typename S> struct ViewOf<kMsgTpCm, S> { using type = TpCm<S>; };
+template <typename S> struct ViewOf<kMsgTpDt, S> { using type = TpDt<S>; };
 template <typename S> struct ViewOf<kMsgSensorFd, S> { using type = SensorFd<S>; };
 template <typename S> struct ViewOf<kMsgOutputFd, S> { using type = OutputFd<S>; };
 

@@ -277,6 +277,63 @@ inline constexpr SignalDef kAcknowledgmentSignals[] = {
               "source address of the requester (an address 0xFB-0xFD is sent as it is, though the 8-bit codes call it reserved)"},
     SignalDef{"AcknowledgedPgn", 40, 24, 1.0, 0.0, 0.0, 262143.0, "", "the PGN requested"},
 };
+// J1939-73 diagnostic messages (issue 17; app/diagnostic_trouble_codes.hpp holds the DTC table,
+// docs/diagnostics.md the rules). DM1 (active DTCs) and DM2 (previously active) share a layout:
+// byte 0 the four lamps (protect bits 0-1, amber warning 2-3, red stop 4-5, malfunction
+// indicator 6-7: 0 off, 1 on), byte 1 their flash codes (3: do not flash), then 4 bytes per DTC:
+// SPN bits 0-15 in bytes 2-3, FMI in byte 4 bits 0-4, SPN bits 16-18 in byte 4 bits 5-7, the
+// occurrence count in byte 5 bits 0-6 (127: not available) and the SPN conversion method in bit
+// 7 (0: the J1939-73 version 4 layout). The table describes the 8-byte single frame with the
+// first DTC, as DBCs usually do; more than one DTC goes over TP.BAM (TP_CM / TP_DT below,
+// protocol/j1939_transport.hpp). The SPN's 19 bits are not contiguous: DTC1_SpnLow and the three
+// one-bit DTC1_SpnBit16..18 (scaled 65536, 131072, 262144) add up to the SPN; single bits,
+// because the codec's 3-bit codes would call the proprietary SPNs' high bits (7) not available.
+// DTC1_SpnLow's 16-bit codes call 0xFB00-0xFFFF reserved: no SPN this ECU sends has such low
+// bits (the proprietary 520192.. have 0xF000..).
+#define WL_DM_SIGNALS(kind)                                                                                            \
+  SignalDef{"ProtectLampStatus", 0, 2, 1, 0, 0, 1, "", "0 = off, 1 = on"},                                            \
+      SignalDef{"AmberWarningLampStatus", 2, 2, 1, 0, 0, 1, "", "0 = off, 1 = on"},                                   \
+      SignalDef{"RedStopLampStatus", 4, 2, 1, 0, 0, 1, "", "0 = off, 1 = on (never set by this ECU)"},                \
+      SignalDef{"MalfunctionIndicatorLampStatus", 6, 2, 1, 0, 0, 1, "", "0 = off, 1 = on (never set by this ECU)"},   \
+      SignalDef{"FlashProtectLamp", 8, 2, 1, 0, 0, 1, "", "0 = slow flash, 1 = fast flash, 3 = do not flash"},        \
+      SignalDef{"FlashAmberWarningLamp", 10, 2, 1, 0, 0, 1, "", "0 = slow flash, 1 = fast flash, 3 = do not flash"},  \
+      SignalDef{"FlashRedStopLamp", 12, 2, 1, 0, 0, 1, "", "0 = slow flash, 1 = fast flash, 3 = do not flash"},       \
+      SignalDef{"FlashMalfunctionIndicatorLamp", 14, 2, 1, 0, 0, 1, "", "0 = slow flash, 1 = fast flash, 3 = do not flash"}, \
+      SignalDef{"DTC1_SpnLow", 16, 16, 1, 0, 0, 64255, "", kind " DTC: SPN bits 0-15 (0 with no DTC)"},               \
+      SignalDef{"DTC1_Fmi", 32, 5, 1, 0, 0, 31, "", kind " DTC: failure mode identifier"},                            \
+      SignalDef{"DTC1_SpnBit16", 37, 1, 65536, 0, 0, 65536, "", kind " DTC: SPN bit 16 (add to DTC1_SpnLow)"},        \
+      SignalDef{"DTC1_SpnBit17", 38, 1, 131072, 0, 0, 131072, "", kind " DTC: SPN bit 17 (add to DTC1_SpnLow)"},      \
+      SignalDef{"DTC1_SpnBit18", 39, 1, 262144, 0, 0, 262144, "", kind " DTC: SPN bit 18 (add to DTC1_SpnLow)"},      \
+      SignalDef{"DTC1_OccurrenceCount", 48, 7, 1, 0, 0, 126, "", kind " DTC: inactive-to-active edges, saturating at 126"}, \
+      SignalDef{"DTC1_SpnConversionMethod", 55, 1, 1, 0, 0, 1, "", "0 = J1939-73 version 4 SPN layout"}
+inline constexpr SignalDef kDm1Signals[] = {WL_DM_SIGNALS("first active")};
+inline constexpr SignalDef kDm2Signals[] = {WL_DM_SIGNALS("first previously active")};
+#undef WL_DM_SIGNALS
+// DM11 (J1939-73, clear/reset of active DTCs): no data (all ones). This ECU takes it as a
+// broadcast frame from any node, and as a Request (RQST) for PGN 65235 (answered with ACKM's
+// positive acknowledgment when addressed to this ECU).
+inline constexpr SignalDef kDm11Signals[] = {
+    SignalDef{"Reserved", 0, 8, 1, 0, 0, 250, "", "J1939-73 defines no data for DM11: all bytes 0xFF"},
+};
+// J1939-21 transport protocol, as this ECU uses it: the broadcast announce message (BAM) of a
+// message longer than 8 bytes (DM1, DM2) to global, then its data packets.
+inline constexpr SignalDef kTpCmSignals[] = {
+    SignalDef{"ControlByte", 0, 8, 1, 0, 0, 250, "", "32 = BAM (16 RTS, 17 CTS, 19 EndOfMsgAck; 255 abort)"},
+    SignalDef{"MessageSize", 8, 16, 1, 0, 0, 1785, "byte", "bytes of the message announced (9..1785)"},
+    SignalDef{"TotalPackets", 24, 8, 1, 0, 0, 250, "", "TP_DT packets that follow (7 data bytes each)"},
+    SignalDef{"MaxPacketsPerCts", 32, 8, 1, 0, 0, 250, "", "RTS only; all ones in a BAM"},
+    SignalDef{"PacketedPgn", 40, 24, 1, 0, 0, 262143, "", "the PGN of the message carried"},
+};
+inline constexpr SignalDef kTpDtSignals[] = {
+    SignalDef{"SequenceNumber", 0, 8, 1, 0, 0, 250, "", "1.. in order (255 packets at most)"},
+    SignalDef{"Data1", 8, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 1; after the message's end 0xFF"},
+    SignalDef{"Data2", 16, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 2"},
+    SignalDef{"Data3", 24, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 3"},
+    SignalDef{"Data4", 32, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 4"},
+    SignalDef{"Data5", 40, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 5"},
+    SignalDef{"Data6", 48, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 6"},
+    SignalDef{"Data7", 56, 8, 1, 0, 0, 250, "", "message byte 7 (n-1) + 7"},
+};
 inline constexpr SignalDef kStatusSignals[] = {
     SignalDef{"ObserverConverged", 0, 2, 1, 0, 0, 1, "",
               "1 = converged since the last (re)start: innovation RMS inside its bands 50 ms, not above 3 bands for 200 ms"},
@@ -423,6 +480,12 @@ enum MessageId : std::uint8_t {
   kMsgStatusB,
   kMsgRequest,
   kMsgAcknowledgment,
+  // Issue 17: J1939-73 diagnostics and the J1939-21 transport protocol they need.
+  kMsgDm1,
+  kMsgDm2,
+  kMsgDm11,
+  kMsgTpCm,
+  kMsgTpDt,
   // Issue 16: the CAN FD profile's frames, appended so that every older id keeps its number.
   kMsgSensorFd,
   kMsgOutputFd,
@@ -484,6 +547,18 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
                "J1939 Request, to WHEELLOAD or global; any sender (DLC 3, a padded longer frame accepted)"),
     WL_MSG("ACKM", 0xE800, 6, kSaWheelload, 0, Direction::kFromEcu, kAcknowledgmentSignals,
            "J1939 Acknowledgment, to global: the NACK to a request to WHEELLOAD for a PGN it does not send"),
+    // Issue 17: J1939-73 DM1 every second and on change (DTC table: app/diagnostic_trouble_codes.hpp),
+    // DM2 on request, DM11 received; more than one DTC goes over TP.BAM (TP_CM, TP_DT).
+    WL_MSG("DM1", 0xFECA, 6, kSaWheelload, 1000, Direction::kFromEcu, kDm1Signals,
+           "J1939-73 DM1 active DTCs: lamps and the first DTC (more than one DTC: TP.BAM), every second and on change"),
+    WL_MSG("DM2", 0xFECB, 6, kSaWheelload, 0, Direction::kFromEcu, kDm2Signals,
+           "J1939-73 DM2 previously active DTCs, on request (more than one DTC: TP.BAM)"),
+    WL_MSG("DM11", 0xFED3, 6, kSaDiagnosticTool, 0, Direction::kToEcu, kDm11Signals,
+           "J1939-73 DM11 clear/reset active DTCs, from any node (also as a Request for PGN 65235)"),
+    WL_MSG("TP_CM", 0xEC00, 7, kSaWheelload, 0, Direction::kFromEcu, kTpCmSignals,
+           "J1939-21 transport connection management, here the BAM of a DM1/DM2 longer than 8 bytes, to global"),
+    WL_MSG("TP_DT", 0xEB00, 7, kSaWheelload, 0, Direction::kFromEcu, kTpDtSignals,
+           "J1939-21 transport data packet of a BAM, to global, 50-200 ms apart"),
     // Issue 16: CAN FD frames (fd = true), sent with bit-rate switch in the j1939-fd profile only
     // (bus_profiles.hpp); the period here is that profile's.
     WL_MSG_FRAME("WL_SENSOR_FD", 0xFF19, 3, kSaSuspensionSensors, 32, 1, Direction::kToEcu, kSensorFdSignals,
@@ -504,7 +579,14 @@ inline constexpr std::uint8_t kGlobalAddress = 0xFF;
 /// A message this ECU sends, periodically or on event, and so answers a Request (RQST) for at
 /// the next step; the acknowledgment itself is only ever an answer (a request for it gets a NACK).
 constexpr bool answers_request(MessageId id) {
-  return id < kMessageCount && kMessages[id].direction == Direction::kFromEcu && id != kMsgAcknowledgment;
+  return id < kMessageCount && kMessages[id].direction == Direction::kFromEcu && id != kMsgAcknowledgment &&
+         id != kMsgTpCm && id != kMsgTpDt;
+}
+
+/// A J1939 service message every node sends (ACKM, DM1, DM2, TP.CM, TP.DT): another node's is
+/// its own business, not a node claiming this ECU's outputs.
+constexpr bool shared_j1939_service(MessageId id) {
+  return id == kMsgAcknowledgment || id == kMsgDm1 || id == kMsgDm2 || id == kMsgTpCm || id == kMsgTpDt;
 }
 
 /// Finds the message of a PGN; kMessageCount if none.
