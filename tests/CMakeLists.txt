@@ -80,6 +80,10 @@ endforeach()
 if(TARGET test_vehicle_file)
   target_compile_definitions(test_vehicle_file PRIVATE WHEELLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# test_diagnostics checks docs/diagnostics.md's DTC table against the code.
+if(TARGET test_diagnostics)
+  target_compile_definitions(test_diagnostics PRIVATE WHEELLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 
 # The truck plant's physics tests must catch a broken sign and a broken parameter: the same
 # tests built against each mutant of the plant (host_sim/plant/CMakeLists.txt) must fail.

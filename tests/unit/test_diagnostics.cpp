@@ -6,7 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
+#include <map>
 #include <set>
+#include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -647,4 +651,43 @@ TEST(EcuDiagnosticsBus, AFullTransmitQueueIsATransmitOverrunDtc) {
   const auto got = reassemble(broken.frames);
   ASSERT_FALSE(got.empty());
   EXPECT_TRUE(spn_fmi(read_dm(got.back().bytes)).count({639, 14}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// docs/diagnostics.md's table is the code's
+
+TEST(DtcTable, TheDocsTableIsTheCodes) {
+  // GIVEN docs/diagnostics.md WHEN its table rows are read THEN there is one row per DTC of
+  // kDtcTable, with the code's SPN, FMI, lamps, debounce, kind and condition text.
+  const std::string path = std::string(WHEELLOAD_SOURCE_DIR) + "/docs/diagnostics.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << "cannot read " << path;
+  std::map<std::string, std::vector<std::string>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("| ", 0) != 0) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line.substr(1));
+    std::string cell;
+    while (std::getline(ss, cell, '|')) {
+      const auto a = cell.find_first_not_of(' '), b = cell.find_last_not_of(' ');
+      cells.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+    }
+    if (cells.size() == 7) rows[cells[0]] = cells;
+  }
+  for (const wa::DtcDef& d : wa::kDtcTable) {
+    SCOPED_TRACE(d.name);
+    const auto it = rows.find(d.name);
+    ASSERT_NE(it, rows.end()) << "no row for " << d.name << " in " << path;
+    const std::vector<std::string>& c = it->second;
+    EXPECT_EQ(c[1], std::to_string(d.spn));
+    EXPECT_EQ(c[2], std::to_string(d.fmi));
+    std::string lamps = d.lamps == wa::kLampNone ? "none" : "";
+    if (d.lamps & wa::kLampAmber) lamps += "amber";
+    if (d.lamps & wa::kLampProtect) lamps += lamps.empty() ? "protect" : " + protect";
+    EXPECT_EQ(c[3], lamps);
+    EXPECT_EQ(c[4], std::to_string(d.debounce_ms));
+    EXPECT_EQ(c[5], d.kind == wa::DtcKind::kEvent ? "event" : "state");
+    EXPECT_EQ(c[6], d.condition);
+  }
 }
