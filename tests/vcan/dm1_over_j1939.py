@@ -4,7 +4,7 @@ can-j1939 (issue 17). Runs inside the vcan test VM (tests/vcan/run-in-vm.sh) wit
 
   dm1_over_j1939.py BIN_DIR OUT_DIR
 
-wheelload-ecu runs on vcan0 with only CCVS fed (a raw socket sends it every 100 ms): the ride
+wheelload-ecu runs on vcan0 with only CCVS fed (a raw socket sends it every 100 ms from 2 s on): the ride
 heights, the tractor IMU, the road preview and VDC2 are missing, so several DTCs are active and
 DM1 goes over TP.BAM. A CAN_J1939 socket (promiscuous, bound to no address) must receive the
 DM1 whole (more than 8 bytes, PGN 65226 from 0x3A), reassembled by the kernel, and its DTCs
@@ -57,7 +57,9 @@ def main():
 
     # The receiver first, so that nothing the ECU sends is missed.
     rx = socket.socket(socket.AF_CAN, socket.SOCK_DGRAM, socket.CAN_J1939)
-    rx.setsockopt(socket.SOL_CAN_J1939, socket.SO_J1939_PROMISC, 1)
+    # SOL_CAN_J1939 (linux/can/j1939.h: SOL_CAN_BASE + CAN_J1939); Python names only the option.
+    sol_j1939 = getattr(socket, "SOL_CAN_J1939", socket.SOL_CAN_BASE + socket.CAN_J1939)
+    rx.setsockopt(sol_j1939, socket.SO_J1939_PROMISC, 1)
     rx.bind((IFACE, socket.J1939_NO_NAME, socket.J1939_NO_PGN, socket.J1939_NO_ADDR))
     rx.settimeout(0.5)
     # The tool's socket: a fixed address (no address claiming), for the requests.
@@ -76,6 +78,10 @@ def main():
         speed = int(80 * 256)
         data = bytes([0xFF, speed & 0xFF, speed >> 8, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF])
         can_id = 0x18FEF100 | socket.CAN_EFF_FLAG
+        # Not at once: the speed is missing for the ECU's first 2 s (a DTC that then becomes
+        # previously active, for DM2).
+        if stop.wait(2.0):
+            return
         while not stop.is_set():
             raw.send(struct.pack("=IB3x8s", can_id, 8, data))
             time.sleep(0.1)
@@ -106,9 +112,9 @@ def main():
                     (IFACE, socket.J1939_NO_NAME, PGN_RQST, ECU))
 
     try:
-        # 1. DM1 over BAM, reassembled by the kernel: once CCVS has run for 2.5 s (the speed
+        # 1. DM1 over BAM, reassembled by the kernel: once CCVS has run for 2 s (the speed
         #    fault of the start has cleared), the DTCs are the missing inputs.
-        dm1 = receive(PGN_DM1, 30, after_s=t_start + 2.5)
+        dm1 = receive(PGN_DM1, 30, after_s=t_start + 4.0)
         lamps, dtcs = read_dm(dm1)
         print("DM1 (%d bytes, reassembled by can-j1939): lamps %s, DTCs %s" % (len(dm1), lamps, dtcs), flush=True)
         if len(dm1) <= 8:

@@ -29,7 +29,9 @@ struct EcuCounters {
   /// J1939 requests (RQST) to this ECU or global: for a message it sends (answered at the next
   /// step; several in one step share one answer), NACKed (addressed to it, a PGN it does not
   /// send), NACKs dropped because PendingRequests::kMaxNacks were already due in the step.
-  /// A request shorter than 3 bytes counts as rejected_dlc.
+  /// A request shorter than 3 bytes counts as rejected_dlc. A DM11 (a DM11 frame, or a Request
+  /// for PGN 65235) counts as answered; its acknowledgments beyond
+  /// PendingRequests::kMaxClearAcks in one step as dropped (issue 17).
   std::uint32_t requests_answered = 0;
   std::uint32_t requests_nacked = 0;
   std::uint32_t requests_dropped = 0;
