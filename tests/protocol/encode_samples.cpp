@@ -100,6 +100,11 @@ struct Writer {
   }
 };
 
+// The widths with J1939 error / not-available codes (j1939.hpp).
+bool has_codes(const wp::SignalDef& g) {
+  return g.bits == 2 || g.bits == 3 || g.bits == 8 || (g.bits >= 9 && g.bits <= 16) || g.bits == 24;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -130,7 +135,9 @@ int main(int argc, char** argv) {
     w.write(m, "min", s, sa, m.priority);
     each([](const wp::SignalDef& g, int) { return Sample{g.max, true}; });
     w.write(m, "max", s, other_sa, m.priority);
-    each([](const wp::SignalDef& g, int) { return Sample{g.min, false}; });
+    // J1939-73's DTC bit fields (DM1/DM2: 1-, 5- and 7-bit) have no error or not-available
+    // codes: they stay valid in the not-available and mixed frames.
+    each([](const wp::SignalDef& g, int) { return Sample{g.min, !has_codes(g)}; });
     w.write(m, "not_available", s, sa, m.priority);
     // Just inside the half-step slack at either end: valid, rounded onto the range's raw ends.
     each([](const wp::SignalDef& g, int k) {
@@ -146,6 +153,7 @@ int main(int argc, char** argv) {
     // Mixed: the codec must send errors for these, and the decoder must report them as such.
     for (int shift = 0; shift < 2; ++shift) {
       each([&](const wp::SignalDef& g, int k) {
+        if (!has_codes(g)) return Sample{g.min, true};
         switch ((k + 3 * shift) % 6) {
           case 0:
             return Sample{nan, true};
@@ -176,8 +184,9 @@ int main(int argc, char** argv) {
     std::uint8_t data[8] = {0xFF, 0x00, 0x50, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};
     uw.frame_line(u, wp::make_j1939_id(6, 0xFEF1, 0x17), data, 8);  // CCVS from another address: decodes
     uw.frame_line(u, wp::make_j1939_id(6, 0xFF99, 0x3A), data, 8);  // a PGN the DBC does not have
-    // A PDU1 frame the DBC does not have (TP.CM, PGN 60416; RQST and ACKM are in the DBC now).
-    uw.frame_line(u, wp::make_j1939_id(7, 0xEC00, 0x3A, 0x00), data, 8);
+    // A PDU1 frame the DBC does not have (Address Claimed, PGN 60928; RQST, ACKM and, issue 17,
+    // TP.CM / TP.DT are in the DBC now).
+    uw.frame_line(u, wp::make_j1939_id(6, 0xEE00, 0x3A, 0xFF), data, 8);
     std::fprintf(u, "(%010llu.%06llu) vcan0 123#%s\n", uw.t_us / 1000000ull, uw.t_us % 1000000ull, "0011");
     if (std::fclose(u) != 0) return 1;
   }

@@ -691,3 +691,25 @@ TEST(DtcTable, TheDocsTableIsTheCodes) {
     EXPECT_EQ(c[6], d.condition);
   }
 }
+
+TEST_F(EcuDiagnostics, OtherNodesDiagnosticFramesAreTheirsNotRejected) {
+  // GIVEN another node's DM1, TP.CM BAM and TP.DT (every J1939 node sends them) WHEN they
+  // arrive THEN they are ignored, not counted as a node claiming this ECU's outputs; a frame of
+  // this ECU's own output PGN from another node still is.
+  run_ms(10);
+  const auto before = app_.counters();
+  CanFrame dm1;
+  dm1.id = wp::make_j1939_id(6, 0xFECA, 0x00);
+  dm1.dlc = 8;
+  std::memset(dm1.data, 0xFF, 8);
+  CanFrame cm = dm1;
+  cm.id = wp::make_j1939_id(7, 0xEC00, 0x0B, 0xFF);
+  CanFrame dt = dm1;
+  dt.id = wp::make_j1939_id(7, 0xEB00, 0x0B, 0xFF);
+  CanFrame loads = dm1;
+  loads.id = wp::make_j1939_id(3, 0xFF20, 0x55);
+  inject_ = {dm1, cm, dt, loads};
+  run_ms(1);
+  EXPECT_EQ(app_.counters().rejected_source - before.rejected_source, 1u) << "only WL_LOADS_A from 0x55";
+  EXPECT_GE(app_.counters().frames_ignored - before.frames_ignored, 3u);
+}
