@@ -85,6 +85,8 @@ TEST(OutputProfiles, EachProfileSendsExactlyItsFramesAtItsPeriods) {
     const std::vector<int> n = count_frames(enc, b, 10000);
     for (int m = 0; m < wp::kMessageCount; ++m) {
       if (wp::kMessages[m].direction != wp::Direction::kFromEcu) continue;
+      // DM1 goes out through app/diagnostic_messages.hpp, not the encoder (test_diagnostics).
+      if (m == wp::kMsgDm1) continue;
       const int period = profile.period_ms[m];
       const int expected = period == 0 ? 0 : 10000 / period * wp::frames_per_period(static_cast<wp::MessageId>(m));
       EXPECT_EQ(n[m], expected) << wp::kMessages[m].name << " at " << period << " ms";
