@@ -91,7 +91,7 @@ malformed)
   cansend vcan0 0CFF2055#0000000000000000    # WL_LOADS_A from another node: source
   cansend vcan0 0CFF102F#R                   # remote frame: format
   cansend vcan0 123#DEADBEEF                 # 11-bit frame: other traffic, ignored
-  cansend vcan0 18FECA00#0000000000000000    # unknown PGN (DM1): other traffic, ignored
+  cansend vcan0 18FECA00#0000000000000000    # another node's DM1 (every node sends one): ignored
   sleep 1
   kill -0 $ecu 2>/dev/null || fail "wheelload-ecu died"
   before=$(grep -c '^(' "$out/status.log")
