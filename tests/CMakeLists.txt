@@ -32,6 +32,7 @@ set(WHEELLOAD_TEST_LIBS_hal_candump wheelload_hal_candump_log)
 set(WHEELLOAD_TEST_LIBS_protocol wheelload::protocol)
 set(WHEELLOAD_TEST_LIBS_app wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_faults wheelload::app wheelload_hal_memory wheelload_harness)
+set(WHEELLOAD_TEST_LIBS_diagnostics wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_scorer wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_ecu_parts wheelload::app)
 set(WHEELLOAD_TEST_LIBS_output_profiles wheelload::app)
@@ -80,6 +81,10 @@ endforeach()
 # test_vehicle_file reads vehicles/*.json from the source tree.
 if(TARGET test_vehicle_file)
   target_compile_definitions(test_vehicle_file PRIVATE WHEELLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+# test_diagnostics checks docs/diagnostics.md's DTC table against the code.
+if(TARGET test_diagnostics)
+  target_compile_definitions(test_diagnostics PRIVATE WHEELLOAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # The truck plant's physics tests must catch a broken sign and a broken parameter: the same
