@@ -344,7 +344,9 @@ TEST(SensorFdInput, TheGroupsGetTheMeanOfTheAveragedFramesAtTheirMeanInstant) {
     float l = 0, r = 0;
     ASSERT_TRUE(decoder.take_preview(l, r)) << "the road takes frame " << n;
     EXPECT_NEAR(l, 0.001f * static_cast<float>(n), 1e-7f);
-    if (n < 9) EXPECT_FALSE(decoder.take_ride_heights(instant_us)) << "after " << n + 1 << " frames";
+    if (n < 9) {
+      EXPECT_FALSE(decoder.take_ride_heights(instant_us)) << "after " << n + 1 << " frames";
+    }
   }
   ASSERT_TRUE(decoder.take_ride_heights(instant_us));
   for (int k = 0; k < 12; ++k) EXPECT_NEAR(decoder.ride_heights_m()[k], 0.01045f, 3e-5f) << k;  // 13-bit 0.05 mm grid
