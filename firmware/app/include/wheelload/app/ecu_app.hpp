@@ -149,6 +149,10 @@ class EcuApp {
       periods_from_sample_counter(decoder_.pending_counter(), sample_counter_, ticks_per_sample, periods, missed);
     }
     counters_.missed_periods += missed;
+    // The diagnostics' clock: the periods this step stands for, not the port's clock, so that a
+    // clock stepped back (NTP on a bench PC, a replayed log) neither silences DM1 nor freezes the
+    // DTC debounces until the clock catches up.
+    diagnostics_clock_us_ += std::uint64_t(periods) * config_.tick_us;
     sample_counter_ = decoder_.pending_counter();  // the sample this step answers (-1: no counter)
     decoder_.begin_step();
     const S dt = static_cast<S>(config_.tick_us) * S(1e-6);
@@ -637,8 +641,8 @@ class EcuApp {
     if (decoder_.take_bus_off_report() || bus_error_) e |= dtc_bit(kDtcBusOff);
     bus_error_ = false;
     if (counters_.send_failures != send_failures_seen_) e |= dtc_bit(kDtcTransmitOverrun);
-    const DtcMask changed = dtcs_.update(now_us, c, e);
-    diagnostics_.step(now_us, dtcs_, changed, rq, bus_, counters_);
+    const DtcMask changed = dtcs_.update(diagnostics_clock_us_, c, e);
+    diagnostics_.step(diagnostics_clock_us_, dtcs_, changed, rq, bus_, counters_);
     send_failures_seen_ = counters_.send_failures;
   }
 
@@ -654,6 +658,7 @@ class EcuApp {
   }
 
   const char* config_error_;
+  std::uint64_t diagnostics_clock_us_ = 0;  ///< monotonic: the periods of every step so far
   EcuConfig config_;
   Model model_;
   Observer observer_;
