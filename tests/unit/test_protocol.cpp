@@ -878,10 +878,12 @@ TEST(ProtocolTable, FdFramesAreLaidOutAsSpecified) {
     EXPECT_EQ(fd.min, twin->min) << fd.name;
     EXPECT_EQ(fd.max, twin->max) << fd.name;
   }
-  // The FD messages come after every older one, so the older ids keep their numbers.
-  EXPECT_EQ(static_cast<int>(wp::kMsgAcknowledgment), 27);
-  EXPECT_EQ(static_cast<int>(wp::kMsgSensorFd), 28);
-  EXPECT_EQ(static_cast<int>(wp::kMsgOutputFd), 29);
+  // The FD messages come after every older one (issue 17 put WL_ROLLOVER after WL_STATUS_B, so
+  // RQST and the ones after it moved up by one; the ids are compile-time indices, nothing stores them).
+  EXPECT_EQ(static_cast<int>(wp::kMsgRollover), 26);
+  EXPECT_EQ(static_cast<int>(wp::kMsgAcknowledgment), 28);
+  EXPECT_EQ(static_cast<int>(wp::kMsgSensorFd), 29);
+  EXPECT_EQ(static_cast<int>(wp::kMsgOutputFd), 30);
 }
 
 TEST(Codec, FdFrameRoundTripsAndNotAvailableFields) {
@@ -1048,11 +1050,11 @@ TEST(BusLoad, EachProfileMeetsItsTarget) {
   EXPECT_LE(l250.bus_share_pct, 40.0);
   EXPECT_LE(lfd.bus_share_pct, 40.0);
   // 500k: VDC2, road preview, ARI 100 each, ACCS 50, three ride heights 300, trailer IMU 50,
-  // CCVS 10, loads/LTR 150, sigma 10, VW 6, CVW 1, the two status frames 20.
-  EXPECT_NEAR(l500.frames_per_s, 897.0, 1e-9);
-  // Every classic frame here is 8 bytes extended (160 bits worst case): 897 x 160 / 500 k.
-  EXPECT_NEAR(l500.bus_share_pct, 100.0 * 897.0 * 160.0 / 500000.0, 1e-6);
-  EXPECT_NEAR(l250.frames_per_s, 100 + 50 + 50 + 50 + 150 + 50 + 10 + 60 + 10 + 6 + 1 + 20, 1e-9);
+  // CCVS 10, loads/LTR 150, sigma 10, VW 6, CVW 1, the two status frames 20, WL_ROLLOVER 20.
+  EXPECT_NEAR(l500.frames_per_s, 917.0, 1e-9);
+  // Every classic frame here is 8 bytes extended (160 bits worst case): 917 x 160 / 500 k.
+  EXPECT_NEAR(l500.bus_share_pct, 100.0 * 917.0 * 160.0 / 500000.0, 1e-6);
+  EXPECT_NEAR(l250.frames_per_s, 100 + 50 + 50 + 50 + 150 + 50 + 10 + 60 + 10 + 6 + 1 + 20 + 20, 1e-9);
   // WL_SENSOR_FD at 1 kHz is most of the FD bus: 57 nominal bits at 500 k and 358 data bits
   // at 2 M per frame, 29.3 %.
   double sensor_fd_pct = 0.0;

@@ -149,6 +149,17 @@ MessageId absorb_ecu_frame(const hal::CanFrame& f, EcuReport& r) {
       r.state_valid = r.state_valid && ok;
       break;
     }
+    case kMsgRollover: {
+      const auto v = decode_or_nan<Rollover<double>>(f, ok);
+      r.ltr_predicted = v.predicted_ltr;
+      r.worst_axle_ltr = v.worst_axle_ltr;
+      r.recommended_speed_mps = v.recommended_speed_kmh / 3.6;
+      r.time_to_rollover_s = v.time_to_rollover_s;
+      r.warning_level = flag_or(v.warning_level);
+      r.baseline_triggered = flag_or(v.baseline_trigger);
+      ++r.rollover_frames;
+      break;
+    }
     case kMsgVehicleWeight: {
       const auto v = decode_or_nan<VehicleWeight<double>>(f, ok);
       const long axle = axle_index_of(static_cast<int>(integer_or(v.axle_location, 0)));

@@ -21,6 +21,11 @@ Estimate estimate_from_report(const EcuReport& r, bool fresh) {
   for (int j = 0; j < 3; ++j) e.loads.axle_ltr[j] = finite(r.axle_ltr[static_cast<std::size_t>(j)]);
   e.loads.vehicle_ltr = finite(r.vehicle_ltr);
   e.axle_weight_kg = r.axle_weight_kg;
+  e.ltr_predicted = r.ltr_predicted;
+  e.time_to_rollover_s = r.time_to_rollover_s;
+  e.warning_level = r.warning_level;
+  e.recommended_speed_mps = r.recommended_speed_mps;
+  e.baseline_triggered = r.baseline_triggered;
   return e;
 }
 

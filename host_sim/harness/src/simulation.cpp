@@ -551,6 +551,11 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
       Row r;
       r.est_valid = est.valid;
       r.axle_weight_kg = est.axle_weight_kg;
+      r.ltr_predicted = est.ltr_predicted;
+      r.time_to_rollover_s = est.time_to_rollover_s;
+      r.warning_level = est.warning_level;
+      r.recommended_speed_mps = est.recommended_speed_mps;
+      r.baseline_triggered = est.baseline_triggered;
       r.t_s = t;
       r.speed_mps = sample.speed_mps;
       r.lateral_accel_mps2 = in.lateral_accel_mps2;

@@ -25,6 +25,7 @@
 ///   loop_schedule.hpp   how many observer periods each step stands for
 ///   road_input.hpp      the road under every wheel (per wheel, or preview through the delay line)
 ///   output_encoder.hpp  the frames due at each step, the status frame
+///   rollover_monitor.hpp the predicted LTR, time to rollover, warning level, baseline (WL_ROLLOVER)
 ///   ecu_counters.hpp    what is counted
 #include <cstdint>
 
@@ -36,6 +37,7 @@
 #include "wheelload/app/output_encoder.hpp"
 #include "wheelload/app/payload_monitor.hpp"
 #include "wheelload/app/road_input.hpp"
+#include "wheelload/app/rollover_monitor.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/convergence_monitor.hpp"
 #include "wheelload/observer/integrity_monitor.hpp"
@@ -96,7 +98,16 @@ class EcuApp {
         encoder_(config_, bus),
         payload_(vehicle, config_),
         seed_weights_(compiled_static_weights(params, geometry)),
-        geometry_(geometry) {
+        geometry_(geometry),
+        rollover_(config_.rollover, rollover_vehicle(params)) {
+    {
+      // The baseline's CG height from the payload estimate: the empty semitrailer's and the
+      // payload's (at its design height: the payload monitor estimates the mass, not the height).
+      const observer::RigidBody tare = observer::semitrailer_tare(vehicle);
+      tare_kg_ = S(tare.mass_kg);
+      tare_cg_height_m_ = S(tare.cg_height_m);
+      payload_cg_height_m_ = S(vehicle.design_payload.cg_height_m);
+    }
     const observer::DatumCompression datum = observer::design_compression_from_datum(vehicle);
     for (int i = 0; i < observer::kWheelCount; ++i) datum_compression_m_[i] = S(datum.station_m[i]);
     for (int k = 0; k < observer::kRideHeightCount; ++k) ride_height_offset_m_[k] = S(vehicle.calibration.offset_m[k]);
@@ -156,9 +167,10 @@ class EcuApp {
     health_.set(InputHealth::kConverged, converged());
     const bool pitch = config_.estimator != EstimatorKind::kSeed8Dof;
     const PayloadState payload_state = pitch && running_ ? payload_.state() : PayloadState::kNotAvailable;
+    step_rollover(now_us, dt * S(periods == 0 ? 1u : periods), pitch);
     encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent(),
                        pitch ? payload_.weights(health_.loads_valid()) : seed_weights(), static_cast<std::uint8_t>(calibration_),
-                       static_cast<std::uint8_t>(payload_state), decoder_.take_requests()},
+                       static_cast<std::uint8_t>(payload_state), decoder_.take_requests(), rollover_.state()},
                       counters_);
   }
 
@@ -196,6 +208,10 @@ class EcuApp {
   }
   /// The payload estimate (pitch estimators; app/payload_monitor.hpp).
   const PayloadMonitor<S>& payload() const { return payload_; }
+  /// The rollover monitor's state after the last step (WL_ROLLOVER; app/rollover_monitor.hpp):
+  /// predicted LTR, time to rollover, warning level, recommended speed, baseline_triggered.
+  const RolloverState<S>& rollover() const { return rollover_.state(); }
+  const RolloverMonitor<S>& rollover_monitor() const { return rollover_; }
   CalibrationStatus calibration_status() const { return calibration_; }
 
   /// What EcuApp::config_error() says for a calibration record that was not kOk.
@@ -243,6 +259,30 @@ class EcuApp {
     for (int k = 0; k < observer::kRideHeightCount; ++k) rh[k] = decoder_.ride_heights_m()[k] - ride_height_offset_m_[k];
     pitch_.lump_ride_heights(rh, y);
     for (int i = 0; i < observer::kWheelCount; ++i) y[i] += datum_compression_m_[i];
+  }
+
+  // The rollover monitor at each step: the loads of this step (flagged when not valid), VDC2,
+  // CCVS, the semitrailer IMU's lateral force, and the baseline's CG height from the payload.
+  void step_rollover(std::uint64_t now_us, S dt, bool pitch) {
+    RolloverInputs<S> in;
+    for (int j = 0; j < observer::kAxleCount; ++j) in.axle_ltr[j] = loads_.axle_ltr[j];
+    in.loads_valid = health_.loads_valid();
+    in.lateral_accel_mps2 = decoder_.lateral_accel_mps2();
+    in.lateral_fresh = health_.lateral_fresh();
+    in.yaw_rate_radps = decoder_.yaw_rate_radps();
+    in.steering_wheel_angle_rad = decoder_.steering_wheel_angle_rad();
+    in.steering_fresh = decoder_.steering_fresh(now_us);
+    in.trailer_lateral_mps2 = decoder_.trailer_lateral_mps2();
+    in.trailer_lateral_fresh = config_.semitrailer_imu && decoder_.trailer_lateral_fresh(now_us);
+    in.speed_mps = decoder_.speed_mps();
+    in.speed_fresh = health_.speed_fresh();
+    in.cg_height_m = S(0);  // the design's
+    if (pitch && running_ && payload_.settled()) {
+      const S m = payload_.estimate().mass_kg;
+      if (m >= S(0) && tare_kg_ + m > S(0))
+        in.cg_height_m = (tare_kg_ * tare_cg_height_m_ + m * payload_cg_height_m_) / (tare_kg_ + m);
+    }
+    rollover_.step(in, dt);
   }
 
   // The seed's estimator knows no payload: the compiled-in static loads, valid with the loads.
@@ -630,6 +670,8 @@ class EcuApp {
   std::int16_t sample_counter_ = -1;  ///< the sample the last step answered (-1: no counter)
   bool running_ = false;
   observer::LoadEstimate<S> loads_;
+  RolloverMonitor<S> rollover_;
+  S tare_kg_ = S(0), tare_cg_height_m_ = S(0), payload_cg_height_m_ = S(0);  ///< the baseline's CG height
 };
 
 }  // namespace wheelload::app

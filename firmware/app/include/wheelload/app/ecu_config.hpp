@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "wheelload/app/rollover_monitor.hpp"
 #include "wheelload/observer/sliding_mode_observer.hpp"
 #include "wheelload/protocol/bus_profiles.hpp"
 #include "wheelload/protocol/protocol_table.hpp"
@@ -143,6 +144,8 @@ struct EcuConfig {
   /// A three-axle group's middle ride height off the line through its outer two by more than
   /// this (1 s mean) is a sensor off its calibration: DeflectionPlausible = 0, loads flagged.
   float ride_height_line_limit_m = 0.004f;
+  /// The rollover monitor (issue 17, app/rollover_monitor.hpp; docs/rollover.md "Thresholds and defaults").
+  RolloverConfig rollover{};
 };
 
 /// The configuration with every input accepting its table default source address.
@@ -277,6 +280,7 @@ inline const char* config_problem(const EcuConfig& c) {
   if (!finite(c.load_sigma_static_fraction) || c.load_sigma_static_fraction < 0.0f || c.load_sigma_static_fraction > 1.0f ||
       !finite(c.load_sigma_dynamic_fraction) || c.load_sigma_dynamic_fraction < 0.0f || c.load_sigma_dynamic_fraction > 1.0f)
     return "a load_sigma fraction not in [0, 1]";
+  if (const char* why = rollover_config_problem(c.rollover)) return why;
   return nullptr;
 }
 

@@ -114,6 +114,15 @@ class InputDecoder {
         if (usable(v, protocol::decode_view(f.data, v, wanted), wanted, counters)) {
           lateral_accel_mps2_ = v.lateral_accel_mps2;
           lateral_rx_ = now_us;
+          // The rollover monitor's steering model (issue 17): the yaw rate and the steering
+          // angle, when the frame carries both (a node may send them as not available).
+          constexpr protocol::FieldMask steer = protocol::field_bit(&protocol::Vdc2<S>::steering_wheel_angle_rad) |
+                                                protocol::field_bit(&protocol::Vdc2<S>::yaw_rate_radps);
+          if (protocol::all_valid(v, protocol::decode_view(f.data, v, steer), steer)) {
+            steering_wheel_angle_rad_ = v.steering_wheel_angle_rad;
+            yaw_rate_radps_ = v.yaw_rate_radps;
+            steering_rx_ = now_us;
+          }
         }
         break;
       }
@@ -227,6 +236,11 @@ class InputDecoder {
           trailer_pitch_rate_radps_ = v.pitch_rate_degps * kRadPerDeg;
           trailer_vertical_mps2_ = v.vertical_mps2;
           arrived(kTrailerImu, now_us);
+          constexpr protocol::FieldMask lateral = protocol::field_bit(&protocol::SemitrailerImu<S>::lateral_mps2);
+          if (protocol::all_valid(v, protocol::decode_view(f.data, v, lateral), lateral)) {
+            trailer_lateral_mps2_ = v.lateral_mps2;
+            trailer_lateral_rx_ = now_us;
+          }
         }
         break;
       }
@@ -319,6 +333,13 @@ class InputDecoder {
   bool lateral_fresh(std::uint64_t now_us) const { return fresh(lateral_rx_, config_.lateral_timeout_us, now_us); }
   S speed_mps() const { return speed_mps_; }
   S lateral_accel_mps2() const { return lateral_accel_mps2_; }
+  /// VDC2's steering-wheel angle and yaw rate (issue 17), fresh within lateral_timeout_us.
+  bool steering_fresh(std::uint64_t now_us) const { return fresh(steering_rx_, config_.lateral_timeout_us, now_us); }
+  S steering_wheel_angle_rad() const { return steering_wheel_angle_rad_; }
+  S yaw_rate_radps() const { return yaw_rate_radps_; }
+  /// The semitrailer IMU's lateral specific force, fresh within imu_timeout_us.
+  bool trailer_lateral_fresh(std::uint64_t now_us) const { return fresh(trailer_lateral_rx_, config_.imu_timeout_us, now_us); }
+  S trailer_lateral_mps2() const { return trailer_lateral_mps2_; }
 
   /// The road preview input is fresh (kPreview).
   bool preview_fresh(std::uint64_t now_us) const { return fresh(preview_rx_, config_.road_timeout_us, now_us); }
@@ -514,6 +535,8 @@ class InputDecoder {
   bool truck_pending_[kTruckFrameCount] = {};
   S wheel_road_m_[observer::kWheelCount] = {};
   S speed_mps_ = S(0), lateral_accel_mps2_ = S(0);
+  S steering_wheel_angle_rad_ = S(0), yaw_rate_radps_ = S(0), trailer_lateral_mps2_ = S(0);
+  std::uint64_t steering_rx_ = kNever, trailer_lateral_rx_ = kNever;
   S preview_left_m_ = S(0), preview_right_m_ = S(0);
   const EcuConfig& config_;
   std::int16_t pending_counter_ = -1;

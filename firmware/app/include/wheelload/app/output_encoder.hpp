@@ -14,6 +14,7 @@
 #include "wheelload/app/ecu_counters.hpp"
 #include "wheelload/app/input_health.hpp"
 #include "wheelload/app/j1939_requests.hpp"
+#include "wheelload/app/rollover_monitor.hpp"
 #include "wheelload/hal/can_bus.hpp"
 #include "wheelload/observer/load_estimator.hpp"
 #include "wheelload/observer/truck_sensor_geometry.hpp"
@@ -86,7 +87,43 @@ struct OutputSnapshot {
   std::uint8_t payload_state = static_cast<std::uint8_t>(PayloadState::kNotAvailable);
   /// The J1939 requests received since the last step: answered at this one.
   PendingRequests requests{};
+  /// WL_ROLLOVER: the rollover monitor's state after this step (app/rollover_monitor.hpp).
+  RolloverState<S> rollover{};
 };
+
+/// WL_ROLLOVER's fields for one step and which go out: each of the monitor's values with its
+/// own flag (the LTRs with valid loads, the time to rollover when a lift is predicted within the
+/// horizon, the level and the baseline while the lateral acceleration is fresh).
+template <typename S>
+protocol::FieldMask rollover_fields(const RolloverState<S>& r, protocol::Rollover<S>& v) {
+  using View = protocol::Rollover<S>;
+  protocol::FieldMask available = 0;
+  const auto add = [&available](S View::*f) { available = static_cast<protocol::FieldMask>(available | protocol::field_bit(f)); };
+  if (r.ltr_available) {
+    v.predicted_ltr = r.ltr_predicted;
+    v.worst_axle_ltr = r.ltr_worst_now;
+    add(&View::predicted_ltr);
+    add(&View::worst_axle_ltr);
+  }
+  if (r.recommended_speed_available) {
+    v.recommended_speed_kmh = r.recommended_speed_mps * S(3.6);
+    add(&View::recommended_speed_kmh);
+  }
+  if (r.has_time_to_rollover) {
+    // Beyond the signal's 5 s: not available, as "none within the horizon" (the horizon is shorter).
+    v.time_to_rollover_s = r.time_to_rollover_s;
+    if (r.time_to_rollover_s <= S(5)) add(&View::time_to_rollover_s);
+  }
+  if (r.level >= 0) {
+    v.warning_level = S(r.level);
+    add(&View::warning_level);
+  }
+  if (r.baseline_available) {
+    v.baseline_trigger = S(r.baseline_triggered ? 1 : 0);
+    add(&View::baseline_trigger);
+  }
+  return available;
+}
 
 /// WL_STATUS_B's fields for one step and which go out. PayloadValid: not available without a
 /// payload estimate (PayloadState 3); else 1 when the payload has settled and goes out valid in
@@ -222,6 +259,11 @@ class OutputEncoder {
         available |= protocol::field_bit(&Fd::model_consistent);
       v.answered_sample = S(sample < 0 ? 0 : sample);
       if (sample >= 0) available |= protocol::field_bit(&Fd::answered_sample);
+      send(v, available, counters);
+    }
+    if (due_or_requested(protocol::kMsgRollover, sample, out.requests)) {
+      protocol::Rollover<S> v;
+      const protocol::FieldMask available = rollover_fields(out.rollover, v);
       send(v, available, counters);
     }
     const protocol::FieldMask state_available = out.running ? protocol::kAllFields : 0;

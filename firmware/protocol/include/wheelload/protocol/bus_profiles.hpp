@@ -78,6 +78,7 @@ inline constexpr PeriodRow kPeriodRows[] = {
     {kMsgLoadSigma, {100, 100, 0}},      // FD: in WL_OUTPUT_FD
     {kMsgCombinationWeight, {1000, 1000, 1000}},
     {kMsgStatusB, {100, 100, 100}},
+    {kMsgRollover, {50, 50, 20}},  // 500k: 50 ms, not the loads' 20 (30.3 % > 30 %); FD: a classic frame
     {kMsgRequest, {0, 0, 0}},  // events
     {kMsgAcknowledgment, {0, 0, 0}},
     {kMsgSensorFd, {0, 0, 1}},

@@ -367,6 +367,23 @@ struct StatusB {
 };
 WL_VIEW_CHECK(StatusB);
 
+/// WL_ROLLOVER (issue 17): the rollover monitor's output (app/rollover_monitor.hpp).
+template <typename S>
+struct Rollover {
+  using Scalar = S;
+  static constexpr MessageId kId = kMsgRollover;
+  S predicted_ltr = S(0);           ///< PredictedLtr: the worst axle's at the look-ahead
+  S worst_axle_ltr = S(0);          ///< WorstAxleLtr: now
+  S recommended_speed_kmh = S(0);   ///< RecommendedSpeed
+  S time_to_rollover_s = S(0);      ///< TimeToRollover
+  S warning_level = S(0);           ///< WarningLevel: 0..3
+  S baseline_trigger = S(0);        ///< BaselineTrigger: 0 or 1
+  static constexpr S Rollover::*kFields[] = {&Rollover::predicted_ltr,      &Rollover::worst_axle_ltr,
+                                             &Rollover::recommended_speed_kmh, &Rollover::time_to_rollover_s,
+                                             &Rollover::warning_level,      &Rollover::baseline_trigger};
+};
+WL_VIEW_CHECK(Rollover);
+
 /// RQST (J1939-21 Request): the PGN asked for.
 template <typename S>
 struct Request {
@@ -614,6 +631,7 @@ template <typename S> struct ViewOf<kMsgSemitrailerImu, S> { using type = Semitr
 template <typename S> struct ViewOf<kMsgLoadSigma, S> { using type = LoadSigma<S>; };
 template <typename S> struct ViewOf<kMsgCombinationWeight, S> { using type = CombinationWeight<S>; };
 template <typename S> struct ViewOf<kMsgStatusB, S> { using type = StatusB<S>; };
+template <typename S> struct ViewOf<kMsgRollover, S> { using type = Rollover<S>; };
 template <typename S> struct ViewOf<kMsgRequest, S> { using type = Request<S>; };
 template <typename S> struct ViewOf<kMsgAcknowledgment, S> { using type = Acknowledgment<S>; };
 template <typename S> struct ViewOf<kMsgSensorFd, S> { using type = SensorFd<S>; };

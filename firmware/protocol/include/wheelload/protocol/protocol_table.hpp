@@ -319,6 +319,25 @@ inline constexpr SignalDef kLoadSigmaSignals[] = {
               "1 = the integrity monitor accepts the model's explanation of the sensors, 0 = it does not (n/a: estimator not running)"},
 };
 #undef WL_LOAD_SIGMA
+// Issue 17: the rollover monitor's output (app/rollover_monitor.hpp, docs/rollover.md), with the
+// loads at their period. The LTRs in WL_LTR's encoding (1e-4 per bit); the predicted one's
+// range reaches past 1 (the model's course beyond wheel lift). TimeToRollover 0.02 s per bit up
+// to 5 s (the horizon is 3 s); not available when no wheel lifts within the horizon. The
+// recommended speed in CCVS's encoding. Bits 61-63 reserved (ones).
+inline constexpr SignalDef kRolloverSignals[] = {
+    SignalDef{"PredictedLtr", 0, 16, 1e-4, -3.2, -3.2, 3.2255, "",
+              "worst axle's LTR predicted at the look-ahead (0.5 s); n/a while the loads are not valid"},
+    SignalDef{"WorstAxleLtr", 16, 16, 1e-4, -3.2, -1.0, 1.0, "",
+              "the estimated LTR of the axle with the largest |LTR| now; n/a while the loads are not valid"},
+    SignalDef{"RecommendedSpeed", 32, 16, 1.0 / 256.0, 0.0, 0.0, 250.996, "km/h",
+              "speed at which the present path keeps the predicted peak |LTR| at the margin; n/a when not turning"},
+    SignalDef{"TimeToRollover", 48, 8, 0.02, 0.0, 0.0, 5.0, "s",
+              "time until the predicted worst |LTR| reaches 1 (wheel lift); n/a: none within the horizon, or not available"},
+    SignalDef{"WarningLevel", 56, 3, 1, 0, 0, 3, "",
+              "0 = none, 1 = advisory, 2 = warning, 3 = imminent; 7 = not available (lateral acceleration stale)"},
+    SignalDef{"BaselineTrigger", 59, 2, 1, 0, 0, 1, "",
+              "1 = the lateral-acceleration baseline (load- and CG-scaled threshold) has triggered; n/a: a_y stale"},
+};
 
 // Issue 16, the CAN FD profile (J1939-22 style: 500 kbit/s arbitration, 2 Mbit/s data): one
 // 32-byte FD frame carries a whole truck-sensor sample every 1 ms, so the ECU sees every sensor
@@ -421,6 +440,7 @@ enum MessageId : std::uint8_t {
   kMsgLoadSigma,
   kMsgCombinationWeight,
   kMsgStatusB,
+  kMsgRollover,  // issue 17
   kMsgRequest,
   kMsgAcknowledgment,
   // Issue 16: the CAN FD profile's frames, appended so that every older id keeps its number.
@@ -480,6 +500,11 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
            "J1939 Combination Vehicle Weight, each period and on request"),
     WL_MSG("WL_STATUS_B", 0xFF28, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusBSignals,
            "calibration record and payload estimate status, sent with WL_STATUS; bit 3 and bits 8-63 reserved"),
+    // Issue 17: the rollover warning, 50 ms on the classic buses (at the loads' 20 ms j1939-500k
+    // would reach 30.3 % of its 30 % budget), 20 ms on the FD bus (bus_profiles.hpp).
+    WL_MSG("WL_ROLLOVER", 0xFF2A, 3, kSaWheelload, 50, Direction::kFromEcu, kRolloverSignals,
+           "rollover warning: predicted LTR, worst axle LTR, recommended speed, time to rollover, warning level, "
+           "baseline trigger; bits 61-63 reserved"),
     WL_MSG_DLC("RQST", 0xEA00, 6, kSaDiagnosticTool, 3, 0, Direction::kToEcu, kRequestSignals,
                "J1939 Request, to WHEELLOAD or global; any sender (DLC 3, a padded longer frame accepted)"),
     WL_MSG("ACKM", 0xE800, 6, kSaWheelload, 0, Direction::kFromEcu, kAcknowledgmentSignals,

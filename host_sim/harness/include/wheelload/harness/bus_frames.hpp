@@ -76,6 +76,14 @@ struct EcuReport {
   long load_frames = 0;          ///< WL_LOADS_B frames absorbed (one per load update)
   long status_frames = 0;        ///< WL_STATUS frames absorbed
   int answered_sample = -1;      ///< SampleCounter the last WL_LOADS_B answered (-1: none)
+  /// WL_ROLLOVER (issue 17), the last one received: NaN / -1 where the frame said "not available".
+  double ltr_predicted = std::numeric_limits<double>::quiet_NaN();
+  double worst_axle_ltr = std::numeric_limits<double>::quiet_NaN();
+  double recommended_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  double time_to_rollover_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: none within the horizon, or not available
+  int warning_level = -1;
+  int baseline_triggered = -1;
+  long rollover_frames = 0;
 };
 
 /// Updates `r` from one frame; returns the message it was (kMessageCount for other traffic).

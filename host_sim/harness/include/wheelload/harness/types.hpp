@@ -62,6 +62,14 @@ struct Estimate {
   observer::LoadEstimate<double> loads;
   /// The static weight of each real axle the ECU last sent in VW (kg; NaN: not available, or none).
   std::array<double, 6> axle_weight_kg{{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};
+  /// WL_ROLLOVER (issue 17; a bus ECU's last frame): the predicted LTR (NaN: not available), the
+  /// time to rollover (NaN: none within the horizon, or n/a), the warning level (-1: n/a), the
+  /// recommended speed (NaN: n/a), the baseline's trigger (-1: n/a).
+  double ltr_predicted = std::numeric_limits<double>::quiet_NaN();
+  double time_to_rollover_s = std::numeric_limits<double>::quiet_NaN();
+  int warning_level = -1;
+  double recommended_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  int baseline_triggered = -1;
 };
 
 /// The thing under test. Each tick the harness asks for the estimate valid at the sample's
@@ -92,6 +100,12 @@ struct Row {
   double ltr_true, ltr_est;
   double semitrailer_heave_m, semitrailer_roll_rad;
   std::array<double, 6> axle_weight_kg;  ///< Estimate::axle_weight_kg (not written to the CSV)
+  // Estimate's WL_ROLLOVER fields (issue 17; not written to the CSV).
+  double ltr_predicted = std::numeric_limits<double>::quiet_NaN();
+  double time_to_rollover_s = std::numeric_limits<double>::quiet_NaN();
+  int warning_level = -1;
+  double recommended_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  int baseline_triggered = -1;
 };
 
 /// Scores of one run (the keys of summary.json).

@@ -1,0 +1,448 @@
+// The rollover monitor (issue 17, app/rollover_monitor.hpp): predicted LTR, time to rollover,
+// graded warnings, recommended speed and the lateral-acceleration baseline, on a small test
+// vehicle (a steering-to-lateral-acceleration lag, a roll lag, an LTR gain per axle that is NOT
+// the monitor's prior, so it must learn it); and WL_ROLLOVER through the codec and the
+// application.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "wheelload/app/ecu_app.hpp"
+#include "wheelload/app/rollover_monitor.hpp"
+#include "wheelload/hal/memory/memory_can_bus.hpp"
+#include "wheelload/observer/vehicle_description.hpp"
+#include "wheelload/protocol/messages.hpp"
+
+namespace wa = wheelload::app;
+namespace wp = wheelload::protocol;
+namespace wo = wheelload::observer;
+using wheelload::hal::CanFrame;
+using wheelload::hal::CanStatus;
+using wheelload::hal::memory::MemoryCanBus;
+
+namespace {
+
+constexpr double kDt = 0.01;  // 100 Hz steps
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The test vehicle: road-wheel angle -> a_y (steady gain with its own understeer, first-order
+// lag) -> each axle's LTR (its own gain, first-order roll lag), yaw rate = a_y / v.
+struct TestTruck {
+  double wheelbase_m = 4.0, understeer_s2pm = 0.003, steering_ratio = 20.0;
+  double lateral_lag_s = 0.25, roll_lag_s = 0.2;
+  double gain[3] = {0.10, 0.11, 0.14};  // LTR per m/s^2 (the semitrailer's highest)
+  double speed_mps = 20.0;
+  double ay = 0.0, ay_f[3] = {0, 0, 0};
+  double swa_rad = 0.0;
+  double steady_ay(double swa) const {
+    const double v = speed_mps;
+    return v * v * (swa / steering_ratio) / (wheelbase_m + understeer_s2pm * v * v);
+  }
+  void settle() {
+    ay = steady_ay(swa_rad);
+    for (double& a : ay_f) a = ay;
+  }
+  void advance(double dt) {
+    ay += (1.0 - std::exp(-dt / lateral_lag_s)) * (steady_ay(swa_rad) - ay);
+    for (double& a : ay_f) a += (1.0 - std::exp(-dt / roll_lag_s)) * (ay - a);
+  }
+  double ltr(int i) const { return gain[i] * ay_f[i]; }
+  double worst_ltr() const {
+    double w = 0.0;
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(ltr(i)) > std::abs(w)) w = ltr(i);
+    return w;
+  }
+  wa::RolloverInputs<double> inputs() const {
+    wa::RolloverInputs<double> in;
+    for (int i = 0; i < 3; ++i) in.axle_ltr[i] = ltr(i);
+    in.loads_valid = true;
+    in.lateral_accel_mps2 = ay;
+    in.lateral_fresh = true;
+    in.yaw_rate_radps = ay / speed_mps;
+    in.steering_wheel_angle_rad = swa_rad;
+    in.steering_fresh = true;
+    in.speed_mps = speed_mps;
+    in.speed_fresh = true;
+    return in;
+  }
+};
+
+// The monitor's vehicle: priors 20-30 % off the test truck's gains, K's prior 0.
+wa::RolloverVehicle test_vehicle() {
+  wa::RolloverVehicle v;
+  v.wheelbase_m = 4.0f;
+  v.ltr_gain_prior[0] = 0.08f;
+  v.ltr_gain_prior[1] = 0.09f;
+  v.ltr_gain_prior[2] = 0.11f;
+  v.track_m = 2.0f;
+  v.design_cg_height_m = 2.0f;
+  return v;
+}
+
+// A steady turn of `seconds` at the truck's steering (the monitor learns its K and gains).
+void hold(TestTruck& truck, wa::RolloverMonitor<double>& m, double seconds) {
+  for (int k = 0; k < static_cast<int>(seconds / kDt + 0.5); ++k) {
+    truck.advance(kDt);
+    m.step(truck.inputs(), kDt);
+  }
+}
+
+// A warm-up that excites the gains: left and right turns of rising size, 40 s.
+void warm_up(TestTruck& truck, wa::RolloverMonitor<double>& m) {
+  const double swa[] = {0.4, -0.4, 0.8, -0.8, 1.2, -1.2, 0.6, -0.6};
+  for (double s : swa) {
+    truck.swa_rad = s;
+    hold(truck, m, 5.0);
+  }
+  truck.swa_rad = 0.0;
+  hold(truck, m, 5.0);
+}
+
+}  // namespace
+
+TEST(RolloverMonitor, SteadyTurnPredictsTheCurrentLtrAndNoRollover) {
+  // GIVEN a monitor that has seen some turns WHEN the truck holds a steady turn (constant
+  // steering, a_y and yaw rate) for 10 s THEN the predicted LTR is the current one, no wheel
+  // lifts within the horizon, and the level is 0
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  truck.swa_rad = 1.0;
+  hold(truck, m, 10.0);
+  const auto& s = m.state();
+  ASSERT_TRUE(s.ltr_available);
+  EXPECT_NEAR(s.ltr_worst_now, truck.worst_ltr(), 1e-9);
+  EXPECT_GT(std::abs(truck.worst_ltr()), 0.2);
+  EXPECT_NEAR(s.ltr_predicted, s.ltr_worst_now, 0.01);
+  EXPECT_NEAR(s.ltr_peak, s.ltr_worst_now, 0.01);
+  EXPECT_FALSE(s.has_time_to_rollover);
+  EXPECT_EQ(s.level, 0);
+  // AND it has learnt the truck: its understeer and the semitrailer's gain
+  EXPECT_NEAR(m.understeer_s2pm(), truck.understeer_s2pm, 0.0005);
+  EXPECT_NEAR(m.ltr_gain(2), truck.gain[2], 0.1 * truck.gain[2]);
+}
+
+TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
+  // GIVEN a truck whose steering ramps steadily, so that a_y and the LTR ramp (behind their
+  // lags) until the semitrailer's |LTR| reaches 1
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  const double swa_rate = 0.5;  // rad/s at the steering wheel
+  // The truck's own crossing, run ahead on a copy.
+  double t_cross = -1.0;
+  {
+    TestTruck ahead = truck;
+    for (int k = 1; k < 2000 && t_cross < 0.0; ++k) {
+      ahead.swa_rad += swa_rate * kDt;
+      ahead.advance(kDt);
+      if (std::abs(ahead.worst_ltr()) >= 1.0) t_cross = k * kDt;
+    }
+  }
+  ASSERT_GT(t_cross, 3.0);
+  // WHEN the monitor runs along the ramp THEN, once the crossing is within 1.2 s (the steering
+  // trend's 1 s reach and the lags), its time to rollover is the time left to the crossing within 0.15 s
+  int checked = 0;
+  for (int k = 1; k * kDt < t_cross - 0.05; ++k) {
+    truck.swa_rad += swa_rate * kDt;
+    truck.advance(kDt);
+    const auto& s = m.step(truck.inputs(), kDt);
+    const double left = t_cross - k * kDt;
+    if (left <= 1.2 && left >= 0.2) {
+      ASSERT_TRUE(s.has_time_to_rollover) << "at " << left << " s before the crossing";
+      EXPECT_NEAR(s.time_to_rollover_s, left, 0.15) << "at " << left << " s before the crossing";
+      ++checked;
+    }
+    if (left > 3.5) {
+      EXPECT_FALSE(s.has_time_to_rollover) << "beyond the horizon, at " << left << " s";
+    }
+  }
+  EXPECT_GT(checked, 90);
+  // AND the warning rose through the levels to imminent before the crossing
+  EXPECT_EQ(m.state().level, 3);
+}
+
+TEST(RolloverMonitor, StepSteerPredictionLeadsTheCurrentLtr) {
+  // GIVEN a truck going straight WHEN the driver turns the wheel quickly (1.2 rad in 0.2 s)
+  // THEN while a_y and the roll still lag, the LTR predicted 0.5 s ahead is well ahead of the
+  // current one and not below the truck's LTR 0.5 s later (the steering's trend may carry it
+  // past); once the turn has settled it is the truck's LTR 0.5 s later
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  std::vector<double> now, pred;
+  for (int k = 0; k < 400; ++k) {
+    if (k < 20) truck.swa_rad += 1.2 / 20.0;
+    truck.advance(kDt);
+    const auto& s = m.step(truck.inputs(), kDt);
+    now.push_back(truck.worst_ltr());
+    pred.push_back(s.ltr_predicted);
+  }
+  for (int k = 5; k < 40; ++k) {
+    EXPECT_GT(pred[k], now[k] + 0.05) << "at " << k * kDt << " s";
+    EXPECT_GT(pred[k], 0.9 * now[k + 50]) << "at " << k * kDt << " s";
+  }
+  for (int k = 150; k < 350; ++k) EXPECT_NEAR(pred[k], now[k + 50], 0.05 * std::abs(now[k + 50])) << "at " << k * kDt << " s";
+}
+
+TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
+  // GIVEN the default debounce, clear period, margins and hold
+  const wa::RolloverConfig c;
+  wa::GradedLatch latch;
+  // WHEN the raw level dithers between 1 and 2 every 50 ms (a signal around the warning
+  // threshold, inside the clear margin) for 10 s
+  int changes = 0, last = latch.level();
+  for (int k = 0; k < 1000; ++k) {
+    const int raw = (k / 5) % 2 == 0 ? 2 : 1;
+    latch.update(raw, 2, kDt, c);  // within the margin the warning is not clear
+    if (latch.level() != last) ++changes;
+    last = latch.level();
+  }
+  // THEN the level rose once (to the level that held for the whole debounce) and never fell
+  EXPECT_EQ(changes, 1);
+  EXPECT_EQ(latch.level(), 1);
+  // AND a warning dithering in and out of its clear margin (sticky 2 or 1 every 50 ms) once
+  // raised does not fall: the clear period is never complete
+  for (int k = 0; k < 20; ++k) latch.update(2, 2, kDt, c);
+  ASSERT_EQ(latch.level(), 2);
+  changes = 0;
+  last = latch.level();
+  for (int k = 0; k < 1000; ++k) {
+    latch.update(1, (k / 5) % 2 == 0 ? 2 : 1, kDt, c);
+    if (latch.level() != last) ++changes;
+    last = latch.level();
+  }
+  EXPECT_EQ(changes, 0);
+  // AND a short pulse (below the rise debounce) raises nothing
+  wa::GradedLatch quiet;
+  for (int k = 0; k < 5; ++k) quiet.update(3, 3, kDt, c);
+  for (int k = 0; k < 100; ++k) quiet.update(0, 0, kDt, c);
+  EXPECT_EQ(quiet.level(), 0);
+  // AND a level raised by a 0.2 s event is held for the minimum hold time, then falls one
+  // level at a time
+  wa::GradedLatch held;
+  double t = 0.0, fell_to_2 = -1.0, fell_to_0 = -1.0;
+  double raised = -1.0;
+  for (int k = 0; k < 20; ++k) {
+    t += kDt;
+    held.update(3, 3, kDt, c);
+    if (held.level() == 3 && raised < 0.0) raised = t;
+  }
+  ASSERT_EQ(held.level(), 3);
+  for (int k = 0; k < 1000; ++k) {
+    t += kDt;
+    held.update(0, 0, kDt, c);
+    if (held.level() == 2 && fell_to_2 < 0.0) fell_to_2 = t;
+    if (held.level() == 0 && fell_to_0 < 0.0) fell_to_0 = t;
+    EXPECT_GE(held.level(), 0);
+  }
+  EXPECT_GE(fell_to_2 - raised, static_cast<double>(c.min_hold_s) - 0.02);
+  EXPECT_GT(fell_to_0, fell_to_2 + 2.0 * static_cast<double>(c.min_hold_s) - 0.05);  // 3 -> 2 -> 1 -> 0, each held
+}
+
+TEST(RolloverMonitor, RecommendedSpeedBringsThePredictedPeakToTheMargin) {
+  // GIVEN a steady turn whose LTR is above the margin
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  truck.swa_rad = 1.6;
+  hold(truck, m, 10.0);
+  const double radius_m = truck.speed_mps * truck.speed_mps / truck.ay;
+  ASSERT_GT(std::abs(m.state().ltr_peak), static_cast<double>(c.rec_speed_margin) + 0.1);
+  ASSERT_TRUE(m.state().recommended_speed_available);
+  const double v_rec = m.state().recommended_speed_mps;
+  EXPECT_LT(v_rec, truck.speed_mps);
+  // WHEN the same path (the same radius) is driven at the recommended speed
+  truck.speed_mps = v_rec;
+  // (the steering that holds the radius at this speed: the truck's understeer)
+  truck.swa_rad = truck.steering_ratio * (truck.wheelbase_m + truck.understeer_s2pm * v_rec * v_rec) / radius_m;
+  hold(truck, m, 15.0);
+  // THEN the predicted peak |LTR| is at the margin
+  const double margin = static_cast<double>(c.rec_speed_margin);
+  EXPECT_NEAR(std::abs(m.state().ltr_peak), margin, 0.03);
+  EXPECT_NEAR(std::abs(truck.worst_ltr()), margin, 0.03);
+  // AND going straight there is no recommended speed
+  truck.swa_rad = 0.0;
+  hold(truck, m, 5.0);
+  EXPECT_FALSE(m.state().recommended_speed_available);
+}
+
+TEST(RolloverMonitor, InvalidLoadsAndStaleInputsAreNotAvailable) {
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  truck.swa_rad = 2.0;
+  hold(truck, m, 5.0);
+  ASSERT_GE(m.state().level, 1);
+  // WHEN the loads become invalid THEN the LTRs are not available, the level goes on from the
+  // lateral acceleration and the learnt gains
+  wa::RolloverInputs<double> in = truck.inputs();
+  in.loads_valid = false;
+  for (int k = 0; k < 100; ++k) m.step(in, kDt);
+  EXPECT_FALSE(m.state().ltr_available);
+  EXPECT_GE(m.state().level, 1);
+  // WHEN VDC2 goes stale THEN nothing is available, and the warning is not held
+  in.lateral_fresh = false;
+  in.steering_fresh = false;
+  m.step(in, kDt);
+  EXPECT_EQ(m.state().level, -1);
+  EXPECT_FALSE(m.state().ltr_available);
+  EXPECT_FALSE(m.state().has_time_to_rollover);
+  EXPECT_FALSE(m.state().recommended_speed_available);
+  EXPECT_FALSE(m.state().baseline_available);
+  // AND when it comes back straight, the old warning does not return
+  truck.swa_rad = 0.0;
+  truck.settle();
+  for (int k = 0; k < 100; ++k) m.step(truck.inputs(), kDt);
+  EXPECT_EQ(m.state().level, 0);
+}
+
+TEST(RolloverMonitor, NoNaNOutOfNaNOrInfiniteInputs) {
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  const double bad[] = {kNaN, kInf, -kInf, 1e30};
+  for (int field = 0; field < 7; ++field) {
+    for (double b : bad) {
+      wa::RolloverInputs<double> in = truck.inputs();
+      switch (field) {
+        case 0: in.axle_ltr[2] = b; break;
+        case 1: in.lateral_accel_mps2 = b; break;
+        case 2: in.yaw_rate_radps = b; break;
+        case 3: in.steering_wheel_angle_rad = b; break;
+        case 4: in.speed_mps = b; break;
+        case 5: in.trailer_lateral_mps2 = b; in.trailer_lateral_fresh = true; break;
+        default: in.cg_height_m = b; break;
+      }
+      for (int k = 0; k < 20; ++k) {
+        const auto& s = m.step(in, k == 0 ? b : kDt);  // a bad dt too, once
+        for (double v : {s.ltr_predicted, s.ltr_peak, s.ltr_worst_now, s.time_to_rollover_s, s.recommended_speed_mps,
+                         s.baseline_threshold_mps2})
+          ASSERT_TRUE(std::isfinite(v)) << "field " << field << " input " << b;
+        ASSERT_GE(s.level, -1);
+        ASSERT_LE(s.level, 3);
+      }
+      // and it recovers on good inputs (a level raised by garbage, e.g. an LTR of 1e30, falls
+      // one level a second)
+      for (int k = 0; k < 500; ++k) m.step(truck.inputs(), kDt);
+      EXPECT_TRUE(std::isfinite(m.ltr_gain(2)));
+      EXPECT_EQ(m.state().level, 0) << "field " << field << " input " << b;
+    }
+  }
+}
+
+TEST(RolloverMonitor, BaselineTriggersOnTheLoadScaledThreshold) {
+  // GIVEN the semitrailer's CG at 2.0 m (design) or 2.5 m (a heavier payload) WHEN a_y rises
+  // THEN the baseline triggers at a lower a_y with the higher CG, after its debounce
+  const wa::RolloverConfig c;
+  const auto trigger_ay = [&](double cg_m) {
+    wa::RolloverMonitor<double> m(c, test_vehicle());
+    wa::RolloverInputs<double> in;
+    in.lateral_fresh = true;
+    for (int k = 0; k < 1000; ++k) {
+      in.lateral_accel_mps2 = 0.01 * k;  // 1 m/s^3
+      in.cg_height_m = cg_m;
+      if (m.step(in, kDt).baseline_triggered) return in.lateral_accel_mps2;
+    }
+    return kNaN;
+  };
+  const double low = trigger_ay(2.0), high = trigger_ay(2.5);
+  EXPECT_NEAR(low, 0.6 * 9.80665 * 2.0 / (2.0 * 2.0) + 0.1, 0.03);  // threshold + 0.1 s of debounce
+  EXPECT_LT(high, low - 0.4);
+  // AND a non-finite CG height gives the design's
+  EXPECT_NEAR(trigger_ay(kNaN), low, 1e-9);
+}
+
+TEST(RolloverConfig, BadSettingsAreRefusedWithAReason) {
+  wa::RolloverConfig c;
+  EXPECT_EQ(wa::rollover_config_problem(c), nullptr);
+  c.warning_ttr_s = 5.0f;  // above advisory
+  ASSERT_NE(wa::rollover_config_problem(c), nullptr);
+  EXPECT_NE(std::string(wa::rollover_config_problem(c)).find("ttr"), std::string::npos);
+  wa::EcuConfig e = wa::default_ecu_config();
+  e.rollover.horizon_step_s = 0.0f;
+  EXPECT_NE(wa::config_problem(e), nullptr);
+}
+
+TEST(RolloverFrame, RoundTripsThroughTheCodecWithItsNotAvailableFields) {
+  // GIVEN a monitor state with a time to rollover and one without, and the LTRs not available
+  wa::RolloverState<double> s;
+  s.ltr_available = true;
+  s.ltr_predicted = 1.1234;
+  s.ltr_worst_now = -0.4567;
+  s.has_time_to_rollover = true;
+  s.time_to_rollover_s = 1.26;
+  s.level = 2;
+  s.recommended_speed_available = true;
+  s.recommended_speed_mps = 15.0;
+  s.baseline_available = true;
+  s.baseline_triggered = true;
+  wp::Rollover<double> v;
+  std::uint8_t data[8];
+  wp::encode_view(v, data, wa::rollover_fields(s, v));
+  wp::Rollover<double> back;
+  const wp::FieldMask valid = wp::decode_view(data, back);
+  EXPECT_TRUE(wp::all_valid(back, valid));
+  EXPECT_NEAR(back.predicted_ltr, 1.1234, 1e-4);
+  EXPECT_NEAR(back.worst_axle_ltr, -0.4567, 1e-4);
+  EXPECT_NEAR(back.time_to_rollover_s, 1.26, 0.01);
+  EXPECT_EQ(back.warning_level, 2.0);
+  EXPECT_NEAR(back.recommended_speed_kmh, 54.0, 1.0 / 256.0);
+  EXPECT_EQ(back.baseline_trigger, 1.0);
+  EXPECT_EQ(data[7] >> 5, 0x7);  // bits 61-63 reserved: ones
+  // WHEN nothing is available THEN every field says so
+  const wa::RolloverState<double> none;
+  wp::encode_view(v, data, wa::rollover_fields(none, v));
+  EXPECT_EQ(wp::decode_view(data, back), 0u);
+}
+
+TEST(RolloverFrame, EcuAppSendsWlRolloverAtItsPeriod) {
+  // GIVEN the application on the default profile with only VDC2 (2 s) WHEN it runs THEN
+  // WL_ROLLOVER goes out every 50 ms, its level 0 and the LTRs not available (no loads); and
+  // without VDC2 its level is not available
+  MemoryCanBus hub(2, 4096);
+  wa::EcuApp<float> app(wa::default_ecu_config(), wo::reference_vehicle(), hub.node(1));
+  int frames = 0, level_na = 0, level0 = 0, ltr_na = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000u;
+    hub.set_time_us(t_us);
+    if (k < 1000 && k % 10 == 0) {
+      CanFrame f;
+      f.id = wp::make_j1939_id(2, 0xF009, wp::kSaBrakes, wp::kGlobalAddress);
+      f.extended = true;
+      f.dlc = 8;
+      wp::encode_view(wp::Vdc2<double>{0.0, 0.0, 0.5, 0.0}, f.data);
+      hub.node(0).send(f);
+    }
+    app.tick(t_us);
+    CanFrame f;
+    while (hub.node(0).receive(f) == CanStatus::kOk) {
+      if (wp::find_message(wp::pgn_of(f.id)) != wp::kMsgRollover) continue;
+      ++frames;
+      wp::Rollover<double> v;
+      const wp::FieldMask valid = wp::decode_view(f.data, v);
+      if (valid & wp::field_bit(&wp::Rollover<double>::warning_level)) {
+        if (v.warning_level == 0.0) ++level0;
+      } else {
+        ++level_na;
+      }
+      if ((valid & wp::field_bit(&wp::Rollover<double>::predicted_ltr)) == 0) ++ltr_na;
+    }
+  }
+  EXPECT_EQ(frames, 40);
+  EXPECT_EQ(ltr_na, 40);
+  EXPECT_GE(level0, 19);        // the first second (VDC2 fresh)
+  EXPECT_GE(level_na, 19);      // the second (VDC2 timed out after 50 ms)
+  EXPECT_EQ(app.rollover().level, -1);
+}
