@@ -16,6 +16,8 @@
 /// - j1939-fd (ISO CAN FD, J1939-22 style, 500 kbit/s arbitration, 2 Mbit/s data): one
 ///   WL_SENSOR_FD frame carries the whole sensor sample at 1 kHz, WL_OUTPUT_FD all outputs
 ///   every 20 ms.
+/// WL_ROLLOVER (issue 17) goes out every 50 ms in every profile: at the loads' 20 ms j1939-500k
+/// would be over its 30 % budget (30.3 %) and j1939-fd at 39.95 % of its 40 %.
 /// In every profile the diagnostics (WL_RATES_*, WL_STATE_*) are sent only on request (RQST),
 /// CCVS/VDC2/VW/CVW/WL_STATUS* keep their J1939 rates, and RQST/ACKM are events (period 0).
 #include <cstdint>
@@ -78,7 +80,7 @@ inline constexpr PeriodRow kPeriodRows[] = {
     {kMsgLoadSigma, {100, 100, 0}},      // FD: in WL_OUTPUT_FD
     {kMsgCombinationWeight, {1000, 1000, 1000}},
     {kMsgStatusB, {100, 100, 100}},
-    {kMsgRollover, {50, 50, 20}},  // 500k: 50 ms, not the loads' 20 (30.3 % > 30 %); FD: a classic frame
+    {kMsgRollover, {50, 50, 50}},  // not the loads' 20 ms: 500k would be at 30.3 %, FD at 39.95 %
     {kMsgRequest, {0, 0, 0}},  // events
     {kMsgAcknowledgment, {0, 0, 0}},
     {kMsgSensorFd, {0, 0, 1}},

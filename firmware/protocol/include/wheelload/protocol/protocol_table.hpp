@@ -500,8 +500,9 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
            "J1939 Combination Vehicle Weight, each period and on request"),
     WL_MSG("WL_STATUS_B", 0xFF28, 6, kSaWheelload, 100, Direction::kFromEcu, kStatusBSignals,
            "calibration record and payload estimate status, sent with WL_STATUS; bit 3 and bits 8-63 reserved"),
-    // Issue 17: the rollover warning, 50 ms on the classic buses (at the loads' 20 ms j1939-500k
-    // would reach 30.3 % of its 30 % budget), 20 ms on the FD bus (bus_profiles.hpp).
+    // Issue 17: the rollover warning, 50 ms in every profile (at the loads' 20 ms j1939-500k
+    // would reach 30.3 % of its 30 % budget and j1939-fd 39.95 % of its 40 %; bus_profiles.hpp).
+    // 50 ms is 20 Hz against the roll mode's 0.5-1 Hz and the warning's 0.1 s debounce.
     WL_MSG("WL_ROLLOVER", 0xFF2A, 3, kSaWheelload, 50, Direction::kFromEcu, kRolloverSignals,
            "rollover warning: predicted LTR, worst axle LTR, recommended speed, time to rollover, warning level, "
            "baseline trigger; bits 61-63 reserved"),
