@@ -3,7 +3,8 @@
 /// defaults"): the predicted LTR, the time to rollover, a graded warning level, a recommended
 /// speed, and the comparison baseline (a roll-stability-control style lateral-acceleration
 /// trigger). Stepped by EcuApp at each step; static allocation, no heap, no exceptions, no
-/// clock (the step's dt is an argument). Outputs are never NaN: each carries a flag.
+/// clock (the step's dt is an argument). Outputs are never NaN: each carries a flag. The
+/// filters run every step, the horizon and the level every evaluate_period_s (the cost).
 ///
 /// Method: the model propagated under the current manoeuvre's trend.
 ///  - Lateral acceleration from the steering: the steady gain a_y,ss = v^2 delta / (L + K v^2)
@@ -73,6 +74,7 @@ struct RolloverConfig {
   // The horizon.
   float horizon_s = 3.0f;
   float horizon_step_s = 0.05f;
+  float evaluate_period_s = 0.01f;           ///< the horizon and the level run this often (the filters every step)
   float lookahead_s = 0.5f;                  ///< the published predicted LTR's look-ahead
   // Warning thresholds: a level is raised when its time to rollover is at or below ttr or the
   // worst |LTR| (now or at the look-ahead) at or above ltr.
@@ -112,6 +114,7 @@ inline const char* rollover_config_problem(const RolloverConfig& c) {
     return "rollover.gain_min_fraction not positive or above gain_max_fraction";
   if (!pos(c.horizon_step_s) || !pos(c.horizon_s) || c.horizon_s / c.horizon_step_s > 400.0f)
     return "rollover: horizon_s, horizon_step_s not positive or more than 400 steps";
+  if (!nonneg(c.evaluate_period_s) || c.evaluate_period_s > 0.1f) return "rollover.evaluate_period_s not in [0, 0.1] s";
   if (!nonneg(c.lookahead_s) || c.lookahead_s > c.horizon_s) return "rollover.lookahead_s not in [0, horizon_s]";
   if (!(nonneg(c.imminent_ttr_s) && c.imminent_ttr_s <= c.warning_ttr_s && c.warning_ttr_s <= c.advisory_ttr_s &&
         std::isfinite(c.advisory_ttr_s)))
@@ -276,6 +279,7 @@ class RolloverMonitor {
   /// One step of dt_s seconds with `in`; returns state().
   const RolloverState<S>& step(const RolloverInputs<S>& in, S dt_s) {
     if (!(std::isfinite(dt_s) && dt_s > S(0))) dt_s = S(0);
+    if (dt_s > S(1)) dt_s = S(1);  // a longer step is a gap: the lags start again from about now
     RolloverState<S> out;
     // A value outside what a truck can reach (and the J1939 signals carry) counts as stale: a
     // garbage a_y would otherwise stay in the lags for many seconds.
@@ -288,10 +292,12 @@ class RolloverMonitor {
       started_ = false;
       ay_started_ = false;
       ay_rate_ = S(0);
+      eval_s_ = S(0);
       state_ = out;
       return state_;
     }
     const S ay = in.lateral_accel_mps2;
+    step_constants(dt_s);
     const bool speed = in.speed_fresh && within(in.speed_mps, S(80)) && in.speed_mps >= S(0);
     const S v = speed ? in.speed_mps : S(0);
     const bool steering = in.steering_fresh && within(in.yaw_rate_radps, S(4)) &&
@@ -307,14 +313,12 @@ class RolloverMonitor {
       for (int i = 0; i < kAxles; ++i) a_f_[i] = ay_axle[i];
       started_ = true;
     } else {
-      const S beta = S(1) - std::exp(-dt_s / S(c_.roll_lag_s));
-      for (int i = 0; i < kAxles; ++i) a_f_[i] += beta * (ay_axle[i] - a_f_[i]);
+      for (int i = 0; i < kAxles; ++i) a_f_[i] += k_roll_ * (ay_axle[i] - a_f_[i]);
     }
     const S delta = steering ? in.steering_wheel_angle_rad / S(c_.steering_ratio) : S(0);
     if (steering && steering_started_ && dt_s > S(0)) {
       const S raw = (in.steering_wheel_angle_rad - last_swa_) / dt_s;
-      const S a = S(1) - std::exp(-dt_s / S(c_.steering_rate_filter_s));
-      swa_rate_ += a * (clamp(raw, S(-20), S(20)) - swa_rate_);
+      swa_rate_ += k_filter_ * (clamp(raw, S(-20), S(20)) - swa_rate_);
     } else if (!steering) {
       swa_rate_ = S(0);
     }
@@ -324,14 +328,13 @@ class RolloverMonitor {
     // Adaptation in quasi-steady phases: K from the yaw rate, the a_y bias from a_y.
     const S L = S(v_.wheelbase_m);
     {
-      const S a = S(1) - std::exp(-dt_s / S(c_.steering_rate_filter_s));
-      if (ay_started_ && dt_s > S(0)) ay_rate_ += a * (clamp((ay - last_ay_) / dt_s, S(-50), S(50)) - ay_rate_);
+      if (ay_started_ && dt_s > S(0)) ay_rate_ += k_filter_ * (clamp((ay - last_ay_) / dt_s, S(-50), S(50)) - ay_rate_);
       ay_started_ = true;
       last_ay_ = ay;
     }
     if (steering && std::abs(swa_rate_) < S(c_.quasi_steady_steering_radps) &&
         std::abs(ay_rate_) < S(c_.quasi_steady_lateral_mps3)) {
-      const S a = S(1) - std::exp(-dt_s / S(c_.understeer_adapt_s));
+      const S a = k_adapt_;
       const S r = in.yaw_rate_radps;
       if (std::abs(r) >= S(c_.rec_speed_min_yaw_radps) && r * delta > S(0)) {
         const S k_inst = (v * delta / r - L) / (v * v);
@@ -346,6 +349,14 @@ class RolloverMonitor {
       for (int i = 0; i < kAxles; ++i)
         if (std::abs(a_f_[i]) >= S(c_.gain_excitation_mps2)) learn(i, a_f_[i], in.axle_ltr[i], dt_s);
     }
+    // The horizon, the level, the recommended speed and the baseline every evaluate_period_s
+    // (the filters above run every step): the horizon is most of the monitor's cost. At once
+    // when the loads' validity changes or after a gap in a_y.
+    eval_s_ += dt_s;
+    if (eval_s_ + S(1e-6) < S(c_.evaluate_period_s) && loads == state_.ltr_available && state_.baseline_available)
+      return state_;
+    const S dt_eval = eval_s_;
+    eval_s_ = S(0);
     S ltr_now[kAxles];
     for (int i = 0; i < kAxles; ++i) ltr_now[i] = loads ? in.axle_ltr[i] : b_[i] + k_[i] * a_f_[i];
 
@@ -416,7 +427,7 @@ class RolloverMonitor {
     };
     const int raw = level_of(S(0), S(0));
     const int sticky = level_of(S(c_.ttr_clear_margin_s), S(c_.ltr_clear_margin));
-    out.level = static_cast<std::int8_t>(latch_.update(raw, sticky, dt_s, c_));
+    out.level = static_cast<std::int8_t>(latch_.update(raw, sticky, dt_eval, c_));
 
     out.ltr_available = loads;
     if (loads) {
@@ -447,7 +458,7 @@ class RolloverMonitor {
     const S thr = S(c_.baseline_margin) * S(v_.gravity_mps2) * S(v_.track_m) / (S(2) * hcg);
     const bool over = std::abs(ay) >= thr;
     const bool not_clear = std::abs(ay) >= S(c_.baseline_clear_fraction) * thr;
-    out.baseline_triggered = baseline_.update(over ? 1 : 0, not_clear ? 1 : 0, dt_s, c_) > 0;
+    out.baseline_triggered = baseline_.update(over ? 1 : 0, not_clear ? 1 : 0, dt_eval, c_) > 0;
     out.baseline_available = true;
     out.baseline_threshold_mps2 = thr;
     state_ = out;
@@ -462,6 +473,17 @@ class RolloverMonitor {
 
  private:
   static S clamp(S x, S lo, S hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+  // The filters' step constants, recomputed only when dt changes (an exp each: a fixed-rate
+  // loop pays for them once).
+  void step_constants(S dt) {
+    if (dt == constants_dt_) return;
+    constants_dt_ = dt;
+    k_roll_ = S(1) - std::exp(-dt / S(c_.roll_lag_s));
+    k_filter_ = S(1) - std::exp(-dt / S(c_.steering_rate_filter_s));
+    k_adapt_ = S(1) - std::exp(-dt / S(c_.understeer_adapt_s));
+    k_forget_ = std::exp(-dt / S(c_.gain_forget_s));
+  }
 
   S steady_ay(S v, S delta) const {
     const S den = S(v_.wheelbase_m) + understeer_ * v * v;
@@ -490,7 +512,8 @@ class RolloverMonitor {
 
   // Scalar-output RLS on theta = (k, b), phi = (a, 1), forgetting lambda = exp(-dt / T).
   void learn(int i, S a, S y, S dt) {
-    const S lambda = std::exp(-dt / S(c_.gain_forget_s));
+    static_cast<void>(dt);
+    const S lambda = k_forget_;
     S& p00 = p_[i][0];
     S& p01 = p_[i][1];
     S& p11 = p_[i][2];
@@ -520,6 +543,8 @@ class RolloverMonitor {
   S understeer_ = S(0), ay_bias_ = S(0);
   S swa_rate_ = S(0), last_swa_ = S(0), ay_rate_ = S(0), last_ay_ = S(0);
   S lat_alpha_ = S(0), roll_alpha_ = S(0);
+  S constants_dt_ = S(-1), k_roll_ = S(0), k_filter_ = S(0), k_adapt_ = S(0), k_forget_ = S(1);
+  S eval_s_ = S(0);
   int steps_ = 1;
   bool started_ = false, steering_started_ = false, ay_started_ = false;
   GradedLatch latch_, baseline_;
