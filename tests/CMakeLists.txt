@@ -33,7 +33,7 @@ set(WHEELLOAD_TEST_LIBS_faults wheelload::app wheelload_hal_memory wheelload_har
 set(WHEELLOAD_TEST_LIBS_scorer wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_ecu_parts wheelload::app)
 set(WHEELLOAD_TEST_LIBS_output_profiles wheelload::app)
-set(WHEELLOAD_TEST_LIBS_rollover wheelload::app wheelload_hal_memory)
+set(WHEELLOAD_TEST_LIBS_rollover wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_pitch_estimator wheelload::app wheelload_hal_memory wheelload_harness)
 set(WHEELLOAD_TEST_LIBS_pitch_multirate wheelload::app)
 set(WHEELLOAD_TEST_LIBS_payload wheelload::app wheelload_hal_memory wheelload_harness)

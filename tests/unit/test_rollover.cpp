@@ -13,12 +13,15 @@
 #include "wheelload/app/ecu_app.hpp"
 #include "wheelload/app/rollover_monitor.hpp"
 #include "wheelload/hal/memory/memory_can_bus.hpp"
+#include "wheelload/harness/bus_frames.hpp"
+#include "wheelload/harness/scorer.hpp"
 #include "wheelload/observer/vehicle_description.hpp"
 #include "wheelload/protocol/messages.hpp"
 
 namespace wa = wheelload::app;
 namespace wp = wheelload::protocol;
 namespace wo = wheelload::observer;
+namespace wh = wheelload::harness;
 using wheelload::hal::CanFrame;
 using wheelload::hal::CanStatus;
 using wheelload::hal::memory::MemoryCanBus;
@@ -401,6 +404,11 @@ TEST(RolloverFrame, RoundTripsThroughTheCodecWithItsNotAvailableFields) {
   EXPECT_NEAR(back.recommended_speed_kmh, 54.0, 1.0 / 256.0);
   EXPECT_EQ(back.baseline_trigger, 1.0);
   EXPECT_EQ(data[7] >> 5, 0x7);  // bits 61-63 reserved: ones
+  // AND a predicted LTR beyond the signal's range saturates (not the error code)
+  s.ltr_predicted = 7.5;
+  wp::encode_view(v, data, wa::rollover_fields(s, v));
+  EXPECT_TRUE(wp::all_valid(back, wp::decode_view(data, back)));
+  EXPECT_NEAR(back.predicted_ltr, 3.2255, 1e-4);
   // WHEN nothing is available THEN every field says so
   const wa::RolloverState<double> none;
   wp::encode_view(v, data, wa::rollover_fields(none, v));
@@ -445,4 +453,44 @@ TEST(RolloverFrame, EcuAppSendsWlRolloverAtItsPeriod) {
   EXPECT_GE(level0, 19);        // the first second (VDC2 fresh)
   EXPECT_GE(level_na, 19);      // the second (VDC2 timed out after 50 ms)
   EXPECT_EQ(app.rollover().level, -1);
+}
+
+TEST(RolloverFrame, TheHarnessReadsItIntoTheEstimate) {
+  // GIVEN WL_ROLLOVER frames as the ECU sends them, one with every field and one with none
+  const auto frame = [](const wa::RolloverState<double>& r) {
+    wp::Rollover<double> v;
+    CanFrame f;
+    f.id = wp::make_j1939_id(3, 0xFF2A, wp::kSaWheelload, wp::kGlobalAddress);
+    f.extended = true;
+    f.dlc = 8;
+    wp::encode_view(v, f.data, wa::rollover_fields(r, v));
+    return f;
+  };
+  wa::RolloverState<double> s;
+  s.ltr_available = true;
+  s.ltr_predicted = 0.71;
+  s.ltr_worst_now = 0.52;
+  s.has_time_to_rollover = true;
+  s.time_to_rollover_s = 2.2;
+  s.level = 1;
+  s.recommended_speed_available = true;
+  s.recommended_speed_mps = 12.5;
+  s.baseline_available = true;
+  // WHEN the harness absorbs them THEN the estimate carries the values, and NaN / -1 for "not
+  // available"
+  wh::EcuReport report;
+  EXPECT_EQ(wh::absorb_ecu_frame(frame(s), report), wp::kMsgRollover);
+  wh::Estimate e = wh::estimate_from_report(report, true);
+  EXPECT_NEAR(e.ltr_predicted, 0.71, 1e-4);
+  EXPECT_NEAR(e.time_to_rollover_s, 2.2, 0.01);
+  EXPECT_EQ(e.warning_level, 1);
+  EXPECT_NEAR(e.recommended_speed_mps, 12.5, 0.01);
+  EXPECT_EQ(e.baseline_triggered, 0);
+  wh::absorb_ecu_frame(frame(wa::RolloverState<double>{}), report);
+  e = wh::estimate_from_report(report, true);
+  EXPECT_TRUE(std::isnan(e.ltr_predicted));
+  EXPECT_TRUE(std::isnan(e.time_to_rollover_s));
+  EXPECT_TRUE(std::isnan(e.recommended_speed_mps));
+  EXPECT_EQ(e.warning_level, -1);
+  EXPECT_EQ(e.baseline_triggered, -1);
 }

@@ -100,7 +100,10 @@ protocol::FieldMask rollover_fields(const RolloverState<S>& r, protocol::Rollove
   protocol::FieldMask available = 0;
   const auto add = [&available](S View::*f) { available = static_cast<protocol::FieldMask>(available | protocol::field_bit(f)); };
   if (r.ltr_available) {
-    v.predicted_ltr = r.ltr_predicted;
+    // A course far past wheel lift saturates at the signal's range ("at least this"), never the
+    // error code.
+    const S top = static_cast<S>(protocol::kRolloverSignals[0].max);
+    v.predicted_ltr = r.ltr_predicted > top ? top : (r.ltr_predicted < -top ? -top : r.ltr_predicted);
     v.worst_axle_ltr = r.ltr_worst_now;
     add(&View::predicted_ltr);
     add(&View::worst_axle_ltr);
