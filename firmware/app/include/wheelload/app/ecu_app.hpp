@@ -103,10 +103,12 @@ class EcuApp {
     {
       // The baseline's CG height from the payload estimate: the empty semitrailer's and the
       // payload's (at its design height: the payload monitor estimates the mass, not the height).
-      const observer::RigidBody tare = observer::semitrailer_tare(vehicle);
-      tare_kg_ = S(tare.mass_kg);
-      tare_cg_height_m_ = S(tare.cg_height_m);
+      // (in S: double arithmetic is software on the M4F's single-precision FPU)
+      const S whole_kg = S(vehicle.vehicle.semitrailer.mass_kg), payload_kg = S(vehicle.design_payload.mass_kg);
       payload_cg_height_m_ = S(vehicle.design_payload.cg_height_m);
+      tare_kg_ = whole_kg - payload_kg;
+      tare_cg_height_m_ = tare_kg_ > S(0) ? (whole_kg * S(vehicle.vehicle.semitrailer.cg_height_m) - payload_kg * payload_cg_height_m_) / tare_kg_
+                                         : S(vehicle.vehicle.semitrailer.cg_height_m);
     }
     const observer::DatumCompression datum = observer::design_compression_from_datum(vehicle);
     for (int i = 0; i < observer::kWheelCount; ++i) datum_compression_m_[i] = S(datum.station_m[i]);

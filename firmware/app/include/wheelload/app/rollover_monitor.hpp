@@ -148,27 +148,29 @@ struct RolloverVehicle {
 /// the body's roll angle m g (h - h_ra) a_y / g / (K_phi - m g (h - h_ra)) shifts the CG by
 /// (h - h_ra) phi), K_phi the body's axles' roll stiffness (springs in series with tyres).
 inline RolloverVehicle rollover_vehicle(const observer::VehicleParams& p) {
+  // In float: double arithmetic is software on a single-precision FPU (flash).
   RolloverVehicle v;
-  const double g = p.gravity_mps2 > 0.0 ? p.gravity_mps2 : 9.80665;
-  v.gravity_mps2 = static_cast<float>(g);
-  v.wheelbase_m = static_cast<float>(std::fabs(p.axle[0].x_m - p.axle[1].x_m));
-  const auto roll_stiffness = [&](int j) {
-    const double ks = p.axle[j].spring_rate_N_per_m, kt = p.axle[j].tyre_rate_N_per_m, s = p.axle[j].half_track_m;
-    const double k = ks > 0.0 && kt > 0.0 ? ks * kt / (ks + kt) : 0.0;
-    return 2.0 * k * s * s;
+  const float g = p.gravity_mps2 > 0.0 ? static_cast<float>(p.gravity_mps2) : 9.80665f;
+  const float h_ra = static_cast<float>(p.roll_axis_height_m);
+  v.gravity_mps2 = g;
+  v.wheelbase_m = static_cast<float>(p.axle[0].x_m - p.axle[1].x_m);
+  if (v.wheelbase_m < 0.0f) v.wheelbase_m = -v.wheelbase_m;
+  float k_phi[observer::kAxleCount], s[observer::kAxleCount];
+  for (int j = 0; j < observer::kAxleCount; ++j) {
+    const float ks = static_cast<float>(p.axle[j].spring_rate_N_per_m), kt = static_cast<float>(p.axle[j].tyre_rate_N_per_m);
+    s[j] = static_cast<float>(p.axle[j].half_track_m);
+    k_phi[j] = ks > 0.0f && kt > 0.0f ? 2.0f * ks * kt / (ks + kt) * s[j] * s[j] : 0.0f;
+  }
+  const auto gain = [&](const observer::BodyParams& b, float roll_stiffness, float half_track) {
+    const float h = static_cast<float>(b.cg_height_m), arm = h - h_ra;
+    const float w_arm = static_cast<float>(b.mass_kg) * g * arm;
+    const float compliance = roll_stiffness > w_arm && arm > 0.0f && h > 0.0f ? w_arm * arm / (h * (roll_stiffness - w_arm)) : 0.0f;
+    return half_track > 0.0f ? h / (half_track * g) * (1.0f + compliance) : 0.0f;  // 2 h / (T g) (1 + c)
   };
-  const auto gain = [&](const observer::BodyParams& b, double k_phi, double half_track) {
-    const double arm = b.cg_height_m - p.roll_axis_height_m;
-    const double w_arm = b.mass_kg * g * arm;
-    const double compliance = k_phi > w_arm && arm > 0.0 && b.cg_height_m > 0.0 ? w_arm * arm / (b.cg_height_m * (k_phi - w_arm)) : 0.0;
-    const double t = 2.0 * half_track;
-    return t > 0.0 ? static_cast<float>(2.0 * b.cg_height_m / (t * g) * (1.0 + compliance)) : 0.0f;
-  };
-  const double k_tractor = roll_stiffness(0) + roll_stiffness(1);
-  v.ltr_gain_prior[0] = gain(p.tractor, k_tractor, p.axle[0].half_track_m);
-  v.ltr_gain_prior[1] = gain(p.tractor, k_tractor, p.axle[1].half_track_m);
-  v.ltr_gain_prior[2] = gain(p.semitrailer, roll_stiffness(2), p.axle[2].half_track_m);
-  v.track_m = static_cast<float>(2.0 * p.axle[2].half_track_m);
+  v.ltr_gain_prior[0] = gain(p.tractor, k_phi[0] + k_phi[1], s[0]);
+  v.ltr_gain_prior[1] = gain(p.tractor, k_phi[0] + k_phi[1], s[1]);
+  v.ltr_gain_prior[2] = gain(p.semitrailer, k_phi[2], s[2]);
+  v.track_m = 2.0f * s[2];
   v.design_cg_height_m = static_cast<float>(p.semitrailer.cg_height_m);
   return v;
 }
@@ -208,6 +210,15 @@ struct RolloverState {
   bool baseline_available = false;
   S baseline_threshold_mps2 = S(0);
 };
+
+/// 1 - exp(-x) for x >= 0 by its (1,1) Pade approximant 2x / (2 + x) (within 0.3 % for x <= 0.2,
+/// the filters' usual steps; at most 1): no expf in the firmware image (flash).
+template <typename S>
+inline S lag_step(S x) {
+  if (!(x > S(0))) return S(0);
+  const S a = S(2) * x / (S(2) + x);
+  return a < S(1) ? a : S(1);
+}
 
 /// A level with a rise debounce, a one-level fall after a clear period, and a minimum hold.
 class GradedLatch {
@@ -272,8 +283,8 @@ class RolloverMonitor {
     if (steps_ < 1) steps_ = 1;
     if (steps_ > 400) steps_ = 400;
     const S h = S(c_.horizon_step_s);
-    lat_alpha_ = S(1) - std::exp(-h / S(c_.lateral_lag_s));
-    roll_alpha_ = S(1) - std::exp(-h / S(c_.roll_lag_s));
+    lat_alpha_ = lag_step(h / S(c_.lateral_lag_s));
+    roll_alpha_ = lag_step(h / S(c_.roll_lag_s));
   }
 
   /// One step of dt_s seconds with `in`; returns state().
@@ -474,15 +485,14 @@ class RolloverMonitor {
  private:
   static S clamp(S x, S lo, S hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
-  // The filters' step constants, recomputed only when dt changes (an exp each: a fixed-rate
-  // loop pays for them once).
+  // The filters' step constants, recomputed only when dt changes.
   void step_constants(S dt) {
     if (dt == constants_dt_) return;
     constants_dt_ = dt;
-    k_roll_ = S(1) - std::exp(-dt / S(c_.roll_lag_s));
-    k_filter_ = S(1) - std::exp(-dt / S(c_.steering_rate_filter_s));
-    k_adapt_ = S(1) - std::exp(-dt / S(c_.understeer_adapt_s));
-    k_forget_ = std::exp(-dt / S(c_.gain_forget_s));
+    k_roll_ = lag_step(dt / S(c_.roll_lag_s));
+    k_filter_ = lag_step(dt / S(c_.steering_rate_filter_s));
+    k_adapt_ = lag_step(dt / S(c_.understeer_adapt_s));
+    k_forget_ = S(1) - lag_step(dt / S(c_.gain_forget_s));
   }
 
   S steady_ay(S v, S delta) const {
