@@ -71,8 +71,10 @@ for col in ["t_s", "true_q1_m", "est_q1_m", "true_q1d_mps", "est_theta_rad", "tr
     assert col in rows[0], "timeseries.csv lacks " + col
 for r in rows:
     for k, v in r.items():
-        if k.endswith("_sigma_N"):
-            assert v == "", (k, r)  # the in-process observer reports no load band: empty cells
+        if k.endswith("_sigma_N") or k in ("pred_ltr", "time_to_rollover_s", "warning_level",
+                                             "recommended_speed_mps", "baseline_trigger"):
+            # the in-process observer reports no load band and runs no rollover monitor: empty cells
+            assert v == "", (k, r)
         else:
             assert math.isfinite(float(v)), r
 assert all("est_load%d_sigma_N" % i in rows[0] for i in range(1, 7)), "timeseries.csv lacks the band columns"

@@ -679,6 +679,9 @@ void format_timeseries_header(fmt::memory_buffer& b) {
   fmt::format_to(std::back_inserter(b), ",true_ltr,est_ltr,true_semitrailer_heave_m,true_semitrailer_roll_rad");
   // Last, so that the columns before keep their places.
   for (int i = 1; i <= 6; ++i) fmt::format_to(std::back_inserter(b), ",est_load{}_sigma_N", i);
+  // Issue 17, after the rest: the rollover monitor's outputs (WL_ROLLOVER) and the truth of a lift.
+  fmt::format_to(std::back_inserter(b), ",pred_ltr,time_to_rollover_s,warning_level,recommended_speed_mps,baseline_trigger");
+  fmt::format_to(std::back_inserter(b), ",true_min_station_load_N,true_semitrailer_lateral_accel_mps2");
   b.push_back('\n');
 }
 
@@ -711,6 +714,27 @@ void format_timeseries_row(fmt::memory_buffer& b, const Row& r) {
     if (r.load_sigma_N[i] > 0.0) est(r.load_sigma_N[i]);
     else b.push_back(',');
   }
+  // "Not available" (NaN, -1) is an empty cell. The prediction does not wait for valid loads
+  // (the monitor carries on from the measured a_y and its learnt gains: docs/rollover.md).
+  const auto opt = [&](double v) {
+    if (std::isfinite(v)) put(v);
+    else b.push_back(',');
+  };
+  const auto level = [&](int v) {
+    if (v >= 0) fmt::format_to(std::back_inserter(b), ",{}", v);
+    else b.push_back(',');
+  };
+  opt(r.ltr_predicted);
+  opt(r.time_to_rollover_s);
+  level(r.warning_level);
+  opt(r.recommended_speed_mps);
+  level(r.baseline_triggered);
+  double min_station_N = std::numeric_limits<double>::quiet_NaN();
+  for (double f : r.station_load_true_N) {
+    if (std::isfinite(f) && !(f >= min_station_N)) min_station_N = f;
+  }
+  opt(min_station_N);
+  opt(r.semitrailer_lateral_accel_mps2);
   b.push_back('\n');
 }
 
