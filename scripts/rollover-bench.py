@@ -41,6 +41,7 @@ from results_block import replace_block  # noqa: E402
 PREDICTION_AHEAD_S = 0.5
 WARNING = 2
 NORMAL_LTR_LIMIT = 0.6
+LIFT_PERSIST_S = 0.05
 
 
 # The reference vehicle's design payload (vehicles/reference.json): 14 t, CG 2.443 m above the road.
@@ -80,15 +81,15 @@ def scenario(name, duration_s, speed_kmh, manoeuvre, payload_fraction=1.0, cg_ra
 def steering_manoeuvre(kind):
     if kind == "steer_ramp":  # quasi-steady: 0.1 rad/s of steering wheel, on to 4 rad
         return {"type": "steer_ramp", "start_s": 2, "amplitude_rad": 4.0, "rate_radps": 0.1}, 45.0
-    if kind == "j_turn":      # 6 rad/s (344 deg/s) to 2.0 rad, held
-        return {"type": "j_turn", "start_s": 2, "amplitude_rad": 2.0, "rate_radps": 6.0}, 10.0
+    if kind == "j_turn":      # 3 rad/s (172 deg/s) to 1.8 rad, held
+        return {"type": "j_turn", "start_s": 2, "amplitude_rad": 1.8, "rate_radps": 3.0}, 10.0
     if kind == "fishhook":    # NHTSA-like: 12 rad/s to 1.6 rad, 0.5 s, to 1.6 rad the other way
         return {"type": "fishhook", "start_s": 2, "amplitude_rad": 1.6, "rate_radps": 12.0, "hold_s": 0.5,
                 "counter_amplitude_rad": 1.6}, 10.0
-    if kind == "steer_lane_change":  # one 0.4 Hz sine of 1.4 rad
-        return {"type": "steer_lane_change", "start_s": 2, "amplitude_rad": 1.4, "period_s": 2.5, "sines": 1}, 10.0
+    if kind == "steer_lane_change":  # one 0.4 Hz sine of 1.0 rad
+        return {"type": "steer_lane_change", "start_s": 2, "amplitude_rad": 1.0, "period_s": 2.5, "sines": 1}, 10.0
     if kind == "steer_double_lane_change":
-        return {"type": "steer_lane_change", "start_s": 2, "amplitude_rad": 1.4, "period_s": 2.5, "gap_s": 1.5,
+        return {"type": "steer_lane_change", "start_s": 2, "amplitude_rad": 1.0, "period_s": 2.5, "gap_s": 1.5,
                 "sines": 2}, 14.0
     raise ValueError(kind)
 
@@ -96,7 +97,9 @@ def steering_manoeuvre(kind):
 def steering_drive(kind, speed_kmh, payload_fraction, cg_raise_m, tag):
     m, duration_s = steering_manoeuvre(kind)
     name = f"{kind}-{speed_kmh}kmh-{tag}"
-    return name, scenario(name, duration_s, speed_kmh, m, payload_fraction, cg_raise_m)
+    # On a test track's smooth road (ISO 8608 class A): on a rougher one a single tyre of a
+    # tri-axle group hops off the road for an instant well below the rollover threshold.
+    return name, scenario(name, duration_s, speed_kmh, m, payload_fraction, cg_raise_m, road_class="A")
 
 
 def roundabouts():
@@ -121,7 +124,7 @@ def lift_drives(quick):
             for v in ([70] if quick else [50, 60, 70, 80, 90]):
                 drives.append(steering_drive("j_turn", v, pf, dz, tag))
                 drives.append(steering_drive("fishhook", v, pf, dz, tag))
-            for v in ([90] if quick else [70, 80, 90, 100]):
+            for v in ([100] if quick else [80, 90, 100, 110]):
                 drives.append(steering_drive("steer_lane_change", v, pf, dz, tag))
                 drives.append(steering_drive("steer_double_lane_change", v, pf, dz, tag))
     return drives
@@ -183,7 +186,23 @@ def score_run(name, scen, summary, rows):
     base = [num(r.get("baseline_trigger")) for r in rows]
     # The manoeuvre's start: the earliest a predictor can react to it.
     onset = float(scen.get("manoeuvre", {}).get("start_s", 0.0))
-    lift = summary.get("first_wheel_lift_s")
+    # The first wheel lift: the first instant a real axle's tyre is off the road (load 0) and
+    # stays off for LIFT_PERSIST_S; an instant's hop over a road bump is not the roll's lift
+    # (summary.json's first_wheel_lift_s, the instantaneous one, is kept beside it).
+    min_load = [num(r.get("true_min_station_load_N")) for r in rows]
+    lift = None
+    run_start = None
+    for ti, f in zip(t, min_load):
+        if f <= 0.0:
+            if run_start is None:
+                run_start = ti
+            if ti - run_start >= LIFT_PERSIST_S - 1e-9:
+                lift = run_start
+                break
+        else:
+            run_start = None
+    if lift is None and summary.get("rolled_over_at_s") is not None:
+        lift = summary.get("first_wheel_lift_s")
     end = lift if lift is not None else (t[-1] if t else 0.0)
 
     def first(values, pred_fn):
@@ -220,6 +239,7 @@ def score_run(name, scen, summary, rows):
     return {
         "name": name,
         "first_lift_s": lift,
+        "first_hop_s": summary.get("first_wheel_lift_s"),
         "onset_s": onset,
         "rolled_over_at_s": summary.get("rolled_over_at_s"),
         "max_true_abs_ltr": max((abs(x) for x in ltr_true if not math.isnan(x)), default=math.nan),
