@@ -368,12 +368,17 @@ def main():
     ap.add_argument("--keep", help="keep every run's outputs in this folder")
     ap.add_argument("--quick", action="store_true", help="a few drives only (a smoke run; the doc is not written)")
     ap.add_argument("--json", help="also write every run's figures here")
+    ap.add_argument("--only", help="run only the drives whose name matches this regular expression (the doc is not written)")
     a = ap.parse_args()
     if a.normal_hours <= 0 or a.jobs < 1:
         ap.error("--normal-hours must be > 0 and --jobs >= 1")
     work = a.keep or tempfile.mkdtemp(prefix="rollover-bench-")
     lift = lift_drives(a.quick)
     normal = normal_drives(a.normal_hours, a.quick)
+    if a.only:
+        import re
+        lift = [d for d in lift if re.search(a.only, d[0])]
+        normal = [d for d in normal if re.search(a.only, d[0])]
     results = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
         futs = {ex.submit(run_one, a.build, work, name, scen): (set_, name)
@@ -393,7 +398,7 @@ def main():
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"summary": agg, "lift": lift_r, "normal": normal_r}, f, indent=1)
-    if not a.quick:
+    if not a.quick and not a.only:
         replace_block(a.doc, "rollover-results", text)
 
 

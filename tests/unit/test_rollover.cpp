@@ -150,15 +150,17 @@ TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
     }
   }
   ASSERT_GT(t_cross, 3.0);
-  // WHEN the monitor runs along the ramp THEN, once the crossing is within 1.2 s (the steering
-  // trend's 1 s reach and the lags), its time to rollover is the time left to the crossing within 0.15 s
+  // WHEN the monitor runs along the ramp THEN, once the crossing is within the steering trend's
+  // reach plus the lags (0.5 s at the default 0.3 s trend), its time to rollover is the time left
+  // to the crossing within 0.15 s
+  const double reach_s = c.steering_trend_s + 0.2;
   int checked = 0;
   for (int k = 1; k * kDt < t_cross - 0.05; ++k) {
     truck.swa_rad += swa_rate * kDt;
     truck.advance(kDt);
     const auto& s = m.step(truck.inputs(), kDt);
     const double left = t_cross - k * kDt;
-    if (left <= 1.2 && left >= 0.2) {
+    if (left <= reach_s && left >= 0.2) {
       ASSERT_TRUE(s.has_time_to_rollover) << "at " << left << " s before the crossing";
       EXPECT_NEAR(s.time_to_rollover_s, left, 0.15) << "at " << left << " s before the crossing";
       ++checked;
@@ -167,7 +169,7 @@ TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
       EXPECT_FALSE(s.has_time_to_rollover) << "beyond the horizon, at " << left << " s";
     }
   }
-  EXPECT_GT(checked, 90);
+  EXPECT_GT(checked, static_cast<int>(0.9 * (reach_s - 0.2) / kDt));
   // AND the warning rose through the levels to imminent before the crossing
   EXPECT_EQ(m.state().level, 3);
 }

@@ -58,7 +58,7 @@ struct RolloverConfig {
   float understeer_adapt_s = 2.0f;           ///< time constant of K's and the a_y bias's adaptation
   float lateral_lag_s = 0.25f;               ///< a_y's first-order lag behind a_y,ss
   float steering_rate_filter_s = 0.1f;       ///< the steering rate's low-pass
-  float steering_trend_s = 1.0f;             ///< how far the steering's rate is extrapolated
+  float steering_trend_s = 0.3f;             ///< how far the steering's rate is extrapolated (1 s warned in every lane change: docs/rollover.md)
   /// Without the steering model (steering or speed stale, below min_speed_mps): how far the
   /// measured a_y's own rate (filtered as the steering's) is extrapolated (0: a_y held).
   float lateral_trend_s = 0.5f;
