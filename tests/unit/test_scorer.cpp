@@ -2,6 +2,7 @@
 // the strict "inside the band until the end" time, each empty when it never happened. And the
 // reported load bands' coverage (share of the scored instants with |error| <= 2 sigma), in the
 // Summary, summary.json and timeseries.csv.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -230,8 +231,9 @@ TEST(ScorerLoadBands, TheMinimumIsTheWorstWheelAndAWheelWithoutABandIsNull) {
 
 TEST(TimeseriesCsv, BandColumnsHoldReportedBandsOnly) {
   // GIVEN a row with bands on wheels 1-3 and none on 4-6, and the same row flagged THEN the six
-  // est_loadN_sigma_N columns end the header; a band is a number only where one was reported
-  // with valid loads, else an empty cell
+  // est_loadN_sigma_N columns follow each other in the header; a band is a number only where one
+  // was reported with valid loads, else an empty cell; AND the rollover columns after them hold a
+  // prediction that was made (flagged loads or not) and are empty where none was (NaN, -1)
   wh::Row r{};
   r.est_valid = true;
   r.road_m.setZero();
@@ -241,6 +243,7 @@ TEST(TimeseriesCsv, BandColumnsHoldReportedBandsOnly) {
     v->setZero();
   }
   r.load_sigma_N << 1250.0, 300.0, 51000.0, 0.0, 0.0, 0.0;
+  r.ltr_predicted = 0.25;  // the rest of the rollover fields keep their "not available" defaults
   std::ostringstream out;
   wh::write_timeseries_csv_header(out);
   wh::write_timeseries_csv_row(out, r);
@@ -262,11 +265,23 @@ TEST(TimeseriesCsv, BandColumnsHoldReportedBandsOnly) {
   const auto h = cells(header), v = cells(valid_row), f = cells(flagged_row);
   ASSERT_EQ(v.size(), h.size());
   ASSERT_EQ(f.size(), h.size());
-  const std::size_t first = h.size() - 6;
+  const auto column = [&h](const std::string& name) {
+    const auto it = std::find(h.begin(), h.end(), name);
+    EXPECT_NE(it, h.end()) << name;
+    return static_cast<std::size_t>(it - h.begin());
+  };
+  const std::size_t first = column("est_load1_sigma_N");
+  ASSERT_LE(first + 6, h.size());
   for (int i = 0; i < 6; ++i) EXPECT_EQ(h[first + static_cast<std::size_t>(i)], "est_load" + std::to_string(i + 1) + "_sigma_N");
   EXPECT_EQ(std::stod(v[first]), 1250.0);
   EXPECT_EQ(std::stod(v[first + 1]), 300.0);
   EXPECT_EQ(std::stod(v[first + 2]), 51000.0);
   for (std::size_t i = 3; i < 6; ++i) EXPECT_EQ(v[first + i], "") << "no band: an empty cell, not 0";
   for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(f[first + i], "") << "a flagged estimate has no band";
+  for (const auto* row : {&v, &f}) {
+    EXPECT_EQ(std::stod((*row)[column("pred_ltr")]), 0.25);
+    for (const char* n : {"time_to_rollover_s", "warning_level", "recommended_speed_mps", "baseline_trigger"}) {
+      EXPECT_EQ((*row)[column(n)], "") << n << ": not available is an empty cell";
+    }
+  }
 }
