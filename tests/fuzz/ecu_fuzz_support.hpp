@@ -68,9 +68,17 @@ inline void check_output(const CanFrame& f) {
   const wp::MessageId id = wp::find_message(wp::pgn_of(f.id));
   check(id != wp::kMessageCount && wp::kMessages[id].direction == wp::Direction::kFromEcu);
   const wp::MessageDef& m = wp::kMessages[id];
+  // TP.DT carries seven bytes of another message (a DM1 or DM2 in pieces): its bytes are not
+  // the table's signals. DM1/DM2's DTC bit fields (1, 5, 7 bits) have no J1939 error or
+  // not-available codes: every raw value means something, the codec's classes do not apply.
+  if (id == wp::kMsgTpDt) return;
+  const auto has_codes = [](const wp::SignalDef& g) {
+    return g.bits == 2 || g.bits == 3 || g.bits == 8 || (g.bits >= 9 && g.bits <= 16) || g.bits == 24;
+  };
   for (std::uint8_t k = 0; k < m.signal_count; ++k) {
     const auto d = wp::decode_signal<double>(m.signals[k], f.data);
     check(std::isfinite(d.value));
+    if (!has_codes(m.signals[k])) continue;
     check(d.status == wp::SignalStatus::kValid || d.status == wp::SignalStatus::kNotAvailable ||
           d.status == wp::SignalStatus::kError);
     if (id == wp::kMsgStatus) check(d.status == wp::SignalStatus::kValid);

@@ -74,11 +74,23 @@ constexpr std::size_t kMaxSignals = 32;
 void check_encode(const wp::MessageDef& msg, const double* values, const bool* available) {
   std::uint8_t data[wheelload::hal::kCanFdMaxLength];  // the FD messages (WL_SENSOR_FD, WL_OUTPUT_FD) are 32 bytes
   wp::encode_message(msg, values, available, data);
+  // DM1/DM2's DTC bit fields (1, 5, 7 bits) have no J1939 error or not-available codes (every
+  // raw value means something): only an in-range value's round trip is theirs to check.
+  const auto has_codes = [](const wp::SignalDef& g) {
+    return g.bits == 2 || g.bits == 3 || g.bits == 8 || (g.bits >= 9 && g.bits <= 16) || g.bits == 24;
+  };
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const wp::SignalDef& sig = msg.signals[k];
     const wp::Decoded<double> d = wp::decode_signal<double>(sig, data);
     const double v = values[k];
     const double slack = 0.5 * sig.scale;
+    if (!has_codes(sig)) {
+      if (available[k] && std::isfinite(v) && v >= sig.min && v <= sig.max) {
+        check(d.status == wp::SignalStatus::kValid);
+        check(std::fabs(d.value - v) <= sig.scale * (1.0 + 1e-9) + 1e-12 * std::fabs(v));
+      }
+      continue;
+    }
     if (!available[k]) {
       check(d.status == wp::SignalStatus::kNotAvailable);
     } else if (!std::isfinite(v) || v < sig.min - slack || v > sig.max + slack) {
@@ -97,6 +109,7 @@ void check_encode(const wp::MessageDef& msg, const double* values, const bool* a
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const wp::SignalDef& sig = msg.signals[k];
     const wp::Decoded<double> d = wp::decode_signal<double>(sig, fdata);
+    if (!has_codes(sig)) continue;
     if (!available[k]) check(d.status == wp::SignalStatus::kNotAvailable);
     else if (!std::isfinite(fv[k])) check(d.status == wp::SignalStatus::kError);
     else check(d.status == wp::SignalStatus::kValid || d.status == wp::SignalStatus::kError);
