@@ -72,9 +72,7 @@ inline void check_output(const CanFrame& f) {
   // the table's signals. DM1/DM2's DTC bit fields (1, 5, 7 bits) have no J1939 error or
   // not-available codes: every raw value means something, the codec's classes do not apply.
   if (id == wp::kMsgTpDt) return;
-  const auto has_codes = [](const wp::SignalDef& g) {
-    return g.bits == 2 || g.bits == 3 || g.bits == 8 || (g.bits >= 9 && g.bits <= 16) || g.bits == 24;
-  };
+  const auto has_codes = [](const wp::SignalDef& g) { return wp::has_special_codes(g.bits); };
   for (std::uint8_t k = 0; k < m.signal_count; ++k) {
     const auto d = wp::decode_signal<double>(m.signals[k], f.data);
     check(std::isfinite(d.value));

@@ -76,9 +76,7 @@ void check_encode(const wp::MessageDef& msg, const double* values, const bool* a
   wp::encode_message(msg, values, available, data);
   // DM1/DM2's DTC bit fields (1, 5, 7 bits) have no J1939 error or not-available codes (every
   // raw value means something): only an in-range value's round trip is theirs to check.
-  const auto has_codes = [](const wp::SignalDef& g) {
-    return g.bits == 2 || g.bits == 3 || g.bits == 8 || (g.bits >= 9 && g.bits <= 16) || g.bits == 24;
-  };
+  const auto has_codes = [](const wp::SignalDef& g) { return wp::has_special_codes(g.bits); };
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const wp::SignalDef& sig = msg.signals[k];
     const wp::Decoded<double> d = wp::decode_signal<double>(sig, data);

@@ -101,9 +101,7 @@ struct Writer {
 };
 
 // The widths with J1939 error / not-available codes (j1939.hpp).
-bool has_codes(const wp::SignalDef& g) {
-  return g.bits == 2 || g.bits == 3 || g.bits == 8 || (g.bits >= 9 && g.bits <= 16) || g.bits == 24;
-}
+bool has_codes(const wp::SignalDef& g) { return wp::has_special_codes(g.bits); }
 
 }  // namespace
 

@@ -70,9 +70,7 @@ double half_step(const wp::SignalDef& s) { return 0.5 * s.scale * (1.0 + 1e-9); 
 // The widths with J1939 error / not-available codes (j1939.hpp). J1939-73's DTC bit fields in
 // DM1/DM2 (SPN bits, FMI, occurrence count, conversion method: 1, 5, 7 bits) have none: every
 // raw value means something.
-bool has_codes(const wp::SignalDef& s) {
-  return s.bits == 2 || s.bits == 3 || s.bits == 8 || (s.bits >= 9 && s.bits <= 16) || s.bits == 24;
-}
+bool has_codes(const wp::SignalDef& s) { return wp::has_special_codes(s.bits); }
 
 }  // namespace
 

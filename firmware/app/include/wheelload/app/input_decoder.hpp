@@ -199,12 +199,7 @@ class InputDecoder {
         constexpr protocol::FieldMask road = protocol::field_bit(&protocol::RoadPreview<S>::left_m) |
                                          protocol::field_bit(&protocol::RoadPreview<S>::right_m);
         if (!stale(counter, preview_rx_, now_us, counters) && usable(v, valid, road, counters)) {
-          preview_left_m_ = v.left_m;
-          preview_right_m_ = v.right_m;
-          preview_rx_ = now_us;
-          preview_pending_ = true;
-          got_road_since_step_ = true;
-          take_counter(counter);
+          take_preview_sample(v.left_m, v.right_m, counter, now_us);
         }
         break;
       }
@@ -351,14 +346,7 @@ class InputDecoder {
           fd_rx_sum_us_ = 0;
           fd_count_ = 0;
         }
-        if (preview) {
-          preview_left_m_ = v.road_left_m;
-          preview_right_m_ = v.road_right_m;
-          preview_rx_ = now_us;
-          preview_pending_ = true;
-          got_road_since_step_ = true;
-          take_counter(counter);
-        }
+        if (preview) take_preview_sample(v.road_left_m, v.road_right_m, counter, now_us);
         break;
       }
       case protocol::kMsgSsi:
@@ -572,6 +560,15 @@ class InputDecoder {
     if (counter < 0) return;
     pending_counter_ = counter;
     road_counter_ = counter;
+  }
+  // One road-preview sample taken (WL_ROAD_PREVIEW, or the road fields of WL_SENSOR_FD).
+  void take_preview_sample(S left_m, S right_m, std::int16_t counter, std::uint64_t now_us) {
+    preview_left_m_ = left_m;
+    preview_right_m_ = right_m;
+    preview_rx_ = now_us;
+    preview_pending_ = true;
+    got_road_since_step_ = true;
+    take_counter(counter);
   }
   // A road frame whose sample counter is the last one's or older (a repeated or overtaken
   // frame) would write an old elevation at the present distance: the road under every axle

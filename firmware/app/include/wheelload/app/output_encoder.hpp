@@ -206,6 +206,14 @@ class OutputEncoder {
       for (protocol::MessageId m : {protocol::kMsgRatesA, protocol::kMsgRatesB, protocol::kMsgStateA, protocol::kMsgStateB})
         period_steps_[m] = loads;
     }
+    // Which periods the counter can phase (its modulo in ticks a multiple of the period): fixed
+    // by the configuration, so worked out once here, not in due() at every step.
+    static_assert(protocol::kMessageCount <= 64, "phased_ is a 64-bit mask");
+    for (int m = 0; m < protocol::kMessageCount; ++m) {
+      const std::uint32_t period = period_steps_[m];
+      if (period != 0 && (static_cast<std::uint32_t>(protocol::kSampleCounterModulo) * counter_ticks_) % period == 0)
+        phased_ |= std::uint64_t(1) << m;
+    }
   }
 
   /// Sends the frames due at this step, then counts the step. Counts every frame sent or
@@ -363,7 +371,7 @@ class OutputEncoder {
   bool due(protocol::MessageId id, std::int16_t sample_counter) const {
     const std::uint32_t period = period_steps_[id];
     if (period == 0) return false;  // on event only
-    const bool phased = (static_cast<std::uint32_t>(protocol::kSampleCounterModulo) * counter_ticks_) % period == 0;
+    const bool phased = ((phased_ >> id) & 1u) != 0;
     if (phased && sample_counter >= 0) {
       return (static_cast<std::uint32_t>(sample_counter) * counter_ticks_) % period < counter_ticks_;
     }
@@ -432,6 +440,7 @@ class OutputEncoder {
   bool fd_bus_ = false;  ///< the profile's bus is CAN FD: the FD frames may go out
   std::uint32_t period_steps_[protocol::kMessageCount] = {};
   std::uint32_t counter_ticks_ = 1;  ///< ticks per SampleCounter count
+  std::uint64_t phased_ = 0;  ///< bit m: message m's period divides the counter's modulo in ticks
   bool have_counter_ = false;        ///< a step has carried a counter
   std::uint32_t last_counter_step_ = 0;  ///< step_count_ of the last step with a counter
   std::uint32_t step_count_ = 0;

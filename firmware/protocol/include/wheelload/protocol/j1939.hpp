@@ -36,6 +36,13 @@ constexpr std::uint8_t priority_of(std::uint32_t id) { return static_cast<std::u
 /// (the two top codes error and not available, all ones = not available, as for every width).
 enum class RawState : std::uint8_t { kValid, kError, kNotAvailable, kReserved };
 
+/// The widths that have error and not-available codes (classify_raw's): 2, 3, 8, 9..16 and 24
+/// bits. Every raw value of any other width means something (counters, J1939-73's 1-, 5- and
+/// 7-bit DTC fields), so "not available" cannot be sent in one.
+constexpr bool has_special_codes(std::uint8_t bits) {
+  return bits == 2 || bits == 3 || bits == 8 || (bits >= 9 && bits <= 16) || bits == 24;
+}
+
 constexpr RawState classify_raw(std::uint32_t raw, std::uint8_t bits) {
   if (bits == 2) return raw == 3 ? RawState::kNotAvailable : (raw == 2 ? RawState::kError : RawState::kValid);
   if (bits == 8) {
