@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "wheelload/protocol/j1939_transport.hpp"
+#include "wheelload/protocol/table_text.hpp"
 
 namespace wheelload::app {
 
@@ -71,8 +72,14 @@ enum Fmi : std::uint8_t {
   kFmiConditionExists = 31,
 };
 
-/// One row of the table.
+/// One row of the table. The name and condition are the host's (docs check, reports): an MCU
+/// build keeps "" (protocol/table_text.hpp), so they are not linked into a firmware image.
 struct DtcDef {
+  constexpr DtcDef(DtcId id_, std::uint32_t spn_, std::uint8_t fmi_, std::uint8_t lamps_, DtcKind kind_,
+                   std::uint16_t debounce_ms_, const char* name_, const char* condition_)
+      : id(id_), spn(spn_), fmi(fmi_), lamps(lamps_), kind(kind_), debounce_ms(debounce_ms_),
+        name(protocol::table_text(name_)), condition(protocol::table_text(condition_)) {}
+
   DtcId id;
   std::uint32_t spn;
   std::uint8_t fmi;

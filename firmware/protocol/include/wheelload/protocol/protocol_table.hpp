@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "wheelload/protocol/j1939.hpp"
+#include "wheelload/protocol/table_text.hpp"
 
 namespace wheelload::protocol {
 
@@ -20,7 +21,13 @@ inline constexpr int kSampleCounterModulo = 200;
 
 enum class Direction : std::uint8_t { kToEcu, kFromEcu };
 
+/// The rows' texts go through table_text() (table_text.hpp): an MCU build keeps only the numbers.
 struct SignalDef {
+  constexpr SignalDef(const char* name_, std::uint16_t start_bit_, std::uint8_t bits_, double scale_,
+                      double offset_, double min_, double max_, const char* unit_, const char* comment_)
+      : name(table_text(name_)), start_bit(start_bit_), bits(bits_), scale(scale_), offset(offset_), min(min_),
+        max(max_), unit(table_text(unit_)), comment(table_text(comment_)) {}
+
   const char* name;
   std::uint16_t start_bit;  ///< up to 511: a CAN FD frame carries 64 bytes
   std::uint8_t bits;
@@ -33,6 +40,13 @@ struct SignalDef {
 };
 
 struct MessageDef {
+  constexpr MessageDef(const char* name_, std::uint32_t pgn_, std::uint8_t priority_, std::uint8_t default_source_,
+                       std::uint8_t dlc_, std::uint16_t period_ms_, Direction direction_, const SignalDef* signals_,
+                       std::uint8_t signal_count_, const char* comment_, bool fd_ = false)
+      : name(table_text(name_)), pgn(pgn_), priority(priority_), default_source(default_source_), dlc(dlc_),
+        period_ms(period_ms_), direction(direction_), signals(signals_), signal_count(signal_count_),
+        comment(table_text(comment_)), fd(fd_) {}
+
   const char* name;
   std::uint32_t pgn;
   std::uint8_t priority;
