@@ -19,7 +19,8 @@ std::uint64_t arbitration_key(const CanFrame& frame) noexcept {
 
 }  // namespace
 
-CanResult LoopbackCanController::transmit(const CanFrame& frame) noexcept {
+template <std::size_t TxLogDepth>
+CanResult BasicLoopbackCanController<TxLogDepth>::transmit(const CanFrame& frame) noexcept {
   if (!is_valid(frame)) {
     return CanResult::invalid_frame;
   }
@@ -36,11 +37,13 @@ CanResult LoopbackCanController::transmit(const CanFrame& frame) noexcept {
   return CanResult::tx_busy;
 }
 
-CanResult LoopbackCanController::receive(CanFrame& out) noexcept {
+template <std::size_t TxLogDepth>
+CanResult BasicLoopbackCanController<TxLogDepth>::receive(CanFrame& out) noexcept {
   return rx_fifo_.pop(out) ? CanResult::ok : CanResult::empty;
 }
 
-std::size_t LoopbackCanController::free_tx_mailboxes() const noexcept {
+template <std::size_t TxLogDepth>
+std::size_t BasicLoopbackCanController<TxLogDepth>::free_tx_mailboxes() const noexcept {
   std::size_t free = 0;
   for (const Mailbox& mailbox : mailboxes_) {
     free += mailbox.pending ? 0u : 1u;
@@ -48,7 +51,8 @@ std::size_t LoopbackCanController::free_tx_mailboxes() const noexcept {
   return free;
 }
 
-CanErrorStatus LoopbackCanController::error_status() const noexcept {
+template <std::size_t TxLogDepth>
+CanErrorStatus BasicLoopbackCanController<TxLogDepth>::error_status() const noexcept {
   CanErrorStatus status;
   status.tx_error_count = tec_;
   status.rx_error_count = rec_;
@@ -58,7 +62,8 @@ CanErrorStatus LoopbackCanController::error_status() const noexcept {
   return status;
 }
 
-CanResult LoopbackCanController::recover() noexcept {
+template <std::size_t TxLogDepth>
+CanResult BasicLoopbackCanController<TxLogDepth>::recover() noexcept {
   if (state_ == CanBusState::bus_off) {
     tec_ = 0;
     rec_ = 0;
@@ -67,7 +72,8 @@ CanResult LoopbackCanController::recover() noexcept {
   return CanResult::ok;
 }
 
-std::size_t LoopbackCanController::complete_transmissions(std::uint64_t now_us) noexcept {
+template <std::size_t TxLogDepth>
+std::size_t BasicLoopbackCanController<TxLogDepth>::complete_transmissions(std::uint64_t now_us) noexcept {
   std::size_t sent = 0;
   while (state_ != CanBusState::bus_off) {
     Mailbox* winner = nullptr;
@@ -97,13 +103,15 @@ std::size_t LoopbackCanController::complete_transmissions(std::uint64_t now_us) 
   return sent;
 }
 
-void LoopbackCanController::set_script(const ScriptedCanFrame* frames, std::size_t count) noexcept {
+template <std::size_t TxLogDepth>
+void BasicLoopbackCanController<TxLogDepth>::set_script(const ScriptedCanFrame* frames, std::size_t count) noexcept {
   script_ = frames;
   script_count_ = frames != nullptr ? count : 0;
   script_next_ = 0;
 }
 
-std::size_t LoopbackCanController::advance_to(std::uint64_t now_us) noexcept {
+template <std::size_t TxLogDepth>
+std::size_t BasicLoopbackCanController<TxLogDepth>::advance_to(std::uint64_t now_us) noexcept {
   std::size_t delivered = 0;
   while (script_next_ < script_count_ && script_[script_next_].at_us <= now_us) {
     CanFrame frame = script_[script_next_].frame;
@@ -115,7 +123,8 @@ std::size_t LoopbackCanController::advance_to(std::uint64_t now_us) noexcept {
   return delivered;
 }
 
-bool LoopbackCanController::deliver_from_isr(const CanFrame& frame) noexcept {
+template <std::size_t TxLogDepth>
+bool BasicLoopbackCanController<TxLogDepth>::deliver_from_isr(const CanFrame& frame) noexcept {
   if (state_ == CanBusState::bus_off) {
     return false;
   }
@@ -133,7 +142,8 @@ bool LoopbackCanController::deliver_from_isr(const CanFrame& frame) noexcept {
   return true;
 }
 
-void LoopbackCanController::inject_tx_error() noexcept {
+template <std::size_t TxLogDepth>
+void BasicLoopbackCanController<TxLogDepth>::inject_tx_error() noexcept {
   if (state_ == CanBusState::bus_off) {
     return;
   }
@@ -144,7 +154,8 @@ void LoopbackCanController::inject_tx_error() noexcept {
   update_state();
 }
 
-void LoopbackCanController::inject_rx_error() noexcept {
+template <std::size_t TxLogDepth>
+void BasicLoopbackCanController<TxLogDepth>::inject_rx_error() noexcept {
   if (state_ == CanBusState::bus_off) {
     return;
   }
@@ -154,11 +165,13 @@ void LoopbackCanController::inject_rx_error() noexcept {
   update_state();
 }
 
-const CanFrame& LoopbackCanController::sent(std::size_t i) const noexcept {
+template <std::size_t TxLogDepth>
+const CanFrame& BasicLoopbackCanController<TxLogDepth>::sent(std::size_t i) const noexcept {
   return tx_log_[(sent_count_ - 1u - i) % kTxLogDepth];
 }
 
-void LoopbackCanController::update_state() noexcept {
+template <std::size_t TxLogDepth>
+void BasicLoopbackCanController<TxLogDepth>::update_state() noexcept {
   if (tec_ > kBusOffAbove) {
     if (state_ != CanBusState::bus_off) {
       ++bus_off_events_;
@@ -173,5 +186,10 @@ void LoopbackCanController::update_state() noexcept {
     state_ = CanBusState::error_active;
   }
 }
+
+// The self-tests' controller (32 sent frames readable) and the firmware image's (ecu_firmware reads
+// nothing back: one slot).
+template class BasicLoopbackCanController<32>;
+template class BasicLoopbackCanController<1>;
 
 }  // namespace wheelload::hal::mcu

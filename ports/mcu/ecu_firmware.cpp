@@ -32,7 +32,9 @@ constexpr std::uintptr_t kSysTickRvr = 0xE000E014;
 constexpr std::uintptr_t kSysTickCvr = 0xE000E018;
 constexpr std::uint32_t kCsrEnableInterruptProcessorClock = 7;  // ENABLE | TICKINT | CLKSOURCE
 
-mcu::LoopbackCanController g_can(false);
+// The stand-in keeps one sent frame, not the self-tests' 32: nothing here reads the transmit log,
+// which a real driver does not have (2,728 B of RAM).
+mcu::BasicLoopbackCanController<1> g_can(false);
 mcu::TxQueueCanBus<16> g_bus(g_can);
 
 wheelload::app::EcuConfig config() {

@@ -87,8 +87,7 @@ class EcuApp {
          const observer::PitchEstimator<S>* designed)
       : config_error_(config_problem(config) != nullptr ? config_problem(config) : observer::geometry_problem(geometry)),
         config_(config_error_ ? fallback_config(config) : config),
-        model_(params),
-        observer_(model_, gains(config_)),
+        observer_(Model(params), gains(config_)),
         convergence_(observer_.gains().boundary_layer, config_.converged_dwell_steps,
                      S(config_.converged_lost_band_factor), config_.converged_lost_steps),
         pitch_(designed != nullptr && same_design(designed->tuning(), pitch_tuning(config_))
@@ -331,7 +330,7 @@ class EcuApp {
       health_.set(InputHealth::kLoadsValid, false);
     } else {
       if (!running_) start_observer();
-      loads_ = observer::estimate_loads(model_, observer_.x1(), observer_.x2(), in);
+      loads_ = observer::estimate_loads(observer_.model(), observer_.x1(), observer_.x2(), in);
       add_declared_sigma();
       health_.set(InputHealth::kLoadsValid, loads_.load_N.allFinite() && integrity_.consistent());
       const observer::StepStatus st = observer_.step(decoder_.measured(), in, dt);
@@ -702,8 +701,7 @@ class EcuApp {
   const char* config_error_;
   std::uint64_t diagnostics_clock_us_ = 0;  ///< monotonic: the periods of every step so far
   EcuConfig config_;
-  Model model_;
-  Observer observer_;
+  Observer observer_;  ///< holds the seed's model (no second copy here: 284 B on the M4F)
   observer::ConvergenceMonitor<S, Model::kDof> convergence_;
   Pitch pitch_;
   observer::IntegrityMonitor<S> integrity_;

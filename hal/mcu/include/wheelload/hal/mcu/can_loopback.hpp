@@ -8,7 +8,9 @@
 /// (M_CAN-style, FD operation enabled): CAN FD frames of up to 64 bytes pass like classic ones.
 ///
 /// RAM: every slot holds a whole hal::CanFrame (kCanFrameBytes, 88 bytes with the 64-byte FD
-/// payload): RX FIFO 32 x 88 = 2,816 bytes, transmit log 32 x 88 = 2,816, mailboxes 3 x 96.
+/// payload): RX FIFO 32 x 88 = 2,816 bytes, transmit log TxLogDepth x 88 (LoopbackCanController,
+/// the self-tests': 32 x 88 = 2,816; a real driver has no such log, and the firmware image, which
+/// reads nothing back, keeps one frame: BasicLoopbackCanController<1>), mailboxes 3 x 96.
 /// The RX FIFO's 31 frames are about 25 ms of the CAN FD profile's input (WL_SENSOR_FD at 1 kHz
 /// plus about 0.2 classic frames a millisecond), so a main loop that drains it every 1 ms tick
 /// has a wide margin; a real driver keeps the message RAM's
@@ -28,17 +30,20 @@ struct ScriptedCanFrame {
   CanFrame frame;
 };
 
-class LoopbackCanController final : public CanController {
+/// TxLogDepth: the sent frames kept for sent() (explicitly instantiated for 32 and 1, can_loopback.cpp).
+template <std::size_t TxLogDepth>
+class BasicLoopbackCanController final : public CanController {
  public:
   /// RX FIFO depth (holds kRxFifoDepth - 1 frames, like a hardware FIFO plus a software queue).
   static constexpr std::size_t kRxFifoDepth = 32;
   /// Frames kept in the transmit log (oldest dropped first).
-  static constexpr std::size_t kTxLogDepth = 32;
+  static constexpr std::size_t kTxLogDepth = TxLogDepth;
+  static_assert(TxLogDepth > 0, "sent(0) needs one slot");
 
   /// `loopback`: every frame sent also arrives in the RX FIFO, as in a controller's loopback
   /// test mode. Off, sent frames only go to the transmit log.
-  explicit LoopbackCanController(bool loopback = true) noexcept : loopback_(loopback) {}
-  ~LoopbackCanController() = default;
+  explicit BasicLoopbackCanController(bool loopback = true) noexcept : loopback_(loopback) {}
+  ~BasicLoopbackCanController() = default;
 
   // CanController
   CanResult transmit(const CanFrame& frame) noexcept override;
@@ -104,5 +109,11 @@ class LoopbackCanController final : public CanController {
   CanBusState state_ = CanBusState::error_active;
   std::uint32_t bus_off_events_ = 0;
 };
+
+extern template class BasicLoopbackCanController<32>;
+extern template class BasicLoopbackCanController<1>;
+
+/// The self-tests' controller: the last 32 frames sent readable through sent().
+using LoopbackCanController = BasicLoopbackCanController<32>;
 
 }  // namespace wheelload::hal::mcu
