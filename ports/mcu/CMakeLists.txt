@@ -11,3 +11,8 @@ add_custom_command(TARGET ecu_firmware POST_BUILD
 add_test(NAME target.ecu_firmware_calibration_section
   COMMAND sh -c "${CMAKE_OBJDUMP} -h \"$1\" | grep -E '\\.wl_calibration' " _ $<TARGET_FILE:ecu_firmware>)
 set_tests_properties(target.ecu_firmware_calibration_section PROPERTIES LABELS target TIMEOUT 60)
+# No table text in the image (protocol/table_text.hpp: WHEELLOAD_TABLE_TEXTS=0 on every MCU
+# build): a message name, a signal comment and a DTC name, looked for in the flash contents.
+add_test(NAME target.ecu_firmware_no_table_texts
+  COMMAND sh -c "${CMAKE_OBJCOPY} -O binary --only-section=.text \"$1\" \"$1.text\" && ! grep -a -q -e WL_SUSPENSION_A -e 'estimated tyre vertical load' -e RideHeightsMissing \"$1.text\"" _ $<TARGET_FILE:ecu_firmware>)
+set_tests_properties(target.ecu_firmware_no_table_texts PROPERTIES LABELS target TIMEOUT 60)
