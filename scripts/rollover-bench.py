@@ -236,9 +236,18 @@ def score_run(name, scen, summary, rows):
         if t[i + k] > end or math.isnan(pred[i]) or math.isnan(ltr_true[i + k]):
             continue
         errs.append(pred[i] - ltr_true[i + k])
+    # The true worst lumped axle's |LTR| at the first lift: a real axle of a group lifts before its
+    # lumped axle's LTR reaches 1 (what the monitor's lift_ltr stands for).
+    ltr_at_lift = None
+    if lift is not None:
+        for ti, x in zip(t, ltr_true):
+            if ti >= lift - 1e-9 and not math.isnan(x):
+                ltr_at_lift = abs(x)
+                break
     return {
         "name": name,
         "first_lift_s": lift,
+        "true_ltr_at_lift": ltr_at_lift,
         "first_hop_s": summary.get("first_wheel_lift_s"),
         "onset_s": onset,
         "rolled_over_at_s": summary.get("rolled_over_at_s"),
@@ -316,8 +325,31 @@ def summarise(lift, normal):
         "excluded_hours": sum(r["duration_s"] for r in normal if r not in normal_ok) / 3600.0,
         "excluded_warnings": sum(r["warnings"] for r in normal if r not in normal_ok),
         "excluded_baseline_onsets": sum(r["baseline_onsets"] for r in normal if r not in normal_ok),
+        # Of those, the drives where a tyre really left the road (the lift rule: 50 ms off): a
+        # warning there is not a false alarm of a lift, though the road made it, not a roll.
+        "excluded_lifting": [r["name"] for r in normal if r not in normal_ok and r["first_lift_s"] is not None],
+        "excluded_warnings_no_lift": sum(r["warnings"] for r in normal if r not in normal_ok and r["first_lift_s"] is None),
+        "excluded_hours_no_lift": sum(r["duration_s"] for r in normal
+                                      if r not in normal_ok and r["first_lift_s"] is None) / 3600.0,
         "prediction_rms": math.sqrt(sq / n) if n else None, "prediction_samples": n,
+        "ltr_at_lift_median": median([r["true_ltr_at_lift"] for r in lifted if r.get("true_ltr_at_lift") is not None]),
+        "ltr_at_lift_min": min((r["true_ltr_at_lift"] for r in lifted if r.get("true_ltr_at_lift") is not None), default=None),
+        "by_kind": by_kind(lifted),
     }
+
+
+def by_kind(lifted):
+    """Per manoeuvre kind: runs, runs warned >= 1.0 s ahead, median lead and median gain."""
+    out = {}
+    for r in lifted:
+        kind = r["name"].split("-")[0]
+        d = out.setdefault(kind, {"runs": 0, "ok": 0, "leads": [], "gains": []})
+        d["runs"] += 1
+        d["ok"] += r.get("lead_s") is not None and r["lead_s"] >= 1.0
+        d["leads"].append(r.get("lead_s") or 0.0)
+        d["gains"].append((r.get("lead_s") or 0.0) - (r.get("baseline_lead_s") or 0.0))
+    return {k: {"runs": d["runs"], "ok": d["ok"], "lead_median_s": median(d["leads"]),
+                "gain_median_s": median(d["gains"])} for k, d in out.items()}
 
 
 def tables(lift, agg):
@@ -355,6 +387,15 @@ def tables(lift, agg):
         "| prediction error, LTR 0.5 s ahead | — | no prediction published |",
     ]
     extra = []
+    if agg.get("by_kind"):
+        extra.append("| manoeuvre | lifting runs | warned >= 1.0 s ahead | median lead (s) | median gain over the baseline (s) |")
+        extra.append("|---|---|---|---|---|")
+        for k, d in agg["by_kind"].items():
+            extra.append(f"| {k} | {d['runs']} | {d['ok']} | {fmt_s(d['lead_median_s'])} | {fmt_s(d['gain_median_s'])} |")
+        extra.append("")
+    if agg.get("ltr_at_lift_median") is not None:
+        extra.append(f"The true worst lumped axle's |LTR| at the first lift: median {agg['ltr_at_lift_median']:.2f}, "
+                     f"least {agg['ltr_at_lift_min']:.2f} (a real axle of a group lifts before its lumped axle's LTR reaches 1).")
     if agg["no_lift"]:
         extra.append(f"Drives of the lift set that lifted no wheel (not counted): {', '.join(agg['no_lift'])}.")
     if agg["missed"]:
@@ -364,6 +405,10 @@ def tables(lift, agg):
                      f"the rougher roads the road alone moves a lumped axle's LTR that far): "
                      f"{', '.join(agg['normal_excluded'])}; on them, {agg['excluded_hours']:.2f} h, the predictor "
                      f"warned {agg['excluded_warnings']} times and the baseline {agg['excluded_baseline_onsets']}.")
+        if "excluded_lifting" in agg:
+            extra.append(f"Of these, a tyre left the road (50 ms or more) on {', '.join(agg['excluded_lifting']) or 'none'}; "
+                         f"on the others ({agg['excluded_hours_no_lift']:.2f} h, no wheel off the road) the predictor "
+                         f"warned {agg['excluded_warnings_no_lift']} times.")
     return head, lines, extra
 
 

@@ -5,6 +5,7 @@
 // application.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -133,12 +134,12 @@ TEST(RolloverMonitor, SteadyTurnPredictsTheCurrentLtrAndNoRollover) {
 
 TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
   // GIVEN a truck whose steering ramps steadily, so that a_y and the LTR ramp (behind their
-  // lags) until the semitrailer's |LTR| reaches 1
+  // lags) until the semitrailer's |LTR| reaches the lift LTR
   const wa::RolloverConfig c;
   wa::RolloverMonitor<double> m(c, test_vehicle());
   TestTruck truck;
   warm_up(truck, m);
-  const double swa_rate = 0.5;  // rad/s at the steering wheel
+  const double swa_rate = 0.25;  // rad/s at the steering wheel
   // The truck's own crossing, run ahead on a copy.
   double t_cross = -1.0;
   {
@@ -146,14 +147,16 @@ TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
     for (int k = 1; k < 2000 && t_cross < 0.0; ++k) {
       ahead.swa_rad += swa_rate * kDt;
       ahead.advance(kDt);
-      if (std::abs(ahead.worst_ltr()) >= 1.0) t_cross = k * kDt;
+      if (std::abs(ahead.worst_ltr()) >= static_cast<double>(c.lift_ltr)) t_cross = k * kDt;
     }
   }
   ASSERT_GT(t_cross, 3.0);
   // WHEN the monitor runs along the ramp THEN, once the crossing is within the steering trend's
-  // reach plus the lags (0.5 s at the default 0.3 s trend), its time to rollover is the time left
-  // to the crossing within 0.15 s
-  const double reach_s = c.steering_trend_s + 0.2;
+  // reach plus the lags (a ramp sustained for more than 3 s is carried on for
+  // sustained_trend_max_s, 1.5 s: 1.7 s with the lags), its time to rollover is the time left to
+  // the crossing within 0.15 s
+  ASSERT_GT(t_cross, static_cast<double>(c.sustained_trend_max_s / c.sustained_trend_fraction) + 2.0);
+  const double reach_s = c.sustained_trend_max_s + 0.2;
   int checked = 0;
   for (int k = 1; k * kDt < t_cross - 0.05; ++k) {
     truck.swa_rad += swa_rate * kDt;
@@ -172,6 +175,85 @@ TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
   EXPECT_GT(checked, static_cast<int>(0.9 * (reach_s - 0.2) / kDt));
   // AND the warning rose through the levels to imminent before the crossing
   EXPECT_EQ(m.state().level, 3);
+}
+
+TEST(RolloverMonitor, ShortSteeringSwingIsNotCarriedOnAsARamp) {
+  // GIVEN the same steering rate as a ramp WHEN it lasts only 0.4 s (a lane change's swing) THEN
+  // the trend is carried on for steering_trend_s only: the prediction once the steering stops is
+  // the settled LTR of the steering reached plus at most the short trend, not the ramp's
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  double peak_pred = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    truck.swa_rad += 2.0 * kDt;  // 2 rad/s for 0.4 s: to 0.8 rad
+    truck.advance(kDt);
+    const auto& s = m.step(truck.inputs(), kDt);
+    peak_pred = std::max(peak_pred, std::abs(s.ltr_peak));
+  }
+  TestTruck settled = truck;
+  settled.swa_rad += 2.0 * static_cast<double>(c.steering_trend_s);  // the short trend's reach
+  settled.settle();
+  EXPECT_LT(peak_pred, 1.1 * std::abs(settled.worst_ltr()));
+  // AND a long ramp at 0.25 rad/s, 4 s, is carried on further (sustained_trend_max_s)
+  TestTruck ramp;
+  wa::RolloverMonitor<double> m2(c, test_vehicle());
+  warm_up(ramp, m2);
+  for (int k = 0; k < 400; ++k) {
+    ramp.swa_rad += 0.25 * kDt;
+    ramp.advance(kDt);
+    m2.step(ramp.inputs(), kDt);
+  }
+  TestTruck far = ramp, near = ramp;
+  far.swa_rad += 0.25 * static_cast<double>(c.sustained_trend_max_s);
+  far.settle();
+  near.swa_rad += 0.25 * static_cast<double>(c.steering_trend_s);
+  near.settle();
+  ASSERT_GT(std::abs(far.worst_ltr()), std::abs(near.worst_ltr()) + 0.12);
+  EXPECT_GT(std::abs(m2.state().ltr_peak), std::abs(near.worst_ltr()) + 0.05);
+  EXPECT_NEAR(std::abs(m2.state().ltr_peak), std::abs(far.worst_ltr()), 0.1 * std::abs(far.worst_ltr()));
+}
+
+TEST(RolloverMonitor, RoughRoadLoadTransferRaisesNoWarning) {
+  // GIVEN a truck in a moderate steady turn (LTR about 0.35) on a rough road: the estimated LTR
+  // carries the road's load transfer, +-0.55 at 1.5-6 Hz, so that its |LTR| passes the warning
+  // and imminent thresholds (0.8, 0.9) many times a second
+  const wa::RolloverConfig c;
+  wa::RolloverMonitor<double> m(c, test_vehicle());
+  TestTruck truck;
+  warm_up(truck, m);
+  truck.swa_rad = 0.7;
+  hold(truck, m, 5.0);
+  ASSERT_GT(std::abs(truck.worst_ltr()), 0.3);
+  ASSERT_LT(std::abs(truck.worst_ltr()), 0.4);
+  int over = 0, worst_level = 0;
+  double max_err = 0.0, last_worst_in = 0.0;
+  const double kPi = 3.14159265358979;
+  for (int k = 0; k < 3000; ++k) {  // 30 s
+    const double t = k * kDt;
+    truck.advance(kDt);
+    wa::RolloverInputs<double> in = truck.inputs();
+    for (int i = 0; i < 3; ++i)
+      in.axle_ltr[i] += 0.25 * std::sin(2 * kPi * 1.5 * t + i) + 0.2 * std::sin(2 * kPi * 3.7 * t + 2 * i) +
+                        0.1 * std::sin(2 * kPi * 6.1 * t);
+    over += std::abs(in.axle_ltr[2]) >= static_cast<double>(c.warning_ltr);
+    last_worst_in = in.axle_ltr[0];
+    for (int i = 1; i < 3; ++i)
+      if (std::abs(in.axle_ltr[i]) > std::abs(last_worst_in)) last_worst_in = in.axle_ltr[i];
+    const auto& s = m.step(in, kDt);
+    if (k > 200) {
+      worst_level = std::max<int>(worst_level, s.level);
+      max_err = std::max(max_err, std::abs(s.ltr_predicted - truck.worst_ltr()));
+    }
+  }
+  ASSERT_GT(over, 100);
+  // WHEN the monitor runs THEN it raises no warning (an advisory at most) and its prediction
+  // stays near the turn's LTR: the road's load transfer is not a roll towards lift-off
+  EXPECT_LE(worst_level, 1);
+  EXPECT_LT(max_err, 0.2);
+  // AND the current LTR is published as estimated, not filtered (the last step's worst axle)
+  EXPECT_NEAR(m.state().ltr_worst_now, last_worst_in, 1e-12);
 }
 
 TEST(RolloverMonitor, StepSteerPredictionLeadsTheCurrentLtr) {

@@ -12,21 +12,25 @@
 ///    learnt bias (bank, sensor offset); the understeer gradient K adapted online from the
 ///    measured yaw rate against the steering in quasi-steady phases (K = (v delta / r - L) / v^2,
 ///    low-passed, bounded, from a configured prior); the measured a_y follows a_y,ss through a
-///    first-order lag (lateral_lag_s). The steering's own rate (filtered) is extrapolated over at
-///    most steering_trend_s, then held. Without the steering (stale, or below min_speed_mps) the
-///    measured a_y's own rate is extrapolated over at most lateral_trend_s instead.
+///    first-order lag (lateral_lag_s). The steering's own rate (filtered) is extrapolated over
+///    steering_trend_s, or longer for a sustained turn-in (sustained_trend_fraction of the time
+///    the steering has kept turning away from the centre, at most sustained_trend_max_s), then
+///    held. Without the steering (stale, or below min_speed_mps) the measured a_y's own rate is
+///    extrapolated over at most lateral_trend_s instead.
 ///  - LTR from the lateral acceleration, per axle (the semitrailer usually lifts first): each
 ///    axle's LTR = b + k a_f, a_f the axle's a_y through a roll lag (roll_lag_s; the semitrailer
 ///    axle takes the semitrailer IMU's a_y when fresh). k and b are learnt online from the
 ///    estimated LTR against a_f by recursive least squares with forgetting, k bounded around
 ///    its prior 2 h_cg / (T g) (1 + roll compliance) from the vehicle parameters.
+///  - The LTR now: a complementary filter, the a_y-driven part k a_f at full bandwidth plus the
+///    rest of the estimated LTR (the road's load transfer, offsets) low-passed (road_filter_s).
 ///  - The horizon (horizon_s in horizon_step_s steps, a loop, no buffer): from each axle's
-///    current estimated LTR, LTR_pred(t) = LTR_now + k (a_f(t) - a_f(0)). Published: the worst
-///    axle's LTR at lookahead_s, the horizon's peak, and the time to rollover = the first
-///    instant the worst |LTR_pred| reaches 1 (linear between steps; none within the horizon:
-///    not available).
+///    filtered LTR now, LTR_pred(t) = LTR_now + k (a_f(t) - a_f(0)). Published: the worst
+///    axle's LTR at lookahead_s, the horizon's peak, the worst axle's estimated LTR now (as
+///    estimated), and the time to rollover = the first instant the worst |LTR_pred| reaches
+///    lift_ltr (linear between steps; none within the horizon: not available).
 ///  - Graded warning: 0 none, 1 advisory, 2 warning, 3 imminent, each from the time to rollover
-///    or the worst |LTR| (now or at the look-ahead), with a rise debounce, a fall of one level at
+///    or the worst filtered |LTR| (now or at the look-ahead), with a rise debounce, a fall of one level at
 ///    a time after the condition is clear by a margin for fall_clear_s, and a minimum hold.
 ///  - Recommended speed: on the present path (curvature = yaw rate / v) the dynamic part of the
 ///    LTR grows with v^2, so the speed that brings the horizon's peak |LTR| to the margin is
@@ -58,7 +62,13 @@ struct RolloverConfig {
   float understeer_adapt_s = 2.0f;           ///< time constant of K's and the a_y bias's adaptation
   float lateral_lag_s = 0.25f;               ///< a_y's first-order lag behind a_y,ss
   float steering_rate_filter_s = 0.1f;       ///< the steering rate's low-pass
-  float steering_trend_s = 0.3f;             ///< how far the steering's rate is extrapolated (1 s warned in every lane change: docs/rollover.md)
+  float steering_trend_s = 0.3f;             ///< how far the steering's rate is extrapolated at least (1 s warned in every lane change: docs/rollover.md)
+  /// A steering that has kept turning away from the centre for T seconds (|rate| above
+  /// quasi_steady_steering_radps, one sign) is carried on for sustained_trend_fraction x T,
+  /// at most sustained_trend_max_s, when that is longer than steering_trend_s: a steady ramp
+  /// into a tightening curve goes on, a lane change's quarter swing does not.
+  float sustained_trend_fraction = 0.5f;
+  float sustained_trend_max_s = 1.5f;
   /// Without the steering model (steering or speed stale, below min_speed_mps): how far the
   /// measured a_y's own rate (filtered as the steering's) is extrapolated (0: a_y held).
   float lateral_trend_s = 0.5f;
@@ -67,6 +77,14 @@ struct RolloverConfig {
   float min_speed_mps = 3.0f;                ///< below: no steering model, no recommended speed
   // The LTR model.
   float roll_lag_s = 0.2f;                   ///< LTR's first-order lag behind a_y
+  /// The LTR the horizon starts from and the level judges: the a_y-driven part k a_f at full
+  /// bandwidth plus the rest (the road's load transfer, offsets, what the model misses)
+  /// low-passed with this time constant (a complementary filter): a rough road's 1-10 Hz load
+  /// transfer is not a roll towards lift-off. 0: the estimated LTR as it is.
+  float road_filter_s = 0.5f;
+  /// The |LTR| of a lumped axle at which the time to rollover counts a wheel lift: one real axle
+  /// of a group (or the tractor's drive axle) lifts before its group's lumped LTR reaches 1.
+  float lift_ltr = 0.9f;
   float gain_forget_s = 20.0f;               ///< RLS forgetting time constant (while excited)
   float gain_excitation_mps2 = 0.5f;         ///< |a_f| below which the RLS does not learn
   float gain_min_fraction = 0.3f;            ///< k bounded to [min, max] x its prior
@@ -106,10 +124,14 @@ inline const char* rollover_config_problem(const RolloverConfig& c) {
       !pos(c.gain_forget_s))
     return "rollover: a time constant (understeer_adapt_s, lateral_lag_s, steering_rate_filter_s, roll_lag_s, "
            "gain_forget_s) not positive";
-  if (!nonneg(c.steering_trend_s) || !nonneg(c.lateral_trend_s) || !nonneg(c.quasi_steady_steering_radps) || !nonneg(c.min_speed_mps) ||
+  if (!nonneg(c.steering_trend_s) || !nonneg(c.lateral_trend_s) || !nonneg(c.sustained_trend_fraction) ||
+      !nonneg(c.sustained_trend_max_s) || c.sustained_trend_max_s > c.horizon_s || !nonneg(c.road_filter_s) || !nonneg(c.quasi_steady_steering_radps) || !nonneg(c.min_speed_mps) ||
       !nonneg(c.quasi_steady_lateral_mps3) ||
       !nonneg(c.gain_excitation_mps2))
-    return "rollover: steering_trend_s, quasi_steady_*, min_speed_mps or gain_excitation_mps2 negative";
+    return "rollover: steering_trend_s, sustained_trend_*, road_filter_s, quasi_steady_*, min_speed_mps or "
+           "gain_excitation_mps2 negative (or sustained_trend_max_s beyond horizon_s)";
+  if (!pos(c.lift_ltr) || c.lift_ltr > 1.0f || c.lift_ltr < c.advisory_ltr)
+    return "rollover.lift_ltr not in [advisory_ltr, 1]";
   if (!pos(c.gain_min_fraction) || !(c.gain_max_fraction >= c.gain_min_fraction) || !std::isfinite(c.gain_max_fraction))
     return "rollover.gain_min_fraction not positive or above gain_max_fraction";
   if (!pos(c.horizon_step_s) || !pos(c.horizon_s) || c.horizon_s / c.horizon_step_s > 400.0f)
@@ -201,7 +223,7 @@ struct RolloverState {
   S ltr_peak = S(0);           ///< the horizon's worst LTR (signed)
   S ltr_worst_now = S(0);      ///< the worst axle's estimated LTR now (signed)
   bool ltr_available = false;  ///< ltr_predicted, ltr_peak, ltr_worst_now: from valid loads
-  S time_to_rollover_s = S(0);
+  S time_to_rollover_s = S(0);         ///< until the worst |LTR| reaches lift_ltr on the predicted course
   bool has_time_to_rollover = false;  ///< false: none within the horizon, or not available
   std::int8_t level = -1;             ///< 0 none, 1 advisory, 2 warning, 3 imminent; -1 not available
   S recommended_speed_mps = S(0);
@@ -304,6 +326,9 @@ class RolloverMonitor {
       ay_started_ = false;
       ay_rate_ = S(0);
       eval_s_ = S(0);
+      resid_started_ = false;
+      sustained_s_ = S(0);
+      sustained_sign_ = 0;
       state_ = out;
       return state_;
     }
@@ -335,6 +360,17 @@ class RolloverMonitor {
     }
     steering_started_ = steering;
     last_swa_ = steering ? in.steering_wheel_angle_rad : S(0);
+    // How long the steering has kept turning away from the centre at one sign (the trend's reach).
+    {
+      const bool turning = steering && std::abs(swa_rate_) >= S(c_.quasi_steady_steering_radps) &&
+                           swa_rate_ * in.steering_wheel_angle_rad >= S(0);
+      const int sign = swa_rate_ >= S(0) ? 1 : -1;
+      if (!turning) sustained_s_ = S(0);
+      else if (sign == sustained_sign_) sustained_s_ += dt_s;
+      else sustained_s_ = dt_s;
+      sustained_sign_ = turning ? sign : 0;
+      if (sustained_s_ > S(60)) sustained_s_ = S(60);
+    }
 
     // Adaptation in quasi-steady phases: K from the yaw rate, the a_y bias from a_y.
     const S L = S(v_.wheelbase_m);
@@ -359,6 +395,18 @@ class RolloverMonitor {
     if (loads) {
       for (int i = 0; i < kAxles; ++i)
         if (std::abs(a_f_[i]) >= S(c_.gain_excitation_mps2)) learn(i, a_f_[i], in.axle_ltr[i], dt_s);
+      // The complementary filter: what the a_y-driven part k a_f does not explain, low-passed.
+      // It starts (and starts again after the loads were not valid) from the learnt offset,
+      // what the LTR now was without loads: loads that come back from a wheel hop on a rough
+      // road come back with a lumped axle at |LTR| 1 for an instant, which is not a rollover.
+      for (int i = 0; i < kAxles; ++i) {
+        const S r = in.axle_ltr[i] - k_[i] * a_f_[i];
+        if (!resid_started_) resid_[i] = b_[i];
+        resid_[i] += k_road_ * (r - resid_[i]);
+      }
+      resid_started_ = true;
+    } else {
+      resid_started_ = false;
     }
     // The horizon, the level, the recommended speed and the baseline every evaluate_period_s
     // (the filters above run every step): the horizon is most of the monitor's cost. At once
@@ -368,8 +416,10 @@ class RolloverMonitor {
       return state_;
     const S dt_eval = eval_s_;
     eval_s_ = S(0);
+    // The LTR now that the horizon starts from and the level judges (loads valid: the
+    // complementary filter's; else what the learnt model says of the measured a_y).
     S ltr_now[kAxles];
-    for (int i = 0; i < kAxles; ++i) ltr_now[i] = loads ? in.axle_ltr[i] : b_[i] + k_[i] * a_f_[i];
+    for (int i = 0; i < kAxles; ++i) ltr_now[i] = k_[i] * a_f_[i] + (loads ? resid_[i] : b_[i]);
 
     // The horizon.
     const S h = S(c_.horizon_step_s);
@@ -382,13 +432,21 @@ class RolloverMonitor {
     const S worst_now = worst(ltr_now, worst_now_axle);
     S pred = worst_now, peak = worst_now, prev_abs = std::abs(worst_now);
     int peak_axle = worst_now_axle;
-    bool crossed = std::abs(worst_now) >= S(1);
+    const S lift = S(c_.lift_ltr);
+    bool crossed = std::abs(worst_now) >= lift;
     S ttr = S(0);
+    // The steering trend's reach: at least steering_trend_s, longer for a sustained turn-in.
+    S trend_s = S(c_.steering_trend_s);
+    {
+      S sustained = S(c_.sustained_trend_fraction) * sustained_s_;
+      if (sustained > S(c_.sustained_trend_max_s)) sustained = S(c_.sustained_trend_max_s);
+      if (sustained > trend_s) trend_s = sustained;
+    }
     const int look = static_cast<int>(c_.lookahead_s / c_.horizon_step_s + 0.5f);
     for (int n = 1; n <= steps_; ++n) {
       if (steering) {
         const S t = S(n) * h;
-        const S t_trend = t < S(c_.steering_trend_s) ? t : S(c_.steering_trend_s);
+        const S t_trend = t < trend_s ? t : trend_s;
         const S d = (in.steering_wheel_angle_rad + swa_trend * t_trend) / S(c_.steering_ratio);
         ay_p += lat_alpha_ * (steady_ay(v, d) + ay_bias_ - ay_p);
       }
@@ -411,9 +469,9 @@ class RolloverMonitor {
         peak = w;
         peak_axle = axle;
       }
-      if (!crossed && std::abs(w) >= S(1)) {
+      if (!crossed && std::abs(w) >= lift) {
         crossed = true;
-        const S frac = (S(1) - prev_abs) / (std::abs(w) - prev_abs);  // > 0: prev_abs < 1 <= |w|
+        const S frac = (lift - prev_abs) / (std::abs(w) - prev_abs);  // > 0: prev_abs < lift <= |w|
         ttr = (S(n - 1) + clamp(frac, S(0), S(1))) * h;
       }
       prev_abs = std::abs(w);
@@ -442,9 +500,10 @@ class RolloverMonitor {
 
     out.ltr_available = loads;
     if (loads) {
+      int axle = 0;
       out.ltr_predicted = pred;
       out.ltr_peak = peak;
-      out.ltr_worst_now = worst_now;
+      out.ltr_worst_now = worst(in.axle_ltr, axle);  // the estimate as it is, not filtered
     }
     out.has_time_to_rollover = crossed;
     out.time_to_rollover_s = crossed ? ttr : S(0);
@@ -493,6 +552,7 @@ class RolloverMonitor {
     k_filter_ = lag_step(dt / S(c_.steering_rate_filter_s));
     k_adapt_ = lag_step(dt / S(c_.understeer_adapt_s));
     k_forget_ = S(1) - lag_step(dt / S(c_.gain_forget_s));
+    k_road_ = c_.road_filter_s > 0.0f ? lag_step(dt / S(c_.road_filter_s)) : S(1);
   }
 
   S steady_ay(S v, S delta) const {
@@ -553,10 +613,13 @@ class RolloverMonitor {
   S understeer_ = S(0), ay_bias_ = S(0);
   S swa_rate_ = S(0), last_swa_ = S(0), ay_rate_ = S(0), last_ay_ = S(0);
   S lat_alpha_ = S(0), roll_alpha_ = S(0);
-  S constants_dt_ = S(-1), k_roll_ = S(0), k_filter_ = S(0), k_adapt_ = S(0), k_forget_ = S(1);
+  S constants_dt_ = S(-1), k_roll_ = S(0), k_filter_ = S(0), k_adapt_ = S(0), k_forget_ = S(1), k_road_ = S(1);
+  S resid_[kAxles] = {};  // the complementary filter's low-passed residual LTR per axle
+  S sustained_s_ = S(0);  // how long the steering has kept turning away from the centre
+  int sustained_sign_ = 0;
   S eval_s_ = S(0);
   int steps_ = 1;
-  bool started_ = false, steering_started_ = false, ay_started_ = false;
+  bool started_ = false, steering_started_ = false, ay_started_ = false, resid_started_ = false;
   GradedLatch latch_, baseline_;
   RolloverState<S> state_;
 };
