@@ -156,7 +156,7 @@ TEST(RolloverMonitor, RampTimeToRolloverMatchesTheCrossing) {
   // sustained_trend_max_s, 1.5 s: 1.7 s with the lags), its time to rollover is the time left to
   // the crossing within 0.15 s
   ASSERT_GT(t_cross, static_cast<double>(c.sustained_trend_max_s / c.sustained_trend_fraction) + 2.0);
-  const double reach_s = c.sustained_trend_max_s + 0.2;
+  const double reach_s = static_cast<double>(c.sustained_trend_max_s) + 0.2;
   int checked = 0;
   for (int k = 1; k * kDt < t_cross - 0.05; ++k) {
     truck.swa_rad += swa_rate * kDt;
