@@ -690,6 +690,11 @@ double lateral_accel_mps2(const Manoeuvre& m, double t_s) {
       if (t2 > 0.0 && t2 < m.period_s) return -m.peak_mps2 * std::sin(2.0 * kPi * t2 / m.period_s);
       return 0.0;
     }
+    case Manoeuvre::Kind::kSteerRamp:  // the steering-driven kinds returned NaN above
+    case Manoeuvre::Kind::kJTurn:
+    case Manoeuvre::Kind::kFishhook:
+    case Manoeuvre::Kind::kSteerLaneChange:
+      break;
   }
   return 0.0;
 }
