@@ -107,6 +107,13 @@ void warm_up(TestTruck& truck, wa::RolloverMonitor<double>& m) {
   hold(truck, m, 5.0);
 }
 
+// After the warm-up, a steady turn at the steering-wheel angle `swa_rad`, held for `seconds`.
+void warm_up_and_turn(TestTruck& truck, wa::RolloverMonitor<double>& m, double swa_rad, double seconds) {
+  warm_up(truck, m);
+  truck.swa_rad = swa_rad;
+  hold(truck, m, seconds);
+}
+
 }  // namespace
 
 TEST(RolloverMonitor, SteadyTurnPredictsTheCurrentLtrAndNoRollover) {
@@ -116,9 +123,7 @@ TEST(RolloverMonitor, SteadyTurnPredictsTheCurrentLtrAndNoRollover) {
   const wa::RolloverConfig c;
   wa::RolloverMonitor<double> m(c, test_vehicle());
   TestTruck truck;
-  warm_up(truck, m);
-  truck.swa_rad = 1.0;
-  hold(truck, m, 10.0);
+  warm_up_and_turn(truck, m, 1.0, 10.0);
   const auto& s = m.state();
   ASSERT_TRUE(s.ltr_available);
   EXPECT_NEAR(s.ltr_worst_now, truck.worst_ltr(), 1e-9);
@@ -222,9 +227,7 @@ TEST(RolloverMonitor, RoughRoadLoadTransferRaisesNoWarning) {
   const wa::RolloverConfig c;
   wa::RolloverMonitor<double> m(c, test_vehicle());
   TestTruck truck;
-  warm_up(truck, m);
-  truck.swa_rad = 0.7;
-  hold(truck, m, 5.0);
+  warm_up_and_turn(truck, m, 0.7, 5.0);
   ASSERT_GT(std::abs(truck.worst_ltr()), 0.3);
   ASSERT_LT(std::abs(truck.worst_ltr()), 0.4);
   int over = 0, worst_level = 0;
@@ -340,9 +343,7 @@ TEST(RolloverMonitor, RecommendedSpeedBringsThePredictedPeakToTheMargin) {
   const wa::RolloverConfig c;
   wa::RolloverMonitor<double> m(c, test_vehicle());
   TestTruck truck;
-  warm_up(truck, m);
-  truck.swa_rad = 1.6;
-  hold(truck, m, 10.0);
+  warm_up_and_turn(truck, m, 1.6, 10.0);
   const double radius_m = truck.speed_mps * truck.speed_mps / truck.ay;
   ASSERT_GT(std::abs(m.state().ltr_peak), static_cast<double>(c.rec_speed_margin) + 0.1);
   ASSERT_TRUE(m.state().recommended_speed_available);
@@ -367,9 +368,7 @@ TEST(RolloverMonitor, InvalidLoadsAndStaleInputsAreNotAvailable) {
   const wa::RolloverConfig c;
   wa::RolloverMonitor<double> m(c, test_vehicle());
   TestTruck truck;
-  warm_up(truck, m);
-  truck.swa_rad = 2.0;
-  hold(truck, m, 5.0);
+  warm_up_and_turn(truck, m, 2.0, 5.0);
   ASSERT_GE(m.state().level, 1);
   // WHEN the loads become invalid THEN the LTRs are not available, the level goes on from the
   // lateral acceleration and the learnt gains
