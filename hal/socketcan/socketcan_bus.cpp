@@ -232,12 +232,31 @@ CanStatus SocketCanBus::receive(CanFrame& out) {
   if (options_.timestamps == SocketCanTimestamps::kRealtime) {
     stamp_us = stamp_rt_us != 0 ? stamp_rt_us : clock_us(CLOCK_REALTIME);
   } else {
-    const std::uint64_t mono_now = clock_us(CLOCK_MONOTONIC);
-    const std::uint64_t rt_now = clock_us(CLOCK_REALTIME);
+    // The wall clock is read between two monotonic reads and set against their midpoint; a
+    // preemption between the reads (common in a loaded or emulated guest) would otherwise shift
+    // the stamp by its length. Of a few tries the tightest bracket is kept.
+    std::uint64_t mono_now = 0;
+    std::uint64_t rt_now = 0;
+    std::uint64_t best_gap_us = ~std::uint64_t{0};
+    for (int attempt = 0; attempt < 3 && best_gap_us > 2; ++attempt) {
+      const std::uint64_t m0 = clock_us(CLOCK_MONOTONIC);
+      const std::uint64_t r = clock_us(CLOCK_REALTIME);
+      const std::uint64_t m1 = clock_us(CLOCK_MONOTONIC);
+      if (m1 - m0 < best_gap_us) {
+        best_gap_us = m1 - m0;
+        mono_now = m0 + (m1 - m0) / 2;
+        rt_now = r;
+      }
+    }
     // The frame's age on the wall clock is its age on the monotonic clock (no stamp, or a wall
     // clock stepped back since: age 0).
     const std::uint64_t age_us = (stamp_rt_us != 0 && stamp_rt_us <= rt_now) ? rt_now - stamp_rt_us : 0;
     stamp_us = age_us <= mono_now ? mono_now - age_us : 0;
+    // One socket's queue is first in, first out, so its frames' stamps cannot go back; what is
+    // left of the offset's read error (a microsecond or two, more after a wall-clock slew) could
+    // make them, and a consumer that measures periods from them must never see a negative one.
+    if (stamp_us < last_stamp_us_) stamp_us = last_stamp_us_;
+    last_stamp_us_ = stamp_us;
   }
 
   CanFrame f;

@@ -16,8 +16,9 @@ enum class SocketCanTimestamps : std::uint8_t {
   /// The kernel's receive time (SO_TIMESTAMP, which the kernel takes on CLOCK_REALTIME) moved
   /// onto CLOCK_MONOTONIC, the clock of MonotonicClock, so that the main loop can compare
   /// frame.timestamp_us with clock.now_us(). The offset between the two clocks is read at each
-  /// receive, so a wall-clock step between the frame's arrival and its read shifts that one
-  /// stamp by the step.
+  /// receive (the wall clock between two monotonic reads), so a wall-clock step between the
+  /// frame's arrival and its read shifts that one stamp by the step. Stamps never go back: one
+  /// that would (the offset read's error) is held at the previous one.
   kMonotonic,
   /// The kernel's receive time as given: microseconds since the Unix epoch, as candump logs it.
   kRealtime,
@@ -94,6 +95,7 @@ class SocketCanBus final : public CanBus {
   bool closed_ = false;
   bool fd_capable_ = false;
   SocketCanCounters counters_;
+  std::uint64_t last_stamp_us_ = 0;  ///< the last kMonotonic receive stamp given out
 };
 
 }  // namespace wheelload::hal::socketcan
