@@ -531,11 +531,66 @@ TEST(RolloverFrame, EcuAppSendsWlRolloverAtItsPeriod) {
       if ((valid & wp::field_bit(&wp::Rollover<double>::predicted_ltr)) == 0) ++ltr_na;
     }
   }
-  EXPECT_EQ(frames, 40);
-  EXPECT_EQ(ltr_na, 40);
+  // 40 at the period, and one more at once when the level went to not available.
+  EXPECT_EQ(frames, 41);
+  EXPECT_EQ(ltr_na, 41);
   EXPECT_GE(level0, 19);        // the first second (VDC2 fresh)
-  EXPECT_GE(level_na, 19);      // the second (VDC2 timed out after 50 ms)
+  EXPECT_GE(level_na, 20);      // the second (VDC2 timed out after 50 ms)
   EXPECT_EQ(app.rollover().level, -1);
+}
+
+TEST(RolloverFrame, ALevelChangeGoesOutAtOnce) {
+  // GIVEN the application on the default profile with VDC2 every 10 ms, its lateral
+  // acceleration 0.5 m/s^2, 6 m/s^2 from 1 s to 2 s (above the baseline's threshold; the
+  // warning level follows the learnt LTR model), 0.5 again (the level falls one at a time),
+  // then VDC2 gone at 4 s
+  // WHEN it runs THEN every change of the warning level or the baseline's trigger is on the bus
+  // in the step it happens, not at the next 50 ms period, and the periodic frames go on
+  MemoryCanBus hub(2, 4096);
+  wa::EcuApp<float> app(wa::default_ecu_config(), wo::reference_vehicle(), hub.node(1));
+  int changes = 0, changes_sent_at_once = 0, frames = 0;
+  int sent_level = -2;
+  bool sent_trigger = false;
+  for (int k = 0; k < 5000; ++k) {
+    const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000u;
+    hub.set_time_us(t_us);
+    if (k < 4000 && k % 10 == 0) {
+      CanFrame f;
+      f.id = wp::make_j1939_id(2, 0xF009, wp::kSaBrakes, wp::kGlobalAddress);
+      f.extended = true;
+      f.dlc = 8;
+      wp::encode_view(wp::Vdc2<double>{0.0, 0.0, k >= 1000 && k < 2000 ? 6.0 : 0.5, 0.0}, f.data);
+      hub.node(0).send(f);
+    }
+    app.tick(t_us);
+    int got_level = -2;
+    bool got_trigger = false, got = false;
+    CanFrame f;
+    while (hub.node(0).receive(f) == CanStatus::kOk) {
+      if (wp::find_message(wp::pgn_of(f.id)) != wp::kMsgRollover) continue;
+      ++frames;
+      wp::Rollover<double> v;
+      const wp::FieldMask valid = wp::decode_view(f.data, v);
+      got = true;
+      got_level = (valid & wp::field_bit(&wp::Rollover<double>::warning_level)) ? static_cast<int>(v.warning_level) : -1;
+      got_trigger = (valid & wp::field_bit(&wp::Rollover<double>::baseline_trigger)) && v.baseline_trigger == 1.0;
+    }
+    const int level = app.rollover().level;
+    const bool trigger = app.rollover().baseline_triggered;
+    if (sent_level != -2 && (level != sent_level || trigger != sent_trigger)) {
+      ++changes;
+      if (got && got_level == level && got_trigger == trigger) ++changes_sent_at_once;
+    }
+    if (got) {
+      sent_level = got_level;
+      sent_trigger = got_trigger;
+    }
+  }
+  // The rise (level and trigger), the trigger's and the level's falls, not available at the end.
+  EXPECT_GE(changes, 4);
+  EXPECT_EQ(changes_sent_at_once, changes);
+  EXPECT_GE(frames, 100);                // the periodic ones go on (5 s at 50 ms)
+  EXPECT_LE(frames, 100 + changes + 1);  // and at most one more a change
 }
 
 TEST(RolloverFrame, TheHarnessReadsItIntoTheEstimate) {

@@ -608,18 +608,18 @@ class EcuApp {
     t.ride_height_latency_ticks = static_cast<std::uint16_t>((c.ride_height_latency_us + c.tick_us / 2) / c.tick_us);
     t.imu_latency_ticks = static_cast<std::uint16_t>((c.imu_latency_us + c.tick_us / 2) / c.tick_us);
     t.semitrailer_imu = c.semitrailer_imu;
-    t.ride_height_sigma_m = c.ride_height_sigma_m;
-    t.gyro_sigma_radps = c.gyro_sigma_radps;
-    t.accel_sigma_mps2 = c.accel_sigma_mps2;
-    t.body_heave_psd = c.body_heave_psd;
-    t.body_angle_psd = c.body_angle_psd;
-    t.wheel_psd = c.wheel_psd;
+    t.ride_height_sigma_m = static_cast<double>(c.ride_height_sigma_m);
+    t.gyro_sigma_radps = static_cast<double>(c.gyro_sigma_radps);
+    t.accel_sigma_mps2 = static_cast<double>(c.accel_sigma_mps2);
+    t.body_heave_psd = static_cast<double>(c.body_heave_psd);
+    t.body_angle_psd = static_cast<double>(c.body_angle_psd);
+    t.wheel_psd = static_cast<double>(c.wheel_psd);
     t.correction = c.estimator == EstimatorKind::kPitchSlidingMode ? observer::PitchCorrection::kSlidingMode
                                                                    : observer::PitchCorrection::kKalman;
     t.switching = c.switching;
     t.estimate_payload = c.estimate_payload;
-    t.payload_force_psd = c.payload_force_psd;
-    t.payload_moment_psd = c.payload_moment_psd;
+    t.payload_force_psd = static_cast<double>(c.payload_force_psd);
+    t.payload_moment_psd = static_cast<double>(c.payload_moment_psd);
     return t;
   }
  private:

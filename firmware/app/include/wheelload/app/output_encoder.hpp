@@ -272,10 +272,21 @@ class OutputEncoder {
       if (sample >= 0) available |= protocol::field_bit(&Fd::answered_sample);
       send(v, available, counters);
     }
-    if (due_or_requested(protocol::kMsgRollover, sample, out.requests)) {
-      protocol::Rollover<S> v;
-      const protocol::FieldMask available = rollover_fields(out.rollover, v);
-      send(v, available, counters);
+    // WL_ROLLOVER at its period, and at once when the warning level or the baseline's trigger
+    // changes: a warning's onset is on the bus within the step, not up to a period later (the
+    // monitor's debounce and minimum hold already bound how often either changes).
+    {
+      const RolloverState<S>& r = out.rollover;
+      const bool changed = have_sent_rollover_ && (r.level != sent_rollover_level_ ||
+                                                   r.baseline_triggered != sent_baseline_triggered_);
+      if (due_or_requested(protocol::kMsgRollover, sample, out.requests) || changed) {
+        protocol::Rollover<S> v;
+        const protocol::FieldMask available = rollover_fields(r, v);
+        send(v, available, counters);
+        sent_rollover_level_ = r.level;
+        sent_baseline_triggered_ = r.baseline_triggered;
+        have_sent_rollover_ = true;
+      }
     }
     const protocol::FieldMask state_available = out.running ? protocol::kAllFields : 0;
     const auto& x1 = out.x1;
@@ -449,6 +460,9 @@ class OutputEncoder {
   std::uint8_t sent_status_flags_ = 0;
   std::uint8_t sent_status_b_word_ = 0;
   bool have_sent_status_ = false;
+  std::int8_t sent_rollover_level_ = -1;  ///< the warning level in the last WL_ROLLOVER sent
+  bool sent_baseline_triggered_ = false;
+  bool have_sent_rollover_ = false;
 };
 
 }  // namespace wheelload::app

@@ -579,10 +579,11 @@ inline constexpr MessageDef kMessages[kMessageCount] = {
            "calibration record and payload estimate status, sent with WL_STATUS; bit 3 and bits 8-63 reserved"),
     // Issue 17: the rollover warning, 50 ms in every profile (at the loads' 20 ms j1939-500k
     // would reach 30.3 % of its 30 % budget and j1939-fd 39.95 % of its 40 %; bus_profiles.hpp).
-    // 50 ms is 20 Hz against the roll mode's 0.5-1 Hz and the warning's 0.1 s debounce.
+    // 50 ms is 20 Hz against the roll mode's 0.5-1 Hz; a change of the warning level or the
+    // baseline's trigger goes out at once besides (app/output_encoder.hpp).
     WL_MSG("WL_ROLLOVER", 0xFF2A, 3, kSaWheelload, 50, Direction::kFromEcu, kRolloverSignals,
            "rollover warning: predicted LTR, worst axle LTR, recommended speed, time to rollover, warning level, "
-           "baseline trigger; bits 61-63 reserved"),
+           "baseline trigger; every period and on a change of the level or the trigger; bits 61-63 reserved"),
     WL_MSG_DLC("RQST", 0xEA00, 6, kSaDiagnosticTool, 3, 0, Direction::kToEcu, kRequestSignals,
                "J1939 Request, to WHEELLOAD or global; any sender (DLC 3, a padded longer frame accepted)"),
     WL_MSG("ACKM", 0xE800, 6, kSaWheelload, 0, Direction::kFromEcu, kAcknowledgmentSignals,
