@@ -298,7 +298,7 @@ TEST(WeightFrames, WeightsNotValidGoOutAsNotAvailableAndNeverClipped) {
 
 TEST(StatusBFrame, SaysTheCalibrationAndPayloadState) {
   const wa::StaticWeights w = example_weights();
-  const auto byte0 = [&w](std::uint8_t cal, std::uint8_t payload, const wa::StaticWeights& weights) {
+  const auto byte0 = [](std::uint8_t cal, std::uint8_t payload, const wa::StaticWeights& weights) {
     const auto frames = frames_of(weight_step(weights, cal, payload), wp::kMsgStatusB);
     EXPECT_EQ(frames.size(), 1u) << "WL_STATUS_B goes out with WL_STATUS";
     return frames.empty() ? -1 : static_cast<int>(frames[0].data[0]);

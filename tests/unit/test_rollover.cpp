@@ -287,11 +287,14 @@ TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
   // GIVEN the default debounce, clear period, margins and hold
   const wa::RolloverConfig c;
   wa::GradedLatch latch;
-  // WHEN the raw level dithers between 1 and 2 every 50 ms (a signal around the warning
-  // threshold, inside the clear margin) for 10 s
+  // WHEN the raw level dithers between 1 and 2, each for less than the rise debounce (a signal
+  // around the warning threshold, inside the clear margin), for 10 s
+  const int debounce_steps = static_cast<int>(c.rise_debounce_s / kDt + 0.5);
+  ASSERT_GE(debounce_steps, 2);
+  const int half = debounce_steps / 2;
   int changes = 0, last = latch.level();
   for (int k = 0; k < 1000; ++k) {
-    const int raw = (k / 5) % 2 == 0 ? 2 : 1;
+    const int raw = (k / half) % 2 == 0 ? 2 : 1;
     latch.update(raw, 2, kDt, c);  // within the margin the warning is not clear
     if (latch.level() != last) ++changes;
     last = latch.level();
@@ -299,8 +302,8 @@ TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
   // THEN the level rose once (to the level that held for the whole debounce) and never fell
   EXPECT_EQ(changes, 1);
   EXPECT_EQ(latch.level(), 1);
-  // AND a warning dithering in and out of its clear margin (sticky 2 or 1 every 50 ms) once
-  // raised does not fall: the clear period is never complete
+  // AND a warning dithering in and out of its clear margin (sticky 2 or 1 every 50 ms, a tenth
+  // of the clear period) once raised does not fall: the clear period is never complete
   for (int k = 0; k < 20; ++k) latch.update(2, 2, kDt, c);
   ASSERT_EQ(latch.level(), 2);
   changes = 0;
@@ -311,9 +314,9 @@ TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
     last = latch.level();
   }
   EXPECT_EQ(changes, 0);
-  // AND a short pulse (below the rise debounce) raises nothing
+  // AND a short pulse (a step below the rise debounce) raises nothing
   wa::GradedLatch quiet;
-  for (int k = 0; k < 5; ++k) quiet.update(3, 3, kDt, c);
+  for (int k = 0; k < debounce_steps - 1; ++k) quiet.update(3, 3, kDt, c);
   for (int k = 0; k < 100; ++k) quiet.update(0, 0, kDt, c);
   EXPECT_EQ(quiet.level(), 0);
   // AND a level raised by a 0.2 s event is held for the minimum hold time, then falls one
@@ -444,7 +447,8 @@ TEST(RolloverMonitor, BaselineTriggersOnTheLoadScaledThreshold) {
     return kNaN;
   };
   const double low = trigger_ay(2.0), high = trigger_ay(2.5);
-  EXPECT_NEAR(low, 0.6 * 9.80665 * 2.0 / (2.0 * 2.0) + 0.1, 0.03);  // threshold + 0.1 s of debounce
+  // the threshold, plus the debounce's time at 1 m/s^3
+  EXPECT_NEAR(low, 0.6 * 9.80665 * 2.0 / (2.0 * 2.0) + 1.0 * c.rise_debounce_s, 0.03);
   EXPECT_LT(high, low - 0.4);
   // AND a non-finite CG height gives the design's
   EXPECT_NEAR(trigger_ay(kNaN), low, 1e-9);

@@ -61,7 +61,7 @@ struct RolloverConfig {
   float understeer_max_s2pm = 0.02f;
   float understeer_adapt_s = 2.0f;           ///< time constant of K's and the a_y bias's adaptation
   float lateral_lag_s = 0.25f;               ///< a_y's first-order lag behind a_y,ss
-  float steering_rate_filter_s = 0.1f;       ///< the steering rate's low-pass
+  float steering_rate_filter_s = 0.05f;      ///< the steering rate's low-pass
   float steering_trend_s = 0.3f;             ///< how far the steering's rate is extrapolated at least (1 s warned in every lane change: docs/rollover.md)
   /// A steering that has kept turning away from the centre for T seconds (|rate| above
   /// quasi_steady_steering_radps, one sign) is carried on for sustained_trend_fraction x T,
@@ -98,7 +98,7 @@ struct RolloverConfig {
   // worst |LTR| (now or at the look-ahead) at or above ltr.
   float advisory_ttr_s = 3.0f, warning_ttr_s = 1.5f, imminent_ttr_s = 0.75f;
   float advisory_ltr = 0.6f, warning_ltr = 0.8f, imminent_ltr = 0.9f;
-  float rise_debounce_s = 0.1f;              ///< a level's condition must hold this long to raise it
+  float rise_debounce_s = 0.05f;             ///< a level's condition must hold this long to raise it
   float fall_clear_s = 0.5f;                 ///< ... be clear (with the margins) this long to fall one level
   float min_hold_s = 1.0f;                   ///< least time at a level before it falls
   float ttr_clear_margin_s = 0.5f;           ///< clear: time to rollover above its threshold + this
