@@ -23,6 +23,8 @@
 # cli, replay, accuracy...: that needs binfmt_misc, which containers do not mount) and the vcan
 # tests (they need a VM).
 #
+# Built: only the programs those tests run, and wheelload-ecu. RelWithDebInfo at -g1 (line
+# tables, as the host's ci preset: full debug information is a third of the compile time).
 # Environment: WHEELLOAD_JOBS (build and test parallelism, default 1), CMAKE_BUILD_TYPE (default
 # RelWithDebInfo). Exits non-zero if the build or a test failed.
 set -euo pipefail
@@ -31,6 +33,9 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 jobs=${WHEELLOAD_JOBS:-1}
 build_type=${CMAKE_BUILD_TYPE:-RelWithDebInfo}
 build="$root/build-aarch64"
+test_labels='^(unit-fast|protocol)$'
+# shellcheck source=lib/test_targets.sh
+source "$root/scripts/lib/test_targets.sh"
 
 "$root/toolchain/install-deps.sh"
 
@@ -71,18 +76,22 @@ echo "=== aarch64: configure $build"
 cmake -S "$root" -B "$build" \
   -DCMAKE_TOOLCHAIN_FILE="$root/toolchain/aarch64-linux-gnu.cmake" \
   -DCMAKE_BUILD_TYPE="$build_type" \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" \
   -Dfmt_DIR="$shims/fmt" \
   -Dbenchmark_DIR="$shims/benchmark" \
   -DCMAKE_PROJECT_wheelload_INCLUDE="$shims/cross-overrides.cmake" \
   -Dnlohmann_json_DIR=/usr/share/cmake/nlohmann_json \
   -DCLI11_DIR=/usr/share/cmake/CLI11 >/dev/null
-echo "=== aarch64: build (-j$jobs)"
-cmake --build "$build" -j"$jobs"
+# Only what the tests below run (scripts/lib/test_targets.sh) and the ECU program itself: the
+# host tools the command-line tests call are not run here.
+mapfile -t targets < <(wheelload_test_targets "$build" "wheelload-ecu" -L "$test_labels")
+echo "=== aarch64: build ${#targets[@]} targets (-j$jobs)"
+cmake --build "$build" -j"$jobs" --target "${targets[@]}"
 built=$(date +%s)
 echo "=== aarch64: ctest under qemu-aarch64"
 status=0
 # One qemu-aarch64 process per test: as many at once as build jobs (the tests share no files).
-(cd "$build" && ctest --output-on-failure -j"$jobs" -L '^(unit-fast|protocol)$' --timeout 600) || status=$?
+(cd "$build" && ctest --output-on-failure -j"$jobs" -L "$test_labels" --timeout 600) || status=$?
 file "$build/bin/wheelload-ecu" 2>/dev/null || true
 echo "build-aarch64: build $((built - start)) s, tests $(($(date +%s) - built)) s"
 if [ "$status" -ne 0 ]; then

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Robustness checks (docs/robustness.md), run by scripts/test.sh:
 #   (a) the unit, command-line, protocol and replay tests under AddressSanitizer +
-#       UndefinedBehaviorSanitizer (GCC, -DWHEELLOAD_SANITIZE=ON) in build-asan: only the test
+#       UndefinedBehaviorSanitizer (clang, -DWHEELLOAD_SANITIZE=ON) in build-asan: only the test
 #       executables and the tools they run are built; no sanitizer report is allowed;
 #   (b) the libFuzzer targets (clang, -DWHEELLOAD_FUZZ=ON) in build-fuzz: each fuzzes for
 #       WHEELLOAD_FUZZ_SECONDS and replays its committed seeds and crash reproducers.
@@ -13,6 +13,8 @@ WHEELLOAD_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export WHEELLOAD_ROOT
 # shellcheck source=lib/deps.sh
 source "$WHEELLOAD_ROOT/scripts/lib/deps.sh"
+# shellcheck source=lib/test_targets.sh
+source "$WHEELLOAD_ROOT/scripts/lib/test_targets.sh"
 
 asan_dir="$WHEELLOAD_ROOT/${WHEELLOAD_ASAN_DIR:-build-asan}"
 fuzz_dir="$WHEELLOAD_ROOT/${WHEELLOAD_FUZZ_DIR:-build-fuzz}"
@@ -25,29 +27,20 @@ wheelload_ensure_packages "${wheelload_core_packages[@]}" clang-14 libclang-rt-1
 
 # ------------------------------------------------------------------ (a) sanitizers
 # -O1 -g1 without NDEBUG: quick to build, line numbers in the reports, and the asserts (Eigen's
-# runtime no-malloc check among them) on, which the RelWithDebInfo build compiles out.
-cmake -S "$WHEELLOAD_ROOT" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
+# runtime no-malloc check among them) on, which the RelWithDebInfo build compiles out. Clang, not
+# GCC: GCC's ASan + UBSan instrumentation of the Eigen-heavy firmware took three times as long to
+# compile (test_app.cpp: 132 s against 44 s), and the host build already checks that GCC takes
+# the code; the fuzz build below is clang's too.
+clangxx=$(command -v clang++-14 || command -v clang++)
+clangc=$(command -v clang-14 || command -v clang)
+CC="$clangc" CXX="$clangxx" cmake -S "$WHEELLOAD_ROOT" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
   "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1" -DWHEELLOAD_SANITIZE=ON -DWHEELLOAD_FUZZ=OFF >/dev/null
 labels=(-L 'unit|cli|protocol|replay' -LE 'vcan|target|accuracy|fuzz')
-# Only the executables the selected tests run: the build-tree programs named in their commands
-# (a test whose program is not built yet names none: the unit-test programs and the tools the
-# tests call are listed too). A selected test left "Not Run" fails the ctest run below.
-available=$(cmake --build "$asan_dir" --target help | sed -n 's/^\.\.\. \([^ ]*\).*/\1/p')
-needed=$(ctest --test-dir "$asan_dir" "${labels[@]}" --show-only=json-v1 | /usr/bin/python3 -c '
-import json, os, sys
-build = os.path.realpath(sys.argv[1])
-names = set()
-for t in json.load(sys.stdin).get("tests", []):
-    for word in t.get("command", []):
-        if os.path.realpath(word).startswith(build + os.sep):
-            names.add(os.path.basename(word))
-print("\n".join(sorted(names)))' "$asan_dir")
-needed+=$'\n'$(grep -E '^test_' <<< "$available" || true)
-needed+=$'\n'"wheelload-sim wheelload-replay wheelload-dbc wheelload-selftest-vectors wheelload-bench protocol_encode_samples"
-targets=()
-for t in $(tr ' ' '\n' <<< "$needed" | sort -u); do
-  if grep -qx "$t" <<< "$available"; then targets+=("$t"); fi
-done
+# Only the executables the selected tests run, and the tools the command-line tests call
+# (scripts/lib/test_targets.sh); a selected test left "Not Run" fails the ctest run below.
+mapfile -t targets < <(wheelload_test_targets "$asan_dir" \
+  "wheelload-sim wheelload-replay wheelload-dbc wheelload-selftest-vectors wheelload-bench protocol_encode_samples" \
+  "${labels[@]}")
 [ ${#targets[@]} -gt 0 ] || { echo "run-fuzz-and-sanitizers: no test executables found in $asan_dir" >&2; exit 1; }
 echo "run-fuzz-and-sanitizers: building ${#targets[@]} targets with ASan + UBSan in $asan_dir"
 cmake --build "$asan_dir" -j"$jobs" --target "${targets[@]}" >/dev/null
@@ -71,8 +64,6 @@ fi
 echo "run-fuzz-and-sanitizers: sanitizer tests passed, no reports ($(elapsed))"
 
 # ------------------------------------------------------------------ (b) fuzzers
-clangxx=$(command -v clang++-14 || command -v clang++)
-clangc=$(command -v clang-14 || command -v clang)
 CC="$clangc" CXX="$clangxx" cmake -S "$WHEELLOAD_ROOT" -B "$fuzz_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DWHEELLOAD_FUZZ=ON -DWHEELLOAD_FUZZ_SECONDS="$fuzz_seconds" >/dev/null
 cmake --build "$fuzz_dir" -j"$jobs" --target fuzz-targets >/dev/null
