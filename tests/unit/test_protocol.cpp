@@ -1082,3 +1082,213 @@ TEST(BusLoad, EachProfileMeetsItsTarget) {
     EXPECT_NEAR(sum, l->bus_share_pct, 1e-9);
   }
 }
+
+// ------------------------------------------------------------------ the codec's cheaper float path
+// encode_signal/encode_message/decode_fields convert a signal's scaling once for a run of signals
+// that scale alike, halve the scale in S, and round with floor_value/ceil_value instead of the
+// library's floorf/ceilf (the M4F's tick: docs/targets.md). The frames must be the same bytes as
+// the codec wrote before: the reference below is that codec, as it was.
+namespace {
+namespace before {
+inline std::uint32_t extract_raw(const std::uint8_t* data, std::uint16_t start_bit, std::uint8_t bits) {
+  const int first = start_bit / 8, last = (start_bit + bits - 1) / 8;
+  std::uint64_t word = 0;
+  for (int b = last; b >= first; --b) word = (word << 8) | data[b];
+  const std::uint64_t mask = bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull);
+  return static_cast<std::uint32_t>((word >> (start_bit % 8)) & mask);
+}
+inline void insert_raw(std::uint8_t* data, std::uint16_t start_bit, std::uint8_t bits, std::uint32_t raw) {
+  const int first = start_bit / 8, last = (start_bit + bits - 1) / 8;
+  std::uint64_t word = 0;
+  for (int b = last; b >= first; --b) word = (word << 8) | data[b];
+  const int shift = start_bit % 8;
+  const std::uint64_t mask = (bits >= 32 ? 0xFFFFFFFFull : ((1ull << bits) - 1ull)) << shift;
+  word = (word & ~mask) | ((static_cast<std::uint64_t>(raw) << shift) & mask);
+  for (int b = first; b <= last; ++b) data[b] = static_cast<std::uint8_t>(word >> (8 * (b - first)));
+}
+template <typename S>
+wp::Decoded<S> decode_signal(const wp::SignalDef& sig, const std::uint8_t* data) {
+  const std::uint32_t raw = extract_raw(data, sig.start_bit, sig.bits);
+  switch (wp::classify_raw(raw, sig.bits)) {
+    case wp::RawState::kNotAvailable: return {S(0), wp::SignalStatus::kNotAvailable};
+    case wp::RawState::kError: return {S(0), wp::SignalStatus::kError};
+    case wp::RawState::kReserved: return {S(0), wp::SignalStatus::kOutOfRange};
+    case wp::RawState::kValid: break;
+  }
+  const S value = static_cast<S>(raw) * static_cast<S>(sig.scale) + static_cast<S>(sig.offset);
+  const S slack = static_cast<S>(0.5 * sig.scale);
+  if (value < static_cast<S>(sig.min) - slack || value > static_cast<S>(sig.max) + slack) {
+    return {S(0), wp::SignalStatus::kOutOfRange};
+  }
+  return {value, wp::SignalStatus::kValid};
+}
+template <typename S>
+std::uint32_t encode_signal(const wp::SignalDef& sig, S value, bool available = true) {
+  if (!available) return wp::not_available_raw(sig.bits);
+  if (!std::isfinite(value)) return wp::error_raw(sig.bits);
+  const S scale = static_cast<S>(sig.scale), offset = static_cast<S>(sig.offset);
+  const S slack = S(0.5) * scale;
+  if (value < static_cast<S>(sig.min) - slack || value > static_cast<S>(sig.max) + slack) return wp::error_raw(sig.bits);
+  S raw = std::floor((value - offset) / scale + S(0.5));
+  const S lo = std::ceil((static_cast<S>(sig.min) - offset) / scale - S(0.5) - S(1e-3));
+  S hi = std::floor((static_cast<S>(sig.max) - offset) / scale + S(0.5) + S(1e-3));
+  const S top = static_cast<S>(wp::max_valid_raw(sig.bits));
+  if (hi > top) hi = top;
+  if (raw < lo) raw = lo < S(0) ? S(0) : lo;
+  if (raw > hi) raw = hi;
+  return static_cast<std::uint32_t>(raw);
+}
+template <typename S>
+void encode_message(const wp::MessageDef& msg, const S* values, const bool* available, std::uint8_t* data) {
+  for (int b = 0; b < wp::encoded_length(msg); ++b) data[b] = 0xFF;
+  for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
+    const wp::SignalDef& sig = msg.signals[k];
+    before::insert_raw(data, sig.start_bit, sig.bits, before::encode_signal(sig, values[k], available ? available[k] : true));
+  }
+}
+}  // namespace before
+
+std::uint32_t bits_of(float v) {
+  std::uint32_t b = 0;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+TEST(Codec, FloorAndCeilValueAreTheLibrarysBitForBit) {
+  std::vector<float> xs = {0.0f, -0.0f, 0.25f, -0.25f, 0.5f, -0.5f, 0.999999f, -0.999999f, 1.0f, -1.0f, 1.5f, -1.5f,
+                           2.5f, -2.5f, 64255.5f, -3.2f, 4194303.5f, -4194303.5f, 8388607.0f, 8388607.5f, -8388607.5f,
+                           8388608.0f, -8388608.0f, 16777217.0f, 1e30f, -1e30f, std::numeric_limits<float>::denorm_min(),
+                           -std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::min(),
+                           std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+                           std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()};
+  // Every 4099th bit pattern of the finite floats (a million, both signs, every exponent).
+  for (std::uint64_t b = 0; b < 0x100000000ull; b += 4099) {
+    float x = 0.0f;
+    const std::uint32_t b32 = static_cast<std::uint32_t>(b);
+    std::memcpy(&x, &b32, sizeof x);
+    if (std::isfinite(x)) xs.push_back(x);
+  }
+  for (const float x : xs) {
+    ASSERT_EQ(bits_of(wp::floor_value(x)), bits_of(std::floor(x))) << x;
+    ASSERT_EQ(bits_of(wp::ceil_value(x)), bits_of(std::ceil(x))) << x;
+  }
+  EXPECT_TRUE(std::isnan(wp::floor_value(std::numeric_limits<float>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(wp::ceil_value(std::numeric_limits<float>::quiet_NaN())));
+}
+
+TEST(Codec, HalvingTheScaleInFloatIsHalvingItInDoubleForEveryTableSignal) {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    for (int k = 0; k < m.signal_count; ++k) {
+      const wp::SignalDef& s = m.signals[k];
+      EXPECT_EQ(bits_of(0.5f * static_cast<float>(s.scale)), bits_of(static_cast<float>(0.5 * s.scale))) << where(m, s);
+    }
+  }
+}
+
+TEST(Codec, RawFieldsReadAndWriteAsBeforeAtEveryOffsetAndWidth) {
+  for (int start = 0; start < 64; ++start) {
+    for (int bits = 1; bits <= 32 && start + bits <= 64 + 8; ++bits) {
+      std::uint8_t data[16], ref[16];
+      for (int b = 0; b < 16; ++b) data[b] = ref[b] = static_cast<std::uint8_t>(0x5A ^ (b * 37));
+      const std::uint32_t raw = 0xDEADBEEFu ^ static_cast<std::uint32_t>(start * 131 + bits);
+      wp::insert_raw(data, static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(bits), raw);
+      before::insert_raw(ref, static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(bits), raw);
+      ASSERT_EQ(std::memcmp(data, ref, sizeof data), 0) << start << " " << bits;
+      ASSERT_EQ(wp::extract_raw(data, static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(bits)),
+                before::extract_raw(ref, static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(bits)))
+          << start << " " << bits;
+    }
+  }
+}
+
+template <typename S>
+void check_frames_are_the_codecs_before() {
+  for (const wp::MessageDef& m : wp::kMessages) {
+    SCOPED_TRACE(m.name);
+    std::vector<wp::SignalCoding<S>> codings(m.signal_count);
+    wp::message_coding(m, codings.data());
+    // Values across each signal's range and past its ends (the half-step slack, the clamps), some
+    // not available, some not finite.
+    for (int trial = 0; trial < 400; ++trial) {
+      S values[64];
+      bool available[64];
+      for (int k = 0; k < m.signal_count; ++k) {
+        const wp::SignalDef& s = m.signals[k];
+        const double span = s.max - s.min;
+        const int pick = (trial * 7 + k * 13) % 23;
+        double v = s.min + span * ((trial * 0.6180339887 + k * 0.137) - std::floor(trial * 0.6180339887 + k * 0.137));
+        if (pick == 0) v = s.min;
+        if (pick == 1) v = s.max;
+        if (pick == 2) v = s.min - 0.49 * s.scale;
+        if (pick == 3) v = s.max + 0.49 * s.scale;
+        if (pick == 4) v = s.min - 0.51 * s.scale;
+        if (pick == 5) v = s.max + 0.51 * s.scale;
+        if (pick == 6) v = std::numeric_limits<double>::quiet_NaN();
+        values[k] = static_cast<S>(v);
+        available[k] = pick != 7;
+      }
+      std::uint8_t got[64], with_codings[64], ref[64];
+      wp::encode_message(m, values, available, got);
+      wp::encode_message(m, values, available, with_codings, codings.data());
+      before::encode_message(m, values, available, ref);
+      const int n = wp::encoded_length(m);
+      ASSERT_EQ(std::memcmp(got, ref, static_cast<std::size_t>(n)), 0) << "trial " << trial;
+      ASSERT_EQ(std::memcmp(with_codings, ref, static_cast<std::size_t>(n)), 0) << "trial " << trial;
+      for (int k = 0; k < m.signal_count; ++k) {
+        ASSERT_EQ(wp::encode_signal(m.signals[k], values[k], available[k]),
+                  before::encode_signal(m.signals[k], values[k], available[k]))
+            << m.signals[k].name << " trial " << trial;
+      }
+      // Decoded as before, one signal at a time and a message at a time, raw values of every
+      // kind (valid, reserved, error, not available) included.
+      std::uint8_t noisy[64];
+      for (int b = 0; b < n; ++b) noisy[b] = static_cast<std::uint8_t>(ref[b] ^ ((trial % 5 == 0) ? (trial * 29 + b * 53) : 0));
+      S decoded[64];
+      const wp::FieldMask valid = wp::decode_fields(m, noisy, wp::kAllFields, decoded);
+      for (int k = 0; k < m.signal_count; ++k) {
+        const wp::Decoded<S> a = wp::decode_signal<S>(m.signals[k], noisy);
+        const wp::Decoded<S> b = before::decode_signal<S>(m.signals[k], noisy);
+        ASSERT_EQ(a.status, b.status) << m.signals[k].name;
+        ASSERT_EQ(a.value, b.value) << m.signals[k].name;
+        ASSERT_EQ(((valid >> k) & 1u) != 0, b.status == wp::SignalStatus::kValid) << m.signals[k].name;
+        ASSERT_EQ(decoded[k], b.status == wp::SignalStatus::kValid ? b.value : S(0)) << m.signals[k].name;
+      }
+    }
+  }
+}
+
+// Neighbours that differ in one number only: each must be worked out on its own (the table has
+// runs of identical scalings, which the test above covers, but no such near twins).
+TEST(Codec, SignalsThatScaleAlmostAlikeAreEachEncodedWithTheirOwnScaling) {
+  static const wp::SignalDef kTwins[] = {
+      wp::SignalDef{"A", 0, 16, 5.0, 0.0, 0.0, 321275.0, "", ""},
+      wp::SignalDef{"Scale", 16, 16, 4.0, 0.0, 0.0, 321275.0, "", ""},
+      wp::SignalDef{"Offset", 32, 16, 4.0, -100.0, 0.0, 321275.0, "", ""},
+      wp::SignalDef{"Max", 48, 16, 4.0, -100.0, 0.0, 1000.0, "", ""},
+      wp::SignalDef{"Min", 64, 16, 4.0, -100.0, 500.0, 1000.0, "", ""},
+      wp::SignalDef{"Bits", 80, 12, 4.0, -100.0, 500.0, 1000.0, "", ""},
+  };
+  const wp::MessageDef m("TWINS", 0xFF99, 6, 0x3A, 16, 0, wp::Direction::kFromEcu, kTwins, 6, "", true);
+  EXPECT_FALSE(wp::same_scaling(kTwins[0], kTwins[1]));
+  EXPECT_FALSE(wp::same_scaling(kTwins[1], kTwins[2]));
+  EXPECT_FALSE(wp::same_scaling(kTwins[2], kTwins[3]));
+  EXPECT_FALSE(wp::same_scaling(kTwins[3], kTwins[4]));
+  EXPECT_FALSE(wp::same_scaling(kTwins[4], kTwins[5]));
+  EXPECT_TRUE(wp::same_scaling(kTwins[0], wp::SignalDef{"B", 16, 16, 5.0, 0.0, 0.0, 321275.0, "", ""}));
+  for (const float v : {0.0f, 480.0f, 600.0f, 999.0f, 1200.0f, 20000.0f}) {
+    const float values[6] = {v, v, v, v, v, v};
+    std::vector<wp::SignalCoding<float>> codings(6);
+    wp::message_coding(m, codings.data());
+    std::uint8_t got[16], with_codings[16], ref[16];
+    wp::encode_message(m, values, nullptr, got);
+    wp::encode_message(m, values, nullptr, with_codings, codings.data());
+    before::encode_message(m, values, nullptr, ref);
+    EXPECT_EQ(std::memcmp(got, ref, sizeof ref), 0) << v;
+    EXPECT_EQ(std::memcmp(with_codings, ref, sizeof ref), 0) << v;
+  }
+}
+
+TEST(Codec, FramesAreTheBytesTheCodecWroteBeforeInFloat) { check_frames_are_the_codecs_before<float>(); }
+TEST(Codec, FramesAreTheBytesTheCodecWroteBeforeInDouble) { check_frames_are_the_codecs_before<double>(); }
+
+}  // namespace

@@ -306,13 +306,16 @@ class OutputEncoder {
     const auto weight_field = [&w](float kg) { return w.valid && std::isfinite(kg); };
     if (due(protocol::kMsgVehicleWeight, sample) || rq.requested(protocol::kMsgVehicleWeight)) {
       using VW = protocol::VehicleWeight<S>;
+      // Six frames of one message: its signals' scalings converted once for all of them.
+      protocol::SignalCoding<S> codings[protocol::field_count<VW>()];
+      protocol::message_coding(protocol::kMessages[VW::kId], codings);
       for (int j = 0; j < observer::kRealAxleCount; ++j) {
         const VW v{S(protocol::axle_location_of(j)), S(w.axle_kg[j]), S(w.semitrailer_kg), S(w.payload_kg)};
         const protocol::FieldMask available = static_cast<protocol::FieldMask>(
             protocol::field_bit(&VW::axle_location) | (weight_field(w.axle_kg[j]) ? protocol::field_bit(&VW::axle_weight_kg) : 0u) |
             (weight_field(w.semitrailer_kg) ? protocol::field_bit(&VW::trailer_weight_kg) : 0u) |
             (weight_field(w.payload_kg) ? protocol::field_bit(&VW::cargo_weight_kg) : 0u));
-        send(v, available, counters);
+        send(v, available, counters, codings);
       }
     }
     if (due(protocol::kMsgCombinationWeight, sample) || rq.requested(protocol::kMsgCombinationWeight)) {
@@ -360,7 +363,10 @@ class OutputEncoder {
                                   S(c.observer_restarts % protocol::count_modulo(8))};
       send(v, protocol::kAllFields, counters);
       ++status_sequence_;
-      send(status_b, status_b_available, counters);
+      // The bytes encoded above for the change check, not encoded again.
+      hal::CanFrame f = frame_header(protocol::kMsgStatusB);
+      for (int b = 0; b < protocol::encoded_length(protocol::kMessages[protocol::kMsgStatusB]); ++b) f.data[b] = status_b_data[b];
+      transmit(f, counters);
     }
     // NACKs to requests addressed to this ECU for PGNs it does not send (J1939-21: to global,
     // the requester named in the data).
@@ -418,19 +424,29 @@ class OutputEncoder {
     transmit(f, counters);
   }
 
+  // `codings`: the message's (protocol::message_coding), for a caller that sends it many times.
   template <class View>
-  void send(const View& v, protocol::FieldMask available, EcuCounters& counters) {
+  void send(const View& v, protocol::FieldMask available, EcuCounters& counters,
+            const protocol::SignalCoding<S>* codings = nullptr) {
     S values[protocol::field_count<View>()];
     bool avail[protocol::field_count<View>()];
     protocol::view_values(v, available, values, avail);
-    send_values(View::kId, values, avail, counters);
+    send_values(View::kId, values, avail, counters, codings);
   }
   // One copy of the frame assembly for every message (not one per view: flash on the MCU).
-  void send_values(protocol::MessageId id, const S* values, const bool* available, EcuCounters& counters) {
-    transmit(build_frame(id, values, available), counters);
+  void send_values(protocol::MessageId id, const S* values, const bool* available, EcuCounters& counters,
+                   const protocol::SignalCoding<S>* codings = nullptr) {
+    transmit(build_frame(id, values, available, codings), counters);
   }
   // PDU1 messages (ACKM) go to global.
-  hal::CanFrame build_frame(protocol::MessageId id, const S* values, const bool* available) const {
+  hal::CanFrame build_frame(protocol::MessageId id, const S* values, const bool* available,
+                            const protocol::SignalCoding<S>* codings = nullptr) const {
+    hal::CanFrame f = frame_header(id);
+    protocol::encode_message(protocol::kMessages[id], values, available, f.data, codings);
+    return f;
+  }
+  // A frame of message `id` from this ECU, its data not yet written (zeros).
+  hal::CanFrame frame_header(protocol::MessageId id) const {
     hal::CanFrame f;
     const protocol::MessageDef& msg = protocol::kMessages[id];
     f.id = protocol::make_j1939_id(msg.priority, msg.pgn, config_.own_source, protocol::kGlobalAddress);
@@ -438,7 +454,6 @@ class OutputEncoder {
     f.dlc = msg.dlc;
     f.fd = msg.fd;   // the FD frames with bit-rate switch: their data phase at the data rate
     f.brs = msg.fd;
-    protocol::encode_message(msg, values, available, f.data);
     return f;
   }
   void transmit(const hal::CanFrame& f, EcuCounters& counters) {

@@ -83,10 +83,21 @@ void encode_view(const View& view, std::uint8_t* data, FieldMask available = kAl
 template <typename S>
 FieldMask decode_fields(const MessageDef& msg, const std::uint8_t* data, FieldMask wanted, S* values) {
   FieldMask valid = 0;
+  // Each signal as decode_signal() decodes it; the scaling converted once for a run of signals
+  // that scale alike (the table's doubles: library calls on a single-precision FPU).
+  SignalScaling<S> scaling;
+  const SignalDef* scaled = nullptr;  // the signal `scaling` was converted for
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     values[k] = S(0);
     if (((wanted >> k) & 1u) == 0) continue;
-    const Decoded<S> d = decode_signal<S>(msg.signals[k], data);
+    const SignalDef& sig = msg.signals[k];
+    const std::uint32_t raw = extract_raw(data, sig.start_bit, sig.bits);
+    if (classify_raw(raw, sig.bits) != RawState::kValid) continue;
+    if (scaled == nullptr || !same_scaling(*scaled, sig)) {
+      scaling = signal_scaling<S>(sig);
+      scaled = &sig;
+    }
+    const Decoded<S> d = decode_scaled(scaling, raw);
     if (d.status != SignalStatus::kValid) continue;
     values[k] = d.value;
     valid = static_cast<FieldMask>(valid | (1u << k));
