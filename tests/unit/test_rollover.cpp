@@ -431,6 +431,51 @@ TEST(RolloverMonitor, NoNaNOutOfNaNOrInfiniteInputs) {
   }
 }
 
+TEST(RolloverMonitor, AnEvaluationDueOnABusyStepRunsAtTheNextOne) {
+  // GIVEN the default 10 ms evaluation period, 1 ms steps, valid loads and a lateral
+  // acceleration that rises all the time (so that every evaluation changes the prediction)
+  const wa::RolloverConfig c;
+  ASSERT_NEAR(c.evaluate_period_s, 0.01f, 1e-6f);
+  const auto run = [&](auto busy, int& evaluations, int& on_busy, int& longest_gap) {
+    wa::RolloverMonitor<double> m(c, test_vehicle());
+    wa::RolloverInputs<double> in;
+    in.loads_valid = true;
+    in.lateral_fresh = true;
+    double last_pred = kNaN;
+    int last_eval = 0;
+    evaluations = on_busy = longest_gap = 0;
+    for (int k = 1; k <= 2000; ++k) {
+      in.lateral_accel_mps2 = 0.001 * k;
+      for (double& l : in.axle_ltr) l = 0.1 * in.lateral_accel_mps2;
+      const bool b = busy(k);
+      const double pred = m.step(in, 0.001, b).ltr_predicted;
+      if (pred != last_pred && k > 1) {
+        ++evaluations;
+        if (b) ++on_busy;
+        longest_gap = std::max(longest_gap, k - last_eval);
+        last_eval = k;
+      }
+      if (k == 1) last_eval = 1;  // the first step evaluates at once (nothing was available)
+      last_pred = pred;
+    }
+  };
+  int evaluations = 0, on_busy = 0, gap = 0;
+  // WHEN every 20th step is busy (a load burst every 20 ms) THEN no evaluation runs on a busy
+  // step, one period apart as before (the one that fell on a busy step ran a step later)
+  run([](int k) { return k % 20 == 1; }, evaluations, on_busy, gap);  // on the evaluations' phase
+  EXPECT_EQ(on_busy, 0);
+  EXPECT_GE(evaluations, 195);
+  EXPECT_LE(gap, 11);
+  // WHEN every step is busy THEN an evaluation still runs at least every second period
+  run([](int) { return true; }, evaluations, on_busy, gap);
+  EXPECT_GE(evaluations, 95);
+  EXPECT_LE(gap, 20);
+  // WHEN no step is busy THEN every 10 ms
+  run([](int) { return false; }, evaluations, on_busy, gap);
+  EXPECT_GE(evaluations, 198);
+  EXPECT_LE(gap, 10);
+}
+
 TEST(RolloverMonitor, BaselineTriggersOnTheLoadScaledThreshold) {
   // GIVEN the semitrailer's CG at 2.0 m (design) or 2.5 m (a heavier payload) WHEN a_y rises
   // THEN the baseline triggers at a lower a_y with the higher CG, after its debounce

@@ -178,7 +178,9 @@ class EcuApp {
     const bool pitch = config_.estimator != EstimatorKind::kSeed8Dof;
     const PayloadState payload_state = pitch && running_ ? payload_.state() : PayloadState::kNotAvailable;
     const PendingRequests requests = decoder_.take_requests();
-    step_rollover(now_us, dt * S(periods == 0 ? 1u : periods), pitch);
+    // The rollover horizon not on a step that sends the load burst: the two together were the
+    // M4F's worst tick (docs/targets.md); the horizon's evaluation waits one step.
+    step_rollover(now_us, dt * S(periods == 0 ? 1u : periods), pitch, encoder_.loads_due(sample_counter_));
     encoder_.send_due({loads_, x1_out(), x2_out(), running_, health_, sample_counter_, counters_, model_consistent(),
                        pitch ? payload_.weights(health_.loads_valid()) : seed_weights(), static_cast<std::uint8_t>(calibration_),
                        static_cast<std::uint8_t>(payload_state), requests, rollover_.state()},
@@ -278,7 +280,7 @@ class EcuApp {
 
   // The rollover monitor at each step: the loads of this step (flagged when not valid), VDC2,
   // CCVS, the semitrailer IMU's lateral force, and the baseline's CG height from the payload.
-  void step_rollover(std::uint64_t now_us, S dt, bool pitch) {
+  void step_rollover(std::uint64_t now_us, S dt, bool pitch, bool busy_step) {
     RolloverInputs<S> in;
     for (int j = 0; j < observer::kAxleCount; ++j) in.axle_ltr[j] = loads_.axle_ltr[j];
     in.loads_valid = health_.loads_valid();
@@ -297,7 +299,7 @@ class EcuApp {
       if (m >= S(0) && tare_kg_ + m > S(0))
         in.cg_height_m = (tare_kg_ * tare_cg_height_m_ + m * payload_cg_height_m_) / (tare_kg_ + m);
     }
-    rollover_.step(in, dt);
+    rollover_.step(in, dt, busy_step);
   }
 
   // The seed's estimator knows no payload: the compiled-in static loads, valid with the loads.

@@ -216,6 +216,12 @@ class OutputEncoder {
     }
   }
 
+  /// The load burst (WL_LOADS_A and what goes with it, or the CAN FD output frame) is due at
+  /// this step, the one send_due() is called for next: the step's busiest part.
+  bool loads_due(std::int16_t sample_counter) const {
+    return due(fd_bus_ ? protocol::kMsgOutputFd : protocol::kMsgLoadsA, sample_counter);
+  }
+
   /// Sends the frames due at this step, then counts the step. Counts every frame sent or
   /// refused by the bus in `counters` (frames_sent, send_failures).
   void send_due(const OutputSnapshot<S>& out, EcuCounters& counters) {

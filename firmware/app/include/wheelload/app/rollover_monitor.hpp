@@ -309,8 +309,11 @@ class RolloverMonitor {
     roll_alpha_ = lag_step(h / S(c_.roll_lag_s));
   }
 
-  /// One step of dt_s seconds with `in`; returns state().
-  const RolloverState<S>& step(const RolloverInputs<S>& in, S dt_s) {
+  /// One step of dt_s seconds with `in`; returns state(). `defer_evaluation`: the caller's step
+  /// is a busy one (EcuApp: it sends the load burst), so an evaluation of the horizon and the
+  /// level that falls due now waits for the next step, unless it already waited one
+  /// evaluate_period_s or the loads' validity changed; the filters run either way.
+  const RolloverState<S>& step(const RolloverInputs<S>& in, S dt_s, bool defer_evaluation = false) {
     if (!(std::isfinite(dt_s) && dt_s > S(0))) dt_s = S(0);
     if (dt_s > S(1)) dt_s = S(1);  // a longer step is a gap: the lags start again from about now
     RolloverState<S> out;
@@ -412,8 +415,11 @@ class RolloverMonitor {
     // (the filters above run every step): the horizon is most of the monitor's cost. At once
     // when the loads' validity changes or after a gap in a_y.
     eval_s_ += dt_s;
-    if (eval_s_ + S(1e-6) < S(c_.evaluate_period_s) && loads == state_.ltr_available && state_.baseline_available)
-      return state_;
+    const S period = S(c_.evaluate_period_s);
+    const bool forced = loads != state_.ltr_available || !state_.baseline_available;
+    const bool due = eval_s_ + S(1e-6) >= period;
+    // A deferred evaluation runs at the next step: its phase then stays off the busy steps.
+    if (!forced && (!due || (defer_evaluation && eval_s_ + S(1e-6) < S(2) * period))) return state_;
     const S dt_eval = eval_s_;
     eval_s_ = S(0);
     // The LTR now that the horizon starts from and the level judges (loads valid: the
