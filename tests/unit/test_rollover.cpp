@@ -289,7 +289,7 @@ TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
   wa::GradedLatch latch;
   // WHEN the raw level dithers between 1 and 2, each for less than the rise debounce (a signal
   // around the warning threshold, inside the clear margin), for 10 s
-  const int debounce_steps = static_cast<int>(c.rise_debounce_s / kDt + 0.5);
+  const int debounce_steps = static_cast<int>(static_cast<double>(c.rise_debounce_s) / kDt + 0.5);
   ASSERT_GE(debounce_steps, 2);
   const int half = debounce_steps / 2;
   int changes = 0, last = latch.level();
@@ -493,7 +493,7 @@ TEST(RolloverMonitor, BaselineTriggersOnTheLoadScaledThreshold) {
   };
   const double low = trigger_ay(2.0), high = trigger_ay(2.5);
   // the threshold, plus the debounce's time at 1 m/s^3
-  EXPECT_NEAR(low, 0.6 * 9.80665 * 2.0 / (2.0 * 2.0) + 1.0 * c.rise_debounce_s, 0.03);
+  EXPECT_NEAR(low, 0.6 * 9.80665 * 2.0 / (2.0 * 2.0) + 1.0 * static_cast<double>(c.rise_debounce_s), 0.03);
   EXPECT_LT(high, low - 0.4);
   // AND a non-finite CG height gives the design's
   EXPECT_NEAR(trigger_ay(kNaN), low, 1e-9);
@@ -547,6 +547,27 @@ TEST(RolloverFrame, RoundTripsThroughTheCodecWithItsNotAvailableFields) {
   EXPECT_EQ(wp::decode_view(data, back), 0u);
 }
 
+// A VDC2 frame from the brake controller with this lateral acceleration, the rest zero.
+static CanFrame vdc2_frame(double lateral_accel_mps2) {
+  CanFrame f;
+  f.id = wp::make_j1939_id(2, 0xF009, wp::kSaBrakes, wp::kGlobalAddress);
+  f.extended = true;
+  f.dlc = 8;
+  wp::encode_view(wp::Vdc2<double>{0.0, 0.0, lateral_accel_mps2, 0.0}, f.data);
+  return f;
+}
+
+// The next WL_ROLLOVER frame on `bus` (other frames are dropped), decoded: false when none is left.
+static bool receive_rollover(MemoryCanBus::Node& bus, wp::Rollover<double>& v, wp::FieldMask& valid) {
+  CanFrame f;
+  while (bus.receive(f) == CanStatus::kOk) {
+    if (wp::find_message(wp::pgn_of(f.id)) != wp::kMsgRollover) continue;
+    valid = wp::decode_view(f.data, v);
+    return true;
+  }
+  return false;
+}
+
 TEST(RolloverFrame, EcuAppSendsWlRolloverAtItsPeriod) {
   // GIVEN the application on the default profile with only VDC2 (2 s) WHEN it runs THEN
   // WL_ROLLOVER goes out every 50 ms, its level 0 and the LTRs not available (no loads); and
@@ -557,21 +578,12 @@ TEST(RolloverFrame, EcuAppSendsWlRolloverAtItsPeriod) {
   for (int k = 0; k < 2000; ++k) {
     const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000u;
     hub.set_time_us(t_us);
-    if (k < 1000 && k % 10 == 0) {
-      CanFrame f;
-      f.id = wp::make_j1939_id(2, 0xF009, wp::kSaBrakes, wp::kGlobalAddress);
-      f.extended = true;
-      f.dlc = 8;
-      wp::encode_view(wp::Vdc2<double>{0.0, 0.0, 0.5, 0.0}, f.data);
-      hub.node(0).send(f);
-    }
+    if (k < 1000 && k % 10 == 0) hub.node(0).send(vdc2_frame(0.5));
     app.tick(t_us);
-    CanFrame f;
-    while (hub.node(0).receive(f) == CanStatus::kOk) {
-      if (wp::find_message(wp::pgn_of(f.id)) != wp::kMsgRollover) continue;
+    wp::Rollover<double> v;
+    wp::FieldMask valid = 0;
+    while (receive_rollover(hub.node(0), v, valid)) {
       ++frames;
-      wp::Rollover<double> v;
-      const wp::FieldMask valid = wp::decode_view(f.data, v);
       if (valid & wp::field_bit(&wp::Rollover<double>::warning_level)) {
         if (v.warning_level == 0.0) ++level0;
       } else {
@@ -603,23 +615,14 @@ TEST(RolloverFrame, ALevelChangeGoesOutAtOnce) {
   for (int k = 0; k < 5000; ++k) {
     const std::uint64_t t_us = static_cast<std::uint64_t>(k) * 1000u;
     hub.set_time_us(t_us);
-    if (k < 4000 && k % 10 == 0) {
-      CanFrame f;
-      f.id = wp::make_j1939_id(2, 0xF009, wp::kSaBrakes, wp::kGlobalAddress);
-      f.extended = true;
-      f.dlc = 8;
-      wp::encode_view(wp::Vdc2<double>{0.0, 0.0, k >= 1000 && k < 2000 ? 6.0 : 0.5, 0.0}, f.data);
-      hub.node(0).send(f);
-    }
+    if (k < 4000 && k % 10 == 0) hub.node(0).send(vdc2_frame(k >= 1000 && k < 2000 ? 6.0 : 0.5));
     app.tick(t_us);
     int got_level = -2;
     bool got_trigger = false, got = false;
-    CanFrame f;
-    while (hub.node(0).receive(f) == CanStatus::kOk) {
-      if (wp::find_message(wp::pgn_of(f.id)) != wp::kMsgRollover) continue;
+    wp::Rollover<double> v;
+    wp::FieldMask valid = 0;
+    while (receive_rollover(hub.node(0), v, valid)) {
       ++frames;
-      wp::Rollover<double> v;
-      const wp::FieldMask valid = wp::decode_view(f.data, v);
       got = true;
       got_level = (valid & wp::field_bit(&wp::Rollover<double>::warning_level)) ? static_cast<int>(v.warning_level) : -1;
       got_trigger = (valid & wp::field_bit(&wp::Rollover<double>::baseline_trigger)) && v.baseline_trigger == 1.0;
