@@ -203,8 +203,7 @@ std::uint32_t encode_signal(const SignalDef& sig, S value, bool available = true
   // All arithmetic in S: on a Cortex-M4F double is software emulated (about 2,700 instructions
   // per signal in double, docs/targets.md). Raw values stay below 2^16, exact in float.
   if (!available) return not_available_raw(sig.bits);
-  if (!std::isfinite(value)) return error_raw(sig.bits);
-  return encode_coded(sig, signal_coding<S>(sig), value);
+  return encode_coded(sig, signal_coding<S>(sig), value);  // a non-finite value: the error code
 }
 
 /// The bytes encode_message writes for `msg`: its DLC, and at least 8 (a classic frame shorter
@@ -239,10 +238,9 @@ void encode_message(const MessageDef& msg, const S* values, const bool* availabl
   for (std::uint8_t k = 0; k < msg.signal_count; ++k) {
     const SignalDef& sig = msg.signals[k];
     std::uint32_t raw = 0;
+    // A non-finite value: encode_coded()'s error code.
     if (available != nullptr && !available[k]) {
       raw = not_available_raw(sig.bits);
-    } else if (!std::isfinite(values[k])) {
-      raw = error_raw(sig.bits);
     } else if (codings != nullptr) {
       raw = encode_coded(sig, codings[k], values[k]);
     } else {
