@@ -68,3 +68,14 @@ if(WHEELLOAD_HOST)
 elseif(WHEELLOAD_MCU_TARGET)
   add_subdirectory(tests/target)
 endif()
+
+# One goal for a chosen list of targets (scripts/lib/test_targets.sh, wheelload_build_selected):
+# `cmake --build --target a b c` with the Makefile generator builds its goals one after another
+# (the top-level Makefile is .NOTPARALLEL), so a list of test programs, each ending in one long
+# compile of its own, left the second core idle for most of the sanitizer and aarch64 builds.
+# A single target that depends on them all keeps -jN busy.
+set(WHEELLOAD_SELECTED_TARGETS "" CACHE STRING "Targets the wheelload-selected target builds (empty: none)")
+if(WHEELLOAD_SELECTED_TARGETS)
+  add_custom_target(wheelload-selected)
+  add_dependencies(wheelload-selected ${WHEELLOAD_SELECTED_TARGETS})
+endif()

@@ -23,6 +23,11 @@
 # cli, replay, accuracy...: that needs binfmt_misc, which containers do not mount) and the vcan
 # tests (they need a VM).
 #
+# Unit tests: only those of what runs on the ECU (ecu_unit_tests below: the generated model, the
+# observer, the protocol codec, the HAL backends, the ECU application and its parts). The
+# simulator's own tests (plants, road, scenarios, harness frames, sensors, scorer, command line)
+# test host code that never runs on the target; building them, and the truck plant's two mutants,
+# was half of this stage's compile time.
 # Built: only the programs those tests run, and wheelload-ecu. RelWithDebInfo at -g1 (line
 # tables, as the host's ci preset: full debug information is a third of the compile time).
 # Environment: WHEELLOAD_JOBS (build and test parallelism, default 1), CMAKE_BUILD_TYPE (default
@@ -34,6 +39,9 @@ jobs=${WHEELLOAD_JOBS:-1}
 build_type=${CMAKE_BUILD_TYPE:-RelWithDebInfo}
 build="$root/build-aarch64"
 test_labels='^(unit-fast|protocol)$'
+# The fast unit tests of the ECU's code (tests/unit/test_<name>.cpp); the slow ones (faults,
+# pitch_estimator, payload) are not run here, so not built.
+ecu_unit_tests='model;observer;protocol;hal_memory;hal_candump;app;diagnostics;ecu_parts;output_profiles;rollover;pitch_multirate'
 # shellcheck source=lib/test_targets.sh
 source "$root/scripts/lib/test_targets.sh"
 
@@ -80,13 +88,14 @@ cmake -S "$root" -B "$build" \
   -Dfmt_DIR="$shims/fmt" \
   -Dbenchmark_DIR="$shims/benchmark" \
   -DCMAKE_PROJECT_wheelload_INCLUDE="$shims/cross-overrides.cmake" \
+  -DWHEELLOAD_UNIT_TESTS_ONLY="$ecu_unit_tests" -DWHEELLOAD_SELECTED_TARGETS= \
   -Dnlohmann_json_DIR=/usr/share/cmake/nlohmann_json \
   -DCLI11_DIR=/usr/share/cmake/CLI11 >/dev/null
 # Only what the tests below run (scripts/lib/test_targets.sh) and the ECU program itself: the
 # host tools the command-line tests call are not run here.
 mapfile -t targets < <(wheelload_test_targets "$build" "wheelload-ecu" -L "$test_labels")
 echo "=== aarch64: build ${#targets[@]} targets (-j$jobs)"
-cmake --build "$build" -j"$jobs" --target "${targets[@]}"
+wheelload_build_selected "$build" "$jobs" "${targets[@]}"
 built=$(date +%s)
 echo "=== aarch64: ctest under qemu-aarch64"
 status=0

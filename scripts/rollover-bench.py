@@ -5,7 +5,7 @@ plant) and scores the warnings against the plant's truth. Writes the block `roll
 docs/rollover.md; prints the same tables.
 
 Usage: scripts/rollover-bench.py [--build DIR] [--doc FILE] [--jobs N] [--normal-hours H]
-                                 [--keep DIR] [--quick]
+                                 [--keep DIR] [--quick] [--baseline-margins M,M...]
 
 Lift set: steady-turn steering ramps to lift-off (payload 0.5 / 1.0 / 1.2 of the design, the
 payload's CG at its design height and 0.4 m higher), J-turns, fishhooks and single and double
@@ -22,6 +22,12 @@ estimated load and CG height, that the firmware runs beside the predictor). Per 
 the warnings (level rises to >= 2) and advisories. The prediction error: the published LTR
 prediction (LtrPredicted, 0.5 s ahead) against the plant's true vehicle LTR 0.5 s later, RMS
 over every scored instant of every drive up to the first lift.
+
+Equal false-alarm rate (--baseline-margins): every drive again for each margin, with the
+firmware's baseline_margin set to it through the scenario's "rollover" object (the predictor does
+not read it: its figures are checked to be the same run for run). The comparison is then made
+against the most sensitive margin whose false alarms on the normal set are no more than the
+predictor's.
 """
 import argparse
 import concurrent.futures
@@ -42,6 +48,20 @@ PREDICTION_AHEAD_S = 0.5
 WARNING = 2
 NORMAL_LTR_LIMIT = 0.6
 LIFT_PERSIST_S = 0.05
+
+
+def firmware_default(field):
+    """A RolloverConfig default as the firmware's header has it (the main runs set none)."""
+    import re
+    path = os.path.join(ROOT, "firmware", "app", "include", "wheelload", "app", "rollover_monitor.hpp")
+    with open(path) as f:
+        m = re.search(r"\bfloat\s+" + field + r"\s*=\s*([0-9.eE+-]+)f\s*;", f.read())
+    if not m:
+        raise SystemExit(f"rollover-bench: no default of {field} in {path}")
+    return float(m.group(1))
+
+
+DEFAULT_BASELINE_MARGIN = firmware_default("baseline_margin")
 
 
 # The reference vehicle's design payload (vehicles/reference.json): 14 t, CG 2.443 m above the road.
@@ -361,6 +381,15 @@ def tables(lift, agg):
         lines.append(f"| {r['name']} | {fmt_s(r['onset_s'])} | {fmt_s(r['first_lift_s'])} | {fmt_s(r['first_warning_s'])} | "
                      f"{fmt_s(r.get('lead_s'))} | {fmt_s(r['first_baseline_s'])} | {fmt_s(r.get('baseline_lead_s'))} |")
     share = agg["warned_1s_share"]
+    # The gain target is at an equal false-alarm rate: with a sweep, against the margin chosen.
+    g = agg
+    g_where = f"at the default margin {DEFAULT_BASELINE_MARGIN:.2f}"
+    if agg.get("baseline_sweep"):
+        _, _, chosen = sweep_table(agg, agg["baseline_sweep"])
+        if chosen is not None:
+            g = chosen
+            g_where = (f"at the equal false-alarm margin "
+                       f"{chosen['margin'] if chosen['margin'] is not None else DEFAULT_BASELINE_MARGIN:.2f}")
     per10h = agg["normal_warnings"] / agg["normal_hours"] * 10.0 if agg["normal_hours"] else None
     b10h = agg["normal_baseline_onsets"] / agg["normal_hours"] * 10.0 if agg["normal_hours"] else None
     head = [
@@ -373,10 +402,10 @@ def tables(lift, agg):
         f"| the same, among the runs that lift >= 1.0 s after the manoeuvre starts | "
         f"{'met' if (agg['warned_1s_feasible_share'] or 0) >= 0.95 else 'missed'} | {agg['warned_1s_feasible']} of "
         f"{agg['feasible']} runs ({100 * (agg['warned_1s_feasible_share'] or 0):.0f} %) |",
-        f"| >= 0.5 s earlier than the lateral-acceleration baseline | "
-        f"{'met' if (agg['gain_0p5_share'] or 0) >= 0.95 else 'missed'} | median gain {fmt_s(agg['gain_median_s'])} s, "
-        f"least {fmt_s(agg['gain_min_s'])} s, >= 0.5 s in {100 * (agg['gain_0p5_share'] or 0):.0f} % of runs; "
-        f"baseline lead median {fmt_s(agg['baseline_lead_median_s'])} s, it missed {agg['baseline_missed']} |",
+        f"| >= 0.5 s earlier than the lateral-acceleration baseline at an equal false-alarm rate | "
+        f"{'met' if (g['gain_0p5_share'] or 0) >= 0.95 else 'missed'} | {g_where}: median gain {fmt_s(g['gain_median_s'])} s, "
+        f"least {fmt_s(g['gain_min_s'])} s, >= 0.5 s in {100 * (g['gain_0p5_share'] or 0):.0f} % of runs; "
+        f"baseline lead median {fmt_s(g['baseline_lead_median_s'])} s, it missed {g['baseline_missed']} |",
         f"| at most one warning per 10 h of normal driving | "
         f"{'met' if per10h is not None and per10h <= 1.0 else 'missed'} | {agg['normal_warnings']} warnings in "
         f"{agg['normal_hours']:.2f} h ({fmt_s(per10h)} per 10 h; advisories {agg['normal_advisories']}; baseline "
@@ -387,6 +416,10 @@ def tables(lift, agg):
         "| prediction error, LTR 0.5 s ahead | — | no prediction published |",
     ]
     extra = []
+    if agg.get("baseline_sweep"):
+        lines_s, note, _ = sweep_table(agg, agg["baseline_sweep"])
+        extra += ["Equal false-alarm rate: the baseline at each margin (every drive run again with it):", ""] + lines_s + [""] + \
+            [" ".join(note), ""]
     if agg.get("by_kind"):
         extra.append("| manoeuvre | lifting runs | warned >= 1.0 s ahead | median lead (s) | median gain over the baseline (s) |")
         extra.append("|---|---|---|---|---|")
@@ -412,6 +445,78 @@ def tables(lift, agg):
     return head, lines, extra
 
 
+def run_drives(build, work, drives, jobs, tag=""):
+    """Runs (set, name, scenario) drives, `jobs` at once; returns {(set, name): figures}."""
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as ex:
+        futs = {ex.submit(run_one, build, os.path.join(work, tag) if tag else work, name, scen): (set_, name)
+                for set_, name, scen in drives}
+        for f in concurrent.futures.as_completed(futs):
+            set_, name = futs[f]
+            results[(set_, name)] = f.result()
+            print(f"  {tag + ' ' if tag else ''}{set_:6} {name}: lift {fmt_s(results[(set_, name)]['first_lift_s'])} "
+                  f"warning {fmt_s(results[(set_, name)]['first_warning_s'])} "
+                  f"baseline {fmt_s(results[(set_, name)]['first_baseline_s'])}", file=sys.stderr)
+    return results
+
+
+def with_baseline_margin(scen, margin):
+    out = json.loads(json.dumps(scen))
+    out.setdefault("rollover", {})["baseline_margin"] = margin
+    return out
+
+
+def sweep_entry(margin, lift_r, normal_r, base_lift, base_normal):
+    """One margin's figures: the baseline's from its own runs, the predictor's from the main runs
+    (which must be the same: the margin is the baseline's alone)."""
+    by_name = {r["name"]: r for r in base_lift + base_normal}
+    differ = [r["name"] for r in lift_r + normal_r
+              if (r["first_warning_s"], r["warnings"]) != (by_name[r["name"]]["first_warning_s"], by_name[r["name"]]["warnings"])]
+    agg = summarise([dict(r) for r in lift_r], [dict(r) for r in normal_r])
+    return {"margin": margin, "predictor_differs": differ, "normal_hours": agg["normal_hours"],
+            "normal_baseline_onsets": agg["normal_baseline_onsets"], "excluded_baseline_onsets": agg["excluded_baseline_onsets"],
+            "excluded_hours": agg["excluded_hours"], "baseline_lead_median_s": agg["baseline_lead_median_s"],
+            "baseline_missed": agg["baseline_missed"], "gain_median_s": agg["gain_median_s"],
+            "gain_0p5_share": agg["gain_0p5_share"], "gain_min_s": agg["gain_min_s"], "lifted": agg["lifted"],
+            "warned_1s_before": agg["warned_1s_before"]}
+
+
+def sweep_table(agg, sweep):
+    """The equal-false-alarm comparison: the default margin's row from the main runs, then each
+    margin swept; the margin the comparison is made at is the most sensitive one whose normal-set
+    false alarms per 10 h are no more than the predictor's."""
+    rows = [{"margin": None, "normal_hours": agg["normal_hours"], "normal_baseline_onsets": agg["normal_baseline_onsets"],
+             "excluded_baseline_onsets": agg["excluded_baseline_onsets"], "excluded_hours": agg["excluded_hours"],
+             "baseline_lead_median_s": agg["baseline_lead_median_s"], "baseline_missed": agg["baseline_missed"],
+             "gain_median_s": agg["gain_median_s"], "gain_0p5_share": agg["gain_0p5_share"],
+             "gain_min_s": agg["gain_min_s"], "predictor_differs": []}] + list(sweep)
+    pred10h = agg["normal_warnings"] / agg["normal_hours"] * 10.0 if agg["normal_hours"] else math.inf
+    for r in rows:
+        r["per10h"] = r["normal_baseline_onsets"] / r["normal_hours"] * 10.0 if r["normal_hours"] else math.inf
+    equal = [r for r in rows if r["per10h"] <= pred10h]
+    chosen = min(equal, key=lambda r: r["margin"] if r["margin"] is not None else DEFAULT_BASELINE_MARGIN) if equal else None
+    lines = ["| baseline margin | its alarms on the normal set | per 10 h | on the excluded drives | baseline lead median (s) | "
+             "baseline missed | predictor's median gain (s) | gain >= 0.5 s |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in sorted(rows, key=lambda r: -(r["margin"] if r["margin"] is not None else DEFAULT_BASELINE_MARGIN)):
+        m = r["margin"] if r["margin"] is not None else DEFAULT_BASELINE_MARGIN
+        mark = " (default)" if r["margin"] is None else ""
+        mark += " **equal false-alarm rate**" if r is chosen else ""
+        lines.append(f"| {m:.2f}{mark} | {r['normal_baseline_onsets']} in {r['normal_hours']:.2f} h | {fmt_s(r['per10h'])} | "
+                     f"{r['excluded_baseline_onsets']} in {r['excluded_hours']:.2f} h | {fmt_s(r['baseline_lead_median_s'])} | "
+                     f"{r['baseline_missed']} | {fmt_s(r['gain_median_s'])} | {100 * (r['gain_0p5_share'] or 0):.0f} % |")
+    differ = sorted({n for r in rows for n in r["predictor_differs"]})
+    note = [f"The predictor's alarms on the same normal set: {agg['normal_warnings']} in {agg['normal_hours']:.2f} h "
+            f"({fmt_s(pred10h)} per 10 h). The comparison margin is the lowest whose normal-set alarm rate is no higher."]
+    if chosen is not None:
+        m = chosen["margin"] if chosen["margin"] is not None else DEFAULT_BASELINE_MARGIN
+        note.append(f"At it ({m:.2f}): median gain {fmt_s(chosen['gain_median_s'])} s, >= 0.5 s in "
+                    f"{100 * (chosen['gain_0p5_share'] or 0):.0f} % of the lifting runs, least {fmt_s(chosen['gain_min_s'])} s.")
+    if differ:
+        note.append(f"**The predictor's figures differed between margins** (it must not read the baseline's): {', '.join(differ)}.")
+    return lines, note, chosen
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
@@ -423,11 +528,15 @@ def main():
     ap.add_argument("--json", help="also write every run's figures here")
     ap.add_argument("--only", help="run only the drives whose name matches this regular expression (the doc is not written)")
     ap.add_argument("--from-json", help="render the tables (and the doc) from a --json file of an earlier run")
+    ap.add_argument("--baseline-margins", help="equal false-alarm sweep: comma-separated baseline margins, each run over "
+                    "every drive again (docs/rollover.md, \"Equal false-alarm rate\")")
     a = ap.parse_args()
     if a.from_json:
         with open(a.from_json) as f:
             d = json.load(f)
         agg = summarise(d["lift"], d["normal"])
+        if d.get("baseline_sweep"):
+            agg["baseline_sweep"] = d["baseline_sweep"]
         head, per_run, extra = tables(d["lift"], agg)
         text = (["<!-- BEGIN rollover-results (generated by scripts/rollover-bench.py; do not edit) -->", ""] + head +
                 [""] + extra + ([""] if extra else []) + per_run + ["", "<!-- END rollover-results -->"])
@@ -436,6 +545,14 @@ def main():
         return
     if a.normal_hours <= 0 or a.jobs < 1:
         ap.error("--normal-hours must be > 0 and --jobs >= 1")
+    margins = []
+    if a.baseline_margins:
+        try:
+            margins = [float(x) for x in a.baseline_margins.split(",")]
+        except ValueError:
+            ap.error(f"--baseline-margins: {a.baseline_margins!r} is not a comma-separated list of numbers")
+        if any(not (0.0 < m <= 2.0) for m in margins):
+            ap.error("--baseline-margins: each margin must be in (0, 2] (the firmware's baseline_margin range)")
     work = a.keep or tempfile.mkdtemp(prefix="rollover-bench-")
     lift = lift_drives(a.quick)
     normal = normal_drives(a.normal_hours, a.quick)
@@ -443,25 +560,28 @@ def main():
         import re
         lift = [d for d in lift if re.search(a.only, d[0])]
         normal = [d for d in normal if re.search(a.only, d[0])]
-    results = {}
-    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        futs = {ex.submit(run_one, a.build, work, name, scen): (set_, name)
-                for set_, drives in (("lift", lift), ("normal", normal)) for name, scen in drives}
-        for f in concurrent.futures.as_completed(futs):
-            set_, name = futs[f]
-            results[(set_, name)] = f.result()
-            print(f"  {set_:6} {name}: lift {fmt_s(results[(set_, name)]['first_lift_s'])} "
-                  f"warning {fmt_s(results[(set_, name)]['first_warning_s'])}", file=sys.stderr)
+    drives = [(set_, name, scen) for set_, ds in (("lift", lift), ("normal", normal)) for name, scen in ds]
+    results = run_drives(a.build, work, drives, a.jobs)
     lift_r = [results[("lift", n)] for n, _ in lift]
     normal_r = [results[("normal", n)] for n, _ in normal]
     agg = summarise(lift_r, normal_r)
+    sweep = []
+    for m in margins:
+        tag = f"margin-{m:g}"
+        res = run_drives(a.build, work, [(set_, name, with_baseline_margin(scen, m)) for set_, name, scen in drives],
+                         a.jobs, tag)
+        sweep.append(sweep_entry(m, [res[("lift", n)] for n, _ in lift], [res[("normal", n)] for n, _ in normal],
+                                 lift_r, normal_r))
+    agg = summarise(lift_r, normal_r)  # sweep_entry's summaries work on copies; the main figures again
+    if sweep:
+        agg["baseline_sweep"] = sweep
     head, per_run, extra = tables(lift_r, agg)
     text = (["<!-- BEGIN rollover-results (generated by scripts/rollover-bench.py; do not edit) -->", ""] + head +
             [""] + extra + ([""] if extra else []) + per_run + ["", "<!-- END rollover-results -->"])
     print("\n".join(text))
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"summary": agg, "lift": lift_r, "normal": normal_r}, f, indent=1)
+            json.dump({"summary": agg, "lift": lift_r, "normal": normal_r, "baseline_sweep": sweep}, f, indent=1)
     if not a.quick and not a.only:
         replace_block(a.doc, "rollover-results", text)
 

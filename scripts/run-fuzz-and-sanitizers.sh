@@ -34,7 +34,7 @@ wheelload_ensure_packages "${wheelload_core_packages[@]}" clang-14 libclang-rt-1
 clangxx=$(command -v clang++-14 || command -v clang++)
 clangc=$(command -v clang-14 || command -v clang)
 CC="$clangc" CXX="$clangxx" cmake -S "$WHEELLOAD_ROOT" -B "$asan_dir" -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" \
-  "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1" -DWHEELLOAD_SANITIZE=ON -DWHEELLOAD_FUZZ=OFF >/dev/null
+  "-DCMAKE_C_FLAGS_DEBUG=-O1 -g1" -DWHEELLOAD_SANITIZE=ON -DWHEELLOAD_FUZZ=OFF -DWHEELLOAD_SELECTED_TARGETS= >/dev/null
 labels=(-L 'unit|cli|protocol|replay' -LE 'vcan|target|accuracy|fuzz')
 # Only the executables the selected tests run, and the tools the command-line tests call
 # (scripts/lib/test_targets.sh); a selected test left "Not Run" fails the ctest run below.
@@ -43,7 +43,7 @@ mapfile -t targets < <(wheelload_test_targets "$asan_dir" \
   "${labels[@]}")
 [ ${#targets[@]} -gt 0 ] || { echo "run-fuzz-and-sanitizers: no test executables found in $asan_dir" >&2; exit 1; }
 echo "run-fuzz-and-sanitizers: building ${#targets[@]} targets with ASan + UBSan in $asan_dir"
-cmake --build "$asan_dir" -j"$jobs" --target "${targets[@]}" >/dev/null
+wheelload_build_selected "$asan_dir" "$jobs" "${targets[@]}" >/dev/null
 echo "run-fuzz-and-sanitizers: sanitizer build done ($(elapsed))"
 
 reports="$asan_dir/sanitizer-reports"

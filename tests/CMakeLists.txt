@@ -50,11 +50,22 @@ set(WHEELLOAD_TEST_LIBS_vehicle_file wheelload_vehicle wheelload::app wheelload_
 # code keep every test under the sanitizers.
 set(WHEELLOAD_SANITIZE_SKIPS plant truck_plant yaw_plane steer_drives truck_payload model pitch_model road scorer payload)
 
+# A build that runs only some unit tests names them here (their short names, test_<name>.cpp):
+# scripts/build-aarch64.sh keeps the cross build to the tests of what runs on the ECU. Empty: all.
+set(WHEELLOAD_UNIT_TESTS_ONLY "" CACHE STRING "Build only these unit tests (short names; empty: all)")
 file(GLOB WHEELLOAD_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(short ${WHEELLOAD_UNIT_TESTS_ONLY})
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_${short}.cpp)
+    message(FATAL_ERROR "WHEELLOAD_UNIT_TESTS_ONLY: no tests/unit/test_${short}.cpp")
+  endif()
+endforeach()
 foreach(src ${WHEELLOAD_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX REPLACE "^test_" "" short ${name})
   if(WHEELLOAD_SANITIZE AND short IN_LIST WHEELLOAD_SANITIZE_SKIPS)
+    continue()
+  endif()
+  if(WHEELLOAD_UNIT_TESTS_ONLY AND NOT short IN_LIST WHEELLOAD_UNIT_TESTS_ONLY)
     continue()
   endif()
   set(libs ${WHEELLOAD_TEST_LIBS_${short}})
@@ -90,7 +101,7 @@ endif()
 
 # The truck plant's physics tests must catch a broken sign and a broken parameter: the same
 # tests built against each mutant of the plant (host_sim/plant/CMakeLists.txt) must fail.
-if(TARGET wheelload_truck_plant_mutant1 AND NOT WHEELLOAD_SANITIZE)
+if(TARGET wheelload_truck_plant_mutant1 AND TARGET test_truck_plant AND NOT WHEELLOAD_SANITIZE)
   foreach(m 1 2)
     add_executable(test_truck_plant_mutant${m} ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_truck_plant.cpp)
     target_link_libraries(test_truck_plant_mutant${m} PRIVATE wheelload_truck_plant_mutant${m} GTest::gtest_main)

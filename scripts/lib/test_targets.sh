@@ -27,3 +27,17 @@ print("\n".join(sorted(names)))' "$build_dir")
     if grep -qx "$t" <<< "$available"; then echo "$t"; fi
   done
 }
+
+# wheelload_build_selected BUILD_DIR JOBS TARGET...
+# Builds the TARGETs of the configured BUILD_DIR as one goal: the build tree is configured again
+# with them as WHEELLOAD_SELECTED_TARGETS (CMakeLists.txt: target wheelload-selected), since the
+# Makefile generator builds the goals of `--target a b c` one at a time, with a core idle while a
+# lone long compile ends each of them.
+wheelload_build_selected() {
+  local build_dir=$1 jobs=$2
+  shift 2
+  local list
+  list=$(IFS=';'; echo "$*")
+  cmake "-DWHEELLOAD_SELECTED_TARGETS=$list" "$build_dir" >/dev/null
+  cmake --build "$build_dir" -j"$jobs" --target wheelload-selected
+}

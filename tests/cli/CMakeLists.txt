@@ -2,7 +2,7 @@
 wheelload_tier_tests()  # cost labels: cmake/test_tiers.cmake
 foreach(case outputs ecu-outputs unknown-field wrong-type out-of-range bad-class bad-enum bad-json bad-speed-profile
         missing-road-file bad-road-file absurd-road-elevation nothing-scored unknown-scenario bad-option keeps-old-results
-        numbers version exit-codes scenario-is-folder firmware-limit-field rerun-from-elsewhere old-scenario-json
+        numbers version exit-codes scenario-is-folder firmware-limit-field rollover-setting rerun-from-elsewhere old-scenario-json
         never-estimated streams-timeseries summary-names settling-time)
   add_test(NAME cli_sim_${case} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim_cli.sh $<TARGET_FILE:wheelload-sim> ${case})
   set_tests_properties(cli_sim_${case} PROPERTIES LABELS cli TIMEOUT 120)

@@ -211,6 +211,13 @@ PY
     expect_error '{"observer": {"bandwidth_hz": 500}}' "s.json: observer.bandwidth_hz: the firmware cannot run with it: bandwidth_hz"
     expect_error '{"observer": {"rate_hz": 100000}, "plant_rate_hz": 100000, "sensors": {"rate_hz": 1000}}' "s.json: observer.rate_hz: the firmware cannot run with it: tick_us"
     expect_error '{"sensors": {"deflection": {"sigma_m": 0, "quantum_m": 0}}}' "s.json: sensors.deflection: the firmware cannot run with it: deflection_band_m" ;;
+  rollover-setting)
+    # GIVEN a scenario's rollover-monitor settings WHEN a name is not the firmware's, a value is
+    # not a number, or the firmware refuses the settings THEN exit 3, naming the file and field
+    expect_error '{"rollover": {"warnig_ltr": 0.7}}' "s.json: rollover.warnig_ltr: not a setting of the firmware's rollover monitor"
+    expect_error '{"rollover": {"warning_ltr": "high"}}' "s.json: rollover.warning_ltr: expected a number"
+    expect_error '{"rollover": {"warning_ltr": 0.3}}' "s.json: rollover: the firmware cannot run with it: rollover: the ltr thresholds"
+    expect_error '{"rollover": 0.3}' "s.json: rollover: expected an object" ;;
   rerun-from-elsewhere)
     # GIVEN a scenario whose CSV road path is relative to the scenario file, run from one folder
     # WHEN the written scenario.json is run again from another folder THEN it finds the road and

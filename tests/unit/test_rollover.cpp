@@ -16,6 +16,8 @@
 #include "wheelload/hal/memory/memory_can_bus.hpp"
 #include "wheelload/harness/bus_frames.hpp"
 #include "wheelload/harness/scorer.hpp"
+#include "wheelload/harness/setup.hpp"
+#include "wheelload/scenario/scenario.hpp"
 #include "wheelload/observer/vehicle_description.hpp"
 #include "wheelload/protocol/messages.hpp"
 
@@ -508,6 +510,70 @@ TEST(RolloverConfig, BadSettingsAreRefusedWithAReason) {
   wa::EcuConfig e = wa::default_ecu_config();
   e.rollover.horizon_step_s = 0.0f;
   EXPECT_NE(wa::config_problem(e), nullptr);
+}
+
+TEST(RolloverConfig, EverySettingIsReachedByItsNameAndNoNameTwice) {
+  // GIVEN the settings table WHEN each field is set through it to a value of its own THEN each
+  // lands in a field of its own (two names on one field would leave a value overwritten)
+  wa::RolloverConfig c;
+  float v = 1000.0f;
+  for (const wa::RolloverSetting& s : wa::kRolloverSettings) c.*(s.field) = (v += 1.0f);
+  v = 1000.0f;
+  for (const wa::RolloverSetting& s : wa::kRolloverSettings) {
+    EXPECT_EQ(c.*(s.field), (v += 1.0f)) << s.name;
+    for (const wa::RolloverSetting& t : wa::kRolloverSettings) {
+      if (&s != &t) {
+        EXPECT_STRNE(s.name, t.name);
+      }
+    }
+  }
+  // AND the names are the fields': two that the thresholds' docs name
+  const auto field = [](const std::string& name) -> float wa::RolloverConfig::* {
+    for (const wa::RolloverSetting& s : wa::kRolloverSettings) {
+      if (name == s.name) return s.field;
+    }
+    return nullptr;
+  };
+  EXPECT_EQ(field("baseline_margin"), &wa::RolloverConfig::baseline_margin);
+  EXPECT_EQ(field("warning_ltr"), &wa::RolloverConfig::warning_ltr);
+}
+
+TEST(RolloverConfig, AScenarioSetsTheMonitorByNameAndABadSettingSaysWhere) {
+  namespace ws = wheelload::scenario;
+  const auto config = [](const std::string& rollover) {
+    const ws::Scenario s = ws::parse_scenario(R"({"name": "t", "rollover": )" + rollover + "}", "t.json", ".");
+    return wh::ecu_config_for(s);
+  };
+  // GIVEN a scenario's rollover object WHEN the ECU's configuration is made THEN its settings are
+  // the firmware's, the rest keep their defaults
+  const wa::EcuConfig c = config(R"({"baseline_margin": 0.45, "warning_ltr": 0.75})");
+  const wa::RolloverConfig defaults;
+  EXPECT_FLOAT_EQ(c.rollover.baseline_margin, 0.45f);
+  EXPECT_FLOAT_EQ(c.rollover.warning_ltr, 0.75f);
+  EXPECT_FLOAT_EQ(c.rollover.advisory_ltr, defaults.advisory_ltr);
+  // AND it survives the scenario's round trip through JSON
+  const ws::Scenario s = ws::parse_scenario(R"({"name": "t", "rollover": {"lift_ltr": 0.85}})", "t.json", ".");
+  const ws::Scenario back = ws::parse_scenario(ws::scenario_to_json(s), "back.json", ".");
+  EXPECT_FLOAT_EQ(wh::ecu_config_for(back).rollover.lift_ltr, 0.85f);
+  // AND an unknown name, a value the firmware refuses, or a non-number is an error that names
+  // the scenario (its file, once loaded from one) and the field
+  const auto message = [&](const std::string& rollover) {
+    try {
+      config(rollover);
+    } catch (const ws::ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string unknown = message(R"({"baseline_margn": 0.5})");
+  EXPECT_NE(unknown.find("scenario 't': rollover.baseline_margn: not a setting"), std::string::npos) << unknown;
+  const std::string refused = message(R"({"warning_ltr": 0.5})");  // below advisory_ltr 0.6
+  EXPECT_NE(refused.find("scenario 't': rollover: the firmware cannot run with it: rollover: the ltr thresholds"),
+            std::string::npos)
+      << refused;
+  const std::string text = message(R"({"warning_ltr": "high"})");
+  EXPECT_NE(text.find("t.json: rollover.warning_ltr: expected a number"), std::string::npos) << text;
+  EXPECT_NE(message(R"([0.5])").find("t.json: rollover: expected an object"), std::string::npos);
 }
 
 TEST(RolloverFrame, RoundTripsThroughTheCodecWithItsNotAvailableFields) {

@@ -98,6 +98,19 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   // than the stuck timeout, which the firmware rightly takes for a frozen sensor (docs/robustness.md):
   // the check is for real sensors, off for ideal ones.
   if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
+  // The scenario's rollover-monitor settings, by the firmware's own field names.
+  for (const auto& [name, value] : s.rollover) {
+    const app::RolloverSetting* found = nullptr;
+    for (const app::RolloverSetting& setting : app::kRolloverSettings) {
+      if (name == setting.name) found = &setting;
+    }
+    if (found == nullptr) {
+      throw scenario::ScenarioError(scenario_field_prefix(s, "rollover." + name) +
+                                    "not a setting of the firmware's rollover monitor (docs/rollover.md, "
+                                    "\"Thresholds and defaults\", lists them)");
+    }
+    c.rollover.*(found->field) = static_cast<float>(value);
+  }
   if (const char* problem = app::config_problem(c)) {
     throw scenario::ScenarioError(config_problem_message(s, problem));
   }
@@ -130,6 +143,7 @@ std::string config_problem_message(const scenario::Scenario& s, const std::strin
       {"heave_band_m", "sensors.heave"},
       {"roll_band_rad", "sensors.roll"},
       {"a start_offset", "observer.initial_deflection_error_m"},
+      {"rollover", "rollover"},
   };
   std::string field;
   for (const Origin& o : kOrigins) {
@@ -141,7 +155,7 @@ std::string config_problem_message(const scenario::Scenario& s, const std::strin
   const std::string what = "the firmware cannot run with it: " + problem;
   if (field.empty()) return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + what;
   std::string context;
-  if (field != "observer.rate_hz") context = fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz);
+  if (field != "observer.rate_hz" && field != "rollover") context = fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz);
   return scenario_field_prefix(s, field) + what + context;
 }
 

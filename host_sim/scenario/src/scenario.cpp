@@ -366,6 +366,16 @@ void read_into(Scenario& s, const json& root, const std::string& source, const s
     o.finish();
   }
 
+  if (top.has("rollover")) {
+    // Names are the firmware's (harness::ecu_config_for checks them): here, numbers only.
+    const json& raw = root.at("rollover");
+    Fields r = top.object("rollover");
+    for (auto it = raw.begin(); it != raw.end(); ++it) {
+      s.rollover.emplace_back(it.key(), r.number(it.key(), 0.0, -1e6, 1e6));
+    }
+    r.finish();
+  }
+
   if (top.has("vehicle")) {
     Fields v = top.object("vehicle");
     s.vehicle.parameter_error_pct = v.number("parameter_error_pct", s.vehicle.parameter_error_pct, 0.0, 50.0);
@@ -492,6 +502,11 @@ std::string scenario_to_json(const Scenario& s, const std::string& written_to_di
   }
   j["plant_rate_hz"] = s.plant_rate_hz;
   if (!s.bus_profile.empty()) j["bus"] = {{"profile", s.bus_profile}};
+  if (!s.rollover.empty()) {
+    json r = json::object();
+    for (const auto& [name, value] : s.rollover) r[name] = value;
+    j["rollover"] = r;
+  }
   j["seed"] = s.seed;
   json prof = json::array();
   for (const auto& p : s.speed) prof.push_back({{"t_s", p.t_s}, {"kmh", p.speed_mps / kKmhToMps}});

@@ -112,6 +112,59 @@ struct RolloverConfig {
   float baseline_clear_fraction = 0.9f;      ///< clear below this fraction of the threshold
 };
 
+/// A RolloverConfig field by name: what a port or a tool that reads the settings from a file
+/// (a scenario's "rollover" object, docs/scenarios.md) sets them through. Every field is a float.
+struct RolloverSetting {
+  const char* name;
+  float RolloverConfig::*field;
+};
+/// Every field of RolloverConfig, in its order (the static_assert below catches one left out).
+inline constexpr RolloverSetting kRolloverSettings[] = {
+    {"steering_ratio", &RolloverConfig::steering_ratio},
+    {"understeer_prior_s2pm", &RolloverConfig::understeer_prior_s2pm},
+    {"understeer_min_s2pm", &RolloverConfig::understeer_min_s2pm},
+    {"understeer_max_s2pm", &RolloverConfig::understeer_max_s2pm},
+    {"understeer_adapt_s", &RolloverConfig::understeer_adapt_s},
+    {"lateral_lag_s", &RolloverConfig::lateral_lag_s},
+    {"steering_rate_filter_s", &RolloverConfig::steering_rate_filter_s},
+    {"steering_trend_s", &RolloverConfig::steering_trend_s},
+    {"sustained_trend_fraction", &RolloverConfig::sustained_trend_fraction},
+    {"sustained_trend_max_s", &RolloverConfig::sustained_trend_max_s},
+    {"lateral_trend_s", &RolloverConfig::lateral_trend_s},
+    {"quasi_steady_steering_radps", &RolloverConfig::quasi_steady_steering_radps},
+    {"quasi_steady_lateral_mps3", &RolloverConfig::quasi_steady_lateral_mps3},
+    {"min_speed_mps", &RolloverConfig::min_speed_mps},
+    {"roll_lag_s", &RolloverConfig::roll_lag_s},
+    {"road_filter_s", &RolloverConfig::road_filter_s},
+    {"lift_ltr", &RolloverConfig::lift_ltr},
+    {"gain_forget_s", &RolloverConfig::gain_forget_s},
+    {"gain_excitation_mps2", &RolloverConfig::gain_excitation_mps2},
+    {"gain_min_fraction", &RolloverConfig::gain_min_fraction},
+    {"gain_max_fraction", &RolloverConfig::gain_max_fraction},
+    {"horizon_s", &RolloverConfig::horizon_s},
+    {"horizon_step_s", &RolloverConfig::horizon_step_s},
+    {"evaluate_period_s", &RolloverConfig::evaluate_period_s},
+    {"lookahead_s", &RolloverConfig::lookahead_s},
+    {"advisory_ttr_s", &RolloverConfig::advisory_ttr_s},
+    {"warning_ttr_s", &RolloverConfig::warning_ttr_s},
+    {"imminent_ttr_s", &RolloverConfig::imminent_ttr_s},
+    {"advisory_ltr", &RolloverConfig::advisory_ltr},
+    {"warning_ltr", &RolloverConfig::warning_ltr},
+    {"imminent_ltr", &RolloverConfig::imminent_ltr},
+    {"rise_debounce_s", &RolloverConfig::rise_debounce_s},
+    {"fall_clear_s", &RolloverConfig::fall_clear_s},
+    {"min_hold_s", &RolloverConfig::min_hold_s},
+    {"ttr_clear_margin_s", &RolloverConfig::ttr_clear_margin_s},
+    {"ltr_clear_margin", &RolloverConfig::ltr_clear_margin},
+    {"rec_speed_margin", &RolloverConfig::rec_speed_margin},
+    {"rec_speed_min_yaw_radps", &RolloverConfig::rec_speed_min_yaw_radps},
+    {"rec_speed_max_mps", &RolloverConfig::rec_speed_max_mps},
+    {"baseline_margin", &RolloverConfig::baseline_margin},
+    {"baseline_clear_fraction", &RolloverConfig::baseline_clear_fraction},
+};
+static_assert(sizeof(kRolloverSettings) / sizeof(kRolloverSettings[0]) * sizeof(float) == sizeof(RolloverConfig),
+              "kRolloverSettings must name every RolloverConfig field");
+
 /// One-line reason a RolloverConfig is unusable, or nullptr.
 inline const char* rollover_config_problem(const RolloverConfig& c) {
   const auto pos = [](float v) { return std::isfinite(v) && v > 0.0f; };

@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wheelload/road/road_profile.hpp"
@@ -211,6 +212,11 @@ struct Scenario {
   SensorSpec sensors;
   ObserverSpec observer;
   VehicleMismatch vehicle;
+  /// Settings of the firmware's rollover monitor (JSON "rollover": {"<RolloverConfig field>":
+  /// number, ...}), by name: the ECU estimators start from the firmware's defaults and
+  /// set these (harness::ecu_config_for, which refuses a name the firmware does not have, and
+  /// the firmware's config_problem() a value it cannot run with). Empty: the defaults.
+  std::vector<std::pair<std::string, double>> rollover;
   double output_rate_hz = 200.0;   ///< rows of timeseries.csv per second
   double metrics_start_s = 0.5;    ///< error statistics start here (after the initial transient)
   /// Where it was read from (the file as named), empty for a built-in; for messages only, not
