@@ -13,8 +13,9 @@ steering lane changes at rising speeds. A run counts in the lift figures when th
 wheel (summary.json first_wheel_lift_s); the others are listed as "no lift".
 Normal set: the accuracy matrix's drives (classes A..D x 40..100 km/h, straight and double lane
 change at 2 m/s^2), long curves (steering ramps to a held angle whose true |LTR| stays below 0.6)
-and roundabouts, until --normal-hours of driving; a run whose true |LTR| reaches 0.6 is not
-normal driving and is reported, not counted.
+and roundabouts, until --normal-hours of driving: more hours are more rounds of these drives (each
+at most 190 s, each round on its own road and noise seeds, named -r2, -r3, ...), not longer
+ones; a run whose true |LTR| reaches 0.6 is not normal driving and is reported, not counted.
 
 Per lift run: the lead time of the first warning (level >= 2: warning or imminent) before the
 first true wheel lift, and that of the baseline (the lateral-acceleration trigger, scaled by the
@@ -47,7 +48,8 @@ from results_block import replace_block  # noqa: E402
 PREDICTION_AHEAD_S = 0.5
 WARNING = 2
 NORMAL_LTR_LIMIT = 0.6
-LIFT_PERSIST_S = 0.05
+# The normal set's drives are at most this long (the default 2 h: 38 drives of 189 s).
+NORMAL_DRIVE_MAX_S = 190.0
 
 
 def firmware_default(field):
@@ -164,10 +166,16 @@ def normal_drives(hours, quick):
     cells.extend(roundabouts())
     if quick:
         cells = cells[::8]
-    each_s = max(20.0, hours * 3600.0 / len(cells))
+    # More hours are more rounds of the cells, each round on new roads and sensor noise (its own
+    # seeds), not longer drives: a longer drive is one manoeuvre and a long straight, and on the
+    # rougher roads a longer drive is likelier to reach a true |LTR| of 0.6 and drop out.
+    rounds = max(1, math.ceil(hours * 3600.0 / (len(cells) * NORMAL_DRIVE_MAX_S) - 1e-9))
+    each_s = max(20.0, hours * 3600.0 / (len(cells) * rounds))
     out = []
-    for i, (name, v, m, cls) in enumerate(cells):
-        out.append((name, scenario(name, each_s, v, m, road_class=cls, seed=i + 1, output_hz=50)))
+    for r in range(rounds):
+        for i, (name, v, m, cls) in enumerate(cells):
+            tag = name if r == 0 else f"{name}-r{r + 1}"
+            out.append((tag, scenario(tag, each_s, v, m, road_class=cls, seed=r * 1000 + i + 1, output_hz=50)))
     return out
 # ------------------------------------------------------------------ running and scoring
 def run_sim(build, scenario, work):
@@ -202,52 +210,42 @@ def score_run(name, scen, summary, rows):
     # worst axle's, of the three lumped axles (tractor front, tractor rear, semitrailer).
     ltr_true = [max((num(r[f"true_ltr_axle{j}"]) for j in (1, 2, 3)), key=abs) for r in rows]
     pred = [num(r.get("pred_ltr")) for r in rows]
-    level = [num(r.get("warning_level")) for r in rows]
-    base = [num(r.get("baseline_trigger")) for r in rows]
     # The manoeuvre's start: the earliest a predictor can react to it.
     onset = float(scen.get("manoeuvre", {}).get("start_s", 0.0))
     # The first wheel lift: the first instant a real axle's tyre is off the road (load 0) and
-    # stays off for LIFT_PERSIST_S; an instant's hop over a road bump is not the roll's lift
-    # (summary.json's first_wheel_lift_s, the instantaneous one, is kept beside it).
-    min_load = [num(r.get("true_min_station_load_N")) for r in rows]
-    lift = None
-    run_start = None
-    for ti, f in zip(t, min_load):
-        if f <= 0.0:
-            if run_start is None:
-                run_start = ti
-            if ti - run_start >= LIFT_PERSIST_S - 1e-9:
-                lift = run_start
-                break
-        else:
-            run_start = None
+    # stays off for 50 ms (harness::kSustainedLift_s); an instant's hop over a road bump is not
+    # the roll's lift (first_wheel_lift_s, the instantaneous one, is kept beside it). Both and
+    # the warnings below are timed at the observer's step (1 ms), not at the rows' 20 ms.
+    if "first_sustained_wheel_lift_s" not in summary or "rollover_events" not in summary:
+        raise RuntimeError(f"{name}: summary.json has no first_sustained_wheel_lift_s / rollover_events "
+                           "(a wheelload-sim older than the bench: rebuild)")
+    if summary.get("rollover_events_dropped", 0):
+        raise RuntimeError(f"{name}: summary.json dropped {summary['rollover_events_dropped']} rollover events")
+    lift = summary["first_sustained_wheel_lift_s"]
     if lift is None and summary.get("rolled_over_at_s") is not None:
         lift = summary.get("first_wheel_lift_s")
     end = lift if lift is not None else (t[-1] if t else 0.0)
+    # [t_s, level, baseline trigger] at each change as it reached the harness (-1: n/a).
+    events = [(float(e[0]), int(e[1]), int(e[2])) for e in summary["rollover_events"]]
 
-    def first(values, pred_fn):
-        for ti, v in zip(t, values):
-            if not math.isnan(v) and pred_fn(v):
-                return ti
+    def first(index, pred_fn):
+        for e in events:
+            if pred_fn(e[index]):
+                return e[0]
         return None
 
     # Onsets: rises of the level to >= WARNING (a warning held for a whole curve is one).
-    warnings = advisories = 0
-    prev = 0
-    for v in level:
-        v = 0 if math.isnan(v) else int(v)
-        if v >= WARNING > prev:
+    warnings = advisories = baseline_onsets = 0
+    prev_level = prev_base = 0
+    for _, level, base in events:
+        level, base = max(level, 0), max(base, 0)
+        if level >= WARNING > prev_level:
             warnings += 1
-        if v >= 1 > prev:
+        if level >= 1 > prev_level:
             advisories += 1
-        prev = v
-    baseline_onsets = 0
-    prev = 0
-    for v in base:
-        v = 0 if math.isnan(v) else int(v)
-        if v and not prev:
+        if base and not prev_base:
             baseline_onsets += 1
-        prev = v
+        prev_level, prev_base = level, base
     # Prediction error: rows are at a fixed output rate; the truth PREDICTION_AHEAD_S later.
     dt = (t[1] - t[0]) if len(t) > 1 else 0.005
     k = int(round(PREDICTION_AHEAD_S / dt))
@@ -272,9 +270,9 @@ def score_run(name, scen, summary, rows):
         "onset_s": onset,
         "rolled_over_at_s": summary.get("rolled_over_at_s"),
         "max_true_abs_ltr": max((abs(x) for x in ltr_true if not math.isnan(x)), default=math.nan),
-        "first_warning_s": first(level, lambda v: v >= WARNING),
-        "first_imminent_s": first(level, lambda v: v >= 3),
-        "first_baseline_s": first(base, lambda v: v >= 1),
+        "first_warning_s": first(1, lambda v: v >= WARNING),
+        "first_imminent_s": first(1, lambda v: v >= 3),
+        "first_baseline_s": first(2, lambda v: v >= 1),
         "warnings": warnings,
         "advisories": advisories,
         "baseline_onsets": baseline_onsets,

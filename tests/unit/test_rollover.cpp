@@ -301,7 +301,8 @@ TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
     if (latch.level() != last) ++changes;
     last = latch.level();
   }
-  // THEN the level rose once (to the level that held for the whole debounce) and never fell
+  // THEN the level rose once (to the highest level that held for the whole debounce: 1) and
+  // never fell
   EXPECT_EQ(changes, 1);
   EXPECT_EQ(latch.level(), 1);
   // AND a warning dithering in and out of its clear margin (sticky 2 or 1 every 50 ms, a tenth
@@ -341,6 +342,36 @@ TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {
   }
   EXPECT_GE(fell_to_2 - raised, static_cast<double>(c.min_hold_s) - 0.02);
   EXPECT_GT(fell_to_0, fell_to_2 + 2.0 * static_cast<double>(c.min_hold_s) - 0.05);  // 3 -> 2 -> 1 -> 0, each held
+}
+
+TEST(GradedLatch, EachLevelRisesOnItsOwnDebounceNotAfterTheLevelBelow) {
+  // GIVEN the default debounce
+  const wa::RolloverConfig c;
+  const double debounce = static_cast<double>(c.rise_debounce_s);
+  ASSERT_GE(debounce, 3.0 * kDt);
+  // WHEN an advisory's condition holds from 0 s and a warning's from 0.02 s on, without a break
+  // (a J-turn: the predicted lift comes closer evaluation by evaluation)
+  wa::GradedLatch latch;
+  double advisory_s = -1.0, warning_s = -1.0;
+  for (int k = 1; k <= 50; ++k) {
+    const double t = k * kDt;
+    const int raw = t <= 0.02 + 1e-9 ? 1 : 2;
+    latch.update(raw, raw, kDt, c);
+    if (latch.level() >= 1 && advisory_s < 0.0) advisory_s = t;
+    if (latch.level() >= 2 && warning_s < 0.0) warning_s = t;
+  }
+  // THEN the advisory rises one debounce after its condition began, and the warning one
+  // debounce after its own began: not a second debounce after the advisory was raised
+  EXPECT_NEAR(advisory_s, debounce, 0.5 * kDt);
+  EXPECT_NEAR(warning_s, 0.02 + debounce, 0.5 * kDt);
+  // AND a break in the warning's condition starts its debounce again (the advisory's goes on)
+  wa::GradedLatch broken;
+  int highest = 0;
+  for (int k = 1; k <= 50; ++k) {
+    const int raw = (k % 4 == 0) ? 1 : 2;  // the warning's condition breaks every 40 ms
+    highest = std::max(highest, broken.update(raw, raw, kDt, c));
+  }
+  EXPECT_EQ(highest, 1);
 }
 
 TEST(RolloverMonitor, RecommendedSpeedBringsThePredictedPeakToTheMargin) {
@@ -529,13 +560,18 @@ TEST(RolloverConfig, EverySettingIsReachedByItsNameAndNoNameTwice) {
   }
   // AND the names are the fields': two that the thresholds' docs name
   const auto field = [](const std::string& name) -> float wa::RolloverConfig::* {
-    for (const wa::RolloverSetting& s : wa::kRolloverSettings) {
-      if (name == s.name) return s.field;
-    }
-    return nullptr;
+    const wa::RolloverSetting* s = wa::find_rollover_setting(name.data(), name.size());
+    return s != nullptr ? s->field : nullptr;
   };
   EXPECT_EQ(field("baseline_margin"), &wa::RolloverConfig::baseline_margin);
   EXPECT_EQ(field("warning_ltr"), &wa::RolloverConfig::warning_ltr);
+  // AND the look-up takes the whole name, not a prefix of it, nor one cut at a NUL of its own
+  for (const wa::RolloverSetting& s : wa::kRolloverSettings) EXPECT_EQ(field(s.name), s.field) << s.name;
+  EXPECT_EQ(field("warning_lt"), nullptr);
+  EXPECT_EQ(field("warning_ltrx"), nullptr);
+  EXPECT_EQ(field(""), nullptr);
+  EXPECT_EQ(field(std::string("lift_ltr\0x", 10)), nullptr);
+  EXPECT_EQ(wa::find_rollover_setting(nullptr, 0), nullptr);
 }
 
 TEST(RolloverConfig, AScenarioSetsTheMonitorByNameAndABadSettingSaysWhere) {

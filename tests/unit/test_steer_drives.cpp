@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numeric>
 
+#include "wheelload/harness/estimators.hpp"
 #include "wheelload/harness/simulation.hpp"
 #include "wheelload/harness/steer_drive.hpp"
 #include "wheelload/plant/truck_plant.hpp"
@@ -201,4 +202,76 @@ TEST(SteerDrives, ScenarioFileReadsAndWritesTheSteeringKinds) {
   }
   // An a_y-driven scenario's written file has no steering fields (as before they existed).
   EXPECT_EQ(ws::scenario_to_json(ws::builtin_scenario("default")).find("amplitude_rad"), std::string::npos);
+}
+
+TEST(SteerDrives, TheFirmwaresRolloverOutputsAndTheLiftAreTimedAtEveryStepNotAtTheRows) {
+  // GIVEN the firmware in process on a J-turn at 80 km/h that lifts a wheel (the rollover
+  // bench's drive: the truck plant at its design payload, a smooth road)
+  const ws::Scenario s = ws::parse_scenario(R"({"name": "j-turn-80", "duration_s": 5.0,
+      "plant": {"model": "truck", "payload_fraction": 1.0}, "speed": {"kmh": 80},
+      "manoeuvre": {"type": "j_turn", "start_s": 2, "amplitude_rad": 1.8, "rate_radps": 3.0},
+      "road": {"type": "iso8608", "class": "A", "seed": 1}, "seed": 1,
+      "output": {"rate_hz": 200, "metrics_start_s": 1.0}})",
+                                            "j-turn.json", "");
+  const wo::VehicleParams p = wo::reference_vehicle();
+  auto est = wh::make_inprocess_ecu_estimator(s, p);
+  wh::RunOptions o;
+  o.keep_rows = true;
+  const wh::RunResult r = wh::run(s, p, *est, o);
+  const wh::Summary& sum = r.summary;
+  ASSERT_GT(r.rows.size(), 100u);
+  const double report_period_s = r.rows[1].t_s - r.rows[0].t_s;
+  ASSERT_GT(report_period_s, 0.005);  // the ECU's load period: the rows are that coarse
+
+  // THEN the sustained lift is a run of lifted rows kSustainedLift_s long from its start, at or
+  // after the first instantaneous lift
+  ASSERT_TRUE(sum.first_wheel_lift_s.has_value());
+  ASSERT_TRUE(sum.first_sustained_wheel_lift_s.has_value());
+  const double lift = *sum.first_sustained_wheel_lift_s;
+  EXPECT_GE(lift, *sum.first_wheel_lift_s);
+  int lifted_rows = 0;
+  for (const wh::Row& row : r.rows) {
+    if (row.t_s < lift - 1e-9 || row.t_s > lift + wh::kSustainedLift_s + 1e-9) continue;
+    EXPECT_LE(*std::min_element(row.station_load_true_N.begin(), row.station_load_true_N.end()), 0.0) << row.t_s;
+    ++lifted_rows;
+  }
+  EXPECT_GE(lifted_rows, 2);
+
+  // AND the rollover events are changes, in time order, and the rows are samples of them: at
+  // every row the level and trigger are those of the last event at or before it
+  ASSERT_FALSE(sum.rollover_events.empty());
+  EXPECT_EQ(sum.rollover_events_dropped, 0);
+  for (std::size_t i = 1; i < sum.rollover_events.size(); ++i) {
+    const auto& a = sum.rollover_events[i - 1];
+    const auto& b = sum.rollover_events[i];
+    EXPECT_GT(b.t_s, a.t_s);
+    EXPECT_TRUE(a.warning_level != b.warning_level || a.baseline_triggered != b.baseline_triggered) << b.t_s;
+  }
+  std::size_t e = 0;
+  for (const wh::Row& row : r.rows) {
+    while (e + 1 < sum.rollover_events.size() && sum.rollover_events[e + 1].t_s <= row.t_s + 1e-9) ++e;
+    ASSERT_LE(sum.rollover_events[e].t_s, row.t_s + 1e-9);
+    EXPECT_EQ(row.warning_level, sum.rollover_events[e].warning_level) << row.t_s;
+    EXPECT_EQ(row.baseline_triggered, sum.rollover_events[e].baseline_triggered) << row.t_s;
+  }
+  // AND the warning is known at the step it arrived: no later than the first row that shows it,
+  // and less than one load period before it; and it came before the lift
+  double warned_s = -1.0, row_warned_s = -1.0;
+  for (const auto& ev : sum.rollover_events)
+    if (ev.warning_level >= 2) {
+      warned_s = ev.t_s;
+      break;
+    }
+  for (const wh::Row& row : r.rows)
+    if (row.warning_level >= 2) {
+      row_warned_s = row.t_s;
+      break;
+    }
+  ASSERT_GT(warned_s, 0.0);
+  ASSERT_GT(row_warned_s, 0.0);
+  EXPECT_LE(warned_s, row_warned_s + 1e-9);
+  EXPECT_GT(warned_s, row_warned_s - report_period_s - 1e-9);
+  EXPECT_LT(warned_s, lift);
+  std::printf("warning at %.3f s (the rows: %.3f s), sustained lift at %.3f s (first hop %.3f s)\n", warned_s,
+              row_warned_s, lift, *sum.first_wheel_lift_s);
 }

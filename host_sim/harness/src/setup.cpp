@@ -100,10 +100,7 @@ app::EcuConfig ecu_config_for(const scenario::Scenario& s) {
   if (!s.sensors.noise_on) c.stuck_timeout_us = 0;
   // The scenario's rollover-monitor settings, by the firmware's own field names.
   for (const auto& [name, value] : s.rollover) {
-    const app::RolloverSetting* found = nullptr;
-    for (const app::RolloverSetting& setting : app::kRolloverSettings) {
-      if (name == setting.name) found = &setting;
-    }
+    const app::RolloverSetting* found = app::find_rollover_setting(name.data(), name.size());
     if (found == nullptr) {
       throw scenario::ScenarioError(scenario_field_prefix(s, "rollover." + name) +
                                     "not a setting of the firmware's rollover monitor (docs/rollover.md, "
@@ -128,35 +125,35 @@ std::string config_problem_message(const scenario::Scenario& s, const std::strin
   struct Origin {
     const char* firmware_field;
     const char* scenario_field;
+    bool judged_at_rate;  // the check depends on the observer rate too: say which it was
   };
   static const Origin kOrigins[] = {
-      {"tick_us", "observer.rate_hz"},
-      {"deflection_timeout_us", "observer.rate_hz"},
-      {"road_timeout_us", "observer.rate_hz"},
-      {"lateral_timeout_us", "observer.rate_hz"},
-      {"speed_timeout_us", "observer.rate_hz"},
-      {"bandwidth_hz", "observer.bandwidth_hz"},
-      {"damping x bandwidth", "observer.damping"},
-      {"damping", "observer.damping"},
+      {"tick_us", "observer.rate_hz", false},
+      {"deflection_timeout_us", "observer.rate_hz", false},
+      {"road_timeout_us", "observer.rate_hz", false},
+      {"lateral_timeout_us", "observer.rate_hz", false},
+      {"speed_timeout_us", "observer.rate_hz", false},
+      {"bandwidth_hz", "observer.bandwidth_hz", true},
+      {"damping x bandwidth", "observer.damping", true},
+      {"damping", "observer.damping", true},
       // the band is max(3 sigma, quantum) of the channel: both were 0
-      {"deflection_band_m", "sensors.deflection"},
-      {"heave_band_m", "sensors.heave"},
-      {"roll_band_rad", "sensors.roll"},
-      {"a start_offset", "observer.initial_deflection_error_m"},
-      {"rollover", "rollover"},
+      {"deflection_band_m", "sensors.deflection", true},
+      {"heave_band_m", "sensors.heave", true},
+      {"roll_band_rad", "sensors.roll", true},
+      {"a start_offset", "observer.initial_deflection_error_m", true},
+      {"rollover", "rollover", false},
   };
-  std::string field;
+  const Origin* origin = nullptr;
   for (const Origin& o : kOrigins) {
     if (problem.rfind(o.firmware_field, 0) == 0) {
-      field = o.scenario_field;
+      origin = &o;
       break;
     }
   }
   const std::string what = "the firmware cannot run with it: " + problem;
-  if (field.empty()) return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + what;
-  std::string context;
-  if (field != "observer.rate_hz" && field != "rollover") context = fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz);
-  return scenario_field_prefix(s, field) + what + context;
+  if (origin == nullptr) return (s.source.empty() ? "scenario '" + s.name + "'" : s.source) + ": " + what;
+  const std::string context = origin->judged_at_rate ? fmt::format(" (at observer.rate_hz {:g})", s.observer.rate_hz) : "";
+  return scenario_field_prefix(s, origin->scenario_field) + what + context;
 }
 
 }  // namespace wheelload::harness

@@ -505,6 +505,8 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   Scorer scorer(sum.noise_band, s.metrics_start_s, dt * static_cast<double>(estimator.report_every_steps()));
   SensorSample sample;
   auto last_wall = wall_start;
+  double lift_run_start_s = -1.0;  // since when a tyre has been off the road (< 0: it is not)
+  int last_level = -1, last_baseline = -1;  // the rollover outputs as last received
 
   for (long long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -520,9 +522,15 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
         sum.duration_s = t;
         break;
       }
-      if (!sum.first_wheel_lift_s) {
-        const auto& load = truth_now.truck.tyre_load_N;
-        if (std::any_of(load.begin(), load.end(), [](double f) { return f <= 0.0; })) sum.first_wheel_lift_s = t;
+      const auto& load = truth_now.truck.tyre_load_N;
+      const bool lifted = std::any_of(load.begin(), load.end(), [](double f) { return f <= 0.0; });
+      if (lifted && !sum.first_wheel_lift_s) sum.first_wheel_lift_s = t;
+      // The sustained lift: a run of steps with a tyre off the road, kept from its start.
+      if (!lifted) {
+        lift_run_start_s = -1.0;
+      } else if (!sum.first_sustained_wheel_lift_s) {
+        if (lift_run_start_s < 0.0) lift_run_start_s = t;
+        if (t - lift_run_start_s >= kSustainedLift_s - 1e-9) sum.first_sustained_wheel_lift_s = lift_run_start_s;
       }
     }
     // A plant driven past what doubles hold (a road or parameters far out of range) must stop the
@@ -577,6 +585,14 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     if (k == 0) estimator.start(sample);
 
     const Estimate est = estimator.estimate(sample);
+    // The rollover outputs at the step they arrive: a level change goes out at once, between
+    // the load reports the rows are written at.
+    if (est.warning_level != last_level || est.baseline_triggered != last_baseline) {
+      last_level = est.warning_level;
+      last_baseline = est.baseline_triggered;
+      if (sum.rollover_events.size() < kMaxRolloverEvents) sum.rollover_events.push_back({t, last_level, last_baseline});
+      else ++sum.rollover_events_dropped;
+    }
     Model8::Inputs direct_in;
     direct_in.road_m = in.road_m;
     const auto direct = observer::estimate_loads(reference, sample.y, Vec8::Zero().eval(), direct_in);

@@ -1,6 +1,7 @@
 #include "wheelload/harness/summary_json.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -64,6 +65,14 @@ std::string summary_to_json(const Summary& s) {
   j["first_estimate_s"] = maybe(s.first_estimate_s);
   j["first_wheel_lift_s"] = maybe(s.first_wheel_lift_s);
   j["rolled_over_at_s"] = maybe(s.rolled_over_at_s);
+  j["first_sustained_wheel_lift_s"] = maybe(s.first_sustained_wheel_lift_s);
+  {
+    // [t_s, warning level, baseline trigger] rows: compact, and each change is one.
+    nlohmann::json ev = nlohmann::json::array();
+    for (const RolloverEvent& e : s.rollover_events) ev.push_back({e.t_s, e.warning_level, e.baseline_triggered});
+    j["rollover_events"] = std::move(ev);
+    j["rollover_events_dropped"] = s.rollover_events_dropped;
+  }
   j["estimate_availability"] = s.estimate_availability;
   j["scored_samples"] = s.scored_samples;
   j["convergence_band"] = arr(std::array<double, 8>{s.noise_band[0], s.noise_band[1], s.noise_band[2], s.noise_band[3],

@@ -45,6 +45,7 @@
 ///    h_cg its CG height from the payload estimate when valid, else the design), with the
 ///    same rise debounce, fall delay and minimum hold.
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "wheelload/observer/vehicle_params.hpp"
@@ -164,6 +165,18 @@ inline constexpr RolloverSetting kRolloverSettings[] = {
 };
 static_assert(sizeof(kRolloverSettings) / sizeof(kRolloverSettings[0]) * sizeof(float) == sizeof(RolloverConfig),
               "kRolloverSettings must name every RolloverConfig field");
+
+/// The setting whose name is the `length` characters at `name` (not NUL-terminated: a name read
+/// from a file may hold a NUL of its own), or nullptr when RolloverConfig has no such field.
+inline const RolloverSetting* find_rollover_setting(const char* name, std::size_t length) {
+  if (name == nullptr) return nullptr;
+  for (const RolloverSetting& s : kRolloverSettings) {
+    std::size_t i = 0;
+    while (i < length && s.name[i] != '\0' && s.name[i] == name[i]) ++i;
+    if (i == length && s.name[i] == '\0') return &s;
+  }
+  return nullptr;
+}
 
 /// One-line reason a RolloverConfig is unusable, or nullptr.
 inline const char* rollover_config_problem(const RolloverConfig& c) {
@@ -298,28 +311,31 @@ inline S lag_step(S x) {
 /// A level with a rise debounce, a one-level fall after a clear period, and a minimum hold.
 class GradedLatch {
  public:
+  static constexpr int kMaxLevel = 3;
+
   /// `raw`: the highest level whose condition holds now; `sticky`: the highest whose condition
-  /// holds with the clear margins (>= raw). Returns the level.
+  /// holds with the clear margins (>= raw). Returns the level: it rises to the highest level whose
+  /// own condition (raw at or above it) has held without a break for rise_debounce_s, each level
+  /// timed on its own (a warning that follows an advisory by 20 ms is raised 20 ms after the
+  /// advisory, not a whole debounce after it).
   template <typename S>
   int update(int raw, int sticky, S dt, const RolloverConfig& c) {
-    held_s_ += static_cast<float>(dt);
-    if (raw > level_) {
-      rise_s_ += static_cast<float>(dt);
-      rise_min_ = rising_ ? (raw < rise_min_ ? raw : rise_min_) : raw;
-      rising_ = true;
-      if (rise_s_ + 1e-6f >= c.rise_debounce_s) {
-        level_ = rise_min_;
-        held_s_ = 0.0f;
-        rising_ = false;
-        rise_s_ = 0.0f;
-        clear_s_ = 0.0f;
-      }
-    } else {
-      rising_ = false;
-      rise_s_ = 0.0f;
+    const float d = static_cast<float>(dt);
+    held_s_ += d;
+    int rise_to = level_;
+    for (int l = 1; l <= kMaxLevel; ++l) {
+      float& since = since_s_[l - 1];
+      since = raw >= l ? since + d : 0.0f;
+      if (since > 60.0f) since = 60.0f;  // bounded: only "longer than the debounce" matters
+      if (l > level_ && since + 1e-6f >= c.rise_debounce_s) rise_to = l;
+    }
+    if (rise_to > level_) {
+      level_ = rise_to;
+      held_s_ = 0.0f;
+      clear_s_ = 0.0f;
     }
     if (sticky < level_) {
-      clear_s_ += static_cast<float>(dt);
+      clear_s_ += d;
       if (clear_s_ + 1e-6f >= c.fall_clear_s && held_s_ + 1e-6f >= c.min_hold_s) {
         --level_;
         held_s_ = 0.0f;
@@ -335,9 +351,8 @@ class GradedLatch {
 
  private:
   int level_ = 0;
-  int rise_min_ = 0;
-  bool rising_ = false;
-  float rise_s_ = 0.0f, clear_s_ = 0.0f, held_s_ = 0.0f;
+  float since_s_[kMaxLevel] = {};  // how long raw has been at or above each level 1..kMaxLevel
+  float clear_s_ = 0.0f, held_s_ = 0.0f;
 };
 
 template <typename S>

@@ -4,9 +4,11 @@
 /// (Row) and the scores of a run (Summary, the keys of summary.json). No plant, no scenario, no
 /// firmware application here: the scoring library (wheelload_scoring) needs only these.
 #include <array>
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -91,6 +93,21 @@ class Estimator {
 /// loaded semitrailer lifts its wheels at 4-7 degrees), the harness ends the run there.
 inline constexpr double kRolledOverRoll_rad = 20.0 * 3.14159265358979323846 / 180.0;
 
+/// A tyre off the road this long (50 ms) is a wheel lift, Summary::first_sustained_wheel_lift_s:
+/// on a rough road a single tyre of a tri-axle group hops off for an instant far below the
+/// rollover threshold (first_wheel_lift_s counts that instantaneous one).
+inline constexpr double kSustainedLift_s = 0.05;
+
+/// One change of the ECU's WL_ROLLOVER warning level or baseline trigger as the harness received
+/// it (Summary::rollover_events).
+struct RolloverEvent {
+  double t_s;              ///< the observer step at which the changed value first reached the harness
+  int warning_level;       ///< Estimate::warning_level (-1: not available)
+  int baseline_triggered;  ///< Estimate::baseline_triggered (-1: not available)
+};
+/// At most this many RolloverEvents are kept in a Summary (the rest are counted).
+inline constexpr std::size_t kMaxRolloverEvents = 4096;
+
 /// One row of timeseries.csv.
 struct Row {
   bool est_valid;  ///< false: the estimator flagged its estimate (written as empty cells)
@@ -157,6 +174,17 @@ struct Summary {
   /// The first observer instant at which any real axle side's tyre load is 0 (lifted), on the
   /// truck plant; empty if none did (and always on the legacy plants).
   std::optional<double> first_wheel_lift_s;
+  /// The first observer instant from which, for kSustainedLift_s or longer, some real axle
+  /// side's tyre load stayed 0 (any side, not necessarily the same one), on the truck plant; empty
+  /// if that never happened. Measured at every observer step, not at the rows' output period.
+  std::optional<double> first_sustained_wheel_lift_s;
+  /// Every change of the estimator's warning level or baseline trigger (an ECU's WL_ROLLOVER),
+  /// at the observer step it reached the harness, not only at the fresh load reports the rows
+  /// are written at (a level change goes out at once, between two load bursts). Empty for an
+  /// estimator without a rollover monitor. At most kMaxRolloverEvents; the rest are counted in
+  /// rollover_events_dropped.
+  std::vector<RolloverEvent> rollover_events;
+  long long rollover_events_dropped = 0;
   /// When either body's roll passed kRolledOverRoll_rad: the run ended there with the rows so
   /// far (duration_s is then the time reached); empty if it did not.
   std::optional<double> rolled_over_at_s;
