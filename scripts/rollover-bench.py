@@ -12,7 +12,7 @@ payload's CG at its design height and 0.4 m higher), J-turns, fishhooks and sing
 steering lane changes at rising speeds. A run counts in the lift figures when the plant lifts a
 wheel (summary.json first_wheel_lift_s); the others are listed as "no lift".
 Normal set: the accuracy matrix's drives (classes A..D x 40..100 km/h, straight and double lane
-change at 2 m/s^2), long curves (steering ramps to a held angle whose true |LTR| stays below 0.6)
+change at 2 m/s^2), the same lane change by the steering wheel on classes A and B, long curves (steering ramps to a held angle whose true |LTR| stays below 0.6)
 and roundabouts, until --normal-hours of driving: more hours are more rounds of these drives (each
 at most 190 s, each round on its own road and noise seeds, named -r2, -r3, ...), not longer
 ones; a run whose true |LTR| reaches 0.6 is not normal driving and is reported, not counted.
@@ -48,6 +48,9 @@ from results_block import replace_block  # noqa: E402
 PREDICTION_AHEAD_S = 0.5
 WARNING = 2
 NORMAL_LTR_LIMIT = 0.6
+# The steering lane change of the normal set: km/h -> steering-wheel amplitude (rad) for a 2 m/s^2
+# peak on the reference truck.
+STEER_DLC_AMPLITUDE_RAD = {40: 1.997, 60: 1.098, 80: 0.737, 100: 0.555}
 # The normal set's drives are at most this long (the default 2 h: 38 drives of 189 s).
 NORMAL_DRIVE_MAX_S = 190.0
 
@@ -160,6 +163,15 @@ def normal_drives(hours, quick):
             cells.append((f"straight-{cls}-{v}", v, {"type": "straight"}, cls))
             cells.append((f"dlc-{cls}-{v}", v, {"type": "double_lane_change", "start_s": 5, "period_s": 3,
                                                    "gap_s": 2, "peak_mps2": 2.0}, cls))
+    # The same lane change by the steering wheel, through the yaw-plane model: there the steering
+    # leads a_y as on a truck, where the a_y-driven one's kinematic steering leads nothing. The
+    # steering-wheel amplitude per speed gives a 2.0 m/s^2 peak on the reference truck at its
+    # design payload (wheelload-sim, class A: 1.458, 0.648, 0.365 and 0.233 rad gave 1.46, 1.18, 0.99
+    # and 0.84 m/s^2; scaled to 2.0, the peaks were 2.00, 1.99, 2.00, 2.00 m/s^2).
+    for cls in ("A", "B"):
+        for v, amp in STEER_DLC_AMPLITUDE_RAD.items():
+            cells.append((f"sdlc-{cls}-{v}", v, {"type": "steer_lane_change", "start_s": 5, "amplitude_rad": amp,
+                                                   "period_s": 3, "gap_s": 2, "sines": 2}, cls))
     # Long curves: a motorway bend and a rural curve, held (a_y 1.0 and 1.5 m/s^2, either side).
     for v, ay in ((90, 1.0), (70, 1.5), (60, -1.5)):
         cells.append((f"curve-{v}-{ay:g}", v, {"type": "steady_turn", "start_s": 3, "ramp_s": 4, "peak_mps2": ay}, "B"))

@@ -78,7 +78,8 @@ struct TestTruck {
   }
 };
 
-// The monitor's vehicle: priors 20-30 % off the test truck's gains, K's prior 0.
+// The monitor's vehicle: priors 20-30 % off the test truck's gains; K's prior the default (0.004, the
+// test truck's is 0.003).
 wa::RolloverVehicle test_vehicle() {
   wa::RolloverVehicle v;
   v.wheelbase_m = 4.0f;

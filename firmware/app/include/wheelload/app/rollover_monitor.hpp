@@ -57,7 +57,10 @@ namespace wheelload::app {
 struct RolloverConfig {
   // The steering model.
   float steering_ratio = 20.0f;              ///< steering-wheel angle / road-wheel angle
-  float understeer_prior_s2pm = 0.0f;        ///< K's start value, rad per m/s^2 (= s^2/m)
+  /// K's start value, rad per m/s^2 (= s^2/m), until the adaptation has learnt the truck's: a
+  /// loaded tractor-semitrailer's (0.002-0.006). 0 (a neutral-steering vehicle) over-predicts
+  /// a_y by (L + K v^2) / L, 1.7 times at 100 km/h, and warned on ordinary lane changes.
+  float understeer_prior_s2pm = 0.004f;
   float understeer_min_s2pm = -0.005f;       ///< K's bounds
   float understeer_max_s2pm = 0.02f;
   float understeer_adapt_s = 2.0f;           ///< time constant of K's and the a_y bias's adaptation
