@@ -326,7 +326,7 @@ int main(int argc, char** argv) {
     const std::uint64_t gap_after_us =
         cfg.estimator == wheelload::app::EstimatorKind::kSeed8Dof ? cfg.deflection_timeout_us : cfg.road_timeout_us;
     // One firmware step at replay time `eff`; its frames are stamped with the log's clock there.
-    int last_level = -1, last_baseline = -1;  // WL_ROLLOVER's as last sent (summary.json's rollover_events)
+    harness::RolloverEventLog rollover_log;  // WL_ROLLOVER's changes (summary.json's rollover_events)
     const auto step_at = [&](std::uint64_t eff, bool sample) {
       const std::uint64_t stamp = eff - offset;
       writer.set_time_us(stamp);
@@ -337,14 +337,9 @@ int main(int argc, char** argv) {
       last_step_eff = eff;
       // Each change of the warning level or the baseline's trigger at the step that sent it, as
       // harness::run records them (a change goes out at once, not with the loads).
-      if (scorer && (bus.report.warning_level != last_level || bus.report.baseline_triggered != last_baseline)) {
-        last_level = bus.report.warning_level;
-        last_baseline = bus.report.baseline_triggered;
-        if (base.rollover_events.size() < harness::kMaxRolloverEvents) {
-          base.rollover_events.push_back({1e-6 * static_cast<double>(eff - t0), last_level, last_baseline});
-        } else {
-          ++base.rollover_events_dropped;
-        }
+      if (scorer) {
+        rollover_log.note(base, 1e-6 * static_cast<double>(eff - t0), bus.report.warning_level,
+                          bus.report.baseline_triggered);
       }
       if (bus.report.load_frames == before) return;
       ++outputs;

@@ -506,7 +506,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
   SensorSample sample;
   auto last_wall = wall_start;
   double lift_run_start_s = -1.0;  // since when a tyre has been off the road (< 0: it is not)
-  int last_level = -1, last_baseline = -1;  // the rollover outputs as last received
+  RolloverEventLog rollover_log;
 
   for (long long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -587,12 +587,7 @@ RunResult run(const scenario::Scenario& s, const observer::VehicleParams& p, Est
     const Estimate est = estimator.estimate(sample);
     // The rollover outputs at the step they arrive: a level change goes out at once, between
     // the load reports the rows are written at.
-    if (est.warning_level != last_level || est.baseline_triggered != last_baseline) {
-      last_level = est.warning_level;
-      last_baseline = est.baseline_triggered;
-      if (sum.rollover_events.size() < kMaxRolloverEvents) sum.rollover_events.push_back({t, last_level, last_baseline});
-      else ++sum.rollover_events_dropped;
-    }
+    rollover_log.note(sum, t, est.warning_level, est.baseline_triggered);
     Model8::Inputs direct_in;
     direct_in.road_m = in.road_m;
     const auto direct = observer::estimate_loads(reference, sample.y, Vec8::Zero().eval(), direct_in);

@@ -205,6 +205,23 @@ struct Summary {
   long long observer_steps = 0;
 };
 
+/// Records each change of an estimator's warning level or baseline trigger into a Summary's
+/// rollover_events (harness::run and wheelload-replay, which must agree: replay_reproduces-sim).
+class RolloverEventLog {
+ public:
+  /// The values received at `t_s`; a change from the last ones is an event.
+  void note(Summary& sum, double t_s, int warning_level, int baseline_triggered) {
+    if (warning_level == level_ && baseline_triggered == baseline_) return;
+    level_ = warning_level;
+    baseline_ = baseline_triggered;
+    if (sum.rollover_events.size() < kMaxRolloverEvents) sum.rollover_events.push_back({t_s, level_, baseline_});
+    else ++sum.rollover_events_dropped;
+  }
+
+ private:
+  int level_ = -1, baseline_ = -1;  // as last received; -1 (not available) before the first
+};
+
 /// The names of the wheels in the order of every per-wheel array (Summary, summary.json's
 /// `wheel_names`, the 1..6 of timeseries.csv's columns): the seed's order.
 inline constexpr std::array<const char*, 6> kWheelNames = {"front_left", "front_right", "rear_left",
