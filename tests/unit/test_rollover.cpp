@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "wheelload/app/ecu_app.hpp"
@@ -44,17 +45,21 @@ struct TestTruck {
   double speed_mps = 20.0;
   double ay = 0.0, ay_f[3] = {0, 0, 0};
   double swa_rad = 0.0;
+  // The semitrailer's a_y follows the tractor's this far behind (a lag of d / v); 0: the same.
+  double trailer_lag_m = 0.0, ay_trailer = 0.0;
   double steady_ay(double swa) const {
     const double v = speed_mps;
     return v * v * (swa / steering_ratio) / (wheelbase_m + understeer_s2pm * v * v);
   }
   void settle() {
     ay = steady_ay(swa_rad);
+    ay_trailer = ay;
     for (double& a : ay_f) a = ay;
   }
   void advance(double dt) {
     ay += (1.0 - std::exp(-dt / lateral_lag_s)) * (steady_ay(swa_rad) - ay);
-    for (double& a : ay_f) a += (1.0 - std::exp(-dt / roll_lag_s)) * (ay - a);
+    ay_trailer = trailer_lag_m > 0.0 ? ay_trailer + (1.0 - std::exp(-dt * speed_mps / trailer_lag_m)) * (ay - ay_trailer) : ay;
+    for (int i = 0; i < 3; ++i) ay_f[i] += (1.0 - std::exp(-dt / roll_lag_s)) * ((i == 2 ? ay_trailer : ay) - ay_f[i]);
   }
   double ltr(int i) const { return gain[i] * ay_f[i]; }
   double worst_ltr() const {
@@ -284,6 +289,60 @@ TEST(RolloverMonitor, StepSteerPredictionLeadsTheCurrentLtr) {
     EXPECT_GT(pred[k], 0.9 * now[k + 50]) << "at " << k * kDt << " s";
   }
   for (int k = 150; k < 350; ++k) EXPECT_NEAR(pred[k], now[k + 50], 0.05 * std::abs(now[k + 50])) << "at " << k * kDt << " s";
+}
+
+TEST(RolloverMonitor, TheSemitrailersPredictionFollowsItsPathDelayBehindTheTractor) {
+  // GIVEN a truck at 40 km/h whose semitrailer's a_y follows the tractor's 4.2 m behind (its
+  // axle the most loaded by a_y), no semitrailer IMU, and two monitors: one told the delay (the
+  // CG distance, as rollover_vehicle gives it), one not
+  const wa::RolloverConfig c;
+  wa::RolloverVehicle told = test_vehicle(), untold = test_vehicle();
+  told.trailer_lag_distance_m = 4.2f;
+  untold.trailer_lag_distance_m = 0.0f;
+  wa::RolloverMonitor<double> m_told(c, told), m_untold(c, untold);
+  TestTruck truck;
+  truck.speed_mps = 11.1;
+  truck.trailer_lag_m = 4.2;
+  truck.settle();
+  const auto both = [&](double seconds) {
+    std::vector<double> p_told, p_untold, now;
+    for (int k = 0; k < static_cast<int>(seconds / kDt + 0.5); ++k) {
+      truck.advance(kDt);
+      p_told.push_back(m_told.step(truck.inputs(), kDt).ltr_predicted);
+      p_untold.push_back(m_untold.step(truck.inputs(), kDt).ltr_predicted);
+      now.push_back(truck.worst_ltr());
+    }
+    return std::make_tuple(p_told, p_untold, now);
+  };
+  const double swa[] = {1.0, -1.0, 2.0, -2.0, 1.5, -1.5, 0.0};
+  for (double s : swa) {
+    truck.swa_rad = s;
+    both(6.0);
+  }
+  // WHEN the driver changes lane, one 3 s sine of the steering wheel to about 2 m/s^2
+  std::vector<double> p_told, p_untold, now;
+  for (int k = 0; k < 500; ++k) {
+    const double t = k * kDt;
+    truck.swa_rad = t < 3.0 ? 1.5 * std::sin(2.0 * 3.14159265358979 * t / 3.0) : 0.0;
+    auto [a, b, n] = both(kDt);
+    p_told.push_back(a[0]);
+    p_untold.push_back(b[0]);
+    now.push_back(n[0]);
+  }
+  // THEN the prediction 0.5 s ahead is nearer the truth 0.5 s later when the delay is known
+  // (the untold one has the semitrailer catch up with the tractor's predicted a_y at once,
+  // and its first swing's peak comes too early and too high), and it overshoots the swing's
+  // peak less
+  double se_told = 0.0, se_untold = 0.0, peak_true = 0.0, peak_told = 0.0, peak_untold = 0.0;
+  for (std::size_t k = 0; k + 50 < now.size(); ++k) {
+    se_told += std::pow(p_told[k] - now[k + 50], 2);
+    se_untold += std::pow(p_untold[k] - now[k + 50], 2);
+    peak_true = std::max(peak_true, std::abs(now[k]));
+    peak_told = std::max(peak_told, std::abs(p_told[k]));
+    peak_untold = std::max(peak_untold, std::abs(p_untold[k]));
+  }
+  EXPECT_LT(se_told, 0.5 * se_untold);
+  EXPECT_LT(peak_told, peak_untold);
 }
 
 TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {

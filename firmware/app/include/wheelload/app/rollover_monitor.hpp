@@ -19,13 +19,15 @@
 ///    extrapolated over at most lateral_trend_s instead.
 ///  - LTR from the lateral acceleration, per axle (the semitrailer usually lifts first): each
 ///    axle's LTR = b + k a_f, a_f the axle's a_y through a roll lag (roll_lag_s; the semitrailer
-///    axle takes the semitrailer IMU's a_y when fresh). k and b are learnt online from the
+///    axle takes the semitrailer IMU's a_y when fresh, else the tractor's through a path lag of
+///    d / v, d the bodies' CG distance). k and b are learnt online from the
 ///    estimated LTR against a_f by recursive least squares with forgetting, k bounded around
 ///    its prior 2 h_cg / (T g) (1 + roll compliance) from the vehicle parameters.
 ///  - The LTR now: a complementary filter, the a_y-driven part k a_f at full bandwidth plus the
 ///    rest of the estimated LTR (the road's load transfer, offsets) low-passed (road_filter_s).
 ///  - The horizon (horizon_s in horizon_step_s steps, a loop, no buffer): from each axle's
-///    filtered LTR now, LTR_pred(t) = LTR_now + k (a_f(t) - a_f(0)). Published: the worst
+///    filtered LTR now, LTR_pred(t) = LTR_now + k (a_f(t) - a_f(0)), the semitrailer's a_y
+///    following the tractor's predicted one through the path lag d / v. Published: the worst
 ///    axle's LTR at lookahead_s, the horizon's peak, the worst axle's estimated LTR now (as
 ///    estimated), and the time to rollover = the first instant the worst |LTR_pred| reaches
 ///    lift_ltr (linear between steps; none within the horizon: not available).
@@ -84,8 +86,10 @@ struct RolloverConfig {
   /// The LTR the horizon starts from and the level judges: the a_y-driven part k a_f at full
   /// bandwidth plus the rest (the road's load transfer, offsets, what the model misses)
   /// low-passed with this time constant (a complementary filter): a rough road's 1-10 Hz load
-  /// transfer is not a roll towards lift-off. 0: the estimated LTR as it is.
-  float road_filter_s = 0.5f;
+  /// transfer is not a roll towards lift-off, nor is the semitrailer's LTR leading its own a_y
+  /// in a lane change's first swing (through the fifth wheel, from the tractor's roll): 0.5 s
+  /// carried that lead into the horizon. 0: the estimated LTR as it is.
+  float road_filter_s = 2.0f;
   /// The |LTR| of a lumped axle at which the time to rollover counts a wheel lift: one real axle
   /// of a group (or the tractor's drive axle) lifts before its group's lumped LTR reaches 1.
   float lift_ltr = 0.9f;
@@ -231,6 +235,10 @@ struct RolloverVehicle {
   float ltr_gain_prior[observer::kAxleCount] = {};  ///< each axle's LTR per m/s^2 (prior)
   float track_m = 2.0f;                             ///< the semitrailer's track (the baseline's T)
   float design_cg_height_m = 2.0f;                  ///< the semitrailer's design CG height (baseline)
+  /// How far behind the tractor the semitrailer's a_y follows it (a lag of d / v): the two
+  /// bodies' CG distance. 0: the semitrailer's a_y is the tractor's (no IMU) and its predicted
+  /// a_y the tractor's.
+  float trailer_lag_distance_m = 0.0f;
   float gravity_mps2 = 9.80665f;
 };
 
@@ -263,6 +271,8 @@ inline RolloverVehicle rollover_vehicle(const observer::VehicleParams& p) {
   v.ltr_gain_prior[2] = gain(p.semitrailer, k_phi[2], s[2]);
   v.track_m = 2.0f * s[2];
   v.design_cg_height_m = static_cast<float>(p.semitrailer.cg_height_m);
+  v.trailer_lag_distance_m = static_cast<float>(p.tractor.cg_x_m - p.semitrailer.cg_x_m);
+  if (v.trailer_lag_distance_m < 0.0f) v.trailer_lag_distance_m = -v.trailer_lag_distance_m;
   return v;
 }
 
@@ -415,8 +425,14 @@ class RolloverMonitor {
     const bool trailer = in.trailer_lateral_fresh && within(in.trailer_lateral_mps2, S(30));
     bool loads = in.loads_valid;
     for (int i = 0; i < kAxles; ++i) loads = loads && within(in.axle_ltr[i], S(1.5));
+    // The semitrailer's a_y: its IMU's when fresh, else the tractor's a path delay later (a
+    // lag of d / v, d the two bodies' CG distance). At 40 km/h it lags the tractor's by 0.4 s.
+    const S tau_trailer = v_.trailer_lag_distance_m > 0.0f && v >= S(c_.min_speed_mps) ? S(v_.trailer_lag_distance_m) / v : S(0);
+    if (trailer) as_ = in.trailer_lateral_mps2;
+    else if (tau_trailer > S(0) && started_) as_ += lag_step(dt_s / tau_trailer) * (ay - as_);
+    else as_ = ay;
     S ay_axle[kAxles];
-    for (int i = 0; i < kAxles; ++i) ay_axle[i] = i == kAxles - 1 && trailer ? in.trailer_lateral_mps2 : ay;
+    for (int i = 0; i < kAxles; ++i) ay_axle[i] = i == kAxles - 1 ? as_ : ay;
 
     // The roll lags (measured a_y -> a_f) and the steering rate.
     if (!started_) {
@@ -505,6 +521,10 @@ class RolloverMonitor {
     const S ay_trend = ay_rate_;
     S af_p[kAxles];
     for (int i = 0; i < kAxles; ++i) af_p[i] = a_f_[i];
+    // The semitrailer's a_y follows the tractor's predicted one its path delay later: at low
+    // speed a lane change's first swing has turned back before the semitrailer's peak.
+    S as_p = as_;
+    const S trailer_alpha = tau_trailer > S(0) ? lag_step(h / tau_trailer) : S(1);
     int worst_now_axle = 0;
     const S worst_now = worst(ltr_now, worst_now_axle);
     S pred = worst_now, peak = worst_now, prev_abs = std::abs(worst_now);
@@ -535,8 +555,9 @@ class RolloverMonitor {
         ay_use = ay + ay_trend * (t < S(c_.lateral_trend_s) ? t : S(c_.lateral_trend_s));
       }
       S l[kAxles];
+      as_p += trailer_alpha * (ay_use - as_p);
       for (int i = 0; i < kAxles; ++i) {
-        af_p[i] += roll_alpha_ * (ay_use - af_p[i]);
+        af_p[i] += roll_alpha_ * ((i == kAxles - 1 ? as_p : ay_use) - af_p[i]);
         l[i] = ltr_now[i] + k_[i] * (af_p[i] - a_f_[i]);
       }
       int axle = 0;
@@ -688,6 +709,7 @@ class RolloverMonitor {
   S p_[kAxles][3] = {};
   S a_f_[kAxles] = {};
   S understeer_ = S(0), ay_bias_ = S(0);
+  S as_ = S(0);  // the semitrailer's a_y: measured, or modelled from the tractor's
   S swa_rate_ = S(0), last_swa_ = S(0), ay_rate_ = S(0), last_ay_ = S(0);
   S lat_alpha_ = S(0), roll_alpha_ = S(0);
   S constants_dt_ = S(-1), k_roll_ = S(0), k_filter_ = S(0), k_adapt_ = S(0), k_forget_ = S(1), k_road_ = S(1);
