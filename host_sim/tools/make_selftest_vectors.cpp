@@ -163,6 +163,8 @@ std::string f32(double v) {
   if (s.find_first_of(".e") == std::string::npos) s += ".0";  // "2" is an int literal, "2.0f" a float
   return s + "f";
 }
+// A float setting as it is (no implicit promotion: clang's -Wdouble-promotion).
+std::string f32(float v) { return f32(static_cast<double>(v)); }
 
 std::string bytes(const std::array<std::uint8_t, 8>& d) {
   std::string s = "{";

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <vector>
 
@@ -221,7 +222,7 @@ TEST(SlidingModeObserver, NonFiniteInputIsRejectedAndTheStateKept) {
   Vec8 bad = Vec8::Zero();
   bad[3] = std::nan("");
   auto bad_in = in;
-  bad_in.lateral_accel_mps2 = INFINITY;
+  bad_in.lateral_accel_mps2 = std::numeric_limits<decltype(bad_in.lateral_accel_mps2)>::infinity();
   // THEN each step is rejected and the state is untouched, and a good step works again
   EXPECT_EQ(obs.step(bad, in, 1e-3), wo::StepStatus::kRejectedInput);
   EXPECT_EQ(obs.step(Vec8::Zero(), bad_in, 1e-3), wo::StepStatus::kRejectedInput);
