@@ -304,45 +304,43 @@ TEST(RolloverMonitor, TheSemitrailersPredictionFollowsItsPathDelayBehindTheTract
   truck.speed_mps = 11.1;
   truck.trailer_lag_m = 4.2;
   truck.settle();
-  const auto both = [&](double seconds) {
-    std::vector<double> p_told, p_untold, now;
-    for (int k = 0; k < static_cast<int>(seconds / kDt + 0.5); ++k) {
-      truck.advance(kDt);
-      p_told.push_back(m_told.step(truck.inputs(), kDt).ltr_predicted);
-      p_untold.push_back(m_untold.step(truck.inputs(), kDt).ltr_predicted);
-      now.push_back(truck.worst_ltr());
-    }
-    return std::make_tuple(p_told, p_untold, now);
+  // One step of the truck and both monitors: the two predictions and the truth now.
+  struct Sample {
+    double told, untold, truth;
   };
-  const double swa[] = {1.0, -1.0, 2.0, -2.0, 1.5, -1.5, 0.0};
-  for (double s : swa) {
+  const auto step = [&] {
+    truck.advance(kDt);
+    const double told_ltr = m_told.step(truck.inputs(), kDt).ltr_predicted;
+    const double untold_ltr = m_untold.step(truck.inputs(), kDt).ltr_predicted;
+    return Sample{told_ltr, untold_ltr, truck.worst_ltr()};
+  };
+  // Both learn the truck's gains in six steady turns of 6 s each.
+  for (double s : {1.0, -1.0, 2.0, -2.0, 1.5, -1.5, 0.0}) {
     truck.swa_rad = s;
-    both(6.0);
+    for (int k = 0; k < static_cast<int>(6.0 / kDt + 0.5); ++k) step();
   }
   // WHEN the driver changes lane, one 3 s sine of the steering wheel to about 2 m/s^2
-  std::vector<double> p_told, p_untold, now;
+  std::vector<Sample> run;
   for (int k = 0; k < 500; ++k) {
     const double t = k * kDt;
     truck.swa_rad = t < 3.0 ? 1.5 * std::sin(2.0 * 3.14159265358979 * t / 3.0) : 0.0;
-    auto [a, b, n] = both(kDt);
-    p_told.push_back(a[0]);
-    p_untold.push_back(b[0]);
-    now.push_back(n[0]);
+    run.push_back(step());
   }
   // THEN the prediction 0.5 s ahead is nearer the truth 0.5 s later when the delay is known
   // (the untold one has the semitrailer catch up with the tractor's predicted a_y at once,
   // and its first swing's peak comes too early and too high), and it overshoots the swing's
-  // peak less
+  // peak less: its peak is nearer the true one
   double se_told = 0.0, se_untold = 0.0, peak_true = 0.0, peak_told = 0.0, peak_untold = 0.0;
-  for (std::size_t k = 0; k + 50 < now.size(); ++k) {
-    se_told += std::pow(p_told[k] - now[k + 50], 2);
-    se_untold += std::pow(p_untold[k] - now[k + 50], 2);
-    peak_true = std::max(peak_true, std::abs(now[k]));
-    peak_told = std::max(peak_told, std::abs(p_told[k]));
-    peak_untold = std::max(peak_untold, std::abs(p_untold[k]));
+  for (std::size_t k = 0; k + 50 < run.size(); ++k) {
+    se_told += std::pow(run[k].told - run[k + 50].truth, 2);
+    se_untold += std::pow(run[k].untold - run[k + 50].truth, 2);
+    peak_true = std::max(peak_true, std::abs(run[k].truth));
+    peak_told = std::max(peak_told, std::abs(run[k].told));
+    peak_untold = std::max(peak_untold, std::abs(run[k].untold));
   }
   EXPECT_LT(se_told, 0.5 * se_untold);
   EXPECT_LT(peak_told, peak_untold);
+  EXPECT_LT(std::abs(peak_told - peak_true), std::abs(peak_untold - peak_true));
 }
 
 TEST(GradedLatch, DitheringAroundAThresholdDoesNotChatterAndHoldsItsMinimum) {

@@ -388,6 +388,8 @@ class RolloverMonitor {
     const S h = S(c_.horizon_step_s);
     lat_alpha_ = lag_step(h / S(c_.lateral_lag_s));
     roll_alpha_ = lag_step(h / S(c_.roll_lag_s));
+    const float d = v_.trailer_lag_distance_m;
+    inv_trailer_lag_m_ = std::isfinite(d) && d > 0.0f ? S(1.0f / d) : S(0);
   }
 
   /// One step of dt_s seconds with `in`; returns state(). `defer_evaluation`: the caller's step
@@ -427,9 +429,10 @@ class RolloverMonitor {
     for (int i = 0; i < kAxles; ++i) loads = loads && within(in.axle_ltr[i], S(1.5));
     // The semitrailer's a_y: its IMU's when fresh, else the tractor's a path delay later (a
     // lag of d / v, d the two bodies' CG distance). At 40 km/h it lags the tractor's by 0.4 s.
-    const S tau_trailer = v_.trailer_lag_distance_m > 0.0f && v >= S(c_.min_speed_mps) ? S(v_.trailer_lag_distance_m) / v : S(0);
+    // The lag's rate v / d (1 / its time constant) by the cached 1 / d: no division on the tick.
+    const S trailer_rate = v >= S(c_.min_speed_mps) ? v * inv_trailer_lag_m_ : S(0);
     if (trailer) as_ = in.trailer_lateral_mps2;
-    else if (tau_trailer > S(0) && started_) as_ += lag_step(dt_s / tau_trailer) * (ay - as_);
+    else if (trailer_rate > S(0) && started_) as_ += lag_step(dt_s * trailer_rate) * (ay - as_);
     else as_ = ay;
     S ay_axle[kAxles];
     for (int i = 0; i < kAxles; ++i) ay_axle[i] = i == kAxles - 1 ? as_ : ay;
@@ -524,7 +527,7 @@ class RolloverMonitor {
     // The semitrailer's a_y follows the tractor's predicted one its path delay later: at low
     // speed a lane change's first swing has turned back before the semitrailer's peak.
     S as_p = as_;
-    const S trailer_alpha = tau_trailer > S(0) ? lag_step(h / tau_trailer) : S(1);
+    const S trailer_alpha = trailer_rate > S(0) ? lag_step(h * trailer_rate) : S(1);
     int worst_now_axle = 0;
     const S worst_now = worst(ltr_now, worst_now_axle);
     S pred = worst_now, peak = worst_now, prev_abs = std::abs(worst_now);
@@ -710,6 +713,7 @@ class RolloverMonitor {
   S a_f_[kAxles] = {};
   S understeer_ = S(0), ay_bias_ = S(0);
   S as_ = S(0);  // the semitrailer's a_y: measured, or modelled from the tractor's
+  S inv_trailer_lag_m_ = S(0);  // 1 / trailer_lag_distance_m (0: no path lag)
   S swa_rate_ = S(0), last_swa_ = S(0), ay_rate_ = S(0), last_ay_ = S(0);
   S lat_alpha_ = S(0), roll_alpha_ = S(0);
   S constants_dt_ = S(-1), k_roll_ = S(0), k_filter_ = S(0), k_adapt_ = S(0), k_forget_ = S(1), k_road_ = S(1);
