@@ -5,12 +5,15 @@ plant) and scores the warnings against the plant's truth. Writes the block `roll
 docs/rollover.md; prints the same tables.
 
 Usage: scripts/rollover-bench.py [--build DIR] [--doc FILE] [--jobs N] [--normal-hours H]
-                                 [--keep DIR] [--quick] [--baseline-margins M,M...]
+                                 [--keep DIR] [--quick] [--baseline-margins M,M...] [--lift-roads N]
 
 Lift set: steady-turn steering ramps to lift-off (payload 0.5 / 1.0 / 1.2 of the design, the
 payload's CG at its design height and 0.4 m higher), J-turns, fishhooks and single and double
 steering lane changes at rising speeds. A run counts in the lift figures when the plant lifts a
-wheel (summary.json first_wheel_lift_s); the others are listed as "no lift".
+wheel (summary.json first_wheel_lift_s); the others are listed as "no lift". Each lift drive runs
+on a class-A road (seed 1), and with --lift-roads N on N roads (seeds 1..N; the drives on road k > 1
+named -road<k>): on a road the first tyre off it is an outer axle of the semitrailer lifted by the
+road's dynamic load before the roll alone would lift it, at a place each road has elsewhere.
 Normal set: the accuracy matrix's drives (classes A..D x 40..100 km/h, straight and double lane
 change at 2 m/s^2), the same lane change by the steering wheel on classes A and B, long curves (steering ramps to a held angle whose true |LTR| stays below 0.6)
 and roundabouts, until --normal-hours of driving: more hours are more rounds of these drives (each
@@ -119,12 +122,12 @@ def steering_manoeuvre(kind):
     raise ValueError(kind)
 
 
-def steering_drive(kind, speed_kmh, payload_fraction, cg_raise_m, tag):
+def steering_drive(kind, speed_kmh, payload_fraction, cg_raise_m, tag, road=1):
     m, duration_s = steering_manoeuvre(kind)
-    name = f"{kind}-{speed_kmh}kmh-{tag}"
+    name = f"{kind}-{speed_kmh}kmh-{tag}" + (f"-road{road}" if road != 1 else "")
     # On a test track's smooth road (ISO 8608 class A): on a rougher one a single tyre of a
     # tri-axle group hops off the road for an instant well below the rollover threshold.
-    return name, scenario(name, duration_s, speed_kmh, m, payload_fraction, cg_raise_m, road_class="A")
+    return name, scenario(name, duration_s, speed_kmh, m, payload_fraction, cg_raise_m, road_class="A", seed=road)
 
 
 def roundabouts():
@@ -136,22 +139,23 @@ def roundabouts():
     return out
 
 
-def lift_drives(quick):
-    """(name, scenario dict) of every drive meant to reach a wheel lift."""
+def lift_drives(quick, roads=1):
+    """(name, scenario dict) of every drive meant to reach a wheel lift, on roads 1..`roads`."""
     drives = []
     payloads = [1.0] if quick else [0.5, 1.0, 1.2]
     cg_raises = [0.0] if quick else [0.0, 0.4]
-    for pf in payloads:
-        for dz in cg_raises:
-            tag = f"p{pf:g}-cg+{dz:g}"
-            for v in ([60] if quick else [50, 70]):
-                drives.append(steering_drive("steer_ramp", v, pf, dz, tag))
-            for v in ([70] if quick else [50, 60, 70, 80, 90]):
-                drives.append(steering_drive("j_turn", v, pf, dz, tag))
-                drives.append(steering_drive("fishhook", v, pf, dz, tag))
-            for v in ([100] if quick else [80, 90, 100, 110]):
-                drives.append(steering_drive("steer_lane_change", v, pf, dz, tag))
-                drives.append(steering_drive("steer_double_lane_change", v, pf, dz, tag))
+    for road in range(1, roads + 1):
+        for pf in payloads:
+            for dz in cg_raises:
+                tag = f"p{pf:g}-cg+{dz:g}"
+                for v in ([60] if quick else [50, 70]):
+                    drives.append(steering_drive("steer_ramp", v, pf, dz, tag, road))
+                for v in ([70] if quick else [50, 60, 70, 80, 90]):
+                    drives.append(steering_drive("j_turn", v, pf, dz, tag, road))
+                    drives.append(steering_drive("fishhook", v, pf, dz, tag, road))
+                for v in ([100] if quick else [80, 90, 100, 110]):
+                    drives.append(steering_drive("steer_lane_change", v, pf, dz, tag, road))
+                    drives.append(steering_drive("steer_double_lane_change", v, pf, dz, tag, road))
     return drives
 
 
@@ -365,7 +369,28 @@ def summarise(lift, normal):
         "ltr_at_lift_median": median([r["true_ltr_at_lift"] for r in lifted if r.get("true_ltr_at_lift") is not None]),
         "ltr_at_lift_min": min((r["true_ltr_at_lift"] for r in lifted if r.get("true_ltr_at_lift") is not None), default=None),
         "by_kind": by_kind(lifted),
+        "by_road": by_road(lifted),
     }
+
+
+def road_of(name):
+    """The road (seed) a lift drive ran on: 1 unless its name ends in -road<k>."""
+    tail = name.rsplit("-", 1)[-1]
+    return int(tail[4:]) if tail.startswith("road") and tail[4:].isdigit() else 1
+
+
+def by_road(lifted):
+    """Per road: lifting runs, those warned >= 1.0 s ahead, and the same among the feasible ones."""
+    out = {}
+    for r in lifted:
+        d = out.setdefault(str(road_of(r["name"])), {"runs": 0, "ok": 0, "feasible": 0, "ok_feasible": 0})
+        ok = r.get("lead_s") is not None and r["lead_s"] >= 1.0
+        feasible = r["first_lift_s"] - r["onset_s"] >= 1.0
+        d["runs"] += 1
+        d["ok"] += ok
+        d["feasible"] += feasible
+        d["ok_feasible"] += ok and feasible
+    return dict(sorted(out.items(), key=lambda kv: int(kv[0])))
 
 
 def by_kind(lifted):
@@ -436,6 +461,12 @@ def tables(lift, agg):
         extra.append("|---|---|---|---|---|")
         for k, d in agg["by_kind"].items():
             extra.append(f"| {k} | {d['runs']} | {d['ok']} | {fmt_s(d['lead_median_s'])} | {fmt_s(d['gain_median_s'])} |")
+        extra.append("")
+    if len(agg.get("by_road") or {}) > 1:
+        extra.append("| road (class A, seed) | lifting runs | warned >= 1.0 s ahead | feasible | of them warned >= 1.0 s ahead |")
+        extra.append("|---|---|---|---|---|")
+        for k, d in agg["by_road"].items():
+            extra.append(f"| {k} | {d['runs']} | {d['ok']} | {d['feasible']} | {d['ok_feasible']} |")
         extra.append("")
     if agg.get("ltr_at_lift_median") is not None:
         extra.append(f"The true worst lumped axle's |LTR| at the first lift: median {agg['ltr_at_lift_median']:.2f}, "
@@ -552,6 +583,8 @@ def main():
     ap.add_argument("--from-json", help="render the tables (and the doc) from a --json file of an earlier run")
     ap.add_argument("--baseline-margins", help="equal false-alarm sweep: comma-separated baseline margins, each run over "
                     "every drive again (docs/rollover.md, \"Equal false-alarm rate\")")
+    ap.add_argument("--lift-roads", type=int, default=1,
+                    help="run each lift drive on this many class-A roads (seeds 1..N; default 1)")
     a = ap.parse_args()
     if a.from_json:
         with open(a.from_json) as f:
@@ -562,6 +595,8 @@ def main():
         return
     if a.normal_hours <= 0 or a.jobs < 1:
         ap.error("--normal-hours must be > 0 and --jobs >= 1")
+    if not 1 <= a.lift_roads <= 20:
+        ap.error(f"--lift-roads: {a.lift_roads} is not in 1..20")
     margins = []
     if a.baseline_margins:
         try:
@@ -571,7 +606,7 @@ def main():
         if any(not (0.0 < m <= 2.0) for m in margins):
             ap.error("--baseline-margins: each margin must be in (0, 2] (the firmware's baseline_margin range)")
     work = a.keep or tempfile.mkdtemp(prefix="rollover-bench-")
-    lift = lift_drives(a.quick)
+    lift = lift_drives(a.quick, a.lift_roads)
     normal = normal_drives(a.normal_hours, a.quick)
     if a.only:
         import re
