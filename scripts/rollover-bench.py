@@ -470,7 +470,8 @@ def tables(lift, agg):
         extra.append("")
     if agg.get("ltr_at_lift_median") is not None:
         extra.append(f"The true worst lumped axle's |LTR| at the first lift: median {agg['ltr_at_lift_median']:.2f}, "
-                     f"least {agg['ltr_at_lift_min']:.2f} (a real axle of a group lifts before its lumped axle's LTR reaches 1).")
+                     f"least {agg['ltr_at_lift_min']:.2f} (a real axle's tyre, lifted by its dynamic load on the road, leaves the road "
+                     f"before its lumped axle's LTR reaches 1).")
     if agg["no_lift"]:
         extra.append(f"Drives of the lift set that lifted no wheel (not counted): {', '.join(agg['no_lift'])}.")
     if agg["missed"]:
