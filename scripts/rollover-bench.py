@@ -370,7 +370,23 @@ def summarise(lift, normal):
         "ltr_at_lift_min": min((r["true_ltr_at_lift"] for r in lifted if r.get("true_ltr_at_lift") is not None), default=None),
         "by_kind": by_kind(lifted),
         "by_road": by_road(lifted),
+        "feasible_missed_by_time": feasible_missed_by_time(feasible),
     }
+
+
+# The buckets of feasible_missed_by_time: seconds from the manoeuvre's start to the lift.
+MISSED_TIME_BUCKETS = ((1.0, 1.25), (1.25, 2.0), (2.0, math.inf))
+
+
+def feasible_missed_by_time(feasible):
+    """The feasible runs not warned >= 1.0 s ahead, counted by how long after the manoeuvre's
+    start they lift: a run that lifts 1.1 s after it needs a warning 0.1 s after the wheel moves."""
+    out = []
+    for lo, hi in MISSED_TIME_BUCKETS:
+        n = sum(1 for r in feasible if lo <= r["first_lift_s"] - r["onset_s"] < hi
+                and not (r.get("lead_s") is not None and r["lead_s"] >= 1.0))
+        out.append({"from_s": lo, "to_s": None if math.isinf(hi) else hi, "runs": n})
+    return out
 
 
 def road_of(name):
@@ -468,6 +484,12 @@ def tables(lift, agg):
         for k, d in agg["by_road"].items():
             extra.append(f"| {k} | {d['runs']} | {d['ok']} | {d['feasible']} | {d['ok_feasible']} |")
         extra.append("")
+    if agg.get("feasible_missed_by_time"):
+        parts = [f"{b['runs']} lift {b['from_s']:g}-{b['to_s']:g} s after it" if b["to_s"] is not None
+                 else f"{b['runs']} more than {b['from_s']:g} s after it" for b in agg["feasible_missed_by_time"]]
+        total = sum(b["runs"] for b in agg["feasible_missed_by_time"])
+        extra.append(f"Of the {total} feasible runs not warned 1.0 s ahead, counted from the manoeuvre's start: "
+                     f"{', '.join(parts)}.")
     if agg.get("ltr_at_lift_median") is not None:
         extra.append(f"The true worst lumped axle's |LTR| at the first lift: median {agg['ltr_at_lift_median']:.2f}, "
                      f"least {agg['ltr_at_lift_min']:.2f} (a real axle's tyre, lifted by its dynamic load on the road, leaves the road "
