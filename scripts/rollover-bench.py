@@ -12,8 +12,9 @@ payload's CG at its design height and 0.4 m higher), J-turns, fishhooks and sing
 steering lane changes at rising speeds. A run counts in the lift figures when the plant lifts a
 wheel (summary.json first_wheel_lift_s); the others are listed as "no lift". Each lift drive runs
 on a class-A road (seed 1), and with --lift-roads N on N roads (seeds 1..N; the drives on road k > 1
-named -road<k>): on a road the first tyre off it is an outer axle of the semitrailer lifted by the
-road's dynamic load before the roll alone would lift it, at a place each road has elsewhere.
+named -road<k>): on a road, the first tyre off it is often the unloaded side's tyre of the
+semitrailer's rear axle, lifted by the road's dynamic load before the roll alone would lift it,
+and where that happens differs from road to road.
 Normal set: the accuracy matrix's drives (classes A..D x 40..100 km/h, straight and double lane
 change at 2 m/s^2), the same lane change by the steering wheel on classes A and B, long curves (steering ramps to a held angle whose true |LTR| stays below 0.6)
 and roundabouts, until --normal-hours of driving: more hours are more rounds of these drives (each
@@ -315,6 +316,20 @@ def median(xs):
     return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
 
 
+# The lead the issue asks for, and the runs where a monitor reacting to the driver can have it.
+TARGET_LEAD_S = 1.0
+
+
+def warned_in_time(r):
+    """The run's first warning came at least TARGET_LEAD_S before its lift (summarise sets lead_s)."""
+    return r.get("lead_s") is not None and r["lead_s"] >= TARGET_LEAD_S
+
+
+def feasible_run(r):
+    """A lifting run whose wheel lifts at least TARGET_LEAD_S after the manoeuvre starts."""
+    return r["first_lift_s"] - r["onset_s"] >= TARGET_LEAD_S
+
+
 def summarise(lift, normal):
     lifted = [r for r in lift if r["first_lift_s"] is not None]
     no_lift = [r for r in lift if r["first_lift_s"] is None]
@@ -322,7 +337,7 @@ def summarise(lift, normal):
     ok = 0
     # Runs whose wheel lifts less than 1 s after the manoeuvre starts cannot be warned 1 s ahead
     # by anything that reacts to the driver's input: counted apart as well.
-    feasible = [r for r in lifted if r["first_lift_s"] - r["onset_s"] >= 1.0]
+    feasible = [r for r in lifted if feasible_run(r)]
     ok_feasible = 0
     for r in lifted:
         lead = None if r["first_warning_s"] is None or r["first_warning_s"] > r["first_lift_s"] else \
@@ -332,8 +347,8 @@ def summarise(lift, normal):
         r["lead_s"], r["baseline_lead_s"] = lead, blead
         if lead is not None:
             leads.append(lead)
-            ok += lead >= 1.0
-            ok_feasible += lead >= 1.0 and r in feasible
+            ok += warned_in_time(r)
+            ok_feasible += warned_in_time(r) and r in feasible
         if blead is not None:
             base_leads.append(blead)
         gains.append((lead or 0.0) - (blead or 0.0))
@@ -384,7 +399,7 @@ def feasible_missed_by_time(feasible):
     out = []
     for lo, hi in MISSED_TIME_BUCKETS:
         n = sum(1 for r in feasible if lo <= r["first_lift_s"] - r["onset_s"] < hi
-                and not (r.get("lead_s") is not None and r["lead_s"] >= 1.0))
+                and not warned_in_time(r))
         out.append({"from_s": lo, "to_s": None if math.isinf(hi) else hi, "runs": n})
     return out
 
@@ -400,8 +415,7 @@ def by_road(lifted):
     out = {}
     for r in lifted:
         d = out.setdefault(str(road_of(r["name"])), {"runs": 0, "ok": 0, "feasible": 0, "ok_feasible": 0})
-        ok = r.get("lead_s") is not None and r["lead_s"] >= 1.0
-        feasible = r["first_lift_s"] - r["onset_s"] >= 1.0
+        ok, feasible = warned_in_time(r), feasible_run(r)
         d["runs"] += 1
         d["ok"] += ok
         d["feasible"] += feasible
@@ -416,7 +430,7 @@ def by_kind(lifted):
         kind = r["name"].split("-")[0]
         d = out.setdefault(kind, {"runs": 0, "ok": 0, "leads": [], "gains": []})
         d["runs"] += 1
-        d["ok"] += r.get("lead_s") is not None and r["lead_s"] >= 1.0
+        d["ok"] += warned_in_time(r)
         d["leads"].append(r.get("lead_s") or 0.0)
         d["gains"].append((r.get("lead_s") or 0.0) - (r.get("baseline_lead_s") or 0.0))
     return {k: {"runs": d["runs"], "ok": d["ok"], "lead_median_s": median(d["leads"]),
